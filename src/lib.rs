@@ -1,0 +1,7 @@
+//! testbench: robust force control of a manipulator against an uncertain contact
+//! environment. The design core follows the paper `robust-contact-control` (see
+//! `docs/math.md`): sensitivity functions, the robustness conditions of eq 13-19, and the
+//! synthesis of the force compensator `H(s)` by the modified problem of section 5.
+#![warn(missing_docs)]
+
+pub mod lti;
