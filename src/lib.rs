@@ -4,5 +4,8 @@
 //! synthesis of the force compensator `H(s)` by the modified problem of section 5.
 #![warn(missing_docs)]
 
+pub mod io;
 pub mod lti;
+pub mod plots;
+pub mod report;
 pub mod robust;

@@ -1,3 +1,216 @@
-fn main() {
-    println!("Hello, world!");
+//! The `testbench` command line: parses arguments, calls the library, maps errors to exit
+//! codes (0: all good, 1: a verdict failed, 2: bad input or I/O error).
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use testbench::lti::{parse_tf, Tf};
+use testbench::report::{self, Inputs};
+use testbench::robust::{synthesize, Analysis, Environment, Route, Sensitivities, TargetDynamics};
+
+#[derive(Parser)]
+#[command(
+    name = "testbench",
+    version,
+    about = "Design, analyse and test robust force controllers against uncertain contact environments"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Synthesise the force compensator H(s) by the modified problem (paper section 5).
+    Design(DesignArgs),
+    /// Analyse a given force compensator H(s) in the nominal loop.
+    Analyze(AnalyzeArgs),
+}
+
+#[derive(Args)]
+struct LoopArgs {
+    /// Performance weight W1(s), e.g. "(0.5s+0.5)/(s+0.01)".
+    #[arg(
+        long,
+        default_value = "(0.5s+0.5)/(s+0.01)",
+        allow_hyphen_values = true
+    )]
+    w1: String,
+    /// Uncertainty weight W2(s), e.g. "(1.2s+1)/(s+10)".
+    #[arg(long, default_value = "(1.2s+1)/(s+10)", allow_hyphen_values = true)]
+    w2: String,
+    /// Nominal environment E(s) = M s^2 + C s + K, e.g. "1e5" or "0.5s^2 + 50s + 1e5".
+    #[arg(long, default_value = "1e5", allow_hyphen_values = true)]
+    env: String,
+    /// Position gain K_p of G(s) = s^2 + K_v s + K_p, in 1/s^2.
+    #[arg(long, default_value_t = 1600.0, allow_hyphen_values = true)]
+    kp: f64,
+    /// Velocity gain K_v of G(s), in 1/s.
+    #[arg(long, default_value_t = 80.0, allow_hyphen_values = true)]
+    kv: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+    /// Write the paper's Figs. 2-5 (SVG and PNG) into this folder.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct DesignArgs {
+    #[command(flatten)]
+    loop_: LoopArgs,
+    /// Roll-off time constant tau of Q1 = Q/(tau s + 1)^k, in seconds (eq 33).
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    tau: f64,
+    /// Reproduce the paper's simplification: cancel near pole-zero pairs of U1 (and of Q)
+    /// before interpolating, as eq 32 does. The default is the exact optimum.
+    #[arg(long)]
+    paper_route: bool,
+    /// Relative distance under which --paper-route cancels a pole-zero pair.
+    #[arg(long, default_value_t = 0.02, requires = "paper_route")]
+    cancel_tol: f64,
+}
+
+#[derive(Args)]
+struct AnalyzeArgs {
+    /// The force compensator H(s), e.g. "2.79*(s+40)^2(s+10)(s+1.38)/((s+1527)(s+475)(s+2.28)(s-0.0113))".
+    #[arg(long, allow_hyphen_values = true)]
+    h: String,
+    #[command(flatten)]
+    loop_: LoopArgs,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Text,
+    Json,
+}
+
+/// An error for the user: the message, and the exit code it maps to.
+struct Failure {
+    message: String,
+    code: u8,
+}
+
+fn bad_input(message: String) -> Failure {
+    Failure { message, code: 2 }
+}
+
+fn parse_arg(name: &str, text: &str) -> Result<Tf, Failure> {
+    parse_tf(text).map_err(|e| {
+        bad_input(format!(
+            "--{name} \"{text}\": {} at column {}",
+            e.message,
+            e.position + 1
+        ))
+    })
+}
+
+fn stable_weight(name: &str, text: &str) -> Result<Tf, Failure> {
+    let w = parse_arg(name, text)?;
+    if w.is_zero() || !w.is_stable() || !w.is_proper() {
+        return Err(bad_input(format!(
+            "--{name} \"{text}\": a weight must be nonzero, stable and proper, got {w}"
+        )));
+    }
+    Ok(w)
+}
+
+fn loop_inputs(a: &LoopArgs) -> Result<Inputs, Failure> {
+    let w1 = stable_weight("w1", &a.w1)?;
+    let w2 = stable_weight("w2", &a.w2)?;
+    let env_tf = parse_arg("env", &a.env)?;
+    let env = Environment::from_tf(&env_tf)
+        .map_err(|e| bad_input(format!("--env \"{}\": {e}", a.env)))?;
+    let g = TargetDynamics { kp: a.kp, kv: a.kv };
+    g.validate()
+        .map_err(|e| bad_input(format!("--kp {} --kv {}: {e}", a.kp, a.kv)))?;
+    Ok(Inputs { w1, w2, env, g })
+}
+
+fn write_plots(dir: &Option<PathBuf>, inputs: &Inputs, h: &Tf) -> Result<(), Failure> {
+    let Some(dir) = dir else { return Ok(()) };
+    let loop_ = Sensitivities::new(&inputs.env.tf(), &inputs.g.tf(), h);
+    let figures = testbench::plots::design_figures(&loop_, &inputs.w1, &inputs.w2, "H(jw)");
+    let written = testbench::plots::write_figures(&figures, dir).map_err(bad_input)?;
+    for p in written {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// Exit code of a report: 1 when the nominal loop is unstable or a force condition fails.
+fn verdict(a: &Analysis) -> u8 {
+    let force_ok = a.conditions.rows().iter().all(|r| r.pass || !r.force);
+    if a.stable && force_ok {
+        0
+    } else {
+        1
+    }
+}
+
+fn design(args: &DesignArgs) -> Result<u8, Failure> {
+    let inputs = loop_inputs(&args.loop_)?;
+    let route = if args.paper_route {
+        Route::Paper {
+            cancel_tol: args.cancel_tol,
+        }
+    } else {
+        Route::Exact
+    };
+    let problem = testbench::robust::Problem {
+        w1: inputs.w1.clone(),
+        w2: inputs.w2.clone(),
+        env: inputs.env,
+        g: inputs.g,
+        tau: args.tau,
+    };
+    let d = synthesize(&problem, route).map_err(|e| bad_input(e.to_string()))?;
+    match args.loop_.format {
+        Format::Text => print!("{}", report::design_text(&d, &inputs)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&report::design_json(&d, &inputs)).unwrap_or_default()
+        ),
+    }
+    write_plots(&args.loop_.plots, &inputs, &d.h)?;
+    Ok(verdict(&d.analysis))
+}
+
+fn analyze(args: &AnalyzeArgs) -> Result<u8, Failure> {
+    let inputs = loop_inputs(&args.loop_)?;
+    let h = parse_arg("h", &args.h)?;
+    if !h.is_proper() {
+        return Err(bad_input(format!(
+            "--h \"{}\": the compensator must be proper, got {h}",
+            args.h
+        )));
+    }
+    let a = Analysis::new(&h, &inputs.w1, &inputs.w2, &inputs.env, &inputs.g);
+    match args.loop_.format {
+        Format::Text => print!("{}", report::analysis_text_report(&a, &inputs)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&report::analysis_json_report(&a, &inputs))
+                .unwrap_or_default()
+        ),
+    }
+    write_plots(&args.loop_.plots, &inputs, &h)?;
+    Ok(verdict(&a))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Design(a) => design(a),
+        Command::Analyze(a) => analyze(a),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
 }

@@ -305,7 +305,7 @@ mod tests {
         let mut acc = Complex64::new(0.0, 0.0);
         for k in 0..400 {
             let y = f.step(if k == 0 { 1.0 } else { 0.0 });
-            acc += y * z.powi(-(k as i32));
+            acc += y * z.powi(-k);
         }
         assert!((acc - d.eval(z)).norm() <= 1e-10 * d.eval(z).norm());
     }

@@ -6,7 +6,6 @@
 //! sums need roots of polynomials of half the degree, and a spectral factor takes, for
 //! each root `a` in `x`, the left-half-plane root `s = -sqrt(-a)` of `-s^2 = a`.
 
-use super::poly::Poly;
 use super::tf::Tf;
 use num_complex::Complex64;
 
@@ -175,17 +174,18 @@ pub fn all_pass(points: &[Complex64]) -> Tf {
 /// Polynomial helper for tests of this module: the even polynomial in `s` with the given
 /// coefficients in `x = -s^2`.
 #[cfg(test)]
-fn even_poly_in_s(px: &Poly) -> Poly {
+fn even_poly_in_s(px: &super::poly::Poly) -> super::poly::Poly {
     let mut c = vec![0.0; 2 * px.coeffs().len() - 1];
     for (k, &a) in px.coeffs().iter().enumerate() {
         c[2 * k] = a * if k % 2 == 0 { 1.0 } else { -1.0 };
     }
-    Poly::new(c)
+    super::poly::Poly::new(c)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lti::poly::Poly;
 
     fn w1() -> Tf {
         Tf::from_real(0.5, &[-1.0], &[-0.01])

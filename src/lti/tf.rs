@@ -215,7 +215,7 @@ impl Tf {
 
     /// The para-Hermitian conjugate `F~(s) = F(-s)` (real coefficients).
     pub fn para(&self) -> Self {
-        let sign = if (self.zeros.len() + self.poles.len()) % 2 == 0 {
+        let sign = if (self.zeros.len() + self.poles.len()).is_multiple_of(2) {
             1.0
         } else {
             -1.0

@@ -118,7 +118,11 @@ pub fn solve(points: &[Complex64], values: &[Complex64]) -> Result<PickSolution,
         return Err(PickError::Breakdown(lambda));
     }
     // X = eps lambda d(-s)/d(s) = eps lambda (-1)^k prod(s + r)/prod(s - r)
-    let sign = if roots.len() % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if roots.len().is_multiple_of(2) {
+        1.0
+    } else {
+        -1.0
+    };
     let interpolant = Tf::new(
         eps * lambda * sign,
         roots.iter().map(|r| -r).collect(),
@@ -175,7 +179,7 @@ mod tests {
     fn two_point_closed_form() {
         // For real points a1, a2 and values b1, b2 the optimum solves
         // det[(l^2 - b_i b_j)/(a_i + a_j)] = 0, a quadratic in l^2.
-        let (a1, a2, b1, b2) = (2.0, 0.5, 0.7, 0.1);
+        let (a1, a2, b1, b2): (f64, f64, f64, f64) = (2.0, 0.5, 0.7, 0.1);
         let l2 = {
             // (l^2 - b1^2)(l^2 - b2^2)/(4 a1 a2) = (l^2 - b1 b2)^2/(a1 + a2)^2
             let k = 4.0 * a1 * a2 / (a1 + a2) * 1.0 / (a1 + a2);

@@ -1,0 +1,241 @@
+//! Figures in the paper's style (Figs. 2-5): log-log magnitude plots of the force
+//! sensitivity with its bound `1/|W_1|`, the complementary sensitivity with `1/|W_2|`, and
+//! the compensator's magnitude and phase. Drawn as SVG with plotters, rendered to PNG with
+//! resvg and the bundled DejaVu Sans font, so the output is the same on every machine.
+
+use crate::lti::norm::{band, log_grid};
+use crate::lti::Tf;
+use crate::robust::Sensitivities;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// One curve of a figure.
+pub struct Curve {
+    /// Legend label.
+    pub label: String,
+    /// `(omega, value)` points.
+    pub points: Vec<(f64, f64)>,
+    /// Line colour.
+    pub color: RGBColor,
+    /// Dashed (bounds) or solid.
+    pub dashed: bool,
+}
+
+/// A figure: title, axis labels, curves, and whether the y axis is logarithmic.
+pub struct Figure {
+    /// File stem (`sensitivity` gives `sensitivity.svg` and `sensitivity.png`).
+    pub name: String,
+    /// Title.
+    pub title: String,
+    /// Y axis label.
+    pub y_label: String,
+    /// Logarithmic y axis (magnitudes) or linear (phase).
+    pub log_y: bool,
+    /// The curves.
+    pub curves: Vec<Curve>,
+}
+
+const BLUE: RGBColor = RGBColor(31, 119, 180);
+const ORANGE: RGBColor = RGBColor(230, 100, 20);
+const GREEN: RGBColor = RGBColor(44, 160, 44);
+
+/// The four figures of a design: Figs. 2-5 of the paper.
+pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) -> Vec<Figure> {
+    let mut corners = loop_.corners();
+    corners.extend(w1.corner_frequencies());
+    corners.extend(w2.corner_frequencies());
+    let (lo, hi) = band(&corners);
+    let omega = log_grid(lo.max(1e-3), hi.min(1e5), 600);
+    let series = |f: &dyn Fn(f64) -> f64| omega.iter().map(|&w| (w, f(w))).collect::<Vec<_>>();
+    let curve = |label: &str, points, color, dashed| Curve {
+        label: label.to_string(),
+        points,
+        color,
+        dashed,
+    };
+    let h = &loop_.h;
+    let mut phase = Vec::with_capacity(omega.len());
+    let mut last = 0.0;
+    let mut offset = 0.0;
+    for (i, &w) in omega.iter().enumerate() {
+        let p = h.freq(w).arg().to_degrees();
+        if i > 0 {
+            if p + offset - last > 180.0 {
+                offset -= 360.0;
+            } else if p + offset - last < -180.0 {
+                offset += 360.0;
+            }
+        }
+        last = p + offset;
+        phase.push((w, last));
+    }
+    vec![
+        Figure {
+            name: "sensitivity".into(),
+            title: "Force sensitivity (Fig. 2)".into(),
+            y_label: "magnitude".into(),
+            log_y: true,
+            curves: vec![
+                curve("|S_ff(jw)|", series(&|w| loop_.s_ff(w).norm()), BLUE, false),
+                curve("1/|W1(jw)|", series(&|w| 1.0 / w1.mag(w)), ORANGE, true),
+            ],
+        },
+        Figure {
+            name: "complementary_sensitivity".into(),
+            title: "Complementary force sensitivity (Fig. 3)".into(),
+            y_label: "magnitude".into(),
+            log_y: true,
+            curves: vec![
+                curve("|T_ff(jw)|", series(&|w| loop_.t_ff(w).norm()), BLUE, false),
+                curve("1/|W2(jw)|", series(&|w| 1.0 / w2.mag(w)), ORANGE, true),
+            ],
+        },
+        Figure {
+            name: "compensator_magnitude".into(),
+            title: "Compensator magnitude (Fig. 4)".into(),
+            y_label: "|H(jw)|".into(),
+            log_y: true,
+            curves: vec![curve(h_label, series(&|w| h.mag(w)), GREEN, false)],
+        },
+        Figure {
+            name: "compensator_phase".into(),
+            title: "Compensator phase (Fig. 5)".into(),
+            y_label: "phase of H(jw), degrees".into(),
+            log_y: false,
+            curves: vec![curve(h_label, phase, GREEN, false)],
+        },
+    ]
+}
+
+fn draw_svg(fig: &Figure) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let pts = fig.curves.iter().flat_map(|c| c.points.iter());
+        let finite: Vec<(f64, f64)> = pts
+            .copied()
+            .filter(|(_, y)| y.is_finite() && (!fig.log_y || *y > 0.0))
+            .collect();
+        let (x0, x1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
+            (a.min(*x), b.max(*x))
+        });
+        let (mut y0, mut y1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (_, y)| {
+            (a.min(*y), b.max(*y))
+        });
+        if fig.log_y {
+            y0 = y0.max(y1 * 1e-8) / 1.5;
+            y1 *= 1.5;
+        } else {
+            let pad = ((y1 - y0) * 0.08).max(1.0);
+            y0 -= pad;
+            y1 += pad;
+        }
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(&fig.title, ("sans-serif", 24))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(72);
+        let style = |c: &Curve| ShapeStyle::from(&c.color).stroke_width(2);
+        macro_rules! finish {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_label_formatter(&|x| tick(*x))
+                    .y_label_formatter(&|y| {
+                        if fig.log_y {
+                            tick(*y)
+                        } else {
+                            format!("{y:.0}")
+                        }
+                    })
+                    .x_desc("frequency omega, rad/s")
+                    .y_desc(fig.y_label.as_str())
+                    .label_style(("sans-serif", 15))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                for c in &fig.curves {
+                    let data = c.points.iter().copied().filter(|(_, y)| y.is_finite());
+                    let s = style(c);
+                    if c.dashed {
+                        chart
+                            .draw_series(DashedLineSeries::new(data, 8, 5, s))
+                            .map_err(|e| e.to_string())?
+                            .label(c.label.as_str())
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], s));
+                    } else {
+                        chart
+                            .draw_series(LineSeries::new(data, s))
+                            .map_err(|e| e.to_string())?
+                            .label(c.label.as_str())
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], s));
+                    }
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 16))
+                    .position(SeriesLabelPosition::LowerRight)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }};
+        }
+        if fig.log_y {
+            finish!(builder
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(|e| e.to_string())?);
+        } else {
+            finish!(builder
+                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .map_err(|e| e.to_string())?);
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+/// Tick labels on log axes: `0.01`, `1`, `100`, `1e4`.
+fn tick(v: f64) -> String {
+    if (1e-2..1e4).contains(&v.abs()) {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.0e}")
+    }
+}
+
+static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+/// Renders SVG text to PNG bytes with the bundled font.
+pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
+    use resvg::{tiny_skia, usvg};
+    let mut opt = usvg::Options::default();
+    opt.fontdb_mut().load_font_data(FONT.to_vec());
+    opt.fontdb_mut().set_sans_serif_family("DejaVu Sans");
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| e.to_string())?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| "empty figure".to_string())?;
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| e.to_string())
+}
+
+/// Writes each figure as `NAME.svg` and `NAME.png` into `dir` (created if needed), each
+/// file written to a temporary name and renamed. Returns the paths written.
+pub fn write_figures(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut written = Vec::new();
+    for fig in figures {
+        let svg = draw_svg(fig)?;
+        let png = svg_to_png(&svg)?;
+        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
+            let path = dir.join(format!("{}.{ext}", fig.name));
+            crate::io::write_atomic(&path, bytes)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
