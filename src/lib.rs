@@ -6,6 +6,7 @@
 
 pub mod io;
 pub mod lti;
+pub mod model;
 pub mod plots;
 pub mod report;
 pub mod robust;

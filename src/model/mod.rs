@@ -1,0 +1,202 @@
+//! The arm as the controller knows it: a serial chain read from a URDF, with forward
+//! kinematics, the tool Jacobian and `Jdot qdot`, the mass matrix (CRBA) and the bias
+//! forces (RNEA).
+//!
+//! Frames follow rerun's naming: `world_from_body` maps body coordinates to world
+//! coordinates. Spatial vectors are Featherstone's, expressed in world axes at the world
+//! origin: motion `[angular; linear]`, force `[moment; force]`.
+
+mod crba;
+mod jacobian;
+mod kinematics;
+mod rnea;
+mod spatial;
+mod urdf;
+
+pub use kinematics::Frames;
+pub use urdf::ModelError;
+
+use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
+use serde::Serialize;
+
+/// What a movable joint does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum JointKind {
+    /// Rotation about the axis, in rad (URDF `revolute` and `continuous`).
+    Revolute,
+    /// Translation along the axis, in m.
+    Prismatic,
+}
+
+/// A collision primitive of a body, from the URDF's `<collision>` elements.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum Shape {
+    /// Full side lengths, m.
+    Box {
+        /// Side lengths along x, y, z.
+        size: [f64; 3],
+    },
+    /// A cylinder along the local z axis.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Length, m.
+        length: f64,
+    },
+    /// A capsule along the local z axis (length of the cylindrical part).
+    Capsule {
+        /// Radius, m.
+        radius: f64,
+        /// Length of the cylindrical part, m.
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+}
+
+/// A shape placed in a body frame, with the URDF link it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedShape {
+    /// The primitive.
+    pub shape: Shape,
+    /// Its pose in the body frame.
+    pub body_from_shape: Isometry3<f64>,
+    /// The URDF link that declared it.
+    pub link: String,
+}
+
+/// Mass properties of a rigid body in its own frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in the body frame, m.
+    pub com: Point3<f64>,
+    /// Rotational inertia about the centre of mass, body axes, kg m^2.
+    pub inertia: Matrix3<f64>,
+}
+
+impl Inertia {
+    /// No mass.
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            com: Point3::origin(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+
+    /// The sum of two mass distributions given in the same frame (parallel-axis theorem).
+    pub fn combine(&self, other: &Self) -> Self {
+        let mass = self.mass + other.mass;
+        if mass == 0.0 {
+            return Self::zero();
+        }
+        let com =
+            Point3::from((self.com.coords * self.mass + other.com.coords * other.mass) / mass);
+        let shift = |i: &Self| {
+            let d = i.com - com;
+            i.inertia + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * i.mass
+        };
+        Self {
+            mass,
+            com,
+            inertia: shift(self) + shift(other),
+        }
+    }
+
+    /// The same distribution expressed in another frame: `target_from_self`.
+    pub fn transformed(&self, target_from_self: &Isometry3<f64>) -> Self {
+        let r = target_from_self.rotation.to_rotation_matrix();
+        Self {
+            mass: self.mass,
+            com: target_from_self * self.com,
+            inertia: r.matrix() * self.inertia * r.matrix().transpose(),
+        }
+    }
+}
+
+/// A movable joint of the chain and the body it moves.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    /// URDF joint name.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// The joint frame at `q = 0` in the frame of the previous body of the chain (or the
+    /// base), with every fixed joint in between folded in.
+    pub parent_from_joint: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Position limits `(lower, upper)`, none for continuous joints.
+    pub limits: Option<(f64, f64)>,
+    /// Viscous damping from the URDF `<dynamics damping>`, N m s/rad or N s/m.
+    pub damping: f64,
+    /// The URDF link this joint moves (its frame is the body frame).
+    pub child_link: String,
+    /// Mass properties of the body, every link fixed to it included.
+    pub inertia: Inertia,
+    /// Collision shapes of the body.
+    pub shapes: Vec<PlacedShape>,
+}
+
+/// The tool frame: a link fixed to one body of the chain.
+#[derive(Clone, Debug)]
+pub struct ToolFrame {
+    /// URDF link name.
+    pub link: String,
+    /// Index of the joint whose body carries the tool (`None`: the base).
+    pub body: Option<usize>,
+    /// The tool frame in that body's frame.
+    pub body_from_tool: Isometry3<f64>,
+}
+
+/// A serial arm: a fixed base and movable joints in chain order.
+#[derive(Clone, Debug)]
+pub struct Arm {
+    /// URDF robot name.
+    pub name: String,
+    /// The root link.
+    pub base_link: String,
+    /// Collision shapes fixed to the base.
+    pub base_shapes: Vec<PlacedShape>,
+    /// Movable joints from base to tool.
+    pub joints: Vec<Joint>,
+    /// The tool frame.
+    pub tool: ToolFrame,
+    /// Gravity in world coordinates, m/s^2 (default `(0, 0, -9.81)`).
+    pub gravity: Vector3<f64>,
+    /// Every link of the URDF in file order with its mass, for reports.
+    pub links: Vec<(String, f64)>,
+}
+
+impl Arm {
+    /// Number of movable joints (the length of `q`).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Total mass of the moving bodies, kg.
+    pub fn moving_mass(&self) -> f64 {
+        self.joints.iter().map(|j| j.inertia.mass).sum()
+    }
+
+    /// Total mass of every link, base included, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.links.iter().map(|(_, m)| m).sum()
+    }
+
+    /// A copy whose link masses and inertias are scaled by `1 + error[i]` (a model error
+    /// under test: the controller's `M_hat`, `v_hat` against the true plant).
+    pub fn with_mass_errors(&self, errors: &[f64]) -> Self {
+        let mut arm = self.clone();
+        for (j, e) in arm.joints.iter_mut().zip(errors) {
+            j.inertia.mass *= 1.0 + e;
+            j.inertia.inertia *= 1.0 + e;
+        }
+        arm
+    }
+}

@@ -1,0 +1,299 @@
+//! The arm model against independent computations: textbook closed forms, finite
+//! differences, the RNEA/CRBA identity, and energy conservation.
+
+use nalgebra::{DVector, Vector3};
+use std::path::Path;
+use testbench::model::{Arm, ModelError};
+
+fn planar3() -> Arm {
+    Arm::from_urdf_file(Path::new("assets/planar3.urdf"), None).unwrap()
+}
+fn ur5e() -> Arm {
+    Arm::from_urdf_file(Path::new("assets/ur5e_like.urdf"), None).unwrap()
+}
+
+/// Deterministic pseudo-random numbers in [-1, 1] (no dependency needed for tests).
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+fn random_states(arm: &Arm, n: usize) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let mut seed = 42;
+    (0..n)
+        .map(|_| {
+            let mut v = || {
+                (0..arm.dof())
+                    .map(|_| 2.0 * lcg(&mut seed))
+                    .collect::<Vec<_>>()
+            };
+            (v(), v(), v())
+        })
+        .collect()
+}
+
+#[test]
+fn bundled_arms_load_with_their_tool_frames() {
+    let a = planar3();
+    assert_eq!(a.dof(), 3);
+    assert_eq!(a.tool.link, "ee");
+    assert!((a.moving_mass() - 6.0).abs() < 1e-12);
+    // start pose of the MuJoCo task: ee at (0.630779, 0, 0.404877)
+    let q = [-0.3, 1.2, std::f64::consts::FRAC_PI_2 - 0.9];
+    let p = a.frames(&q).world_from_tool.translation.vector;
+    assert!(
+        (p - Vector3::new(0.630779, 0.0, 0.404877)).norm() < 1e-6,
+        "{p}"
+    );
+    let u = ur5e();
+    assert_eq!(u.dof(), 6);
+    assert_eq!(u.tool.link, "tcp");
+    assert!((u.moving_mass() - 17.7).abs() < 1e-9);
+    // UR zero pose: the flange is at x = a2 + a3, y = -(d4 + d6 + probe), z = d1 - d5
+    let p = u.frames(&[0.0; 6]).world_from_tool.translation.vector;
+    let want = Vector3::new(-0.425 - 0.3922, -(0.1333 + 0.0996 + 0.05), 0.1625 - 0.0997);
+    assert!((p - want).norm() < 1e-9, "{p} vs {want}");
+}
+
+#[test]
+fn mass_matrix_is_symmetric_positive_definite() {
+    for arm in [planar3(), ur5e()] {
+        for (q, _, _) in random_states(&arm, 20) {
+            let m = arm.mass_matrix(&q);
+            assert!((&m - m.transpose()).abs().max() < 1e-14);
+            assert!(m.clone().cholesky().is_some(), "{m}");
+        }
+    }
+}
+
+#[test]
+fn rnea_equals_mass_matrix_times_qdd_plus_bias() {
+    for arm in [planar3(), ur5e()] {
+        for (q, qd, qdd) in random_states(&arm, 20) {
+            let lhs = arm.inverse_dynamics(&q, &qd, &qdd);
+            let rhs = arm.mass_matrix(&q) * DVector::from_column_slice(&qdd) + arm.bias(&q, &qd);
+            assert!((&lhs - &rhs).abs().max() < 1e-12 * lhs.abs().max().max(1.0));
+        }
+    }
+}
+
+#[test]
+fn jacobian_matches_finite_differences_of_forward_kinematics() {
+    for arm in [planar3(), ur5e()] {
+        for (q, _, _) in random_states(&arm, 10) {
+            let j = arm.jacobian(&q);
+            let h = 1e-6;
+            for i in 0..arm.dof() {
+                let mut qp = q.clone();
+                let mut qm = q.clone();
+                qp[i] += h;
+                qm[i] -= h;
+                let (tp, tm) = (
+                    arm.frames(&qp).world_from_tool,
+                    arm.frames(&qm).world_from_tool,
+                );
+                let lin = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
+                let ang = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+                for k in 0..3 {
+                    assert!((j[(k, i)] - lin[k]).abs() < 1e-8, "lin {k},{i}");
+                    assert!((j[(k + 3, i)] - ang[k]).abs() < 1e-8, "ang {k},{i}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn jdot_qdot_matches_finite_differences() {
+    for arm in [planar3(), ur5e()] {
+        for (q, qd, _) in random_states(&arm, 10) {
+            let h = 1e-6;
+            let step = |s: f64| {
+                q.iter()
+                    .zip(&qd)
+                    .map(|(a, b)| a + s * b)
+                    .collect::<Vec<_>>()
+            };
+            let qdv = DVector::from_column_slice(&qd);
+            let fd = (arm.jacobian(&step(h)) * &qdv - arm.jacobian(&step(-h)) * &qdv) / (2.0 * h);
+            let jd = arm.jacobian_dot_qdot(&q, &qd);
+            for k in 0..6 {
+                assert!(
+                    (fd[k] - jd[k]).abs() < 1e-6 * (1.0 + jd[k].abs()),
+                    "{k}: {} vs {}",
+                    fd[k],
+                    jd[k]
+                );
+            }
+        }
+    }
+}
+
+fn energy(arm: &Arm, q: &[f64], qd: &[f64]) -> f64 {
+    let qdv = DVector::from_column_slice(qd);
+    let kinetic = 0.5 * (qdv.transpose() * arm.mass_matrix(q) * &qdv)[0];
+    let frames = arm.frames(q);
+    let potential: f64 = arm
+        .joints
+        .iter()
+        .zip(&frames.world_from_body)
+        .map(|(j, pose)| -j.inertia.mass * arm.gravity.dot(&(pose * j.inertia.com).coords))
+        .sum();
+    kinetic + potential
+}
+
+#[test]
+fn free_swing_conserves_energy() {
+    for arm in [planar3(), ur5e()] {
+        let n = arm.dof();
+        let accel = |q: &[f64], qd: &[f64]| -> Vec<f64> {
+            let m = arm.mass_matrix(q);
+            let rhs = -arm.bias(q, qd);
+            m.lu().solve(&rhs).unwrap().iter().copied().collect()
+        };
+        let mut q: Vec<f64> = (0..n).map(|i| 0.3 + 0.2 * i as f64).collect();
+        let mut qd = vec![0.0; n];
+        let e0 = energy(&arm, &q, &qd);
+        let h = 1e-4;
+        for _ in 0..10_000 {
+            // classic RK4 on (q, qd)
+            let add = |a: &[f64], b: &[f64], s: f64| {
+                a.iter().zip(b).map(|(x, y)| x + s * y).collect::<Vec<_>>()
+            };
+            let k1q = qd.clone();
+            let k1v = accel(&q, &qd);
+            let k2q = add(&qd, &k1v, h / 2.0);
+            let k2v = accel(&add(&q, &k1q, h / 2.0), &k2q);
+            let k3q = add(&qd, &k2v, h / 2.0);
+            let k3v = accel(&add(&q, &k2q, h / 2.0), &k3q);
+            let k4q = add(&qd, &k3v, h);
+            let k4v = accel(&add(&q, &k3q, h), &k4q);
+            for i in 0..n {
+                q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
+                qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+            }
+        }
+        let e1 = energy(&arm, &q, &qd);
+        let scale = arm.moving_mass() * 9.81 * 1.0;
+        println!("{}: energy {e0} -> {e1}", arm.name);
+        assert!((e1 - e0).abs() < 1e-8 * scale, "{e0} vs {e1}");
+        assert!(qd.iter().any(|v| v.abs() > 0.5), "it did swing");
+    }
+}
+
+const TWO_LINK: &str = r#"<robot name="two">
+  <link name="base"/>
+  <joint name="a" type="continuous"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/></joint>
+  <link name="l1"><inertial><origin xyz="0.3 0 0"/><mass value="2.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.07"/></inertial></link>
+  <joint name="b" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="l2"><inertial><origin xyz="0.2 0 0"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial></link>
+</robot>"#;
+
+#[test]
+fn two_link_planar_arm_matches_the_textbook() {
+    // Arm in the x-y plane, joints about z, gravity along -y (rotate the base's gravity).
+    let mut arm = Arm::from_urdf_str(TWO_LINK, None, "two.urdf").unwrap();
+    arm.gravity = Vector3::new(0.0, -9.81, 0.0);
+    let (m1, m2, l1, lc1, lc2, i1, i2, g) = (2.0, 1.5, 0.5, 0.3, 0.2, 0.07, 0.04, 9.81);
+    let mut seed = 7;
+    for _ in 0..10 {
+        let q = [2.0 * lcg(&mut seed), 2.0 * lcg(&mut seed)];
+        let qd = [lcg(&mut seed), lcg(&mut seed)];
+        let (c2, s2) = (q[1].cos(), q[1].sin());
+        let m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i1 + i2;
+        let m12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
+        let m22 = m2 * lc2 * lc2 + i2;
+        let m = arm.mass_matrix(&q);
+        assert!(
+            (m[(0, 0)] - m11).abs() < 1e-12
+                && (m[(0, 1)] - m12).abs() < 1e-12
+                && (m[(1, 1)] - m22).abs() < 1e-12
+        );
+        let hh = -m2 * l1 * lc2 * s2;
+        let coriolis = [
+            hh * qd[1] * qd[1] + 2.0 * hh * qd[0] * qd[1],
+            -hh * qd[0] * qd[0],
+        ];
+        let gravity = [
+            (m1 * lc1 + m2 * l1) * g * q[0].cos() + m2 * lc2 * g * (q[0] + q[1]).cos(),
+            m2 * lc2 * g * (q[0] + q[1]).cos(),
+        ];
+        let v = arm.bias(&q, &qd);
+        for i in 0..2 {
+            assert!(
+                (v[i] - coriolis[i] - gravity[i]).abs() < 1e-12,
+                "{i}: {} vs {}",
+                v[i],
+                coriolis[i] + gravity[i]
+            );
+        }
+    }
+}
+
+fn err(urdf: &str, tool: Option<&str>) -> String {
+    match Arm::from_urdf_str(urdf, tool, "x.urdf") {
+        Err(ModelError::Unsupported { message, .. }) | Err(ModelError::Read { message, .. }) => {
+            message
+        }
+        Ok(_) => panic!("accepted: {urdf}"),
+    }
+}
+
+#[test]
+fn unsupported_urdfs_are_named_errors() {
+    let floating = TWO_LINK.replace(
+        r#"name="a" type="continuous""#,
+        r#"name="a" type="floating""#,
+    );
+    assert!(err(&floating, None).contains("joint 'a'"));
+    let mimic = TWO_LINK.replace(
+        r#"<axis xyz="0 0 1"/><limit"#,
+        r#"<axis xyz="0 0 1"/><mimic joint="a"/><limit"#,
+    );
+    assert!(err(&mimic, None).contains("mimic"));
+    let massless = TWO_LINK.replace(r#"<mass value="1.5"/>"#, r#"<mass value="0"/>"#);
+    assert!(
+        err(&massless, None).contains("joint 'b'"),
+        "{}",
+        err(&massless, None)
+    );
+    let loop_ = TWO_LINK.replace(
+        "</robot>",
+        r#"<joint name="c" type="fixed"><parent link="base"/><child link="l2"/></joint></robot>"#,
+    );
+    assert!(err(&loop_, None).contains("closed kinematic loops"));
+    assert!(err(TWO_LINK, Some("hand")).contains("no link named 'hand'"));
+    let branch = TWO_LINK.replace(
+        "</robot>",
+        r#"<link name="l3"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+           <joint name="d" type="revolute"><parent link="l1"/><child link="l3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
+    );
+    assert!(err(&branch, None).contains("several children"));
+    assert!(err(&branch, Some("l2")).contains("joint 'd'"));
+    assert!(err("<robot", None).contains("not a valid URDF"));
+}
+
+#[test]
+fn fixed_frames_and_sensor_links_are_folded_into_their_body() {
+    let with_frames = TWO_LINK.replace(
+        "</robot>",
+        r#"<joint name="f" type="fixed"><parent link="l2"/><child link="flange"/><origin xyz="0.4 0 0" rpy="0 0 1.0"/></joint>
+           <link name="flange"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+           <joint name="t" type="fixed"><parent link="flange"/><child link="tip"/><origin xyz="0.05 0 0"/></joint>
+           <link name="tip"/></robot>"#,
+    );
+    let arm = Arm::from_urdf_str(&with_frames, None, "x.urdf").unwrap();
+    assert_eq!(arm.dof(), 2);
+    assert_eq!(arm.tool.link, "tip");
+    assert!((arm.joints[1].inertia.mass - 2.0).abs() < 1e-12);
+    // the tip is 0.4 along l2's x, then 0.05 along the flange's x (turned by 1 rad)
+    let p = arm.frames(&[0.0, 0.0]).world_from_tool.translation.vector;
+    let want = Vector3::new(0.5 + 0.4 + 0.05 * 1f64.cos(), 0.05 * 1f64.sin(), 0.0);
+    assert!((p - want).norm() < 1e-12);
+}
