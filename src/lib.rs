@@ -4,9 +4,11 @@
 //! synthesis of the force compensator `H(s)` by the modified problem of section 5.
 #![warn(missing_docs)]
 
+pub mod arm_report;
 pub mod io;
 pub mod lti;
 pub mod model;
 pub mod plots;
 pub mod report;
 pub mod robust;
+pub mod sim;

@@ -25,6 +25,26 @@ enum Command {
     Design(DesignArgs),
     /// Analyse a given force compensator H(s) in the nominal loop.
     Analyze(AnalyzeArgs),
+    /// Load a URDF and print its chain, tool pose, Jacobian, mass matrix and bias forces.
+    Arm(ArmArgs),
+}
+
+#[derive(Args)]
+struct ArmArgs {
+    /// The URDF file.
+    urdf: PathBuf,
+    /// The tool link (default: the last link of the chain).
+    #[arg(long)]
+    tool: Option<String>,
+    /// Joint positions, one per movable joint in URDF order (rad or m); default zeros.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    q: Option<Vec<f64>>,
+    /// Joint velocities, same order; default zeros.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    qd: Option<Vec<f64>>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
 }
 
 #[derive(Args)]
@@ -200,11 +220,44 @@ fn analyze(args: &AnalyzeArgs) -> Result<u8, Failure> {
     Ok(verdict(&a))
 }
 
+fn arm(args: &ArmArgs) -> Result<u8, Failure> {
+    let arm = testbench::model::Arm::from_urdf_file(&args.urdf, args.tool.as_deref())
+        .map_err(|e| bad_input(e.to_string()))?;
+    let n = arm.dof();
+    let vector = |name: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>, Failure> {
+        match v {
+            None => Ok(vec![0.0; n]),
+            Some(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v.clone()),
+            Some(v) => Err(bad_input(format!(
+                "--{name}: expected {n} finite numbers (one per movable joint: {}), got {}",
+                arm.joints
+                    .iter()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                v.len()
+            ))),
+        }
+    };
+    let q = vector("q", &args.q)?;
+    let qd = vector("qd", &args.qd)?;
+    match args.format {
+        Format::Text => print!("{}", testbench::arm_report::arm_text(&arm, &q, &qd)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&testbench::arm_report::arm_json(&arm, &q, &qd))
+                .unwrap_or_default()
+        ),
+    }
+    Ok(0)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Design(a) => design(a),
         Command::Analyze(a) => analyze(a),
+        Command::Arm(a) => arm(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -1,0 +1,9 @@
+//! The plant, in Rapier (f64): the arm from the same URDF as the model, pressing on a
+//! contact body whose spring-damper is the environment `E(s)` of eq 6, with a force sensor.
+
+mod convert;
+mod plant;
+mod sensor;
+
+pub use plant::{ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
+pub use sensor::{ForceSensor, SensorSpec};

@@ -1,0 +1,555 @@
+//! The Rapier world: the arm as a multibody with the URDF's mass properties, a contact
+//! body on a prismatic joint held by the environment's spring-damper, and the force sensor.
+
+use super::convert::{
+    point_to_rapier, pose_from_rapier, pose_to_rapier, vec_from_rapier, vec_to_rapier,
+};
+use super::sensor::{ForceSensor, SensorSpec};
+use crate::model::{Arm, JointKind, Shape};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3, Vector6};
+use rapier3d_f64::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The contact body: a box of mass `mass` on a prismatic joint along `normal`, held at its
+/// rest position by the spring-damper `stiffness`, `damping` (the environment
+/// `E(s) = M_E s^2 + C_E s + K_E` of eq 6).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactBodySpec {
+    /// `M_E`, kg (must be positive: the paper's massless stiffness is the limit of a light
+    /// body).
+    pub mass: f64,
+    /// `C_E`, N s/m.
+    pub damping: f64,
+    /// `K_E`, N/m.
+    pub stiffness: f64,
+    /// A point of the undeformed contact surface `x_0`, world, m.
+    pub surface_point: [f64; 3],
+    /// Outward unit normal of the surface (from the environment towards the robot).
+    pub normal: [f64; 3],
+    /// Half extents of the box (along the surface's two tangents, then the normal), m.
+    pub half_extents: [f64; 3],
+    /// Coulomb friction coefficient between tool and surface.
+    pub friction: f64,
+}
+
+/// Settings of the physics.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhysicsSpec {
+    /// Physics time step, s.
+    pub dt: f64,
+    /// Rapier solver iterations (each one a substep). One keeps the environment's
+    /// spring-damper, applied once per step, exactly symplectic Euler; more substeps
+    /// integrate that held force differently and lose damping (docs/plant.md).
+    pub solver_iterations: usize,
+    /// Natural frequency of Rapier's contact constraint softness, Hz (Rapier's default,
+    /// 30 Hz, is softer than stiff environments).
+    pub contact_frequency: f64,
+}
+
+impl Default for PhysicsSpec {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            solver_iterations: 1,
+            contact_frequency: 1000.0,
+        }
+    }
+}
+
+/// What the robot's sensors report after a step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurement {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Joint positions, chain order.
+    pub q: Vec<f64>,
+    /// Joint velocities.
+    pub qd: Vec<f64>,
+    /// Pose of the tool frame.
+    pub world_from_tool: Isometry3<f64>,
+    /// Twist of the tool frame: linear velocity of its origin, then angular velocity, world.
+    pub tool_twist: Vector6<f64>,
+    /// The contact wrench the robot applies to the environment, world axes, moment about
+    /// the tool origin: force then moment (true values).
+    pub wrench_in_world: Vector6<f64>,
+    /// The same wrench in tool axes.
+    pub wrench_in_tool: Vector6<f64>,
+    /// The force sensor's reading of the force along the inward normal (what the
+    /// controller uses as `f_s`), N.
+    pub sensed_force: f64,
+    /// The true force along the inward normal, N (positive pushing into the environment).
+    pub normal_force: f64,
+    /// Whether the tool touches the contact body.
+    pub in_contact: bool,
+    /// The contact point, world, when in contact.
+    pub contact_point: Option<Point3<f64>>,
+    /// Displacement of the contact body from rest along the inward normal, m.
+    pub body_displacement: f64,
+    /// Its velocity along the inward normal, m/s.
+    pub body_velocity: f64,
+}
+
+/// Why a world cannot be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// A parameter is out of range.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// The plant: one Rapier world for one case.
+pub struct Plant {
+    world: PhysicsWorld,
+    arm: Arm,
+    links: Vec<RigidBodyHandle>,
+    tool_colliders: Vec<ColliderHandle>,
+    body: RigidBodyHandle,
+    body_collider: ColliderHandle,
+    rest: Vector3<f64>,
+    inward: Vector3<f64>,
+    spec: ContactBodySpec,
+    sensor: ForceSensor,
+    time: f64,
+    last: Option<Measurement>,
+}
+
+fn collider_for(shape: &Shape) -> ColliderBuilder {
+    match *shape {
+        Shape::Box { size } => ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+        Shape::Sphere { radius } => ColliderBuilder::ball(radius),
+        Shape::Capsule { radius, length } => ColliderBuilder::capsule_z(length / 2.0, radius),
+        // parry's cylinders run along y, URDF's along z
+        Shape::Cylinder { radius, length } => ColliderBuilder::cylinder(length / 2.0, radius)
+            .position(pose_to_rapier(&Isometry3::from_parts(
+                nalgebra::Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+            ))),
+    }
+}
+
+/// A rotation taking `from` onto `to` (both unit).
+fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(from, to).unwrap_or_else(|| {
+        // opposite vectors: half a turn about any perpendicular axis
+        let perp = if from.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        UnitQuaternion::from_axis_angle(
+            &Unit::new_normalize(from.cross(&perp)),
+            std::f64::consts::PI,
+        )
+    })
+}
+
+const TOOL: Group = Group::GROUP_1;
+const ENVIRONMENT: Group = Group::GROUP_2;
+
+impl Plant {
+    /// Builds the world with the arm at rest at `q0`.
+    pub fn new(
+        arm: &Arm,
+        q0: &[f64],
+        contact: &ContactBodySpec,
+        physics: &PhysicsSpec,
+        sensor: SensorSpec,
+        seed: u64,
+    ) -> Result<Self, SimError> {
+        validate(arm, q0, contact, physics)?;
+        let mut world = PhysicsWorld::new();
+        world.gravity = vec_to_rapier(&arm.gravity);
+        let p = &mut world.integration_parameters;
+        p.dt = physics.dt;
+        p.num_solver_iterations = physics.solver_iterations;
+        p.contact_softness.natural_frequency = physics.contact_frequency;
+        p.contact_softness.damping_ratio = 1.0;
+        // recycled contacts keep stale lever arms and bias the force (notes-on-rapier.md)
+        p.contact_recycling = false;
+
+        // the arm: fixed base, then one dynamic body per movable joint
+        let base = world.insert_body(RigidBodyBuilder::fixed());
+        let mut links = Vec::with_capacity(arm.dof());
+        let mut tool_colliders = Vec::new();
+        let frames = arm.frames(&vec![0.0; arm.dof()]);
+        let mut parent = base;
+        for (i, j) in arm.joints.iter().enumerate() {
+            let m = &j.inertia;
+            let props = MassProperties::with_inertia_matrix(
+                point_to_rapier(&m.com),
+                m.mass,
+                rapier3d_f64::math::Matrix::from_cols_array(&{
+                    let t = m.inertia.transpose();
+                    let mut a = [0.0; 9];
+                    a.copy_from_slice(t.as_slice());
+                    a
+                }),
+            );
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(pose_to_rapier(&frames.world_from_body[i]))
+                .additional_mass_properties(props)
+                .can_sleep(false);
+            let handle = world.insert_body(rb);
+            if arm.tool.body == Some(i) {
+                for s in j.shapes.iter().filter(|s| s.link == arm.tool.link) {
+                    let c = collider_for(&s.shape)
+                        .density(0.0)
+                        .friction(contact.friction)
+                        .collision_groups(InteractionGroups::new(
+                            TOOL,
+                            ENVIRONMENT,
+                            InteractionTestMode::And,
+                        ));
+                    let mut c = c.build();
+                    let rel = pose_from_rapier(c.position_wrt_parent().unwrap_or(&Pose::IDENTITY));
+                    c.set_position_wrt_parent(pose_to_rapier(&(s.body_from_shape * rel)));
+                    tool_colliders.push(world.insert_collider(c, Some(handle)));
+                }
+            }
+            // joint frames: rotate Rapier's free x axis onto the URDF axis
+            let align = rotation_between(&Vector3::x(), &j.axis);
+            let frame1 = j.parent_from_joint
+                * Isometry3::from_parts(nalgebra::Translation3::identity(), align);
+            let frame2 = Isometry3::from_parts(nalgebra::Translation3::identity(), align);
+            let (mask, axis) = match j.kind {
+                JointKind::Revolute => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
+                JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
+            };
+            let mut joint = GenericJointBuilder::new(mask)
+                .local_frame1(pose_to_rapier(&frame1))
+                .local_frame2(pose_to_rapier(&frame2))
+                .contacts_enabled(false);
+            if let Some((lo, hi)) = j.limits {
+                joint = joint.limits(axis, [lo, hi]);
+            }
+            world
+                .multibody_joints
+                .insert(parent, handle, joint.build(), true)
+                .ok_or_else(|| {
+                    SimError::Invalid(format!("joint '{}' could not be built", j.name))
+                })?;
+            links.push(handle);
+            parent = handle;
+        }
+        if tool_colliders.is_empty() {
+            return Err(SimError::Invalid(format!(
+                "the tool link '{}' has no collision shape: the contact needs one",
+                arm.tool.link
+            )));
+        }
+        {
+            let (mb, _) = world
+                .multibody_joints
+                .get_mut(MultibodyJointHandle(links[0].0))
+                .ok_or_else(|| SimError::Invalid("the arm has no multibody".into()))?;
+            // the root is a free joint until the first forward kinematics (notes-on-rapier.md)
+            mb.forward_kinematics(&world.bodies, true);
+            mb.apply_displacements(q0);
+            mb.forward_kinematics(&world.bodies, true);
+            mb.update_rigid_bodies(&mut world.bodies, true);
+            // Rapier gives multibody dofs a default damping of 0.1; use the URDF's
+            for (d, j) in mb.damping_mut().iter_mut().zip(&arm.joints) {
+                *d = j.damping;
+            }
+        }
+
+        // the contact body: box with local z along the outward normal
+        let normal = Vector3::from(contact.normal).normalize();
+        let rotation = rotation_between(&Vector3::z(), &normal);
+        let surface = Vector3::from(contact.surface_point);
+        let [hx, hy, hz] = contact.half_extents;
+        let rest = surface - normal * hz;
+        let body_pose = Isometry3::from_parts(rest.into(), rotation);
+        let ground = world.insert_body(RigidBodyBuilder::fixed().pose(pose_to_rapier(&body_pose)));
+        let box_inertia = Vector3::new(
+            contact.mass * (hy * hy + hz * hz) / 3.0,
+            contact.mass * (hx * hx + hz * hz) / 3.0,
+            contact.mass * (hx * hx + hy * hy) / 3.0,
+        );
+        let body = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(pose_to_rapier(&body_pose))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    contact.mass,
+                    vec_to_rapier(&box_inertia),
+                ))
+                .gravity_scale(0.0)
+                .can_sleep(false),
+        );
+        let body_collider = world.insert_collider(
+            ColliderBuilder::cuboid(hx, hy, hz)
+                .density(0.0)
+                .friction(contact.friction)
+                .collision_groups(InteractionGroups::new(
+                    ENVIRONMENT,
+                    TOOL,
+                    InteractionTestMode::And,
+                ))
+                .build(),
+            Some(body),
+        );
+        let slide = PrismaticJointBuilder::new(Vector::Z).contacts_enabled(false);
+        world.insert_impulse_joint(ground, body, slide);
+
+        Ok(Self {
+            world,
+            arm: arm.clone(),
+            links,
+            tool_colliders,
+            body,
+            body_collider,
+            rest,
+            inward: -normal,
+            spec: *contact,
+            sensor: ForceSensor::new(sensor, physics.dt, seed),
+            time: 0.0,
+            last: None,
+        })
+    }
+
+    /// The physics time step.
+    pub fn dt(&self) -> f64 {
+        self.world.integration_parameters.dt
+    }
+
+    /// The inward unit normal of the contact surface (the force axis, world).
+    pub fn force_axis(&self) -> Vector3<f64> {
+        self.inward
+    }
+
+    /// The measurement of the current state (before any step: contact-free, at rest).
+    pub fn measure(&mut self) -> Measurement {
+        if let Some(m) = &self.last {
+            return m.clone();
+        }
+        let m = self.read();
+        self.last = Some(m.clone());
+        m
+    }
+
+    /// Advances the world by one time step with joint torques `tau` (N m, or N for
+    /// prismatic joints) and returns the measurement after it.
+    pub fn step(&mut self, tau: &[f64]) -> Measurement {
+        assert_eq!(tau.len(), self.arm.dof(), "one torque per joint");
+        let q = self.joint_positions();
+        let frames = self.arm.frames(&q);
+        for (i, j) in self.arm.joints.iter().enumerate() {
+            // the joint frame's axis in world coordinates
+            let world_from_joint = if i == 0 {
+                j.parent_from_joint
+            } else {
+                frames.world_from_body[i - 1] * j.parent_from_joint
+            };
+            let axis = world_from_joint.rotation * j.axis.into_inner();
+            let origin = world_from_joint.translation.vector;
+            let (child, parent) = (self.links[i], (i > 0).then(|| self.links[i - 1]));
+            let apply = |rb: &mut RigidBody, sign: f64| match j.kind {
+                JointKind::Revolute => rb.add_torque(vec_to_rapier(&(axis * tau[i] * sign)), true),
+                JointKind::Prismatic => rb.add_force_at_point(
+                    vec_to_rapier(&(axis * tau[i] * sign)),
+                    vec_to_rapier(&origin),
+                    true,
+                ),
+            };
+            apply(&mut self.world.bodies[child], 1.0);
+            if let Some(p) = parent {
+                apply(&mut self.world.bodies[p], -1.0);
+            }
+        }
+        // the environment's spring-damper, applied as a force (explicit in the state at the
+        // start of the step: exact statics, and no numerical damping; see docs/plant.md)
+        let (d, v) = self.body_state();
+        let f = -self.spec.stiffness * d - self.spec.damping * v;
+        let outward = -self.inward;
+        {
+            let rb = &mut self.world.bodies[self.body];
+            rb.reset_forces(true);
+            rb.add_force(vec_to_rapier(&(outward * -f)), true);
+        }
+        self.world.step();
+        for &h in &self.links {
+            let rb = &mut self.world.bodies[h];
+            rb.reset_torques(true);
+            rb.reset_forces(true);
+        }
+        self.time += self.dt();
+        let m = self.read();
+        self.last = Some(m.clone());
+        m
+    }
+
+    /// Moves the contact body to displacement `d` (m, along the inward normal) and velocity
+    /// `v` (m/s): an environment that starts deflected.
+    pub fn set_body_state(&mut self, d: f64, v: f64) {
+        let rb = &mut self.world.bodies[self.body];
+        let mut pose = *rb.position();
+        pose.translation = vec_to_rapier(&(self.rest + self.inward * d));
+        rb.set_position(pose, true);
+        rb.set_linvel(vec_to_rapier(&(self.inward * v)), true);
+        self.last = None;
+    }
+
+    /// Displacement and velocity of the contact body along the inward normal.
+    fn body_state(&self) -> (f64, f64) {
+        let rb = &self.world.bodies[self.body];
+        let p = vec_from_rapier(rb.translation());
+        let v = vec_from_rapier(rb.linvel());
+        ((p - self.rest).dot(&self.inward), v.dot(&self.inward))
+    }
+
+    fn joint_positions(&self) -> Vec<f64> {
+        let (mb, _) = self.multibody();
+        (1..mb.num_links())
+            .zip(&self.arm.joints)
+            .map(|(k, j)| {
+                let c = mb.link(k).map(|l| l.joint().coords()).unwrap_or([0.0; 6]);
+                match j.kind {
+                    JointKind::Revolute => c[3],
+                    JointKind::Prismatic => c[0],
+                }
+            })
+            .collect()
+    }
+
+    fn multibody(&self) -> (&Multibody, usize) {
+        // every link of the arm is in the multibody whose root is the base
+        self.world
+            .multibody_joints
+            .get(MultibodyJointHandle(self.links[0].0))
+            .expect("the arm's multibody exists for the plant's lifetime")
+    }
+
+    fn read(&mut self) -> Measurement {
+        let q = self.joint_positions();
+        let (mb, _) = self.multibody();
+        let qd: Vec<f64> = mb.generalized_velocity().iter().copied().collect();
+        let carrier = self.arm.tool.body.map(|b| self.links[b]);
+        let (world_from_tool, tool_twist) = match carrier {
+            Some(h) => {
+                let rb = &self.world.bodies[h];
+                let world_from_body = pose_from_rapier(rb.position());
+                let world_from_tool = world_from_body * self.arm.tool.body_from_tool;
+                let com = vec_from_rapier(rb.center_of_mass());
+                let w = vec_from_rapier(rb.angvel());
+                let v = vec_from_rapier(rb.linvel())
+                    + w.cross(&(world_from_tool.translation.vector - com));
+                (world_from_tool, Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z))
+            }
+            None => (self.arm.tool.body_from_tool, Vector6::zeros()),
+        };
+        let dt = self.dt();
+        let mut force_on_body = Vector3::zeros();
+        let mut contact_point = None;
+        let mut in_contact = false;
+        for &tc in &self.tool_colliders {
+            if let Some(pair) = self.world.narrow_phase.contact_pair(tc, self.body_collider) {
+                if !pair.has_any_active_contact() {
+                    continue;
+                }
+                in_contact = true;
+                // the impulse pushes the colliders apart along the manifold normal, which
+                // points from collider1 to collider2
+                let impulse = vec_from_rapier(pair.total_impulse());
+                let sign = if pair.collider1 == tc { 1.0 } else { -1.0 };
+                force_on_body += impulse * sign / dt;
+                if let Some(m) = pair.manifolds().iter().find(|m| !m.points.is_empty()) {
+                    let c1 = &self.world.colliders[pair.collider1];
+                    let p = pose_from_rapier(c1.position())
+                        * Point3::from(vec_from_rapier(m.points[0].local_p1));
+                    contact_point = Some(p);
+                }
+            }
+        }
+        let tool_origin = world_from_tool.translation.vector;
+        let moment = contact_point.map_or(Vector3::zeros(), |p| {
+            (p.coords - tool_origin).cross(&force_on_body)
+        });
+        let wrench_in_world = Vector6::new(
+            force_on_body.x,
+            force_on_body.y,
+            force_on_body.z,
+            moment.x,
+            moment.y,
+            moment.z,
+        );
+        let r_inv = world_from_tool.rotation.inverse();
+        let (f_t, m_t) = (r_inv * force_on_body, r_inv * moment);
+        let normal_force = force_on_body.dot(&self.inward);
+        let (d, v) = self.body_state();
+        Measurement {
+            time: self.time,
+            q,
+            qd,
+            world_from_tool,
+            tool_twist,
+            wrench_in_world,
+            wrench_in_tool: Vector6::new(f_t.x, f_t.y, f_t.z, m_t.x, m_t.y, m_t.z),
+            sensed_force: self.sensor.read(normal_force),
+            normal_force,
+            in_contact,
+            contact_point,
+            body_displacement: d,
+            body_velocity: v,
+        }
+    }
+}
+
+fn validate(arm: &Arm, q0: &[f64], c: &ContactBodySpec, p: &PhysicsSpec) -> Result<(), SimError> {
+    let bad = |m: String| Err(SimError::Invalid(m));
+    if q0.len() != arm.dof() {
+        return bad(format!(
+            "q0 has {} values, the arm has {} joints",
+            q0.len(),
+            arm.dof()
+        ));
+    }
+    if !(p.dt.is_finite() && p.dt > 0.0) {
+        return bad(format!("dt must be positive, found {}", p.dt));
+    }
+    if p.solver_iterations == 0 {
+        return bad("solver_iterations must be at least 1".into());
+    }
+    for (name, v, positive) in [
+        ("mass", c.mass, true),
+        ("stiffness", c.stiffness, true),
+        ("damping", c.damping, false),
+        ("friction", c.friction, false),
+    ] {
+        if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
+            return bad(format!(
+                "contact body {name} must be {}, found {v}",
+                if positive { "positive" } else { ">= 0" }
+            ));
+        }
+    }
+    if Vector3::from(c.normal).norm() < 1e-9 {
+        return bad("the contact normal must be a nonzero vector".into());
+    }
+    // the spring-damper is explicit (symplectic Euler): its update x+ = x + h v+,
+    // v+ = v - h (K x + C v)/M is stable only when K h^2/M < 4 - 2 C h/M
+    let (kh, ch) = (
+        c.stiffness * p.dt * p.dt / c.mass,
+        c.damping * p.dt / c.mass,
+    );
+    if ch >= 2.0 || kh >= 4.0 - 2.0 * ch {
+        return bad(format!(
+            "the physics time step {} s is too large for the contact body (K = {} N/m, C = {} N s/m, M = {} kg): \
+             its spring-damper would be unstable; use dt below {:.3e} s (omega_n dt <= 0.15 keeps it within 1%)",
+            p.dt,
+            c.stiffness,
+            c.damping,
+            c.mass,
+            0.15 / (c.stiffness / c.mass).sqrt()
+        ));
+    }
+    if c.half_extents.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+        return bad(format!(
+            "the contact body's half extents must be positive, found {:?}",
+            c.half_extents
+        ));
+    }
+    Ok(())
+}

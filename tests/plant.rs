@@ -1,0 +1,312 @@
+//! The plant is what the paper assumes: static contact, the environment's own dynamics,
+//! agreement of the Rapier multibody with the model, determinism. Margins are printed
+//! (`cargo test --test plant -- --nocapture`).
+
+use nalgebra::{DVector, Vector3};
+use std::path::Path;
+use testbench::model::Arm;
+use testbench::sim::{ContactBodySpec, PhysicsSpec, Plant, SensorSpec};
+
+fn planar3() -> Arm {
+    Arm::from_urdf_file(Path::new("assets/planar3.urdf"), None).unwrap()
+}
+fn ur5e() -> Arm {
+    Arm::from_urdf_file(Path::new("assets/ur5e_like.urdf"), None).unwrap()
+}
+
+/// q0 of the MuJoCo comparison task: link 3 points straight down, ee at (0.630779, 0, 0.404877).
+const Q0: [f64; 3] = [-0.3, 1.2, std::f64::consts::FRAC_PI_2 - 0.9];
+
+fn body_below_tool(arm: &Arm, q0: &[f64], k: f64, c: f64, gap: f64) -> ContactBodySpec {
+    let p = arm.frames(q0).world_from_tool.translation.vector;
+    ContactBodySpec {
+        mass: 0.5,
+        damping: c,
+        stiffness: k,
+        surface_point: [p.x, p.y, p.z - 0.02 - gap],
+        normal: [0.0, 0.0, 1.0],
+        half_extents: [0.05, 0.05, 0.02],
+        friction: 0.0,
+    }
+}
+
+/// Presses down with `force` along -z while holding x and the tool's pitch with a PD;
+/// gravity compensation from the model. Returns the last measurement.
+fn press(k: f64, force: f64, seconds: f64, dt: f64) -> testbench::sim::Measurement {
+    let arm = planar3();
+    let c = 2.0 * 0.7 * (k * 0.5f64).sqrt();
+    let spec = body_below_tool(&arm, &Q0, k, c, 0.001);
+    let physics = PhysicsSpec {
+        dt,
+        ..PhysicsSpec::default()
+    };
+    let mut plant = Plant::new(&arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
+    let x_target = arm.frames(&Q0).world_from_tool.translation.x;
+    let mut m = plant.measure();
+    for _ in 0..(seconds / plant.dt()) as usize {
+        let j = arm.jacobian(&m.q);
+        let pos = m.world_from_tool.translation.vector;
+        let pitch_rate = m.tool_twist[4];
+        let (rot_axis, rot_angle) = m
+            .world_from_tool
+            .rotation
+            .axis_angle()
+            .map_or((Vector3::y(), 0.0), |(a, t)| (a.into_inner(), t));
+        let pitch = (rot_axis * rot_angle).y - std::f64::consts::FRAC_PI_2;
+        let wrench = DVector::from_column_slice(&[
+            400.0 * (x_target - pos.x) - 40.0 * m.tool_twist[0],
+            0.0,
+            -force - 20.0 * m.tool_twist[2],
+            0.0,
+            -40.0 * pitch - 4.0 * pitch_rate,
+            0.0,
+        ]);
+        let tau = arm.gravity_torques(&m.q) + j.transpose() * wrench;
+        m = plant.step(tau.as_slice());
+    }
+    m
+}
+
+#[test]
+fn static_contact_force_and_deflection_equal_the_push() {
+    let force = 10.0;
+    // the explicit spring needs omega_n dt well below 2: 0.25 ms for 1e6 N/m on 0.5 kg
+    for (k, dt) in [(1e3, 1e-3), (1e4, 1e-3), (1e5, 1e-3), (1e6, 2.5e-4)] {
+        let m = press(k, force, 3.0, dt);
+        let deflection_err = (m.body_displacement - force / k) / (force / k);
+        let force_err = (m.normal_force - force) / force;
+        let sensed_err = (m.sensed_force - force) / force;
+        println!(
+            "K = {k:e}, dt = {dt:e}: deflection {:.6e} m (F/K {:.6e}, {:+.2e}), force {:.6} N ({:+.2e}), sensed {:+.2e}",
+            m.body_displacement,
+            force / k,
+            deflection_err,
+            m.normal_force,
+            force_err,
+            sensed_err
+        );
+        assert!(m.in_contact);
+        assert!(
+            deflection_err.abs() < 5e-3,
+            "deflection off by {deflection_err:e}"
+        );
+        assert!(force_err.abs() < 5e-3, "force off by {force_err:e}");
+        assert!(sensed_err.abs() < 5e-3);
+        // the wrench is a push along -z on the environment (it is the force on the body)
+        assert!(m.wrench_in_world[2] < 0.0 && (m.wrench_in_world[2] + m.normal_force).abs() < 1e-9);
+    }
+}
+
+/// Damped frequency and damping ratio from a free decay: zero crossings and the
+/// logarithmic decrement of successive peaks.
+fn fit_decay(x: &[f64], dt: f64) -> (f64, f64) {
+    let crossings: Vec<f64> = x
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[0] > 0.0 && w[1] <= 0.0)
+        .map(|(i, w)| (i as f64 + w[0] / (w[0] - w[1])) * dt)
+        .collect();
+    let n = crossings.len().min(6);
+    let period = (crossings[n - 1] - crossings[0]) / (n - 1) as f64;
+    let peaks: Vec<f64> = x
+        .windows(3)
+        .filter(|w| w[1] > w[0] && w[1] >= w[2] && w[1] > 0.0)
+        .map(|w| w[1])
+        .collect();
+    let cycles = (peaks.len() - 1).min(4);
+    let delta = (peaks[0] / peaks[cycles]).ln() / cycles as f64;
+    let zeta = delta / (4.0 * std::f64::consts::PI.powi(2) + delta * delta).sqrt();
+    (2.0 * std::f64::consts::PI / period, zeta)
+}
+
+#[test]
+fn contact_body_oscillates_at_its_natural_frequency_and_damping() {
+    let arm = planar3();
+    // time steps with omega_n dt <= 0.15; docs/plant.md gives the error at larger steps
+    for (k, c, mass, dt) in [
+        (1e5, 50.0, 0.5, 2.5e-4),
+        (1e4, 10.0, 0.5, 1e-3),
+        (1e3, 3.0, 0.5, 1e-3),
+        (1e6, 100.0, 2.0, 1e-4),
+    ] {
+        let mut spec = body_below_tool(&arm, &Q0, k, c, 0.2);
+        spec.mass = mass;
+        let physics = PhysicsSpec {
+            dt,
+            ..PhysicsSpec::default()
+        };
+        let mut plant = Plant::new(&arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
+        plant.set_body_state(1e-3, 0.0);
+        let g = arm.gravity_torques(&Q0);
+        let wn = (k / mass).sqrt();
+        let zeta = c / (2.0 * (k * mass).sqrt());
+        let wd = wn * (1.0 - zeta * zeta).sqrt();
+        let steps = (8.0 * 2.0 * std::f64::consts::PI / wd / dt) as usize;
+        let x: Vec<f64> = (0..steps)
+            .map(|_| plant.step(g.as_slice()).body_displacement)
+            .collect();
+        let (w_fit, z_fit) = fit_decay(&x, dt);
+        let (ew, ez) = (w_fit / wd - 1.0, z_fit / zeta - 1.0);
+        println!("K {k:e} C {c} M {mass} dt {dt:e} (wn dt {:.3}): omega_d {w_fit:.3} vs {wd:.3} ({ew:+.2e}), zeta {z_fit:.5} vs {zeta:.5} ({ez:+.2e})", wn * dt);
+        assert!(ew.abs() < 0.02 && ez.abs() < 0.02);
+    }
+}
+
+/// Computed torque from the model, no contact: Rapier's joint accelerations equal the
+/// commanded ones.
+fn model_and_plant_agree(arm: &Arm, q0: &[f64]) {
+    let far = ContactBodySpec {
+        mass: 1.0,
+        damping: 0.0,
+        stiffness: 1e4,
+        surface_point: [10.0, 10.0, -10.0],
+        normal: [0.0, 0.0, 1.0],
+        half_extents: [0.05, 0.05, 0.02],
+        friction: 0.0,
+    };
+    let physics = PhysicsSpec::default();
+    let mut plant = Plant::new(arm, q0, &far, &physics, SensorSpec::default(), 1).unwrap();
+    let dt = plant.dt();
+    let n = arm.dof();
+    let mut m = plant.measure();
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for k in 0..1500 {
+        let t = k as f64 * dt;
+        // a swinging trajectory: each joint a sine about q0
+        let qdd_cmd: Vec<f64> = (0..n)
+            .map(|i| {
+                let w = 2.0 + i as f64;
+                let target = q0[i] + 0.4 * (w * t).sin();
+                let target_v = 0.4 * w * (w * t).cos();
+                let target_a = -0.4 * w * w * (w * t).sin();
+                target_a + 40.0 * (target_v - m.qd[i]) + 400.0 * (target - m.q[i])
+            })
+            .collect();
+        let tau =
+            arm.mass_matrix(&m.q) * DVector::from_column_slice(&qdd_cmd) + arm.bias(&m.q, &m.qd);
+        let next = plant.step(tau.as_slice());
+        for ((after, before), cmd) in next.qd.iter().zip(&m.qd).zip(&qdd_cmd) {
+            let a = (after - before) / dt;
+            worst = worst.max((a - cmd).abs());
+            scale = scale.max(cmd.abs());
+        }
+        m = next;
+    }
+    println!("{}: worst |qdd_rapier - qdd_cmd| = {worst:.3e} rad/s^2, {:.2e} of the largest command {scale:.2}", arm.name, worst / scale);
+    assert!(worst <= 0.01 * scale, "{}: {worst} vs {scale}", arm.name);
+}
+
+#[test]
+fn model_and_plant_agree_on_joint_accelerations() {
+    model_and_plant_agree(&planar3(), &Q0);
+    model_and_plant_agree(&ur5e(), &[0.0, -1.2, 1.5, -1.9, -std::f64::consts::FRAC_PI_2, 0.0]);
+}
+
+fn trajectory() -> Vec<(Vec<f64>, f64)> {
+    let arm = planar3();
+    let spec = body_below_tool(&arm, &Q0, 1e5, 50.0, 0.002);
+    let sensor = SensorSpec {
+        noise_std: 0.05,
+        bias: 0.0,
+        cutoff_hz: Some(200.0),
+    };
+    let mut plant = Plant::new(&arm, &Q0, &spec, &PhysicsSpec::default(), sensor, 99).unwrap();
+    let mut m = plant.measure();
+    let mut out = Vec::new();
+    let x_target = arm.frames(&Q0).world_from_tool.translation.x;
+    for _ in 0..800 {
+        let j = arm.jacobian(&m.q);
+        let x = m.world_from_tool.translation.x;
+        let w = DVector::from_column_slice(&[
+            400.0 * (x_target - x) - 40.0 * m.tool_twist[0],
+            0.0,
+            -10.0,
+            0.0,
+            -4.0 * m.tool_twist[4],
+            0.0,
+        ]);
+        let tau =
+            arm.gravity_torques(&m.q) + j.transpose() * w - DVector::from_column_slice(&m.qd) * 2.0;
+        m = plant.step(tau.as_slice());
+        out.push((m.q.clone(), m.sensed_force));
+    }
+    out
+}
+
+#[test]
+fn same_inputs_give_bit_identical_trajectories_across_runs_and_threads() {
+    let a = trajectory();
+    let b = trajectory();
+    assert!(a.iter().any(|(_, f)| *f > 1.0), "the run made contact");
+    let bits = |t: &[(Vec<f64>, f64)]| -> Vec<u64> {
+        t.iter()
+            .flat_map(|(q, f)| q.iter().chain(std::iter::once(f)).map(|x| x.to_bits()))
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    let threads: Vec<_> = (0..2).map(|_| std::thread::spawn(trajectory)).collect();
+    for t in threads {
+        assert_eq!(bits(&t.join().unwrap()), bits(&a));
+    }
+}
+
+#[test]
+fn bad_plant_parameters_are_errors() {
+    let arm = planar3();
+    let mut spec = body_below_tool(&arm, &Q0, 1e5, 50.0, 0.001);
+    spec.stiffness = -1.0;
+    assert!(Plant::new(
+        &arm,
+        &Q0,
+        &spec,
+        &PhysicsSpec::default(),
+        SensorSpec::default(),
+        1
+    )
+    .is_err());
+    let stiff = body_below_tool(&arm, &Q0, 1e7, 50.0, 0.001);
+    let e = Plant::new(
+        &arm,
+        &Q0,
+        &stiff,
+        &PhysicsSpec::default(),
+        SensorSpec::default(),
+        1,
+    )
+    .err()
+    .unwrap();
+    assert!(
+        e.to_string().contains("too large for the contact body"),
+        "{e}"
+    );
+    let spec = body_below_tool(&arm, &Q0, 1e5, 50.0, 0.001);
+    assert!(Plant::new(
+        &arm,
+        &[0.0; 2],
+        &spec,
+        &PhysicsSpec::default(),
+        SensorSpec::default(),
+        1
+    )
+    .is_err());
+    let no_tool_shape = Arm::from_urdf_str(
+        &std::fs::read_to_string("assets/planar3.urdf").unwrap().replace("<sphere radius=\"0.02\"/>", "<box size=\"0 0 0\"/>").replace(
+            "<link name=\"ee\">\n    <collision>\n      <geometry><box size=\"0 0 0\"/></geometry>\n    </collision>\n  </link>",
+            "<link name=\"ee\"/>",
+        ),
+        None,
+        "x.urdf",
+    )
+    .unwrap();
+    let e = Plant::new(
+        &no_tool_shape,
+        &Q0,
+        &spec,
+        &PhysicsSpec::default(),
+        SensorSpec::default(),
+        1,
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("no collision shape"), "{e}");
+}
