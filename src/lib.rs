@@ -5,10 +5,13 @@
 #![warn(missing_docs)]
 
 pub mod arm_report;
+pub mod control;
 pub mod io;
 pub mod lti;
 pub mod model;
 pub mod plots;
 pub mod report;
 pub mod robust;
+pub mod run;
+pub mod scenario;
 pub mod sim;

@@ -27,6 +27,43 @@ enum Command {
     Analyze(AnalyzeArgs),
     /// Load a URDF and print its chain, tool pose, Jacobian, mass matrix and bias forces.
     Arm(ArmArgs),
+    /// Run a scenario's Monte-Carlo cases and judge each against its thresholds.
+    Run(RunArgs),
+    /// Validate a scenario without running it, and print what it resolves to.
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
+    /// Number of cases (default: the scenario's).
+    #[arg(long)]
+    cases: Option<usize>,
+    /// Run only case I (reproduces row I of cases.csv).
+    #[arg(long, value_name = "I")]
+    case: Option<usize>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Seed (default: the scenario's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Also write one trace CSV per case (time, x, x_d, f_s, f_d, ...).
+    #[arg(long)]
+    traces: bool,
+    /// No progress bar and no summary table.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
 }
 
 #[derive(Args)]
@@ -252,12 +289,71 @@ fn arm(args: &ArmArgs) -> Result<u8, Failure> {
     Ok(0)
 }
 
+fn prepare(path: &std::path::Path, seed: Option<u64>) -> Result<testbench::run::Prepared, Failure> {
+    let mut loaded = testbench::scenario::load(path).map_err(|e| bad_input(e.to_string()))?;
+    if let Some(seed) = seed {
+        loaded.scenario.monte_carlo.seed = seed;
+    }
+    testbench::run::Prepared::new(loaded).map_err(|e| bad_input(e.to_string()))
+}
+
+fn run(args: &RunArgs) -> Result<u8, Failure> {
+    let mut prepared = prepare(&args.scenario, args.seed)?;
+    if let Some(n) = args.cases {
+        if n == 0 {
+            return Err(bad_input("--cases: expected at least one case".into()));
+        }
+        prepared.cases = n;
+    }
+    if let Some(i) = args.case {
+        if i >= prepared.cases {
+            return Err(bad_input(format!(
+                "--case {i}: the scenario has cases 0 to {}",
+                prepared.cases - 1
+            )));
+        }
+    }
+    if args.threads == Some(0) {
+        return Err(bad_input("--threads: expected at least one thread".into()));
+    }
+    let dir = args.out.join(&prepared.loaded.scenario.name);
+    let options = testbench::run::RunOptions {
+        only_case: args.case,
+        threads: args.threads,
+        traces: args.traces.then(|| dir.join("traces")),
+        quiet: args.quiet,
+    };
+    let results = prepared.run(&options).map_err(bad_input)?;
+    let info = testbench::run::RunInfo {
+        command_line: std::env::args().collect(),
+        threads: args.threads.unwrap_or_else(rayon::current_num_threads),
+    };
+    testbench::run::write_results(&prepared, &results, &info, &dir).map_err(bad_input)?;
+    if !args.quiet {
+        print!("{}", testbench::run::summary_table(&prepared, &results));
+        println!("results in {}", dir.display());
+    }
+    Ok(if results.iter().all(|r| r.passed()) {
+        0
+    } else {
+        1
+    })
+}
+
+fn check(args: &CheckArgs) -> Result<u8, Failure> {
+    let p = prepare(&args.scenario, None)?;
+    print!("{}", testbench::run::describe(&p));
+    Ok(0)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Design(a) => design(a),
         Command::Analyze(a) => analyze(a),
         Command::Arm(a) => arm(a),
+        Command::Run(a) => run(a),
+        Command::Check(a) => check(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

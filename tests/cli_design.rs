@@ -166,3 +166,27 @@ fn unsolvable_design_says_not_solvable() {
     assert_eq!(code, 2);
     assert!(err.contains("not solvable"), "{err}");
 }
+
+#[test]
+fn arm_json_has_the_documented_keys() {
+    let (code, out, err) = testbench(&[
+        "arm",
+        "assets/ur5e_like.urdf",
+        "--q",
+        "0,-1.2,1.5,-1.9,-1.57,0",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["tool_frame"], "tcp");
+    assert_eq!(v["tool_pose"]["position"].as_array().unwrap().len(), 3);
+    assert_eq!(v["tool_pose"]["rotation"].as_array().unwrap().len(), 3);
+    let j = v["jacobian"].as_array().unwrap();
+    assert_eq!((j.len(), j[0].as_array().unwrap().len()), (6, 6));
+    assert_eq!(v["mass_matrix"].as_array().unwrap().len(), 6);
+    assert_eq!(v["bias"].as_array().unwrap().len(), 6);
+    let (code, _, err) = testbench(&["arm", "assets/planar3.urdf", "--tool", "hand"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no link named 'hand'"), "{err}");
+}

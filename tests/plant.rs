@@ -199,7 +199,10 @@ fn model_and_plant_agree(arm: &Arm, q0: &[f64]) {
 #[test]
 fn model_and_plant_agree_on_joint_accelerations() {
     model_and_plant_agree(&planar3(), &Q0);
-    model_and_plant_agree(&ur5e(), &[0.0, -1.2, 1.5, -1.9, -std::f64::consts::FRAC_PI_2, 0.0]);
+    model_and_plant_agree(
+        &ur5e(),
+        &[0.0, -1.2, 1.5, -1.9, -std::f64::consts::FRAC_PI_2, 0.0],
+    );
 }
 
 fn trajectory() -> Vec<(Vec<f64>, f64)> {

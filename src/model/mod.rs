@@ -200,3 +200,32 @@ impl Arm {
         arm
     }
 }
+
+impl PlacedShape {
+    /// The point of the shape farthest along direction `d` (unit, body coordinates): the
+    /// support point, for placing surfaces at a given gap from the tool.
+    pub fn support(&self, d: &Vector3<f64>) -> Point3<f64> {
+        let local_d = self.body_from_shape.rotation.inverse() * d;
+        let local = match self.shape {
+            Shape::Sphere { radius } => local_d * radius,
+            Shape::Box { size } => Vector3::new(
+                size[0] / 2.0 * local_d.x.signum(),
+                size[1] / 2.0 * local_d.y.signum(),
+                size[2] / 2.0 * local_d.z.signum(),
+            ),
+            Shape::Capsule { radius, length } => {
+                Vector3::z() * (length / 2.0 * local_d.z.signum()) + local_d * radius
+            }
+            Shape::Cylinder { radius, length } => {
+                let radial = Vector3::new(local_d.x, local_d.y, 0.0);
+                let radial = if radial.norm() > 1e-12 {
+                    radial.normalize() * radius
+                } else {
+                    Vector3::zeros()
+                };
+                radial + Vector3::z() * (length / 2.0 * local_d.z.signum())
+            }
+        };
+        self.body_from_shape * Point3::from(local)
+    }
+}

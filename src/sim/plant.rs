@@ -115,17 +115,29 @@ pub struct Plant {
     last: Option<Measurement>,
 }
 
-fn collider_for(shape: &Shape) -> ColliderBuilder {
+/// A collider for `shape` placed at `body_from_shape` (parry's cylinders run along y,
+/// URDF's along z: they are turned).
+fn collider_for(shape: &Shape, body_from_shape: &Isometry3<f64>) -> ColliderBuilder {
+    let turn = |builder: ColliderBuilder, inner: Isometry3<f64>| {
+        builder.position(pose_to_rapier(&(body_from_shape * inner)))
+    };
+    let none = Isometry3::identity();
     match *shape {
-        Shape::Box { size } => ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
-        Shape::Sphere { radius } => ColliderBuilder::ball(radius),
-        Shape::Capsule { radius, length } => ColliderBuilder::capsule_z(length / 2.0, radius),
-        // parry's cylinders run along y, URDF's along z
-        Shape::Cylinder { radius, length } => ColliderBuilder::cylinder(length / 2.0, radius)
-            .position(pose_to_rapier(&Isometry3::from_parts(
+        Shape::Box { size } => turn(
+            ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+            none,
+        ),
+        Shape::Sphere { radius } => turn(ColliderBuilder::ball(radius), none),
+        Shape::Capsule { radius, length } => {
+            turn(ColliderBuilder::capsule_z(length / 2.0, radius), none)
+        }
+        Shape::Cylinder { radius, length } => turn(
+            ColliderBuilder::cylinder(length / 2.0, radius),
+            Isometry3::from_parts(
                 nalgebra::Translation3::identity(),
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
-            ))),
+            ),
+        ),
     }
 }
 
@@ -194,7 +206,7 @@ impl Plant {
             let handle = world.insert_body(rb);
             if arm.tool.body == Some(i) {
                 for s in j.shapes.iter().filter(|s| s.link == arm.tool.link) {
-                    let c = collider_for(&s.shape)
+                    let c = collider_for(&s.shape, &s.body_from_shape)
                         .density(0.0)
                         .friction(contact.friction)
                         .collision_groups(InteractionGroups::new(
@@ -202,10 +214,7 @@ impl Plant {
                             ENVIRONMENT,
                             InteractionTestMode::And,
                         ));
-                    let mut c = c.build();
-                    let rel = pose_from_rapier(c.position_wrt_parent().unwrap_or(&Pose::IDENTITY));
-                    c.set_position_wrt_parent(pose_to_rapier(&(s.body_from_shape * rel)));
-                    tool_colliders.push(world.insert_collider(c, Some(handle)));
+                    tool_colliders.push(world.insert_collider(c.build(), Some(handle)));
                 }
             }
             // joint frames: rotate Rapier's free x axis onto the URDF axis

@@ -1,0 +1,237 @@
+//! The target-dynamics controller of the paper (eq 2-4; notes section 2):
+//!
+//! ```text
+//! a   = xdd_d + K_v xd_e + K_p x_e - n (h * (f_s - f_d))     task-space acceleration
+//! qdd = J^+ (a - Jdot qdot) + (I - J^+ J) (posture)           (pseudo-inverse if redundant)
+//! tau = M_hat(q) qdd + v_hat(q, qdot) + J^T F_s                F_s: sensed contact wrench
+//! ```
+//!
+//! with `G = s^2 + K_v s + K_p` on every task axis, the force compensator `H` on the
+//! contact normal `n` only, and the sensed wrench cancelled. `H` runs as a discrete
+//! second-order-section filter at the control rate; torques are held between control
+//! instants and optionally delayed by one control period.
+
+mod approach;
+
+pub use approach::Approach;
+
+use crate::lti::{DiscreteTf, Method, SosFilter, Tf};
+use crate::model::Arm;
+use crate::sim::Measurement;
+use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
+
+/// Everything the controller is configured with.
+#[derive(Clone, Debug)]
+pub struct ControllerConfig {
+    /// `K_p`, 1/s^2.
+    pub kp: f64,
+    /// `K_v`, 1/s.
+    pub kv: f64,
+    /// The continuous compensator `H(s)`.
+    pub compensator: Tf,
+    /// How `H` is discretised.
+    pub method: Method,
+    /// Physics steps per control period.
+    pub period_steps: usize,
+    /// Physics time step, s.
+    pub dt: f64,
+    /// One control period of delay.
+    pub delay: bool,
+    /// Null-space posture gains `(K_p, K_v)`.
+    pub posture: (f64, f64),
+    /// Factor on the sensed force as the controller reads it (`1 + gain error`).
+    pub force_gain: f64,
+    /// The guarded approach.
+    pub approach: Approach,
+    /// Sensed force above which contact is declared, N.
+    pub contact_threshold: f64,
+}
+
+/// What the controller knows about the task's progress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Phase {
+    /// Moving towards the surface under position control.
+    Approach,
+    /// In force control since `since` (simulated time, s).
+    Force {
+        /// Time of first contact.
+        since: f64,
+    },
+}
+
+/// The controller's view of one control instant, for traces.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlSignals {
+    /// Desired depth along the inward normal, m (relative to the start).
+    pub x_d: f64,
+    /// Measured depth, m (relative to the start).
+    pub x: f64,
+    /// Desired force, N.
+    pub f_d: f64,
+    /// Force as the controller reads it, N.
+    pub f_s: f64,
+    /// Compensator output `h * (f_s - f_d)`, m/s^2.
+    pub h_out: f64,
+}
+
+/// The running controller.
+pub struct Controller {
+    model: Arm,
+    cfg: ControllerConfig,
+    inward: Vector3<f64>,
+    rows: Vec<usize>,
+    filter: SosFilter,
+    start: Isometry3<f64>,
+    q0: Vec<f64>,
+    phase: Phase,
+    frozen_depth: f64,
+    step: usize,
+    held: DVector<f64>,
+    queued: Option<DVector<f64>>,
+    signals: ControlSignals,
+    force_profile: Box<dyn Fn(f64) -> f64 + Send>,
+}
+
+/// The rows of the 6 x n Jacobian that the arm can move at `q`: all six for a spatial arm,
+/// x, z and pitch for a planar arm in the x-z plane.
+pub fn task_rows(arm: &Arm, q: &[f64]) -> Vec<usize> {
+    let j = arm.jacobian(q);
+    (0..6).filter(|&r| j.row(r).norm() > 1e-9).collect()
+}
+
+impl Controller {
+    /// A controller for `model` (the arm as the controller knows it), pushing along the
+    /// inward normal `inward`, starting at rest at `q0`; `force_profile` gives `f_d` as a
+    /// function of the time since contact.
+    pub fn new(
+        model: Arm,
+        q0: &[f64],
+        inward: Vector3<f64>,
+        cfg: ControllerConfig,
+        force_profile: Box<dyn Fn(f64) -> f64 + Send>,
+    ) -> Self {
+        let control_dt = cfg.dt * cfg.period_steps as f64;
+        let filter = DiscreteTf::from_continuous(&cfg.compensator, control_dt, cfg.method)
+            .to_sos()
+            .filter();
+        let rows = task_rows(&model, q0);
+        let start = model.frames(q0).world_from_tool;
+        let n = model.dof();
+        Self {
+            model,
+            inward: inward.normalize(),
+            rows,
+            filter,
+            start,
+            q0: q0.to_vec(),
+            phase: Phase::Approach,
+            frozen_depth: 0.0,
+            step: 0,
+            held: DVector::zeros(n),
+            queued: None,
+            signals: ControlSignals::default(),
+            force_profile,
+            cfg,
+        }
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The signals of the last control instant.
+    pub fn signals(&self) -> ControlSignals {
+        self.signals
+    }
+
+    /// The torque to apply during the coming physics step, given the latest measurement.
+    pub fn torque(&mut self, m: &Measurement) -> &[f64] {
+        if self.step.is_multiple_of(self.cfg.period_steps) {
+            let fresh = self.compute(m);
+            self.held = if self.cfg.delay {
+                self.queued
+                    .replace(fresh)
+                    .unwrap_or_else(|| self.held.clone())
+            } else {
+                fresh
+            };
+        }
+        self.step += 1;
+        self.held.as_slice()
+    }
+
+    fn compute(&mut self, m: &Measurement) -> DVector<f64> {
+        let (q, qd) = (&m.q, &m.qd);
+        let n = self.model.dof();
+        let frames = self.model.frames(q);
+        let pose = frames.world_from_tool;
+        let j = self.model.jacobian(q);
+        let jd_qd = self.model.jacobian_dot_qdot(q, qd);
+        let qd_v = DVector::from_column_slice(qd);
+        let twist: Vector6<f64> = &j * &qd_v;
+        let (p, v) = (
+            pose.translation.vector,
+            Vector3::new(twist[0], twist[1], twist[2]),
+        );
+        let w = Vector3::new(twist[3], twist[4], twist[5]);
+        let depth = (p - self.start.translation.vector).dot(&self.inward);
+
+        let f_s = self.cfg.force_gain * m.sensed_force;
+        if self.phase == Phase::Approach && f_s > self.cfg.contact_threshold {
+            self.phase = Phase::Force { since: m.time };
+            self.frozen_depth = self.cfg.approach.depth(m.time);
+        }
+        let (s_d, sd_d, sdd_d, f_d, h_out) = match self.phase {
+            Phase::Approach => {
+                let (s, sd, sdd) = self.cfg.approach.profile(m.time);
+                (s, sd, sdd, 0.0, 0.0)
+            }
+            Phase::Force { since } => {
+                let f_d = (self.force_profile)(m.time - since);
+                let h_out = self.filter.step(f_s - f_d);
+                (self.frozen_depth, 0.0, 0.0, f_d, h_out)
+            }
+        };
+        let (kp, kv) = (self.cfg.kp, self.cfg.kv);
+        // position target: the start pose moved along the inward normal by s_d
+        let p_d = self.start.translation.vector + self.inward * s_d;
+        let a_lin = self.inward * sdd_d + (self.inward * sd_d - v) * kv + (p_d - p) * kp
+            - self.inward * h_out;
+        let rot_err: UnitQuaternion<f64> = self.start.rotation * pose.rotation.inverse();
+        let a_ang = rot_err.scaled_axis() * kp - w * kv;
+        let a = Vector6::new(a_lin.x, a_lin.y, a_lin.z, a_ang.x, a_ang.y, a_ang.z) - jd_qd;
+
+        let rows = &self.rows;
+        let jt = DMatrix::from_fn(rows.len(), n, |r, c| j[(rows[r], c)]);
+        let at = DVector::from_iterator(rows.len(), rows.iter().map(|&r| a[r]));
+        let pinv = jt
+            .clone()
+            .pseudo_inverse(1e-9)
+            .unwrap_or_else(|_| DMatrix::zeros(n, rows.len()));
+        let (kpn, kvn) = self.cfg.posture;
+        let posture =
+            DVector::from_iterator(n, (0..n).map(|i| kpn * (self.q0[i] - q[i]) - kvn * qd[i]));
+        let null = DMatrix::identity(n, n) - &pinv * &jt;
+        let qdd = &pinv * at + null * posture;
+
+        // cancel the sensed contact wrench: the normal force from the sensor, the rest of
+        // the wrench as a six-axis sensor sees it
+        let mut wrench = m.wrench_in_world;
+        let f_lin = Vector3::new(wrench[0], wrench[1], wrench[2]);
+        let tangential = f_lin - self.inward * f_lin.dot(&self.inward);
+        let sensed = tangential + self.inward * f_s;
+        wrench[0] = sensed.x;
+        wrench[1] = sensed.y;
+        wrench[2] = sensed.z;
+        let tau = self.model.mass_matrix(q) * qdd + self.model.bias(q, qd) + j.transpose() * wrench;
+        self.signals = ControlSignals {
+            x_d: s_d,
+            x: depth,
+            f_d,
+            f_s,
+            h_out,
+        };
+        tau
+    }
+}

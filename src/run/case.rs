@@ -1,0 +1,203 @@
+//! One Monte-Carlo case: its own world, its own controller, its metrics.
+
+use super::metrics::{Metrics, Series};
+use super::prepare::Prepared;
+use crate::control::{Approach, Controller, ControllerConfig};
+use crate::sim::{ContactBodySpec, PhysicsSpec, Plant};
+use nalgebra::{Unit, UnitQuaternion, Vector3};
+
+/// One sample of a case's trace (written by `--traces`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceRow {
+    /// Time, s.
+    pub t: f64,
+    /// Depth of the tool along the inward normal from its start, m.
+    pub x: f64,
+    /// Desired depth, m.
+    pub x_d: f64,
+    /// True normal force, N.
+    pub f_s: f64,
+    /// Sensed force as the controller reads it, N.
+    pub f_sensed: f64,
+    /// Desired force, N.
+    pub f_d: f64,
+    /// Environment deflection, m.
+    pub deflection: f64,
+}
+
+/// Why a case stopped early.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Divergence {
+    /// Simulated time, s.
+    pub time: f64,
+    /// What went wrong.
+    pub reason: String,
+}
+
+/// The outcome of a case's simulation.
+#[derive(Clone, Debug)]
+pub struct CaseOutcome {
+    /// Metrics over the evaluation window.
+    pub metrics: Metrics,
+    /// Set when the simulation diverged and was stopped.
+    pub divergence: Option<Divergence>,
+    /// The trace, when asked for.
+    pub trace: Option<Vec<TraceRow>>,
+}
+
+/// Limits beyond which a case is declared diverged.
+const MAX_JOINT_SPEED: f64 = 100.0;
+const MAX_TOOL_SPEED: f64 = 20.0;
+const MAX_FORCE: f64 = 1e5;
+const MAX_DEFLECTION: f64 = 0.1;
+
+fn check(m: &crate::sim::Measurement) -> Option<String> {
+    if m.q.iter().chain(&m.qd).any(|v| !v.is_finite()) || !m.normal_force.is_finite() {
+        return Some("non-finite state".into());
+    }
+    if let Some(v) = m.qd.iter().find(|v| v.abs() > MAX_JOINT_SPEED) {
+        return Some(format!("runaway joint speed {v:.3e} rad/s"));
+    }
+    let tool_speed = m.tool_twist.fixed_rows::<3>(0).norm();
+    if tool_speed > MAX_TOOL_SPEED {
+        return Some(format!("runaway tool speed {tool_speed:.3e} m/s"));
+    }
+    if m.normal_force.abs() > MAX_FORCE {
+        return Some(format!("runaway contact force {:.3e} N", m.normal_force));
+    }
+    if m.body_displacement.abs() > MAX_DEFLECTION {
+        return Some(format!(
+            "environment deflected {:.3e} m",
+            m.body_displacement
+        ));
+    }
+    None
+}
+
+impl Prepared {
+    /// The contact body of a case with parameters `p` (in `PARAM_NAMES` order).
+    pub fn contact_body(&self, p: &[f64]) -> ContactBodySpec {
+        let s = &self.loaded.scenario;
+        let arm = &self.loaded.arm;
+        let surface = &s.environment.surface;
+        let outward = Vector3::from(surface.normal.0).normalize();
+        let inward = -outward;
+        // the tool's farthest point along the inward normal at q0
+        let frames = arm.frames(&s.arm.q0);
+        let carrier = arm.tool.body.map_or(nalgebra::Isometry3::identity(), |b| {
+            frames.world_from_body[b]
+        });
+        let support = arm
+            .tool
+            .body
+            .map(|b| &arm.joints[b].shapes)
+            .into_iter()
+            .flatten()
+            .filter(|sh| sh.link == arm.tool.link)
+            .map(|sh| carrier * sh.support(&(carrier.rotation.inverse() * inward)))
+            .max_by(|a, b| a.coords.dot(&inward).total_cmp(&b.coords.dot(&inward)))
+            .unwrap_or_else(|| frames.world_from_tool.translation.vector.into());
+        let point = support.coords + inward * (surface.gap.0 - p[4]);
+        let tilt = UnitQuaternion::from_axis_angle(
+            &Unit::new_normalize(Vector3::from(surface.tilt_axis.0)),
+            p[5],
+        );
+        let normal = tilt * outward;
+        ContactBodySpec {
+            stiffness: p[0],
+            damping: p[1],
+            mass: p[2],
+            friction: p[3],
+            surface_point: point.into(),
+            normal: normal.into(),
+            half_extents: surface.half_extents.0,
+        }
+    }
+
+    /// Simulates case `index`; `trace` keeps every sample.
+    pub fn simulate(&self, p: &[f64], seed: u64, trace: bool) -> Result<CaseOutcome, String> {
+        let s = &self.loaded.scenario;
+        let arm = &self.loaded.arm;
+        let dt = s.task.dt.0;
+        let physics = PhysicsSpec {
+            dt,
+            ..PhysicsSpec::default()
+        };
+        let body = self.contact_body(p);
+        let mut plant = Plant::new(arm, &s.arm.q0, &body, &physics, s.sensor, seed)
+            .map_err(|e| e.to_string())?;
+        let inward = -Vector3::from(s.environment.surface.normal.0).normalize();
+        let approach = Approach {
+            distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
+            duration: s.task.approach.duration,
+            speed: s.task.approach.speed,
+        };
+        let cfg = ControllerConfig {
+            kp: self.target.kp,
+            kv: self.target.kv,
+            compensator: self.compensator.clone(),
+            method: self.method,
+            period_steps: self.period_steps,
+            dt,
+            delay: s.controller.delay,
+            posture: s.controller.posture,
+            force_gain: 1.0 + p[7],
+            approach,
+            contact_threshold: s.task.contact_threshold.0,
+        };
+        let model = arm.with_mass_errors(&vec![p[6]; arm.dof()]);
+        let profile = s.task.force.clone();
+        let mut controller = Controller::new(
+            model,
+            &s.arm.q0,
+            inward,
+            cfg,
+            Box::new(move |t| profile.at(t)),
+        );
+        let steps = (s.task.duration.0 / dt).round() as usize;
+        let mut series = Series::with_capacity(steps);
+        let mut rows = trace.then(|| Vec::with_capacity(steps));
+        let mut m = plant.measure();
+        let mut divergence = None;
+        for _ in 0..steps {
+            let tau = controller.torque(&m).to_vec();
+            m = plant.step(&tau);
+            let sig = controller.signals();
+            let since = match controller.phase() {
+                crate::control::Phase::Force { since } => Some(since),
+                crate::control::Phase::Approach => None,
+            };
+            series.push(
+                m.time,
+                m.normal_force,
+                sig.f_d,
+                m.in_contact,
+                m.body_displacement,
+                since,
+            );
+            if let Some(r) = rows.as_mut() {
+                r.push(TraceRow {
+                    t: m.time,
+                    x: sig.x,
+                    x_d: sig.x_d,
+                    f_s: m.normal_force,
+                    f_sensed: sig.f_s,
+                    f_d: sig.f_d,
+                    deflection: m.body_displacement,
+                });
+            }
+            if let Some(reason) = check(&m) {
+                divergence = Some(Divergence {
+                    time: m.time,
+                    reason,
+                });
+                break;
+            }
+        }
+        Ok(CaseOutcome {
+            metrics: series.metrics(&s.task),
+            divergence,
+            trace: rows,
+        })
+    }
+}

@@ -1,0 +1,177 @@
+//! Metrics of a case over its evaluation window, and the verdict against thresholds.
+
+use crate::scenario::{TaskSpec, Thresholds};
+use serde::Serialize;
+
+/// A case's force-tracking metrics. Times in s, forces in N, deflection in m. Values that
+/// do not apply (no contact) are NaN.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Time of first contact (controller switched to force control).
+    pub first_contact: f64,
+    /// RMS of `f_d - f_s` over the window.
+    pub force_rms: f64,
+    /// Largest `|f_d - f_s|` over the window.
+    pub force_peak: f64,
+    /// `max(f_s) - f_d` after the last change, as a fraction of the last step (>= 0).
+    pub overshoot: f64,
+    /// `|mean(f_d - f_s)|` over the last 10% of the run.
+    pub steady_state: f64,
+    /// Time from the last desired-force change until `|f_d - f_s|` stays in the band
+    /// (infinite if it never does).
+    pub settle_time: f64,
+    /// Contact losses after first contact.
+    pub contact_losses: usize,
+    /// Largest deflection of the environment.
+    pub penetration: f64,
+    /// `f_s` at the end.
+    pub final_force: f64,
+}
+
+/// The time series a case's metrics are computed from.
+pub struct Series {
+    t: Vec<f64>,
+    f: Vec<f64>,
+    f_d: Vec<f64>,
+    contact: Vec<bool>,
+    deflection: f64,
+    since: Option<f64>,
+}
+
+impl Series {
+    /// Room for `n` samples.
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            t: Vec::with_capacity(n),
+            f: Vec::with_capacity(n),
+            f_d: Vec::with_capacity(n),
+            contact: Vec::with_capacity(n),
+            deflection: 0.0,
+            since: None,
+        }
+    }
+
+    /// Adds one physics step's sample.
+    pub fn push(
+        &mut self,
+        t: f64,
+        f: f64,
+        f_d: f64,
+        contact: bool,
+        deflection: f64,
+        since: Option<f64>,
+    ) {
+        self.t.push(t);
+        self.f.push(f);
+        self.f_d.push(f_d);
+        self.contact.push(contact);
+        self.deflection = self.deflection.max(deflection);
+        if self.since.is_none() {
+            self.since = since;
+        }
+    }
+
+    /// The metrics for `task`'s evaluation window and force profile.
+    pub fn metrics(&self, task: &TaskSpec) -> Metrics {
+        let nan = f64::NAN;
+        let Some(tc) = self.since else {
+            return Metrics {
+                first_contact: nan,
+                force_rms: nan,
+                force_peak: nan,
+                overshoot: nan,
+                steady_state: nan,
+                settle_time: f64::INFINITY,
+                contact_losses: 0,
+                penetration: self.deflection,
+                final_force: self.f.last().copied().unwrap_or(0.0),
+            };
+        };
+        let window: Vec<usize> = (0..self.t.len())
+            .filter(|&i| self.t[i] >= tc + task.evaluate_from.0)
+            .collect();
+        let err = |i: usize| self.f_d[i] - self.f[i];
+        let n = window.len().max(1) as f64;
+        let force_rms = (window.iter().map(|&i| err(i).powi(2)).sum::<f64>() / n).sqrt();
+        let force_peak = window.iter().map(|&i| err(i).abs()).fold(0.0, f64::max);
+        let change = tc + task.force.last_change();
+        let step = task.force.last_step_size();
+        let after: Vec<usize> = (0..self.t.len()).filter(|&i| self.t[i] >= change).collect();
+        let overshoot = after
+            .iter()
+            .map(|&i| (self.f[i] - self.f_d[i]) / step.max(1e-12))
+            .fold(0.0, f64::max);
+        let end = self.t.last().copied().unwrap_or(0.0);
+        let tail: Vec<usize> = (0..self.t.len())
+            .filter(|&i| self.t[i] >= tc.max(end - 0.1 * task.duration.0))
+            .collect();
+        let steady_state =
+            (tail.iter().map(|&i| err(i)).sum::<f64>() / tail.len().max(1) as f64).abs();
+        let band = task.settle_band.0 * step.max(1e-12);
+        let settle_time = match after.iter().rev().find(|&&i| err(i).abs() > band) {
+            None => 0.0,
+            Some(&i) if i + 1 >= self.t.len() => f64::INFINITY,
+            Some(&i) => self.t[i + 1] - change,
+        };
+        let first = self.t.iter().position(|&t| t >= tc).unwrap_or(0);
+        let contact_losses = self.contact[first..]
+            .windows(2)
+            .filter(|w| w[0] && !w[1])
+            .count();
+        Metrics {
+            first_contact: tc,
+            force_rms,
+            force_peak,
+            overshoot,
+            steady_state,
+            settle_time,
+            contact_losses,
+            penetration: self.deflection,
+            final_force: self.f.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// The reasons a case fails its thresholds (empty: it passes).
+pub fn verdict(m: &Metrics, th: &Thresholds) -> Vec<String> {
+    let mut reasons = Vec::new();
+    if m.first_contact.is_nan() {
+        reasons.push("no contact".to_string());
+        return reasons;
+    }
+    let mut over = |name: &str, value: f64, limit: Option<f64>, unit: &str| {
+        if let Some(l) = limit {
+            if value.is_nan() || value > l {
+                reasons.push(format!("{name} {} {unit} > {l} {unit}", short(value)));
+            }
+        }
+    };
+    over("force_rms", m.force_rms, th.force_rms, "N");
+    over("force_peak", m.force_peak, th.force_peak, "N");
+    over("overshoot", m.overshoot, th.overshoot, "");
+    over("steady_state", m.steady_state, th.steady_state, "N");
+    over("settle_time", m.settle_time, th.settle_time, "s");
+    over("penetration", m.penetration, th.penetration, "m");
+    if let Some(l) = th.contact_losses {
+        if m.contact_losses > l {
+            reasons.push(format!("contact_losses {} > {l}", m.contact_losses));
+        }
+    }
+    reasons
+}
+
+/// Four significant digits.
+pub fn short(v: f64) -> String {
+    if v.is_infinite() {
+        return "inf".into();
+    }
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if (-3..5).contains(&mag) {
+        format!("{:.*}", (3 - mag).max(0) as usize, v)
+    } else {
+        format!("{v:.3e}")
+    }
+}

@@ -1,0 +1,160 @@
+//! The Monte-Carlo runner: every case its own world, in parallel with rayon, each case
+//! depending on `(seed, index)` alone so results never depend on the thread count.
+
+mod case;
+mod metrics;
+mod output;
+mod prepare;
+
+pub use case::{CaseOutcome, Divergence, TraceRow};
+pub use metrics::{short, verdict, Metrics};
+pub use output::{summary_table, write_results, RunInfo};
+pub use prepare::{describe, Prepared, PARAM_NAMES};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+/// Options of `testbench run`.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Only case `i`.
+    pub only_case: Option<usize>,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Write one trace CSV per case into this folder.
+    pub traces: Option<PathBuf>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// One case's result.
+#[derive(Clone, Debug)]
+pub struct CaseResult {
+    /// Case index.
+    pub index: usize,
+    /// Sampled parameters, in [`PARAM_NAMES`] order.
+    pub params: Vec<f64>,
+    /// Metrics (NaN where they do not apply).
+    pub metrics: Metrics,
+    /// Why it failed; empty when it passed.
+    pub reasons: Vec<String>,
+    /// Set when the case stopped early or could not run (divergence, invalid physics, a
+    /// panic in the testbench).
+    pub error: Option<String>,
+}
+
+impl CaseResult {
+    /// Whether the case met every threshold.
+    pub fn passed(&self) -> bool {
+        self.reasons.is_empty()
+    }
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+impl Prepared {
+    /// Runs one case; never panics (a panic inside is the case's error).
+    pub fn run_case(&self, index: usize, traces: Option<&PathBuf>) -> CaseResult {
+        let params = self.case_params(index);
+        let seed = self
+            .loaded
+            .scenario
+            .monte_carlo
+            .seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ index as u64;
+        let thresholds = self.loaded.scenario.thresholds;
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            self.simulate(&params, seed, traces.is_some())
+        }));
+        let (metrics, mut reasons, error, trace) = match outcome {
+            Ok(Ok(o)) => {
+                let mut reasons = verdict(&o.metrics, &thresholds);
+                let error = o.divergence.map(|d| {
+                    let e = format!("diverged at t = {} s: {}", short(d.time), d.reason);
+                    reasons.insert(0, e.clone());
+                    e
+                });
+                (o.metrics, reasons, error, o.trace)
+            }
+            Ok(Err(e)) => (Self::no_metrics(), vec![e.clone()], Some(e), None),
+            Err(p) => {
+                let e = format!("testbench error (panic): {}", panic_message(p));
+                (Self::no_metrics(), vec![e.clone()], Some(e), None)
+            }
+        };
+        if let (Some(dir), Some(rows)) = (traces, trace) {
+            if let Err(e) = output::write_trace(dir, index, &rows) {
+                reasons.push(format!("trace not written: {e}"));
+            }
+        }
+        CaseResult {
+            index,
+            params,
+            metrics,
+            reasons,
+            error,
+        }
+    }
+
+    fn no_metrics() -> Metrics {
+        Metrics {
+            first_contact: f64::NAN,
+            force_rms: f64::NAN,
+            force_peak: f64::NAN,
+            overshoot: f64::NAN,
+            steady_state: f64::NAN,
+            settle_time: f64::INFINITY,
+            contact_losses: 0,
+            penetration: f64::NAN,
+            final_force: f64::NAN,
+        }
+    }
+
+    /// Runs the cases (all, or `options.only_case`) in parallel, in index order.
+    pub fn run(&self, options: &RunOptions) -> Result<Vec<CaseResult>, String> {
+        let indices: Vec<usize> = match options.only_case {
+            Some(i) => vec![i],
+            None => (0..self.cases).collect(),
+        };
+        let bar = if options.quiet {
+            ProgressBar::hidden()
+        } else {
+            let b = ProgressBar::with_draw_target(
+                Some(indices.len() as u64),
+                ProgressDrawTarget::stderr(),
+            );
+            if let Ok(style) = ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} cases  {elapsed} elapsed, ~{eta} left",
+            ) {
+                b.set_style(style);
+            }
+            b
+        };
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = options.threads {
+            builder = builder.num_threads(t);
+        }
+        let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
+        let traces = options.traces.as_ref();
+        let results = pool.install(|| {
+            indices
+                .par_iter()
+                .map(|&i| {
+                    let r = self.run_case(i, traces);
+                    bar.inc(1);
+                    r
+                })
+                .collect::<Vec<_>>()
+        });
+        bar.finish_and_clear();
+        Ok(results)
+    }
+}

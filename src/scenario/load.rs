@@ -1,0 +1,278 @@
+//! Reading a scenario: RON parsing with the field path and position of any error, then
+//! the checks that involve several fields or other files.
+
+use super::Scenario;
+use crate::model::Arm;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// An error in a scenario: where and what.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioError {
+    /// The scenario file.
+    pub file: String,
+    /// 1-based line and column, when known.
+    pub position: Option<(usize, usize)>,
+    /// The field path, e.g. `environment.stiffness.LogUniform.0`.
+    pub path: String,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some((l, c)) = self.position {
+            write!(f, ":{l}:{c}")?;
+        }
+        if !self.path.is_empty() {
+            write!(f, ": {}", self.path)?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// A scenario with the files it names read.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The parsed scenario.
+    pub scenario: Scenario,
+    /// The file it came from.
+    pub path: PathBuf,
+    /// Its text (hashed into results).
+    pub text: String,
+    /// The arm, from the URDF.
+    pub arm: Arm,
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur.push(
+                (prev[j] + usize::from(ca != *cb))
+                    .min(prev[j + 1] + 1)
+                    .min(cur[j] + 1),
+            );
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// `did you mean 'x'?` for the closest candidate, if it is close.
+fn suggestion(found: &str, expected: &[&str]) -> String {
+    expected
+        .iter()
+        .map(|e| (edit_distance(found, e), e))
+        .filter(|(d, e)| *d <= 2.max(e.len() / 3))
+        .min()
+        .map_or(String::new(), |(_, e)| format!(" (did you mean '{e}'?)"))
+}
+
+fn ron_message(code: &ron::Error) -> String {
+    match code {
+        ron::Error::NoSuchStructField {
+            expected, found, ..
+        } => format!(
+            "unknown field '{found}'{}; expected one of: {}",
+            suggestion(found, expected),
+            expected.join(", ")
+        ),
+        ron::Error::NoSuchEnumVariant {
+            expected, found, ..
+        } => format!(
+            "unknown variant '{found}'{}; expected one of: {}",
+            suggestion(found, expected),
+            expected.join(", ")
+        ),
+        other => other.to_string(),
+    }
+}
+
+/// The 1-based line and column where the field at `path` (dot-separated keys) is written:
+/// each key searched after the previous one. Best effort, for errors found after parsing.
+pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
+    let mut from = 0;
+    for key in path
+        .split('.')
+        .filter(|k| !k.is_empty() && k.parse::<usize>().is_err())
+    {
+        let rest = &text[from..];
+        let mut found = None;
+        for (i, _) in rest.match_indices(key) {
+            let before = rest[..i].chars().next_back();
+            let after = rest[i + key.len()..].trim_start().chars().next();
+            let boundary = before.is_none_or(|c| !c.is_alphanumeric() && c != '_');
+            if boundary && matches!(after, Some(':') | Some('(')) {
+                found = Some(i);
+                break;
+            }
+        }
+        from += found?;
+    }
+    let line = text[..from].matches('\n').count() + 1;
+    let col = from - text[..from].rfind('\n').map_or(0, |i| i + 1) + 1;
+    Some((line, col))
+}
+
+/// Reads, parses and checks a scenario file, and loads the URDF it names. Nothing is
+/// written anywhere.
+pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
+    let file = path.display().to_string();
+    let error = |position, path: &str, message: String| ScenarioError {
+        file: file.clone(),
+        position,
+        path: path.to_string(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| error(None, "", e.to_string()))?;
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut de = ron::Deserializer::from_str_with_options(&text, &options).map_err(|e| {
+        error(
+            Some((e.span.start.line, e.span.start.col)),
+            "",
+            ron_message(&e.code),
+        )
+    })?;
+    let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let field = e.path().to_string();
+        let code = e.into_inner();
+        let message = ron_message(&code);
+        let spanned = de.span_error(code);
+        let field = if field == "." { String::new() } else { field };
+        error(
+            Some((spanned.span.start.line, spanned.span.start.col)),
+            &field,
+            message,
+        )
+    })?;
+    de.end().map_err(|e| {
+        let s = de.span_error(e);
+        error(
+            Some((s.span.start.line, s.span.start.col)),
+            "",
+            ron_message(&s.code),
+        )
+    })?;
+    let at = |field: &str, message: String| error(locate(&text, field), field, message);
+
+    let s = &scenario;
+    if s.name.is_empty() || s.name.contains(['/', '\\']) || s.name.starts_with('.') {
+        return Err(at(
+            "name",
+            format!(
+                "'{}' cannot name an output folder: use letters, digits, '_' or '-'",
+                s.name
+            ),
+        ));
+    }
+    let (dt, duration) = (s.task.dt.0, s.task.duration.0);
+    if duration < dt {
+        return Err(at(
+            "task.duration",
+            format!("{duration} s is shorter than one time step dt = {dt} s"),
+        ));
+    }
+    if let Some(rate) = s.controller.control_rate {
+        let ratio = 1.0 / (rate.0 * dt);
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
+            return Err(at(
+                "controller.control_rate",
+                format!(
+                    "{} Hz does not divide the physics rate {} Hz (1/dt)",
+                    rate.0,
+                    1.0 / dt
+                ),
+            ));
+        }
+    }
+    if s.monte_carlo.cases == Some(0) {
+        return Err(at("monte_carlo.cases", "expected at least one case".into()));
+    }
+    let normal = nalgebra::Vector3::from(s.environment.surface.normal.0);
+    if normal.norm() < 1e-9 || normal.iter().any(|x| !x.is_finite()) {
+        return Err(at(
+            "environment.surface.normal",
+            "expected a nonzero vector".into(),
+        ));
+    }
+    if s.environment
+        .surface
+        .half_extents
+        .0
+        .iter()
+        .any(|h| !(h.is_finite() && *h > 0.0))
+    {
+        return Err(at(
+            "environment.surface.half_extents",
+            "expected three positive numbers".into(),
+        ));
+    }
+    let urdf = path.parent().unwrap_or(Path::new(".")).join(&s.arm.urdf);
+    if !urdf.exists() {
+        return Err(at(
+            "arm.urdf",
+            format!(
+                "no such file: {} (paths are relative to the scenario's folder)",
+                urdf.display()
+            ),
+        ));
+    }
+    let arm = Arm::from_urdf_file(&urdf, s.arm.end_effector.as_deref()).map_err(|e| {
+        let field = if e.to_string().contains("no link named") {
+            "arm.end_effector"
+        } else {
+            "arm.urdf"
+        };
+        at(field, e.to_string())
+    })?;
+    if s.arm.q0.len() != arm.dof() {
+        return Err(at(
+            "arm.q0",
+            format!(
+                "expected {} values (one per movable joint: {}), found {}",
+                arm.dof(),
+                arm.joints
+                    .iter()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                s.arm.q0.len()
+            ),
+        ));
+    }
+    Ok(Loaded {
+        scenario,
+        path: path.to_path_buf(),
+        text,
+        arm,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locate_finds_nested_keys_in_order() {
+        let text = "S(\n  arm: (urdf: \"a\"),\n  task: (dt: 1,\n    duration: 2),\n)";
+        assert_eq!(locate(text, "task.duration"), Some((4, 5)));
+        assert_eq!(locate(text, "arm.urdf"), Some((2, 10)));
+        assert_eq!(locate(text, "nope"), None);
+    }
+
+    #[test]
+    fn suggestions_for_near_misses() {
+        assert_eq!(
+            suggestion("stifness", &["stiffness", "damping"]),
+            " (did you mean 'stiffness'?)"
+        );
+        assert_eq!(suggestion("zzz", &["stiffness", "damping"]), "");
+    }
+}

@@ -1,0 +1,506 @@
+//! Scenario files (RON): an arm, an uncertain contact environment, a controller, a task,
+//! the Monte-Carlo settings and the pass/fail thresholds. Every field is documented in
+//! `docs/scenario.md`; unknown fields are rejected; values are checked as they are read,
+//! so an error names the file, line, column and field.
+
+mod dist;
+mod load;
+
+pub use dist::{case_rng, Param};
+pub use load::{load, locate, Loaded, ScenarioError};
+
+use crate::sim::SensorSpec;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// A scalar checked while reading: positive and finite.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "f64")]
+pub struct Positive(pub f64);
+
+impl TryFrom<f64> for Positive {
+    type Error = String;
+    fn try_from(v: f64) -> Result<Self, String> {
+        if v.is_finite() && v > 0.0 {
+            Ok(Self(v))
+        } else {
+            Err(format!("expected a positive number, found {v}"))
+        }
+    }
+}
+
+/// A scalar checked while reading: finite and not negative.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "f64")]
+pub struct NonNegative(pub f64);
+
+impl TryFrom<f64> for NonNegative {
+    type Error = String;
+    fn try_from(v: f64) -> Result<Self, String> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(Self(v))
+        } else {
+            Err(format!("expected a number >= 0, found {v}"))
+        }
+    }
+}
+
+/// Three finite numbers, written `[x, y, z]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Vec<f64>")]
+pub struct Vec3(pub [f64; 3]);
+
+impl TryFrom<Vec<f64>> for Vec3 {
+    type Error = String;
+    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+        match v.as_slice() {
+            [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Self([*x, *y, *z])),
+            _ => Err(format!(
+                "expected three finite numbers [x, y, z], found {v:?}"
+            )),
+        }
+    }
+}
+
+macro_rules! checked_param {
+    ($name:ident, $positive:expr, $non_negative:expr, $doc:literal) => {
+        #[doc = $doc]
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(try_from = "Param")]
+        pub struct $name(pub Param);
+
+        impl TryFrom<Param> for $name {
+            type Error = String;
+            fn try_from(p: Param) -> Result<Self, String> {
+                p.validate($positive, $non_negative)?;
+                Ok(Self(p))
+            }
+        }
+    };
+}
+
+checked_param!(
+    PositiveParam,
+    true,
+    false,
+    "An uncertain parameter whose values are all positive."
+);
+checked_param!(
+    NonNegativeParam,
+    false,
+    true,
+    "An uncertain parameter whose values are all >= 0."
+);
+checked_param!(
+    AnyParam,
+    false,
+    false,
+    "An uncertain parameter (finite, consistent bounds)."
+);
+
+fn zero() -> AnyParam {
+    AnyParam(Param::Fixed(0.0))
+}
+fn zero_nn() -> NonNegativeParam {
+    NonNegativeParam(Param::Fixed(0.0))
+}
+
+/// The whole scenario file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name; the output folder is `out/<name>/`.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The robot.
+    pub arm: ArmSpec,
+    /// The uncertain contact environment and the nominal one the design assumes.
+    pub environment: EnvironmentSpec,
+    /// The target-dynamics controller and its force compensator.
+    pub controller: ControllerSpec,
+    /// What the robot does, and the physics settings.
+    pub task: TaskSpec,
+    /// Number of cases and the seed.
+    pub monte_carlo: MonteCarloSpec,
+    /// Pass/fail limits, each optional.
+    pub thresholds: Thresholds,
+    /// Force-sensor imperfections.
+    #[serde(default)]
+    pub sensor: SensorSpec,
+}
+
+/// The robot.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// URDF path, relative to the scenario file's folder.
+    pub urdf: PathBuf,
+    /// The tool link (default: the last link of the chain).
+    #[serde(default)]
+    pub end_effector: Option<String>,
+    /// Start configuration, one value per movable joint (rad or m), at rest.
+    pub q0: Vec<f64>,
+    /// Relative error of the controller's model masses and inertias: `M_hat`, `v_hat` use
+    /// `(1 + mass_error)` times the URDF's (the plant keeps the URDF's).
+    #[serde(default = "zero")]
+    pub mass_error: AnyParam,
+}
+
+/// The contact environment `E(s) = M_E s^2 + C_E s + K_E` and its surface.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSpec {
+    /// `K_E`, N/m.
+    pub stiffness: PositiveParam,
+    /// `C_E`, N s/m.
+    pub damping: NonNegativeParam,
+    /// `M_E`, kg (the simulated body needs a positive mass).
+    pub mass: PositiveParam,
+    /// Coulomb friction between tool and surface.
+    #[serde(default = "zero_nn")]
+    pub friction: NonNegativeParam,
+    /// Where the surface is.
+    pub surface: SurfaceSpec,
+    /// The environment the compensator is designed for (eq 31c); by default the centre of
+    /// each parameter's range.
+    #[serde(default)]
+    pub nominal: Option<NominalSpec>,
+}
+
+/// The nominal environment of the design.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalSpec {
+    /// N/m.
+    pub stiffness: Positive,
+    /// N s/m.
+    pub damping: NonNegative,
+    /// kg (0: a pure stiffness, as in the paper).
+    pub mass: NonNegative,
+}
+
+fn default_normal() -> Vec3 {
+    Vec3([0.0, 0.0, 1.0])
+}
+fn default_tilt_axis() -> Vec3 {
+    Vec3([0.0, 1.0, 0.0])
+}
+fn default_half_extents() -> Vec3 {
+    Vec3([0.05, 0.05, 0.02])
+}
+
+/// The contact surface, placed relative to the tool at `q0`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceSpec {
+    /// Nominal outward normal (from the environment towards the robot), world.
+    #[serde(default = "default_normal")]
+    pub normal: Vec3,
+    /// Nominal distance from the tool's collision shape to the surface along the normal
+    /// at `q0`, m.
+    pub gap: Positive,
+    /// Shift of the surface along the normal, towards the robot, m.
+    #[serde(default = "zero")]
+    pub offset: AnyParam,
+    /// Tilt of the surface about `tilt_axis`, rad.
+    #[serde(default = "zero")]
+    pub tilt: AnyParam,
+    /// Axis of the tilt, world.
+    #[serde(default = "default_tilt_axis")]
+    pub tilt_axis: Vec3,
+    /// Half extents of the contact body's box (tangent, tangent, normal), m.
+    #[serde(default = "default_half_extents")]
+    pub half_extents: Vec3,
+}
+
+fn default_posture() -> (f64, f64) {
+    (100.0, 20.0)
+}
+
+/// The target-dynamics controller (eq 2-4).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// `K_p` of `G(s) = s^2 + K_v s + K_p`, 1/s^2.
+    pub kp: Positive,
+    /// `K_v`, 1/s.
+    pub kv: Positive,
+    /// The force compensator `H(s)` on the contact normal.
+    pub compensator: CompensatorSpec,
+    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
+    #[serde(default)]
+    pub control_rate: Option<Positive>,
+    /// One control period of delay between measurement and torque (real controllers have it).
+    #[serde(default)]
+    pub delay: bool,
+    /// How `H` is discretised for the control rate.
+    #[serde(default)]
+    pub discretization: Discretization,
+    /// Relative error of the force sensor's gain as the controller sees it.
+    #[serde(default = "zero")]
+    pub force_gain_error: AnyParam,
+    /// Null-space posture gains `(K_p, K_v)` for redundant arms.
+    #[serde(default = "default_posture")]
+    pub posture: (f64, f64),
+}
+
+/// The force compensators a scenario can name.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum CompensatorSpec {
+    /// Synthesised at load time by the modified problem (section 5) for the nominal
+    /// environment.
+    Synthesize {
+        /// `W_1(s)` as text.
+        w1: String,
+        /// `W_2(s)` as text.
+        w2: String,
+        /// Roll-off time constant, s.
+        #[serde(default = "default_tau")]
+        tau: Positive,
+        /// Use the paper's simplification (`--paper-route`).
+        #[serde(default)]
+        paper_route: bool,
+    },
+    /// Zero-pole-gain: `gain prod(s - z)/prod(s - p)`, roots as `(re, im)`.
+    Zpk {
+        /// Gain.
+        gain: f64,
+        /// Zeros.
+        zeros: Vec<(f64, f64)>,
+        /// Poles.
+        poles: Vec<(f64, f64)>,
+    },
+    /// A transfer function as text, e.g. `"0.05/s"`.
+    Tf(String),
+    /// `H = ki / s`: integral force control.
+    Integral(f64),
+    /// `H = kp + ki / s`.
+    Pi {
+        /// Proportional gain.
+        kp: f64,
+        /// Integral gain.
+        ki: f64,
+    },
+    /// `H = 0`: pure impedance control.
+    None,
+}
+
+fn default_tau() -> Positive {
+    Positive(0.001)
+}
+
+/// Discretisation of `H` for the control rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Discretization {
+    /// Bilinear transform.
+    #[default]
+    Tustin,
+    /// Bilinear transform prewarped at this frequency, rad/s.
+    TustinPrewarp(f64),
+    /// Matched pole-zero.
+    Matched,
+}
+
+/// What the robot does.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Simulated time, s.
+    pub duration: Positive,
+    /// Physics time step, s.
+    pub dt: Positive,
+    /// Desired force after first contact.
+    pub force: ForceProfile,
+    /// The guarded approach from free space.
+    #[serde(default)]
+    pub approach: ApproachSpec,
+    /// Sensed force above which contact is detected, N.
+    #[serde(default = "default_threshold")]
+    pub contact_threshold: NonNegative,
+    /// Start of the evaluation window, s after first contact.
+    #[serde(default)]
+    pub evaluate_from: NonNegative,
+    /// Settling band, as a fraction of the last desired-force change.
+    #[serde(default = "default_band")]
+    pub settle_band: Positive,
+}
+
+fn default_threshold() -> NonNegative {
+    NonNegative(0.1)
+}
+fn default_band() -> Positive {
+    Positive(0.02)
+}
+
+/// The desired force `f_d`, as a function of the time since first contact.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ForceProfile {
+    /// `from` until `at`, then `value`, N.
+    Step {
+        /// Final value, N.
+        value: f64,
+        /// Time of the step after contact, s.
+        #[serde(default)]
+        at: f64,
+        /// Value before the step, N.
+        #[serde(default)]
+        from: f64,
+    },
+    /// `from` until `at`, then linearly to `to` over `duration`.
+    Ramp {
+        /// Start value, N.
+        #[serde(default)]
+        from: f64,
+        /// Final value, N.
+        to: f64,
+        /// Start of the ramp after contact, s.
+        #[serde(default)]
+        at: f64,
+        /// Ramp duration, s.
+        duration: Positive,
+    },
+    /// `mean + amplitude sin(2 pi frequency t)`.
+    Sine {
+        /// Mean, N.
+        mean: f64,
+        /// Amplitude, N.
+        amplitude: f64,
+        /// Frequency, Hz.
+        frequency: Positive,
+    },
+    /// Linear interpolation through `(time, force)` points, constant beyond.
+    Piecewise(Vec<(f64, f64)>),
+}
+
+impl ForceProfile {
+    /// `f_d` at `t` seconds after first contact.
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            ForceProfile::Step { value, at, from } => {
+                if t >= *at {
+                    *value
+                } else {
+                    *from
+                }
+            }
+            ForceProfile::Ramp {
+                from,
+                to,
+                at,
+                duration,
+            } => {
+                let s = ((t - at) / duration.0).clamp(0.0, 1.0);
+                from + s * (to - from)
+            }
+            ForceProfile::Sine {
+                mean,
+                amplitude,
+                frequency,
+            } => mean + amplitude * (2.0 * std::f64::consts::PI * frequency.0 * t).sin(),
+            ForceProfile::Piecewise(points) => {
+                let Some(first) = points.first() else {
+                    return 0.0;
+                };
+                if t <= first.0 {
+                    return first.1;
+                }
+                for w in points.windows(2) {
+                    let ((t0, f0), (t1, f1)) = (w[0], w[1]);
+                    if t <= t1 {
+                        return if t1 > t0 {
+                            f0 + (f1 - f0) * (t - t0) / (t1 - t0)
+                        } else {
+                            f1
+                        };
+                    }
+                }
+                points[points.len() - 1].1
+            }
+        }
+    }
+
+    /// The time of the last change of a step or ramp (for settling), s after contact.
+    pub fn last_change(&self) -> f64 {
+        match self {
+            ForceProfile::Step { at, .. } => *at,
+            ForceProfile::Ramp { at, duration, .. } => at + duration.0,
+            ForceProfile::Sine { .. } => 0.0,
+            ForceProfile::Piecewise(p) => p.last().map_or(0.0, |x| x.0),
+        }
+    }
+
+    /// The size of the last change (the reference for overshoot and the settling band).
+    pub fn last_step_size(&self) -> f64 {
+        match self {
+            ForceProfile::Step { value, from, .. } => (value - from).abs(),
+            ForceProfile::Ramp { from, to, .. } => (to - from).abs(),
+            ForceProfile::Sine {
+                amplitude, mean, ..
+            } => amplitude.abs().max(mean.abs()),
+            ForceProfile::Piecewise(p) => match p.as_slice() {
+                [.., a, b] => (b.1 - a.1).abs(),
+                [a] => a.1.abs(),
+                [] => 0.0,
+            },
+        }
+    }
+}
+
+/// The guarded approach: the tool moves along the inward normal, a quintic over
+/// `duration` covering `gap - margin` and ending at `speed`, then on at `speed` until
+/// contact is detected; there the position target freezes and force control starts.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ApproachSpec {
+    /// Final approach speed, m/s.
+    pub speed: f64,
+    /// Duration of the quintic, s.
+    pub duration: f64,
+    /// Distance before the nominal surface where the quintic ends, m.
+    pub margin: f64,
+}
+
+impl Default for ApproachSpec {
+    fn default() -> Self {
+        Self {
+            speed: 0.02,
+            duration: 0.4,
+            margin: 0.007,
+        }
+    }
+}
+
+/// Number of cases and the seed.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloSpec {
+    /// Number of cases (default: the size of the grid, or 1).
+    #[serde(default)]
+    pub cases: Option<usize>,
+    /// Seed of every case's generator.
+    pub seed: u64,
+}
+
+/// Pass/fail limits; a case fails when any given limit is exceeded.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Thresholds {
+    /// RMS of `f_d - f_s` over the evaluation window, N.
+    pub force_rms: Option<f64>,
+    /// Largest `|f_d - f_s|` over the window, N.
+    pub force_peak: Option<f64>,
+    /// Overshoot of `f_s` beyond the final `f_d`, as a fraction of the last step.
+    pub overshoot: Option<f64>,
+    /// `|f_d - f_s|` averaged over the last 10% of the run, N.
+    pub steady_state: Option<f64>,
+    /// Time from the last desired-force change until `f_s` stays in the band, s.
+    pub settle_time: Option<f64>,
+    /// Contact losses after first contact.
+    pub contact_losses: Option<usize>,
+    /// Deepest deflection of the environment, m.
+    pub penetration: Option<f64>,
+}
