@@ -10,6 +10,7 @@ pub mod io;
 pub mod lti;
 pub mod model;
 pub mod plots;
+pub mod predict;
 pub mod report;
 pub mod robust;
 pub mod run;

@@ -27,17 +27,25 @@ pub struct Figure {
     pub name: String,
     /// Title.
     pub title: String,
+    /// X axis label.
+    pub x_label: String,
     /// Y axis label.
     pub y_label: String,
+    /// Logarithmic x axis (frequency) or linear (time).
+    pub log_x: bool,
     /// Logarithmic y axis (magnitudes) or linear (phase).
     pub log_y: bool,
     /// The curves.
     pub curves: Vec<Curve>,
 }
 
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const ORANGE: RGBColor = RGBColor(230, 100, 20);
-const GREEN: RGBColor = RGBColor(44, 160, 44);
+const FREQ: &str = "frequency omega, rad/s";
+/// Colours of the figures' curves.
+pub const BLUE: RGBColor = RGBColor(31, 119, 180);
+/// Second curve colour.
+pub const ORANGE: RGBColor = RGBColor(230, 100, 20);
+/// Third curve colour.
+pub const GREEN: RGBColor = RGBColor(44, 160, 44);
 
 /// The four figures of a design: Figs. 2-5 of the paper.
 pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) -> Vec<Figure> {
@@ -73,6 +81,8 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
         Figure {
             name: "sensitivity".into(),
             title: "Force sensitivity (Fig. 2)".into(),
+            x_label: FREQ.into(),
+            log_x: true,
             y_label: "magnitude".into(),
             log_y: true,
             curves: vec![
@@ -83,6 +93,8 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
         Figure {
             name: "complementary_sensitivity".into(),
             title: "Complementary force sensitivity (Fig. 3)".into(),
+            x_label: FREQ.into(),
+            log_x: true,
             y_label: "magnitude".into(),
             log_y: true,
             curves: vec![
@@ -93,6 +105,8 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
         Figure {
             name: "compensator_magnitude".into(),
             title: "Compensator magnitude (Fig. 4)".into(),
+            x_label: FREQ.into(),
+            log_x: true,
             y_label: "|H(jw)|".into(),
             log_y: true,
             curves: vec![curve(h_label, series(&|w| h.mag(w)), GREEN, false)],
@@ -100,6 +114,8 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
         Figure {
             name: "compensator_phase".into(),
             title: "Compensator phase (Fig. 5)".into(),
+            x_label: FREQ.into(),
+            log_x: true,
             y_label: "phase of H(jw), degrees".into(),
             log_y: false,
             curves: vec![curve(h_label, phase, GREEN, false)],
@@ -143,7 +159,13 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                 let mut chart = $chart;
                 chart
                     .configure_mesh()
-                    .x_label_formatter(&|x| tick(*x))
+                    .x_label_formatter(&|x| {
+                        if fig.log_x {
+                            tick(*x)
+                        } else {
+                            format!("{x:.1}")
+                        }
+                    })
                     .y_label_formatter(&|y| {
                         if fig.log_y {
                             tick(*y)
@@ -151,7 +173,7 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                             format!("{y:.0}")
                         }
                     })
-                    .x_desc("frequency omega, rad/s")
+                    .x_desc(fig.x_label.as_str())
                     .y_desc(fig.y_label.as_str())
                     .label_style(("sans-serif", 15))
                     .draw()
@@ -183,14 +205,19 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                     .map_err(|e| e.to_string())?;
             }};
         }
-        if fig.log_y {
-            finish!(builder
+        match (fig.log_x, fig.log_y) {
+            (true, true) => finish!(builder
                 .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?);
-        } else {
-            finish!(builder
+                .map_err(|e| e.to_string())?),
+            (true, false) => finish!(builder
                 .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(|e| e.to_string())?);
+                .map_err(|e| e.to_string())?),
+            (false, true) => finish!(builder
+                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                .map_err(|e| e.to_string())?),
+            (false, false) => finish!(builder
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| e.to_string())?),
         }
         root.present().map_err(|e| e.to_string())?;
     }

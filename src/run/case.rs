@@ -201,3 +201,48 @@ impl Prepared {
         })
     }
 }
+
+impl Prepared {
+    /// The linear prediction ([`crate::predict`]) of a simulated case's force from the
+    /// state at first contact on: the index of the trace row it starts at, and the
+    /// predicted force for every row from there. `None` without contact.
+    pub fn predicted_force(
+        &self,
+        p: &[f64],
+        trace: &[TraceRow],
+        first_contact: f64,
+    ) -> Option<(usize, Vec<f64>)> {
+        let s = &self.loaded.scenario;
+        let dt = s.task.dt.0;
+        let k = trace.iter().position(|r| r.t >= first_contact - 1e-12)?;
+        if k < 2 {
+            return None;
+        }
+        // the controller switched on the measurement after row k - 1
+        let start = crate::predict::ContactStart {
+            x: trace[k - 1].x,
+            v: (trace[k - 1].x - trace[k - 2].x) / dt,
+            x_d: trace[k].x_d,
+            x0: s.environment.surface.gap.0 - p[4],
+        };
+        let lp = crate::predict::LinearLoop {
+            env: crate::robust::Environment {
+                mass: p[2],
+                damping: p[1],
+                stiffness: p[0],
+            },
+            kp: self.target.kp,
+            kv: self.target.kv,
+            compensator: self.compensator.clone(),
+            method: self.method,
+            dt,
+            period_steps: self.period_steps,
+            delay: s.controller.delay,
+        };
+        let force = s.task.force.clone();
+        Some((
+            k - 1,
+            lp.force_response(start, |t| force.at(t), trace.len() - (k - 1)),
+        ))
+    }
+}
