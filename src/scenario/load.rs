@@ -263,7 +263,7 @@ mod tests {
     fn locate_finds_nested_keys_in_order() {
         let text = "S(\n  arm: (urdf: \"a\"),\n  task: (dt: 1,\n    duration: 2),\n)";
         assert_eq!(locate(text, "task.duration"), Some((4, 5)));
-        assert_eq!(locate(text, "arm.urdf"), Some((2, 10)));
+        assert_eq!(locate(text, "arm.urdf"), Some((2, 9)));
         assert_eq!(locate(text, "nope"), None);
     }
 

@@ -1,0 +1,223 @@
+//! `testbench run` and `testbench check` as CI uses them: files, exit codes,
+//! thread-count invariance, single-case reruns, and bad scenarios.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn testbench(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
+        .args(args)
+        .output()
+        .expect("run testbench");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("testbench-run-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const QUICK: &str = "tests/scenarios/quick.ron";
+
+#[test]
+fn run_writes_results_and_is_independent_of_the_thread_count() {
+    let d = scratch("threads");
+    let (one, two) = (d.join("one"), d.join("two"));
+    let (c1, out1, err1) = testbench(&[
+        "run",
+        QUICK,
+        "--threads",
+        "1",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(c1, 0, "{out1}{err1}");
+    assert!(
+        out1.contains("quick: 6 cases, 6 passed, 0 failed"),
+        "{out1}"
+    );
+    let (c2, _, _) = testbench(&[
+        "run",
+        QUICK,
+        "--threads",
+        "2",
+        "--quiet",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    assert_eq!(c2, 0);
+    let csv1 = std::fs::read(one.join("quick/cases.csv")).unwrap();
+    let csv2 = std::fs::read(two.join("quick/cases.csv")).unwrap();
+    assert_eq!(csv1, csv2, "cases.csv differs between 1 and 2 threads");
+    let text = String::from_utf8(csv1).unwrap();
+    assert_eq!(text.lines().count(), 7);
+    assert!(text.starts_with("case,stiffness,damping,mass,"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(one.join("quick/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["cases"], 6);
+    assert_eq!(summary["passed"], 6);
+    assert_eq!(summary["seed"], 42);
+    assert!(summary["content_hash"].as_str().unwrap().len() == 16);
+    let junit = std::fs::read_to_string(one.join("quick/junit.xml")).unwrap();
+    assert_eq!(junit.matches("<testcase ").count(), 6);
+    assert!(junit.contains("failures=\"0\""));
+    // no temporary files left behind
+    for e in std::fs::read_dir(one.join("quick")).unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        assert!(!name.starts_with('.'), "left {name}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn single_case_reproduces_its_row() {
+    let d = scratch("case");
+    let (c, _, _) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--out",
+        d.join("all").to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0);
+    let (c, _, _) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--case",
+        "3",
+        "--traces",
+        "--out",
+        d.join("one").to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0);
+    let all = std::fs::read_to_string(d.join("all/quick/cases.csv")).unwrap();
+    let one = std::fs::read_to_string(d.join("one/quick/cases.csv")).unwrap();
+    assert_eq!(one.lines().nth(1), all.lines().nth(4), "row 3");
+    let trace = std::fs::read_to_string(d.join("one/quick/traces/case_0003.csv")).unwrap();
+    assert!(trace.starts_with("t,x,x_d,f_s,f_sensed,f_d,deflection"));
+    assert_eq!(trace.lines().count(), 4001, "one row per physics step");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_failing_threshold_exits_1_and_names_the_cases() {
+    let d = scratch("fail");
+    // force_rms of these cases is 3.7 to 5.5 N: a 4.5 N limit fails some of them
+    let text = std::fs::read_to_string(QUICK)
+        .unwrap()
+        .replace("force_rms: 20.0", "force_rms: 4.5");
+    let path =
+        Path::new("tests/scenarios").join(format!("quick_strict_{}.ron", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let (c, out, _) = testbench(&["run", path.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(c, 1, "{out}");
+    assert!(out.contains("failed cases: "), "{out}");
+    assert!(out.contains("FAIL: force_rms"), "{out}");
+    let junit = std::fs::read_to_string(d.join("quick/junit.xml")).unwrap();
+    assert!(junit.contains("<failure message=\"force_rms"), "{junit}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn check_prints_the_resolved_scenario() {
+    let (c, out, err) = testbench(&["check", "scenarios/stiffness_sweep.ron"]);
+    assert_eq!(c, 0, "{err}");
+    for want in [
+        "scenario 'stiffness_sweep'",
+        "3 joints, tool 'ee'",
+        "H(s) = 2.79141",
+        "lambda = 0.318411",
+        "64 cases",
+    ] {
+        assert!(out.contains(want), "{want} missing from\n{out}");
+    }
+}
+
+/// Bad scenarios: exit 2, a message with file, line, column and field, nothing written.
+#[test]
+fn bad_scenarios_name_file_line_and_field_and_write_nothing() {
+    let good = std::fs::read_to_string(QUICK).unwrap();
+    let cases: [(&str, &str, &str, &str); 7] = [
+        (
+            "stiffness: LogUniform(3e4, 1e5)",
+            "stifness: LogUniform(3e4, 1e5)",
+            ":9:",
+            "did you mean 'stiffness'",
+        ),
+        (
+            "mass: Fixed(0.1)",
+            "mass: Fixed(\"heavy\")",
+            "environment.mass.Fixed",
+            "Expected float",
+        ),
+        (
+            "stiffness: LogUniform(3e4, 1e5)",
+            "stiffness: Fixed(-1e5)",
+            "environment.stiffness",
+            "positive",
+        ),
+        (
+            "stiffness: LogUniform(3e4, 1e5)",
+            "stiffness: LogUniform(1e5, 3e4)",
+            "environment.stiffness",
+            "above upper bound",
+        ),
+        (
+            "../../assets/planar3.urdf",
+            "../../assets/nope.urdf",
+            "arm.urdf",
+            "no such file",
+        ),
+        (
+            "end_effector: \"ee\"",
+            "end_effector: \"hand\"",
+            "arm.end_effector",
+            "no link named 'hand'",
+        ),
+        (
+            "control_rate: 1000.0",
+            "control_rate: 3000.0",
+            "controller.control_rate",
+            "does not divide",
+        ),
+    ];
+    let d = scratch("bad");
+    for (k, (from, to, field, words)) in cases.iter().enumerate() {
+        assert!(good.contains(from));
+        let path = Path::new("tests/scenarios").join(format!("bad_{k}_{}.ron", std::process::id()));
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let out_dir = d.join(format!("out{k}"));
+        let (c, out, err) = testbench(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(c, 2, "{to}: {err}");
+        let line = err.trim();
+        assert!(
+            line.starts_with(&format!("error: {}:", path.display())),
+            "{line}"
+        );
+        assert!(line.contains(field) && line.contains(words), "{to}: {line}");
+        let position = line.split(':').nth(2).unwrap_or("");
+        assert!(
+            position.trim().parse::<usize>().is_ok(),
+            "no line number in {line}"
+        );
+        assert!(out.is_empty());
+        assert!(!out_dir.exists(), "{to}: something was written");
+        assert!(!err.contains("panicked"));
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
