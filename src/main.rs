@@ -131,11 +131,20 @@ struct DesignArgs {
 
 #[derive(Args)]
 struct AnalyzeArgs {
+    /// A scenario: analyse its design, nominal environment and controller sampling over
+    /// its parameter ranges (the other flags are then ignored, but --format and --plots).
+    scenario: Option<PathBuf>,
     /// The force compensator H(s), e.g. "2.79*(s+40)^2(s+10)(s+1.38)/((s+1527)(s+475)(s+2.28)(s-0.0113))".
-    #[arg(long, allow_hyphen_values = true)]
-    h: String,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "scenario")]
+    h: Option<String>,
     #[command(flatten)]
     loop_: LoopArgs,
+    /// Control rate for the sampled-data analysis, Hz (default 1000).
+    #[arg(long, default_value_t = 1000.0)]
+    control_rate: f64,
+    /// One control period of delay in the sampled-data analysis.
+    #[arg(long)]
+    delay: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -236,22 +245,93 @@ fn design(args: &DesignArgs) -> Result<u8, Failure> {
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<u8, Failure> {
-    let inputs = loop_inputs(&args.loop_)?;
-    let h = parse_arg("h", &args.h)?;
-    if !h.is_proper() {
-        return Err(bad_input(format!(
-            "--h \"{}\": the compensator must be proper, got {h}",
-            args.h
-        )));
-    }
+    use testbench::robust::envelope::{Sampling, Theory};
+    let (inputs, h, theory, ranges) = match &args.scenario {
+        Some(path) => {
+            let p = prepare(path, None)?;
+            let (w1, w2) = match &p.design {
+                Some(_) => match &p.loaded.scenario.controller.compensator {
+                    testbench::scenario::CompensatorSpec::Synthesize { w1, w2, .. } => {
+                        (parse_arg("w1", w1)?, parse_arg("w2", w2)?)
+                    }
+                    _ => unreachable!("a design comes from Synthesize"),
+                },
+                None => (
+                    stable_weight("w1", &args.loop_.w1)?,
+                    stable_weight("w2", &args.loop_.w2)?,
+                ),
+            };
+            let inputs = Inputs {
+                w1,
+                w2,
+                env: p.nominal,
+                g: p.target,
+            };
+            let wide = |c: f64, r: (f64, f64), floor: f64| {
+                if r.1 > r.0 {
+                    (r.0.min(c), r.1.max(c))
+                } else {
+                    ((c * 1e-3).max(floor), (c * 1e3).max(1e3))
+                }
+            };
+            let ranges = (
+                wide(p.nominal.stiffness, p.params[0].1.range(), 0.0),
+                wide(p.nominal.damping, p.params[1].1.range(), 0.0),
+            );
+            (inputs, p.compensator.clone(), p.theory.clone(), ranges)
+        }
+        None => {
+            let inputs = loop_inputs(&args.loop_)?;
+            let text = args.h.clone().unwrap_or_default();
+            let h = parse_arg("h", &text)?;
+            if !h.is_proper() {
+                return Err(bad_input(format!(
+                    "--h \"{text}\": the compensator must be proper, got {h}"
+                )));
+            }
+            if !(args.control_rate.is_finite() && args.control_rate > 0.0) {
+                return Err(bad_input(format!(
+                    "--control-rate {}: expected a positive rate in Hz",
+                    args.control_rate
+                )));
+            }
+            let theory = Theory {
+                nominal: inputs.env,
+                g: inputs.g,
+                h: h.clone(),
+                w2: Some(inputs.w2.clone()),
+                sampling: Sampling {
+                    period: 1.0 / args.control_rate,
+                    method: testbench::lti::Method::Tustin { prewarp: None },
+                    delay: args.delay,
+                },
+            };
+            let k = inputs.env.stiffness;
+            let c_max =
+                (2.0 * (k * inputs.env.mass.max(1e-3)).sqrt()).max(inputs.env.damping) * 1e3;
+            (inputs, h, theory, ((k * 1e-3, k * 1e3), (0.0, c_max)))
+        }
+    };
     let a = Analysis::new(&h, &inputs.w1, &inputs.w2, &inputs.env, &inputs.g);
+    let envelopes = (
+        theory.stiffness_envelope(ranges.0),
+        theory.damping_envelope(ranges.1),
+    );
     match args.loop_.format {
-        Format::Text => print!("{}", report::analysis_text_report(&a, &inputs)),
-        Format::Json => println!(
-            "{}",
-            serde_json::to_string_pretty(&report::analysis_json_report(&a, &inputs))
-                .unwrap_or_default()
-        ),
+        Format::Text => {
+            print!("{}", report::analysis_text_report(&a, &inputs));
+            print!(
+                "{}",
+                report::envelope_text(&envelopes.0, &envelopes.1, &theory.sampling, ranges)
+            );
+        }
+        Format::Json => {
+            let mut v = report::analysis_json_report(&a, &inputs);
+            v["envelope"] = serde_json::json!({"stiffness": envelopes.0, "damping": envelopes.1,
+                "search": {"stiffness": [ranges.0 .0, ranges.0 .1], "damping": [ranges.1 .0, ranges.1 .1]},
+                "control_rate": 1.0 / theory.sampling.period, "delay": theory.sampling.delay});
+            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        }
     }
     write_plots(&args.loop_.plots, &inputs, &h)?;
     Ok(verdict(&a))
@@ -328,9 +408,14 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
         command_line: std::env::args().collect(),
         threads: args.threads.unwrap_or_else(rayon::current_num_threads),
     };
-    testbench::run::write_results(&prepared, &results, &info, &dir).map_err(bad_input)?;
+    let robustness = testbench::run::Robustness::new(&prepared, &results);
+    testbench::run::write_results(&prepared, &results, &info, &robustness, &dir)
+        .map_err(bad_input)?;
     if !args.quiet {
-        print!("{}", testbench::run::summary_table(&prepared, &results));
+        print!(
+            "{}",
+            testbench::run::summary_table(&prepared, &results, &robustness)
+        );
         println!("results in {}", dir.display());
     }
     Ok(if results.iter().all(|r| r.passed()) {

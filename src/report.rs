@@ -245,3 +245,48 @@ pub fn analysis_text_report(a: &Analysis, inputs: &Inputs) -> String {
     analysis_text(&mut out, a);
     out
 }
+
+/// The envelope lines of `testbench analyze`.
+pub fn envelope_text(
+    stiffness: &crate::robust::envelope::Envelope,
+    damping: &crate::robust::envelope::Envelope,
+    sampling: &crate::robust::envelope::Sampling,
+    ranges: ((f64, f64), (f64, f64)),
+) -> String {
+    use crate::robust::envelope::Interval;
+    // an end beyond the searched range is written as the range's end with < or >
+    let iv = |i: &Option<Interval>, r: (f64, f64)| match i {
+        None => "nowhere (not at the nominal)".to_string(),
+        Some(Interval { lo, hi }) => format!(
+            "[{}, {}]",
+            lo.map_or(format!("<{}", sig6(r.0)), sig6),
+            hi.map_or(format!(">{}", sig6(r.1)), sig6)
+        ),
+    };
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\nenvelopes around the nominal (other parameters nominal; sampled at {} Hz{}):",
+        sig6(1.0 / sampling.period),
+        if sampling.delay {
+            ", one-period delay"
+        } else {
+            ""
+        }
+    );
+    for (name, unit, e, r) in [
+        ("stiffness", "N/m", stiffness, ranges.0),
+        ("damping", "N s/m", damping, ranges.1),
+    ] {
+        let _ = writeln!(
+            out,
+            "  {name} ({unit}, searched {}..{}): W2 set guarantees {}, continuous loop stable on {}, sampled loop stable on {}",
+            sig6(r.0),
+            sig6(r.1),
+            iv(&e.guaranteed, r),
+            iv(&e.linear_stable, r),
+            iv(&e.sampled_stable, r)
+        );
+    }
+    out
+}

@@ -3,6 +3,7 @@
 
 pub mod analysis;
 pub mod conditions;
+pub mod envelope;
 pub mod pick;
 pub mod plant;
 pub mod sensitivity;

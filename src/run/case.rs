@@ -39,6 +39,9 @@ pub struct Divergence {
 pub struct CaseOutcome {
     /// Metrics over the evaluation window.
     pub metrics: Metrics,
+    /// The same metrics of the linear prediction ([`crate::predict`]) started from the
+    /// simulated state at first contact; `None` without contact.
+    pub predicted: Option<Metrics>,
     /// Set when the simulation diverged and was stopped.
     pub divergence: Option<Divergence>,
     /// The trace, when asked for.
@@ -159,7 +162,11 @@ impl Prepared {
         let mut rows = trace.then(|| Vec::with_capacity(steps));
         let mut m = plant.measure();
         let mut divergence = None;
-        for _ in 0..steps {
+        // the state when force control starts: (step, depth, depth speed, frozen target)
+        let mut contact_start: Option<(usize, f64, f64, f64)> = None;
+        let mut last_depth = (0.0, 0.0);
+        let start_position = arm.frames(&s.arm.q0).world_from_tool.translation.vector;
+        for step in 0..steps {
             let tau = controller.torque(&m).to_vec();
             m = plant.step(&tau);
             let sig = controller.signals();
@@ -167,6 +174,13 @@ impl Prepared {
                 crate::control::Phase::Force { since } => Some(since),
                 crate::control::Phase::Approach => None,
             };
+            if since.is_some() && contact_start.is_none() {
+                // the controller switched on the measurement of the previous step
+                let (x, x_prev) = last_depth;
+                contact_start = Some((step, x, (x - x_prev) / dt, sig.x_d));
+            }
+            let depth = (m.world_from_tool.translation.vector - start_position).dot(&inward);
+            last_depth = (depth, last_depth.0);
             series.push(
                 m.time,
                 m.normal_force,
@@ -194,11 +208,49 @@ impl Prepared {
                 break;
             }
         }
+        let predicted = contact_start.map(|(step, x, v, x_d)| {
+            let start = crate::predict::ContactStart {
+                x,
+                v,
+                x_d,
+                x0: s.environment.surface.gap.0 - p[4],
+            };
+            // force control starts at t0 = step dt; output k is the force after k + 1 steps
+            let forces =
+                self.linear_loop(p)
+                    .force_response(start, |t| s.task.force.at(t), steps - step + 1);
+            let t0 = step as f64 * dt;
+            let mut pred = Series::with_capacity(forces.len());
+            for (k, f) in forces.iter().enumerate() {
+                let t = t0 + (k + 1) as f64 * dt;
+                pred.push(t, *f, s.task.force.at(t - t0), true, 0.0, Some(t0));
+            }
+            pred.metrics(&s.task)
+        });
         Ok(CaseOutcome {
             metrics: series.metrics(&s.task),
+            predicted,
             divergence,
             trace: rows,
         })
+    }
+
+    /// The linear loop of a case's environment, controlled as the scenario says.
+    fn linear_loop(&self, p: &[f64]) -> crate::predict::LinearLoop {
+        crate::predict::LinearLoop {
+            env: crate::robust::Environment {
+                mass: p[2],
+                damping: p[1],
+                stiffness: p[0],
+            },
+            kp: self.target.kp,
+            kv: self.target.kv,
+            compensator: self.compensator.clone(),
+            method: self.method,
+            dt: self.loaded.scenario.task.dt.0,
+            period_steps: self.period_steps,
+            delay: self.loaded.scenario.controller.delay,
+        }
     }
 }
 

@@ -199,7 +199,11 @@ mod tests {
         for i in 1..=1000 {
             let t = i as f64 * 0.01;
             let since = (t >= 1.0).then_some(1.0);
-            let f = if t >= 1.0 { 10.0 * (1.0 - (-(t - 1.0) / tau).exp()) } else { 0.0 };
+            let f = if t >= 1.0 {
+                10.0 * (1.0 - (-(t - 1.0) / tau).exp())
+            } else {
+                0.0
+            };
             let f_d = if t >= 1.0 { 10.0 } else { 0.0 };
             s.push(t, f, f_d, t >= 1.0, f * 1e-5, since);
         }
@@ -209,15 +213,30 @@ mod tests {
     #[test]
     fn first_order_step_metrics_match_closed_forms() {
         let tau = 0.5;
-        let m = first_order(tau).metrics(&task(ForceProfile::Step { value: 10.0, at: 0.0, from: 0.0 }, 0.0));
+        let m = first_order(tau).metrics(&task(
+            ForceProfile::Step {
+                value: 10.0,
+                at: 0.0,
+                from: 0.0,
+            },
+            0.0,
+        ));
         assert_eq!(m.first_contact, 1.0);
         // RMS of 10 exp(-t/tau) over 9 s: 10 sqrt(tau/2 (1 - exp(-18/tau)) / 9)
         let rms = 10.0 * (tau / 2.0 / 9.0).sqrt();
-        assert!((m.force_rms - rms).abs() < 0.02 * rms, "{} vs {rms}", m.force_rms);
+        assert!(
+            (m.force_rms - rms).abs() < 0.02 * rms,
+            "{} vs {rms}",
+            m.force_rms
+        );
         assert!((m.force_peak - 10.0).abs() < 1e-12);
         assert_eq!(m.overshoot, 0.0);
         // leaves the 2% band at t = tau ln 50
-        assert!((m.settle_time - tau * 50f64.ln()).abs() < 0.011, "{}", m.settle_time);
+        assert!(
+            (m.settle_time - tau * 50f64.ln()).abs() < 0.011,
+            "{}",
+            m.settle_time
+        );
         assert!(m.steady_state < 1e-6);
         assert_eq!(m.contact_losses, 0);
         assert!((m.penetration - 1e-4).abs() < 1e-9);
@@ -229,28 +248,64 @@ mod tests {
         // drop contact twice
         s.contact[500] = false;
         s.contact[700] = false;
-        let m = s.metrics(&task(ForceProfile::Step { value: 10.0, at: 0.0, from: 0.0 }, 5.0));
+        let m = s.metrics(&task(
+            ForceProfile::Step {
+                value: 10.0,
+                at: 0.0,
+                from: 0.0,
+            },
+            5.0,
+        ));
         assert_eq!(m.contact_losses, 2);
         assert!(m.force_rms < 1e-3, "the window starts 5 s after contact");
         let mut none = Series::with_capacity(3);
         none.push(0.1, 0.0, 0.0, false, 0.0, None);
-        let m = none.metrics(&task(ForceProfile::Step { value: 10.0, at: 0.0, from: 0.0 }, 0.0));
+        let m = none.metrics(&task(
+            ForceProfile::Step {
+                value: 10.0,
+                at: 0.0,
+                from: 0.0,
+            },
+            0.0,
+        ));
         assert!(m.first_contact.is_nan());
-        assert_eq!(verdict(&m, &Thresholds::default()), vec!["no contact".to_string()]);
+        assert_eq!(
+            verdict(&m, &Thresholds::default()),
+            vec!["no contact".to_string()]
+        );
     }
 
     #[test]
     fn verdict_names_each_exceeded_limit() {
-        let m = first_order(0.5).metrics(&task(ForceProfile::Step { value: 10.0, at: 0.0, from: 0.0 }, 0.0));
-        let th = Thresholds { force_rms: Some(0.5), settle_time: Some(10.0), ..Thresholds::default() };
+        let m = first_order(0.5).metrics(&task(
+            ForceProfile::Step {
+                value: 10.0,
+                at: 0.0,
+                from: 0.0,
+            },
+            0.0,
+        ));
+        let th = Thresholds {
+            force_rms: Some(0.5),
+            settle_time: Some(10.0),
+            ..Thresholds::default()
+        };
         let r = verdict(&m, &th);
         assert_eq!(r.len(), 1);
-        assert!(r[0].starts_with("force_rms 1.6") && r[0].ends_with("N > 0.5 N"), "{r:?}");
+        assert!(
+            r[0].starts_with("force_rms 1.6") && r[0].ends_with("N > 0.5 N"),
+            "{r:?}"
+        );
     }
 
     #[test]
     fn force_profiles() {
-        let ramp = ForceProfile::Ramp { from: 2.0, to: 12.0, at: 1.0, duration: Positive(2.0) };
+        let ramp = ForceProfile::Ramp {
+            from: 2.0,
+            to: 12.0,
+            at: 1.0,
+            duration: Positive(2.0),
+        };
         assert_eq!((ramp.at(0.5), ramp.at(2.0), ramp.at(5.0)), (2.0, 7.0, 12.0));
         assert_eq!(ramp.last_change(), 3.0);
         let pw = ForceProfile::Piecewise(vec![(0.0, 0.0), (1.0, 10.0), (2.0, 5.0)]);

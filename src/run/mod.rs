@@ -5,12 +5,16 @@ mod case;
 mod metrics;
 mod output;
 mod prepare;
+mod robustness;
 
 pub use case::{CaseOutcome, Divergence, TraceRow};
 pub use metrics::{short, verdict, Metrics};
 pub use output::{summary_table, write_results, RunInfo};
 pub use prepare::{describe, Prepared, PARAM_NAMES};
+pub use robustness::Robustness;
 
+use crate::robust::envelope::{continuous_stability, sampled_stability, set_ratio, LoopStability};
+use crate::robust::Environment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -29,6 +33,24 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
+/// What the theory says of a case's environment.
+#[derive(Clone, Copy, Debug)]
+pub struct CaseTheory {
+    /// Whether the environment is in the design's `W2` uncertainty set (eq 12); `None`
+    /// when the compensator was not synthesised (no `W2`).
+    pub inside_set: Option<bool>,
+    /// `max_w |E_k/E - 1| / |W2|`.
+    pub set_ratio: Option<f64>,
+    /// The continuous loop `1 + P_k H`.
+    pub continuous: LoopStability,
+    /// The sampled-data loop at the controller's rate and delay.
+    pub sampled: LoopStability,
+    /// The linear prediction's metrics from the simulated contact state.
+    pub predicted: Option<Metrics>,
+    /// Whether the prediction meets the thresholds (and the sampled loop is stable).
+    pub predicted_pass: Option<bool>,
+}
+
 /// One case's result.
 #[derive(Clone, Debug)]
 pub struct CaseResult {
@@ -43,6 +65,8 @@ pub struct CaseResult {
     /// Set when the case stopped early or could not run (divergence, invalid physics, a
     /// panic in the testbench).
     pub error: Option<String>,
+    /// The theory's verdicts for the case's environment.
+    pub theory: CaseTheory,
 }
 
 impl CaseResult {
@@ -74,7 +98,7 @@ impl Prepared {
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             self.simulate(&params, seed, traces.is_some())
         }));
-        let (metrics, mut reasons, error, trace) = match outcome {
+        let (metrics, mut reasons, error, trace, predicted) = match outcome {
             Ok(Ok(o)) => {
                 let mut reasons = verdict(&o.metrics, &thresholds);
                 let error = o.divergence.map(|d| {
@@ -82,14 +106,15 @@ impl Prepared {
                     reasons.insert(0, e.clone());
                     e
                 });
-                (o.metrics, reasons, error, o.trace)
+                (o.metrics, reasons, error, o.trace, o.predicted)
             }
-            Ok(Err(e)) => (Self::no_metrics(), vec![e.clone()], Some(e), None),
+            Ok(Err(e)) => (Self::no_metrics(), vec![e.clone()], Some(e), None, None),
             Err(p) => {
                 let e = format!("testbench error (panic): {}", panic_message(p));
-                (Self::no_metrics(), vec![e.clone()], Some(e), None)
+                (Self::no_metrics(), vec![e.clone()], Some(e), None, None)
             }
         };
+        let theory = self.case_theory(&params, predicted);
         if let (Some(dir), Some(rows)) = (traces, trace) {
             if let Err(e) = output::write_trace(dir, index, &rows) {
                 reasons.push(format!("trace not written: {e}"));
@@ -101,6 +126,31 @@ impl Prepared {
             metrics,
             reasons,
             error,
+            theory,
+        }
+    }
+
+    /// The theory's verdicts for the environment of parameters `p`.
+    pub fn case_theory(&self, p: &[f64], predicted: Option<Metrics>) -> CaseTheory {
+        let t = &self.theory;
+        let env = Environment {
+            mass: p[2],
+            damping: p[1],
+            stiffness: p[0],
+        };
+        let ratio =
+            t.w2.as_ref()
+                .map(|w2| set_ratio(&env, &t.nominal, w2).value);
+        let sampled = sampled_stability(&env, &t.g, &t.h, &t.sampling);
+        let thresholds = self.loaded.scenario.thresholds;
+        CaseTheory {
+            inside_set: ratio.map(|r| r <= 1.0),
+            set_ratio: ratio,
+            continuous: continuous_stability(&env, &t.g, &t.h),
+            sampled,
+            predicted_pass: predicted
+                .map(|m| sampled.stable && verdict(&m, &thresholds).is_empty()),
+            predicted,
         }
     }
 

@@ -4,6 +4,7 @@
 
 use super::metrics::short;
 use super::prepare::{Prepared, PARAM_NAMES};
+use super::robustness::Robustness;
 use super::{CaseResult, TraceRow};
 use crate::io::write_atomic;
 use serde_json::{json, Value};
@@ -29,6 +30,18 @@ const METRICS: [&str; 9] = [
     "contact_losses",
     "penetration",
     "final_force",
+];
+
+/// The theory's columns of `cases.csv`.
+const THEORY: [&str; 8] = [
+    "inside_set",
+    "set_ratio",
+    "predicted_stable",
+    "sampled_stable",
+    "least_damping",
+    "predicted_force_rms",
+    "predicted_settle_time",
+    "predicted_pass",
 ];
 
 fn metric_values(r: &CaseResult) -> [f64; 9] {
@@ -107,7 +120,7 @@ fn json_number(x: f64) -> Value {
 }
 
 /// The summary printed after a run.
-pub fn summary_table(p: &Prepared, results: &[CaseResult]) -> String {
+pub fn summary_table(p: &Prepared, results: &[CaseResult], robustness: &Robustness) -> String {
     let s = &p.loaded.scenario;
     let failed = results.iter().filter(|r| !r.passed()).count();
     let mut out = String::new();
@@ -161,6 +174,7 @@ pub fn summary_table(p: &Prepared, results: &[CaseResult]) -> String {
             short(r.metrics.steady_state)
         );
     }
+    out.push_str(&robustness.text(p, results));
     if failed > 0 {
         let idx: Vec<String> = results
             .iter()
@@ -177,12 +191,23 @@ fn csv_text(results: &[CaseResult]) -> Result<String, String> {
     let mut header: Vec<&str> = vec!["case"];
     header.extend(PARAM_NAMES);
     header.extend(METRICS);
+    header.extend(THEORY);
     header.extend(["pass", "reasons"]);
     w.write_record(&header).map_err(|e| e.to_string())?;
     for r in results {
         let mut row: Vec<String> = vec![r.index.to_string()];
         row.extend(r.params.iter().map(|v| v.to_string()));
         row.extend(metric_values(r).iter().map(|v| v.to_string()));
+        let t = &r.theory;
+        let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+        row.push(t.inside_set.map_or(String::new(), |b| b.to_string()));
+        row.push(opt(t.set_ratio));
+        row.push(t.continuous.stable.to_string());
+        row.push(t.sampled.stable.to_string());
+        row.push(t.sampled.least_damping.to_string());
+        row.push(opt(t.predicted.map(|m| m.force_rms)));
+        row.push(opt(t.predicted.map(|m| m.settle_time)));
+        row.push(t.predicted_pass.map_or(String::new(), |b| b.to_string()));
         row.push(r.passed().to_string());
         row.push(r.reasons.join("; "));
         w.write_record(&row).map_err(|e| e.to_string())?;
@@ -239,7 +264,12 @@ fn junit_text(name: &str, results: &[CaseResult]) -> String {
     out
 }
 
-fn summary_json(p: &Prepared, results: &[CaseResult], info: &RunInfo) -> Value {
+fn summary_json(
+    p: &Prepared,
+    results: &[CaseResult],
+    info: &RunInfo,
+    robustness: &Robustness,
+) -> Value {
     let s = &p.loaded.scenario;
     let failed: Vec<usize> = results
         .iter()
@@ -287,6 +317,7 @@ fn summary_json(p: &Prepared, results: &[CaseResult], info: &RunInfo) -> Value {
         "thresholds": s.thresholds,
         "metrics": metrics,
         "worst": worst,
+        "robustness": robustness,
     })
 }
 
@@ -295,11 +326,12 @@ pub fn write_results(
     p: &Prepared,
     results: &[CaseResult],
     info: &RunInfo,
+    robustness: &Robustness,
     dir: &Path,
 ) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let summary =
-        serde_json::to_string_pretty(&summary_json(p, results, info)).map_err(|e| e.to_string())?;
+    let summary = serde_json::to_string_pretty(&summary_json(p, results, info, robustness))
+        .map_err(|e| e.to_string())?;
     write_atomic(&dir.join("cases.csv"), csv_text(results)?.as_bytes())?;
     write_atomic(
         &dir.join("junit.xml"),

@@ -2,6 +2,7 @@
 //! load time when asked), the nominal environment, the number of cases, the grid.
 
 use crate::lti::{parse_tf, Method, Tf};
+use crate::robust::envelope::{Sampling, Theory};
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
 use crate::scenario::{locate, CompensatorSpec, Discretization, Loaded, Param, ScenarioError};
 use num_complex::Complex64;
@@ -28,6 +29,8 @@ pub struct Prepared {
     pub params: Vec<(&'static str, Param)>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
     pub grid_sizes: Vec<usize>,
+    /// The theory each case is judged against.
+    pub theory: Theory,
 }
 
 /// Names of the sampled parameters, in the order they are drawn (the columns of
@@ -79,6 +82,7 @@ impl Prepared {
                 )
             })
         };
+        let mut weight2 = None;
         let (compensator, design) = match &s.controller.compensator {
             CompensatorSpec::Synthesize {
                 w1,
@@ -99,6 +103,7 @@ impl Prepared {
                     Route::Exact
                 };
                 let d = synthesize(&problem, route).map_err(|e| at(field, e.to_string()))?;
+                weight2 = Some(problem.w2);
                 (d.h.clone(), Some(d))
             }
             CompensatorSpec::Zpk { gain, zeros, poles } => {
@@ -176,7 +181,19 @@ impl Prepared {
             .collect();
         let grid_total: usize = grid_sizes.iter().product();
         let cases = s.monte_carlo.cases.unwrap_or(grid_total);
+        let theory = Theory {
+            nominal,
+            g: target,
+            h: compensator.clone(),
+            w2: weight2,
+            sampling: Sampling {
+                period: dt * period_steps as f64,
+                method,
+                delay: s.controller.delay,
+            },
+        };
         Ok(Self {
+            theory,
             compensator,
             design,
             nominal,

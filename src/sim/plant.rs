@@ -81,7 +81,7 @@ pub struct Measurement {
     pub sensed_force: f64,
     /// The true force along the inward normal, N (positive pushing into the environment).
     pub normal_force: f64,
-    /// Whether the tool touches the contact body.
+    /// Whether the tool touches the contact body (a positive normal force).
     pub in_contact: bool,
     /// The contact point, world, when in contact.
     pub contact_point: Option<Point3<f64>>,
@@ -452,13 +452,13 @@ impl Plant {
         let dt = self.dt();
         let mut force_on_body = Vector3::zeros();
         let mut contact_point = None;
-        let mut in_contact = false;
+        let mut in_contact_candidate = false;
         for &tc in &self.tool_colliders {
             if let Some(pair) = self.world.narrow_phase.contact_pair(tc, self.body_collider) {
                 if !pair.has_any_active_contact() {
                     continue;
                 }
-                in_contact = true;
+                in_contact_candidate = true;
                 // the impulse pushes the colliders apart along the manifold normal, which
                 // points from collider1 to collider2
                 let impulse = vec_from_rapier(pair.total_impulse());
@@ -487,6 +487,8 @@ impl Plant {
         let r_inv = world_from_tool.rotation.inverse();
         let (f_t, m_t) = (r_inv * force_on_body, r_inv * moment);
         let normal_force = force_on_body.dot(&self.inward);
+        // Rapier keeps speculative contacts active with no impulse: touching means pushing
+        let in_contact = in_contact_candidate && normal_force > 0.0;
         let (d, v) = self.body_state();
         Measurement {
             time: self.time,

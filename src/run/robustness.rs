@@ -1,0 +1,198 @@
+//! The run's answer to the testbench's question: did the cases the theory covers meet
+//! the thresholds, how far beyond the guarantee did the real loop still work, and where
+//! do linear prediction and simulation disagree.
+
+use super::metrics::short;
+use super::prepare::Prepared;
+use super::CaseResult;
+use crate::robust::envelope::{Envelope, Interval};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// The robustness section of a run (`summary.json` key `robustness`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Robustness {
+    /// Cases inside the design's `W2` set (`None`: the compensator has no `W2`).
+    pub inside_set: Option<usize>,
+    /// Of those, the ones that met every threshold.
+    pub inside_passed: Option<usize>,
+    /// Cases outside the set that still met every threshold.
+    pub outside_passed: Option<usize>,
+    /// Cases whose sampled-data loop is unstable by the linear analysis.
+    pub predicted_unstable: usize,
+    /// Cases whose continuous loop is unstable.
+    pub continuous_unstable: usize,
+    /// Cases whose simulation diverged.
+    pub diverged: usize,
+    /// Cases where the linear prediction's verdict and the simulation's differ.
+    pub disagreements: Vec<usize>,
+    /// The stiffness interval around the nominal on which every simulated case passed
+    /// (the extreme passing stiffnesses before the nearest failure on each side).
+    pub passed_stiffness: Option<Interval>,
+    /// The same for damping.
+    pub passed_damping: Option<Interval>,
+    /// The theory's stiffness envelope (other parameters nominal), N/m.
+    pub stiffness: Envelope,
+    /// The theory's damping envelope, N s/m.
+    pub damping: Envelope,
+}
+
+/// The interval of parameter `k` around `centre` on which every case passed.
+fn passed_interval(results: &[CaseResult], k: usize, centre: f64) -> Option<Interval> {
+    let mut v: Vec<(f64, bool)> = results.iter().map(|r| (r.params[k], r.passed())).collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if v.first()?.0 == v.last()?.0 {
+        return None; // the parameter does not vary
+    }
+    let below = v.iter().rev().filter(|(x, _)| *x <= centre);
+    let lo = below.take_while(|(_, p)| *p).last().map(|(x, _)| *x);
+    let above = v.iter().filter(|(x, _)| *x >= centre);
+    let hi = above.take_while(|(_, p)| *p).last().map(|(x, _)| *x);
+    Some(Interval { lo, hi })
+}
+
+impl Robustness {
+    /// Computes the section for a run's results.
+    pub fn new(p: &Prepared, results: &[CaseResult]) -> Self {
+        let has_set = p.theory.w2.is_some();
+        let inside: Vec<&CaseResult> = results
+            .iter()
+            .filter(|r| r.theory.inside_set == Some(true))
+            .collect();
+        let outside_passed = results
+            .iter()
+            .filter(|r| r.theory.inside_set == Some(false) && r.passed())
+            .count();
+        let nominal = p.nominal;
+        let k_range = p.params[0].1.range();
+        let c_range = p.params[1].1.range();
+        let k_search = (
+            k_range.0.min(nominal.stiffness * 1e-3),
+            k_range.1.max(nominal.stiffness * 1e3),
+        );
+        let c_search = (0.0, c_range.1.max(1e3));
+        Self {
+            inside_set: has_set.then_some(inside.len()),
+            inside_passed: has_set.then(|| inside.iter().filter(|r| r.passed()).count()),
+            outside_passed: has_set.then_some(outside_passed),
+            predicted_unstable: results.iter().filter(|r| !r.theory.sampled.stable).count(),
+            continuous_unstable: results
+                .iter()
+                .filter(|r| !r.theory.continuous.stable)
+                .count(),
+            diverged: results
+                .iter()
+                .filter(|r| {
+                    r.error
+                        .as_deref()
+                        .is_some_and(|e| e.starts_with("diverged"))
+                })
+                .count(),
+            disagreements: results
+                .iter()
+                .filter(|r| r.theory.predicted_pass.is_some_and(|pp| pp != r.passed()))
+                .map(|r| r.index)
+                .collect(),
+            passed_stiffness: passed_interval(results, 0, nominal.stiffness),
+            passed_damping: passed_interval(results, 1, nominal.damping),
+            stiffness: p.theory.stiffness_envelope(k_search),
+            damping: p.theory.damping_envelope(c_search),
+        }
+    }
+
+    /// The robustness lines of the summary table.
+    pub fn text(&self, p: &Prepared, results: &[CaseResult]) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "\nrobustness (theory against simulation):");
+        match (self.inside_set, self.inside_passed, self.outside_passed) {
+            (Some(i), Some(ip), Some(op)) => {
+                let _ = writeln!(
+                    out,
+                    "  inside the W2 uncertainty set: {i} cases, {ip} met the thresholds; outside: {}, {op} still met them",
+                    results.len() - i
+                );
+                if i == 0
+                    && p.loaded.scenario.environment.mass.0.range().0 > 0.0
+                    && p.nominal.mass == 0.0
+                {
+                    let w = (p.theory.w2.as_ref().map_or(1.0, |w| w.mag(f64::INFINITY))
+                        * p.nominal.stiffness
+                        / p.loaded.scenario.environment.mass.0.range().1)
+                        .sqrt();
+                    let _ = writeln!(
+                        out,
+                        "  (the simulated body's mass leaves the set of a massless nominal: M_E w^2 / K_E > |W2| above about {} rad/s)",
+                        short(w)
+                    );
+                }
+            }
+            _ => {
+                let _ = writeln!(
+                    out,
+                    "  the compensator was not synthesised: no W2 set to check against"
+                );
+            }
+        }
+        let rate = 1.0 / p.theory.sampling.period;
+        let _ = writeln!(
+            out,
+            "  linearly unstable: {} sampled-data at {} Hz{}, {} continuous; diverged in simulation: {}",
+            self.predicted_unstable,
+            short(rate),
+            if p.theory.sampling.delay { " with a one-period delay" } else { "" },
+            self.continuous_unstable,
+            self.diverged
+        );
+        if self.disagreements.is_empty() {
+            let _ = writeln!(
+                out,
+                "  linear prediction and simulation agree on every case's verdict"
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "  linear prediction and simulation disagree on {} cases:",
+                self.disagreements.len()
+            );
+            for &i in self.disagreements.iter().take(10) {
+                let r = &results[results.iter().position(|r| r.index == i).unwrap_or(0)];
+                let pred = r.theory.predicted.map_or(f64::NAN, |m| m.force_rms);
+                let _ = writeln!(
+                    out,
+                    "    case {i}: K_E {} N/m, C_E {} N s/m: simulated {} (force_rms {} N), predicted {} (force_rms {} N)",
+                    short(r.params[0]),
+                    short(r.params[1]),
+                    if r.passed() { "pass" } else { "fail" },
+                    short(r.metrics.force_rms),
+                    if r.theory.predicted_pass == Some(true) { "pass" } else { "fail" },
+                    short(pred)
+                );
+            }
+        }
+        let iv = |i: &Option<Interval>| match i {
+            None => "none".to_string(),
+            Some(Interval { lo, hi }) => format!(
+                "[{}, {}]",
+                lo.map_or("-inf".to_string(), short),
+                hi.map_or("inf".to_string(), short)
+            ),
+        };
+        let _ = writeln!(
+            out,
+            "  stiffness, N/m: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
+            iv(&self.passed_stiffness),
+            iv(&self.stiffness.guaranteed),
+            iv(&self.stiffness.linear_stable),
+            iv(&self.stiffness.sampled_stable)
+        );
+        let _ = writeln!(
+            out,
+            "  damping, N s/m: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
+            iv(&self.passed_damping),
+            iv(&self.damping.guaranteed),
+            iv(&self.damping.linear_stable),
+            iv(&self.damping.sampled_stable)
+        );
+        out
+    }
+}
