@@ -3,7 +3,7 @@
 //! writes `docs/img/fidelity.svg` and `.png`.
 
 use std::path::Path;
-use testbench::plots::{write_figures, Curve, Figure, BLUE, GREEN, ORANGE};
+use testbench::plots::{write_figures, Curve, Figure, Style, BLUE, GREEN, ORANGE};
 use testbench::run::Prepared;
 
 fn main() -> Result<(), String> {
@@ -30,24 +30,25 @@ fn main() -> Result<(), String> {
         y_label: "force on the environment, N".into(),
         log_x: false,
         log_y: false,
+        x_range: None,
         curves: vec![
             Curve {
                 label: "f_d (desired)".into(),
                 points: pick(&|i| trace[i].f_d),
                 color: GREEN,
-                dashed: true,
+                style: Style::Dashed,
             },
             Curve {
                 label: "f_s, Rapier plant".into(),
                 points: pick(&|i| trace[i].f_s),
                 color: BLUE,
-                dashed: false,
+                style: Style::Solid,
             },
             Curve {
                 label: "f_s, linear prediction".into(),
                 points: pick(&|i| predicted[i - k]),
                 color: ORANGE,
-                dashed: true,
+                style: Style::Dashed,
             },
         ],
     };

@@ -411,6 +411,8 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
     let robustness = testbench::run::Robustness::new(&prepared, &results);
     testbench::run::write_results(&prepared, &results, &info, &robustness, &dir)
         .map_err(bad_input)?;
+    let figures = testbench::run::figures(&prepared, &results);
+    testbench::plots::write_figures(&figures, &dir.join("plots")).map_err(bad_input)?;
     if !args.quiet {
         print!(
             "{}",

@@ -17,8 +17,19 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
     /// Line colour.
     pub color: RGBColor,
-    /// Dashed (bounds) or solid.
-    pub dashed: bool,
+    /// How the points are drawn.
+    pub style: Style,
+}
+
+/// How a curve is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Style {
+    /// A solid line.
+    Solid,
+    /// A dashed line (bounds, references).
+    Dashed,
+    /// Unconnected markers (one per case).
+    Points,
 }
 
 /// A figure: title, axis labels, curves, and whether the y axis is logarithmic.
@@ -33,6 +44,8 @@ pub struct Figure {
     pub y_label: String,
     /// Logarithmic x axis (frequency) or linear (time).
     pub log_x: bool,
+    /// The x axis range, when it should not be fitted to the data.
+    pub x_range: Option<(f64, f64)>,
     /// Logarithmic y axis (magnitudes) or linear (phase).
     pub log_y: bool,
     /// The curves.
@@ -55,11 +68,11 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
     let (lo, hi) = band(&corners);
     let omega = log_grid(lo.max(1e-3), hi.min(1e5), 600);
     let series = |f: &dyn Fn(f64) -> f64| omega.iter().map(|&w| (w, f(w))).collect::<Vec<_>>();
-    let curve = |label: &str, points, color, dashed| Curve {
+    let curve = |label: &str, points, color, dashed: bool| Curve {
         label: label.to_string(),
         points,
         color,
-        dashed,
+        style: if dashed { Style::Dashed } else { Style::Solid },
     };
     let h = &loop_.h;
     let mut phase = Vec::with_capacity(omega.len());
@@ -83,6 +96,7 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
             title: "Force sensitivity (Fig. 2)".into(),
             x_label: FREQ.into(),
             log_x: true,
+            x_range: None,
             y_label: "magnitude".into(),
             log_y: true,
             curves: vec![
@@ -95,6 +109,7 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
             title: "Complementary force sensitivity (Fig. 3)".into(),
             x_label: FREQ.into(),
             log_x: true,
+            x_range: None,
             y_label: "magnitude".into(),
             log_y: true,
             curves: vec![
@@ -107,6 +122,7 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
             title: "Compensator magnitude (Fig. 4)".into(),
             x_label: FREQ.into(),
             log_x: true,
+            x_range: None,
             y_label: "|H(jw)|".into(),
             log_y: true,
             curves: vec![curve(h_label, series(&|w| h.mag(w)), GREEN, false)],
@@ -116,6 +132,7 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
             title: "Compensator phase (Fig. 5)".into(),
             x_label: FREQ.into(),
             log_x: true,
+            x_range: None,
             y_label: "phase of H(jw), degrees".into(),
             log_y: false,
             curves: vec![curve(h_label, phase, GREEN, false)],
@@ -131,17 +148,38 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
         let pts = fig.curves.iter().flat_map(|c| c.points.iter());
         let finite: Vec<(f64, f64)> = pts
             .copied()
-            .filter(|(_, y)| y.is_finite() && (!fig.log_y || *y > 0.0))
+            .filter(|(x, y)| {
+                y.is_finite()
+                    && x.is_finite()
+                    && (!fig.log_y || *y > 0.0)
+                    && (!fig.log_x || *x > 0.0)
+            })
             .collect();
-        let (x0, x1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
+        if finite.is_empty() {
+            return Err(format!("{}: nothing to plot", fig.name));
+        }
+        let (mut x0, mut x1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
             (a.min(*x), b.max(*x))
         });
+        if let Some(r) = fig.x_range {
+            (x0, x1) = r;
+        }
+        if x1 <= x0 {
+            (x0, x1) = if fig.log_x {
+                (x0 / 2.0, x1 * 2.0)
+            } else {
+                (x0 - 1.0, x1 + 1.0)
+            };
+        }
         let (mut y0, mut y1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (_, y)| {
             (a.min(*y), b.max(*y))
         });
         if fig.log_y {
             y0 = y0.max(y1 * 1e-8) / 1.5;
             y1 *= 1.5;
+            if y1 <= y0 {
+                y1 = y0 * 4.0;
+            }
         } else {
             let pad = ((y1 - y0) * 0.08).max(1.0);
             y0 -= pad;
@@ -163,14 +201,14 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                         if fig.log_x {
                             tick(*x)
                         } else {
-                            format!("{x:.1}")
+                            linear_tick(*x, x1 - x0)
                         }
                     })
                     .y_label_formatter(&|y| {
                         if fig.log_y {
                             tick(*y)
                         } else {
-                            format!("{y:.0}")
+                            linear_tick(*y, y1 - y0)
                         }
                     })
                     .x_desc(fig.x_label.as_str())
@@ -179,20 +217,40 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                     .draw()
                     .map_err(|e| e.to_string())?;
                 for c in &fig.curves {
-                    let data = c.points.iter().copied().filter(|(_, y)| y.is_finite());
+                    let data = c.points.iter().copied().filter(|(x, y)| {
+                        y.is_finite()
+                            && x.is_finite()
+                            && (!fig.log_y || *y > 0.0)
+                            && (!fig.log_x || *x > 0.0)
+                    });
                     let s = style(c);
-                    if c.dashed {
-                        chart
-                            .draw_series(DashedLineSeries::new(data, 8, 5, s))
-                            .map_err(|e| e.to_string())?
-                            .label(c.label.as_str())
-                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], s));
-                    } else {
-                        chart
-                            .draw_series(LineSeries::new(data, s))
-                            .map_err(|e| e.to_string())?
-                            .label(c.label.as_str())
-                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], s));
+                    match c.style {
+                        Style::Dashed => {
+                            chart
+                                .draw_series(DashedLineSeries::new(data, 8, 5, s))
+                                .map_err(|e| e.to_string())?
+                                .label(c.label.as_str())
+                                .legend(move |(x, y)| {
+                                    PathElement::new(vec![(x, y), (x + 24, y)], s)
+                                });
+                        }
+                        Style::Solid => {
+                            chart
+                                .draw_series(LineSeries::new(data, s))
+                                .map_err(|e| e.to_string())?
+                                .label(c.label.as_str())
+                                .legend(move |(x, y)| {
+                                    PathElement::new(vec![(x, y), (x + 24, y)], s)
+                                });
+                        }
+                        Style::Points => {
+                            let fill = ShapeStyle::from(&c.color).filled();
+                            chart
+                                .draw_series(data.map(|p| Circle::new(p, 4, fill)))
+                                .map_err(|e| e.to_string())?
+                                .label(c.label.as_str())
+                                .legend(move |(x, y)| Circle::new((x + 12, y), 4, fill));
+                        }
                     }
                 }
                 chart
@@ -224,14 +282,25 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
     Ok(svg)
 }
 
-/// Tick labels on log axes: `0.01`, `1`, `100`, `1e4`.
+/// Tick labels on log axes, decades only: `0.01`, `1`, `100`, `1e4` (the minor grid lines
+/// stay unlabelled).
 fn tick(v: f64) -> String {
+    let mantissa = v.abs() / 10f64.powf(v.abs().log10().floor());
+    if (mantissa - 1.0).abs() > 1e-6 {
+        return String::new();
+    }
     if (1e-2..1e4).contains(&v.abs()) {
         let s = format!("{v:.2}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         format!("{v:.0e}")
     }
+}
+
+/// Tick labels on linear axes, with as many decimals as the axis span needs.
+fn linear_tick(v: f64, span: f64) -> String {
+    let decimals = (2.0 - span.abs().max(1e-12).log10().floor()).clamp(0.0, 8.0) as usize;
+    format!("{v:.decimals$}")
 }
 
 static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");

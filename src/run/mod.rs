@@ -2,12 +2,14 @@
 //! depending on `(seed, index)` alone so results never depend on the thread count.
 
 mod case;
+mod figures;
 mod metrics;
 mod output;
 mod prepare;
 mod robustness;
 
 pub use case::{CaseOutcome, Divergence, TraceRow};
+pub use figures::figures;
 pub use metrics::{short, verdict, Metrics};
 pub use output::{summary_table, write_results, RunInfo};
 pub use prepare::{describe, Prepared, PARAM_NAMES};
