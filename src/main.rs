@@ -11,7 +11,7 @@ use testbench::robust::{synthesize, Analysis, Environment, Route, Sensitivities,
 #[derive(Parser)]
 #[command(
     name = "testbench",
-    version,
+    version = concat!(env!("CARGO_PKG_VERSION"), " (rapier3d-f64 ", env!("TESTBENCH_RAPIER_VERSION"), ")"),
     about = "Design, analyse and test robust force controllers against uncertain contact environments"
 )]
 struct Cli {
@@ -58,6 +58,9 @@ struct RunArgs {
     /// No progress bar and no summary table.
     #[arg(long)]
     quiet: bool,
+    /// Wall-clock limit per case, in seconds: a case running longer fails as timed out.
+    #[arg(long, value_name = "SECONDS")]
+    case_timeout: Option<f64>,
 }
 
 #[derive(Args)]
@@ -397,7 +400,27 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
         return Err(bad_input("--threads: expected at least one thread".into()));
     }
     let dir = args.out.join(&prepared.loaded.scenario.name);
+    let case_timeout = match args.case_timeout {
+        None => None,
+        Some(t) if t.is_finite() && t > 0.0 => Some(std::time::Duration::from_secs_f64(t)),
+        Some(t) => {
+            return Err(bad_input(format!(
+                "--case-timeout {t}: expected a positive number of seconds"
+            )))
+        }
+    };
+    // Ctrl-C: finish cleanly with the cases done so far; a second Ctrl-C quits at once
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: writing the cases finished so far (Ctrl-C again to quit now)");
+    });
     let options = testbench::run::RunOptions {
+        stop: Some(stop.clone()),
+        case_timeout,
         only_case: args.case,
         threads: args.threads,
         traces: args.traces.then(|| dir.join("traces")),
@@ -407,6 +430,7 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
     let info = testbench::run::RunInfo {
         command_line: std::env::args().collect(),
         threads: args.threads.unwrap_or_else(rayon::current_num_threads),
+        interrupted: stop.load(std::sync::atomic::Ordering::SeqCst),
     };
     let robustness = testbench::run::Robustness::new(&prepared, &results);
     testbench::run::write_results(&prepared, &results, &info, &robustness, &dir)
@@ -420,7 +444,9 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
         );
         println!("results in {}", dir.display());
     }
-    Ok(if results.iter().all(|r| r.passed()) {
+    Ok(if info.interrupted {
+        130
+    } else if results.iter().all(|r| r.passed()) {
         0
     } else {
         1
@@ -434,6 +460,23 @@ fn check(args: &CheckArgs) -> Result<u8, Failure> {
 }
 
 fn main() -> ExitCode {
+    // A panic inside a case is caught at the case boundary and reported in its results;
+    // anywhere else it is a bug, reported on one line (never a "panicked at" trace).
+    std::panic::set_hook(Box::new(|info| {
+        if !testbench::run::in_case() {
+            let msg = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            let at = info
+                .location()
+                .map(|l| format!(" ({}:{})", l.file(), l.line()))
+                .unwrap_or_default();
+            eprintln!("testbench: internal error: {msg}{at}");
+        }
+    }));
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Design(a) => design(a),

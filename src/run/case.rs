@@ -5,6 +5,9 @@ use super::prepare::Prepared;
 use crate::control::{Approach, Controller, ControllerConfig};
 use crate::sim::{ContactBodySpec, PhysicsSpec, Plant};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
 
 /// One sample of a case's trace (written by `--traces`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +49,27 @@ pub struct CaseOutcome {
     pub divergence: Option<Divergence>,
     /// The trace, when asked for.
     pub trace: Option<Vec<TraceRow>>,
+}
+
+/// What may stop a case from outside: the run's interrupt flag, a wall-clock limit, and
+/// a fault injected for testing the runner's isolation of panics.
+#[derive(Clone, Debug, Default)]
+pub struct Watch {
+    /// Set by Ctrl-C: stop as soon as possible.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Wall-clock limit of the case.
+    pub timeout: Option<Duration>,
+    /// Panic inside the case (the `TESTBENCH_FAULT_PANIC_CASE` hook of the runner's tests).
+    pub fault_panic: bool,
+}
+
+/// Why a simulation did not produce an outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stopped {
+    /// The case cannot run (invalid physics for its parameters).
+    Invalid(String),
+    /// The run was interrupted.
+    Interrupted,
 }
 
 /// Limits beyond which a case is declared diverged.
@@ -119,6 +143,22 @@ impl Prepared {
 
     /// Simulates case `index`; `trace` keeps every sample.
     pub fn simulate(&self, p: &[f64], seed: u64, trace: bool) -> Result<CaseOutcome, String> {
+        self.simulate_with(p, seed, trace, &Watch::default())
+            .map_err(|e| match e {
+                Stopped::Invalid(m) => m,
+                Stopped::Interrupted => "interrupted".into(),
+            })
+    }
+
+    /// [`Prepared::simulate`] under a [`Watch`]: stops when the run is interrupted, and
+    /// ends the case as failed when it runs past its wall-clock deadline.
+    pub fn simulate_with(
+        &self,
+        p: &[f64],
+        seed: u64,
+        trace: bool,
+        watch: &Watch,
+    ) -> Result<CaseOutcome, Stopped> {
         let s = &self.loaded.scenario;
         let arm = &self.loaded.arm;
         let dt = s.task.dt.0;
@@ -128,7 +168,8 @@ impl Prepared {
         };
         let body = self.contact_body(p);
         let mut plant = Plant::new(arm, &s.arm.q0, &body, &physics, s.sensor, seed)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| Stopped::Invalid(e.to_string()))?;
+        let started = std::time::Instant::now();
         let inward = -Vector3::from(s.environment.surface.normal.0).normalize();
         let approach = Approach {
             distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
@@ -167,6 +208,30 @@ impl Prepared {
         let mut last_depth = (0.0, 0.0);
         let start_position = arm.frames(&s.arm.q0).world_from_tool.translation.vector;
         for step in 0..steps {
+            if step % 256 == 0 {
+                if watch
+                    .stop
+                    .as_ref()
+                    .is_some_and(|f| f.load(Ordering::Relaxed))
+                {
+                    return Err(Stopped::Interrupted);
+                }
+                if let Some(limit) = watch.timeout {
+                    if started.elapsed() > limit {
+                        divergence = Some(Divergence {
+                            time: m.time,
+                            reason: format!(
+                                "timed out: {:.1} s of wall-clock time (--case-timeout)",
+                                limit.as_secs_f64()
+                            ),
+                        });
+                        break;
+                    }
+                }
+                if watch.fault_panic {
+                    panic!("fault injected into case (TESTBENCH_FAULT_PANIC_CASE)");
+                }
+            }
             let tau = controller.torque(&m).to_vec();
             m = plant.step(&tau);
             let sig = controller.signals();

@@ -8,7 +8,7 @@ mod output;
 mod prepare;
 mod robustness;
 
-pub use case::{CaseOutcome, Divergence, TraceRow};
+pub use case::{CaseOutcome, Divergence, Stopped, TraceRow, Watch};
 pub use figures::figures;
 pub use metrics::{short, verdict, Metrics};
 pub use output::{summary_table, write_results, RunInfo};
@@ -33,6 +33,10 @@ pub struct RunOptions {
     pub traces: Option<PathBuf>,
     /// No progress bar.
     pub quiet: bool,
+    /// Set by Ctrl-C: no new case starts, running ones stop.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Wall-clock limit per case.
+    pub case_timeout: Option<std::time::Duration>,
 }
 
 /// What the theory says of a case's environment.
@@ -78,6 +82,16 @@ impl CaseResult {
     }
 }
 
+thread_local! {
+    static IN_CASE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether the current thread is running a case (a panic there is the case's error, and
+/// the binary's panic hook stays quiet).
+pub fn in_case() -> bool {
+    IN_CASE.with(|c| c.get())
+}
+
 fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
@@ -86,8 +100,14 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
 }
 
 impl Prepared {
-    /// Runs one case; never panics (a panic inside is the case's error).
-    pub fn run_case(&self, index: usize, traces: Option<&PathBuf>) -> CaseResult {
+    /// Runs one case; never panics (a panic inside is the case's error). `None` when the
+    /// run was interrupted before the case finished.
+    pub fn run_case(
+        &self,
+        index: usize,
+        traces: Option<&PathBuf>,
+        watch: &Watch,
+    ) -> Option<CaseResult> {
         let params = self.case_params(index);
         let seed = self
             .loaded
@@ -97,9 +117,11 @@ impl Prepared {
             .wrapping_mul(0x9E37_79B9_7F4A_7C15)
             ^ index as u64;
         let thresholds = self.loaded.scenario.thresholds;
+        IN_CASE.with(|c| c.set(true));
         let outcome = catch_unwind(AssertUnwindSafe(|| {
-            self.simulate(&params, seed, traces.is_some())
+            self.simulate_with(&params, seed, traces.is_some(), watch)
         }));
+        IN_CASE.with(|c| c.set(false));
         let (metrics, mut reasons, error, trace, predicted) = match outcome {
             Ok(Ok(o)) => {
                 let mut reasons = verdict(&o.metrics, &thresholds);
@@ -110,7 +132,10 @@ impl Prepared {
                 });
                 (o.metrics, reasons, error, o.trace, o.predicted)
             }
-            Ok(Err(e)) => (Self::no_metrics(), vec![e.clone()], Some(e), None, None),
+            Ok(Err(Stopped::Interrupted)) => return None,
+            Ok(Err(Stopped::Invalid(e))) => {
+                (Self::no_metrics(), vec![e.clone()], Some(e), None, None)
+            }
             Err(p) => {
                 let e = format!("testbench error (panic): {}", panic_message(p));
                 (Self::no_metrics(), vec![e.clone()], Some(e), None, None)
@@ -122,14 +147,14 @@ impl Prepared {
                 reasons.push(format!("trace not written: {e}"));
             }
         }
-        CaseResult {
+        Some(CaseResult {
             index,
             params,
             metrics,
             reasons,
             error,
             theory,
-        }
+        })
     }
 
     /// The theory's verdicts for the environment of parameters `p`.
@@ -196,11 +221,28 @@ impl Prepared {
         }
         let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
         let traces = options.traces.as_ref();
+        let fault: Option<usize> = std::env::var("TESTBENCH_FAULT_PANIC_CASE")
+            .ok()
+            .and_then(|v| v.parse().ok());
+        let stopped = || {
+            options
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+        };
         let results = pool.install(|| {
             indices
                 .par_iter()
-                .map(|&i| {
-                    let r = self.run_case(i, traces);
+                .filter_map(|&i| {
+                    if stopped() {
+                        return None;
+                    }
+                    let watch = Watch {
+                        stop: options.stop.clone(),
+                        timeout: options.case_timeout,
+                        fault_panic: fault == Some(i),
+                    };
+                    let r = self.run_case(i, traces, &watch);
                     bar.inc(1);
                     r
                 })

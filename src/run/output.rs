@@ -18,6 +18,8 @@ pub struct RunInfo {
     pub command_line: Vec<String>,
     /// Threads used.
     pub threads: usize,
+    /// Whether the run was stopped (Ctrl-C) before every case ran.
+    pub interrupted: bool,
 }
 
 const METRICS: [&str; 9] = [
@@ -298,6 +300,8 @@ fn summary_json(
         "file": p.loaded.path.display().to_string(),
         "content_hash": fnv1a(&p.loaded.text),
         "testbench_version": env!("CARGO_PKG_VERSION"),
+        "rapier_version": env!("TESTBENCH_RAPIER_VERSION"),
+        "interrupted": info.interrupted,
         "command_line": info.command_line,
         "threads": info.threads,
         "seed": s.monte_carlo.seed,

@@ -1,0 +1,288 @@
+//! A CI gate must not crash, hang or pass by accident: the bad-input corpus, a forced
+//! divergence, a forced panic, an interrupted run, a timed-out case, and thread-count
+//! invariance while another process loads the CPU.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_testbench"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("testbench-rel-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn rows(path: &Path) -> Vec<Vec<String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    r.records()
+        .map(|x| x.unwrap().iter().map(String::from).collect())
+        .collect()
+}
+
+/// Every file in `tests/bad_scenarios/` starts with `// expect: <message>`.
+#[test]
+fn bad_input_corpus_gives_its_message_exit_2_and_nothing_written() {
+    let mut n = 0;
+    for entry in std::fs::read_dir("tests/bad_scenarios").unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .unwrap()
+            .strip_prefix("// expect: ")
+            .unwrap();
+        for cmd in ["check", "run"] {
+            let out_dir = scratch(&format!("bad-{n}"));
+            let out = bin()
+                .args(
+                    [
+                        cmd,
+                        path.to_str().unwrap(),
+                        "--out",
+                        out_dir.to_str().unwrap(),
+                    ]
+                    .iter()
+                    .take(if cmd == "check" { 2 } else { 4 }),
+                )
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{}: {err}", path.display());
+            assert!(
+                err.contains(expect),
+                "{}: expected '{expect}', got {err}",
+                path.display()
+            );
+            assert!(
+                err.starts_with(&format!("error: {}:", path.display())),
+                "{err}"
+            );
+            assert!(!err.contains("panicked"), "{err}");
+            assert!(!out_dir.exists(), "{}: output written", path.display());
+        }
+        n += 1;
+    }
+    assert!(n >= 20, "the corpus has {n} files");
+}
+
+const DIVERGING: &str = r#"Scenario(
+    name: "diverging",
+    arm: (
+        urdf: "../../assets/planar3.urdf", end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966],
+        mass_error: Grid([0.0, 30.0]),
+    ),
+    environment: (
+        stiffness: Fixed(1e4),
+        damping: Fixed(0.0),
+        mass: Fixed(0.1),
+        surface: (gap: 0.01),
+    ),
+    controller: (
+        kp: 1600.0, kv: 80.0, compensator: Integral(2.0), control_rate: 1000.0,
+        // case 1's model masses are 31 times the true ones: the effective velocity gain
+        // 31 K_v with a 1 ms hold has 31 K_v T = 2.5 > 2, unstable even in free motion
+    ),
+    task: (duration: 1.5, dt: 0.00025, force: Step(value: 10.0), approach: (speed: 0.02, duration: 0.2, margin: 0.004)),
+    monte_carlo: (seed: 1),
+    thresholds: (force_rms: 8.0),
+)"#;
+
+/// Case 1's model error makes the loop unstable (a runaway); case 0 is the same loop with
+/// an exact model.
+#[test]
+fn a_diverging_case_fails_with_its_reason_and_time_and_the_others_are_unaffected() {
+    let path = Path::new("tests/scenarios").join(format!("diverging_{}.ron", std::process::id()));
+    std::fs::write(&path, DIVERGING).unwrap();
+    let d = scratch("diverge");
+    let out = bin()
+        .args([
+            "run",
+            path.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = rows(&d.join("diverging/cases.csv"));
+    assert_eq!(r.len(), 2);
+    let reasons = |row: &Vec<String>| row[row.len() - 1].clone();
+    assert_eq!(r[0][0], "0");
+    assert!(
+        reasons(&r[0]).is_empty(),
+        "the exact model passes: {}",
+        reasons(&r[0])
+    );
+    assert!(
+        reasons(&r[1]).starts_with("diverged at t = "),
+        "{}",
+        reasons(&r[1])
+    );
+    assert!(
+        reasons(&r[1]).contains("runaway") || reasons(&r[1]).contains("deflected"),
+        "{}",
+        reasons(&r[1])
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("diverging/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["robustness"]["diverged"], 1);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_panicking_case_is_reported_and_the_run_completes() {
+    let d = scratch("panic");
+    let out = bin()
+        .env("TESTBENCH_FAULT_PANIC_CASE", "2")
+        .args([
+            "run",
+            "tests/scenarios/quick.ron",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let r = rows(&d.join("quick/cases.csv"));
+    assert_eq!(r.len(), 6, "every other case's results are written");
+    for row in &r {
+        let reasons = &row[row.len() - 1];
+        if row[0] == "2" {
+            assert!(
+                reasons.contains("testbench error (panic): fault injected"),
+                "{reasons}"
+            );
+        } else {
+            assert!(reasons.is_empty(), "case {}: {reasons}", row[0]);
+        }
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn ctrl_c_writes_the_finished_cases_and_exits_130() {
+    let d = scratch("interrupt");
+    let child = bin()
+        .args([
+            "run",
+            "scenarios/stiffness_sweep.ron",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.join("stiffness_sweep/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["interrupted"], true);
+    let done = summary["cases"].as_u64().unwrap();
+    assert!(done < 64, "{done} cases");
+    assert_eq!(
+        rows(&d.join("stiffness_sweep/cases.csv")).len() as u64,
+        done
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_case_past_its_time_limit_fails_as_timed_out() {
+    let d = scratch("timeout");
+    let out = bin()
+        .args([
+            "run",
+            "tests/scenarios/quick.ron",
+            "--case-timeout",
+            "0.001",
+            "--quiet",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let r = rows(&d.join("quick/cases.csv"));
+    assert!(
+        r.iter().all(|row| row[row.len() - 1].contains("timed out")),
+        "{r:?}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn results_do_not_depend_on_threads_or_load() {
+    // two busy processes compete for the two cores while the runs go on
+    let load: Vec<_> = (0..2)
+        .map(|_| {
+            Command::new("sh")
+                .args(["-c", "while :; do :; done"])
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let d = scratch("load");
+    let mut csvs = Vec::new();
+    for threads in ["1", "2", "4"] {
+        let out_dir = d.join(threads);
+        let out = bin()
+            .args([
+                "run",
+                "tests/scenarios/quick.ron",
+                "--threads",
+                threads,
+                "--quiet",
+                "--out",
+                out_dir.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        csvs.push(std::fs::read(out_dir.join("quick/cases.csv")).unwrap());
+    }
+    for mut p in load {
+        let _ = p.kill();
+        let _ = p.wait();
+    }
+    assert_eq!(csvs[0], csvs[1], "1 vs 2 threads");
+    assert_eq!(csvs[0], csvs[2], "1 vs 4 threads");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn version_names_the_physics_engine() {
+    let out = bin().arg("--version").output().unwrap();
+    let v = String::from_utf8_lossy(&out.stdout);
+    assert!(v.contains("rapier3d-f64 0.36"), "{v}");
+}
