@@ -123,6 +123,18 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
 /// Reads, parses and checks a scenario file, and loads the URDF it names. Nothing is
 /// written anywhere.
 pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        file: path.display().to_string(),
+        position: None,
+        path: String::new(),
+        message: e.to_string(),
+    })?;
+    from_text(text, path)
+}
+
+/// Parses and checks scenario text as if read from `path` (relative paths in it are
+/// resolved from `path`'s folder).
+pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     let file = path.display().to_string();
     let error = |position, path: &str, message: String| ScenarioError {
         file: file.clone(),
@@ -130,7 +142,6 @@ pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
         path: path.to_string(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| error(None, "", e.to_string()))?;
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     let mut de = ron::Deserializer::from_str_with_options(&text, &options).map_err(|e| {

@@ -7,7 +7,7 @@ mod dist;
 mod load;
 
 pub use dist::{case_rng, Param};
-pub use load::{load, locate, Loaded, ScenarioError};
+pub use load::{from_text, load, locate, Loaded, ScenarioError};
 
 use crate::sim::SensorSpec;
 use serde::{Deserialize, Serialize};
