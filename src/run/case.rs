@@ -300,14 +300,19 @@ impl Prepared {
         })
     }
 
+    /// The environment `E_k` of a case with parameters `p` (in `PARAM_NAMES` order).
+    pub fn environment(p: &[f64]) -> crate::robust::Environment {
+        crate::robust::Environment {
+            mass: p[2],
+            damping: p[1],
+            stiffness: p[0],
+        }
+    }
+
     /// The linear loop of a case's environment, controlled as the scenario says.
     fn linear_loop(&self, p: &[f64]) -> crate::predict::LinearLoop {
         crate::predict::LinearLoop {
-            env: crate::robust::Environment {
-                mass: p[2],
-                damping: p[1],
-                stiffness: p[0],
-            },
+            env: Self::environment(p),
             kp: self.target.kp,
             kv: self.target.kv,
             compensator: self.compensator.clone(),
@@ -342,20 +347,7 @@ impl Prepared {
             x_d: trace[k].x_d,
             x0: s.environment.surface.gap.0 - p[4],
         };
-        let lp = crate::predict::LinearLoop {
-            env: crate::robust::Environment {
-                mass: p[2],
-                damping: p[1],
-                stiffness: p[0],
-            },
-            kp: self.target.kp,
-            kv: self.target.kv,
-            compensator: self.compensator.clone(),
-            method: self.method,
-            dt,
-            period_steps: self.period_steps,
-            delay: s.controller.delay,
-        };
+        let lp = self.linear_loop(p);
         let force = s.task.force.clone();
         Some((
             k - 1,

@@ -16,7 +16,6 @@ pub use prepare::{describe, Prepared, PARAM_NAMES};
 pub use robustness::Robustness;
 
 use crate::robust::envelope::{continuous_stability, sampled_stability, set_ratio, LoopStability};
-use crate::robust::Environment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -160,11 +159,7 @@ impl Prepared {
     /// The theory's verdicts for the environment of parameters `p`.
     pub fn case_theory(&self, p: &[f64], predicted: Option<Metrics>) -> CaseTheory {
         let t = &self.theory;
-        let env = Environment {
-            mass: p[2],
-            damping: p[1],
-            stiffness: p[0],
-        };
+        let env = Self::environment(p);
         let ratio =
             t.w2.as_ref()
                 .map(|w2| set_ratio(&env, &t.nominal, w2).value);
