@@ -177,10 +177,22 @@ impl Robustness {
                 hi.map_or("inf".to_string(), short)
             ),
         };
+        // a missing end of a passed interval: no case was sampled on that side
+        let passed = |i: &Option<Interval>| match i {
+            None => "(not varied)".to_string(),
+            Some(Interval { lo: None, hi: None }) => {
+                "(no case passed next to the nominal)".to_string()
+            }
+            Some(Interval { lo, hi }) => format!(
+                "[{}, {}]",
+                lo.map_or("no case below the nominal".to_string(), short),
+                hi.map_or("no case above the nominal".to_string(), short)
+            ),
+        };
         let _ = writeln!(
             out,
             "  stiffness, N/m: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
-            iv(&self.passed_stiffness),
+            passed(&self.passed_stiffness),
             iv(&self.stiffness.guaranteed),
             iv(&self.stiffness.linear_stable),
             iv(&self.stiffness.sampled_stable)
@@ -188,7 +200,7 @@ impl Robustness {
         let _ = writeln!(
             out,
             "  damping, N s/m: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
-            iv(&self.passed_damping),
+            passed(&self.passed_damping),
             iv(&self.damping.guaranteed),
             iv(&self.damping.linear_stable),
             iv(&self.damping.sampled_stable)
