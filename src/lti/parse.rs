@@ -43,6 +43,10 @@ impl fmt::Display for ParseError {
 
 impl std::error::Error for ParseError {}
 
+/// The largest number of poles or zeros a parsed transfer function may have: beyond it,
+/// sums would ask the root finder for thousands of roots.
+pub const MAX_DEGREE: usize = 40;
+
 /// Parses a transfer function of `s`.
 pub fn parse_tf(text: &str) -> Result<Tf, ParseError> {
     let mut p = Parser {
@@ -69,6 +73,19 @@ struct Parser<'a> {
 }
 
 impl Parser<'_> {
+    /// Rejects results of too high a degree (the character at `pos` is blamed).
+    fn bounded(&self, tf: Tf, at: usize) -> Result<Tf, ParseError> {
+        let degree = tf.zeros.len().max(tf.poles.len());
+        if degree > MAX_DEGREE {
+            let mut e = self.error(&format!(
+                "degree {degree} is above the supported {MAX_DEGREE}"
+            ));
+            e.position = at;
+            return Err(e);
+        }
+        Ok(tf)
+    }
+
     fn error(&self, message: &str) -> ParseError {
         ParseError {
             input: self.input.to_string(),
@@ -111,8 +128,10 @@ impl Parser<'_> {
             self.skip_ws();
             match self.peek() {
                 Some('*') => {
+                    let at = self.pos;
                     self.pos += 1;
-                    acc = acc.mul(&self.power()?);
+                    let rhs = self.power()?;
+                    acc = self.bounded(acc.mul(&rhs), at)?;
                 }
                 Some('/') => {
                     self.pos += 1;
@@ -123,10 +142,12 @@ impl Parser<'_> {
                         self.skip_ws();
                         return Err(self.error("division by zero"));
                     }
-                    acc = acc.div(&d);
+                    acc = self.bounded(acc.div(&d), at)?;
                 }
                 Some(c) if c == '(' || c == 's' || c == '.' || c.is_ascii_digit() => {
-                    acc = acc.mul(&self.power()?);
+                    let at = self.pos;
+                    let rhs = self.power()?;
+                    acc = self.bounded(acc.mul(&rhs), at)?;
                 }
                 _ => return Ok(acc),
             }
@@ -167,6 +188,14 @@ impl Parser<'_> {
         let n = if negative { -n } else { n };
         if n < 0 && base.is_zero() {
             let mut e = self.error("division by zero");
+            e.position = start;
+            return Err(e);
+        }
+        let degree = base.zeros.len().max(base.poles.len()) * n.unsigned_abs() as usize;
+        if degree > MAX_DEGREE {
+            let mut e = self.error(&format!(
+                "degree {degree} is above the supported {MAX_DEGREE}"
+            ));
             e.position = start;
             return Err(e);
         }
@@ -298,6 +327,8 @@ mod tests {
             ("2e", 1, "exponent 'e'"),
             ("", 0, "empty"),
             ("(s+1))", 5, "unexpected ')'"),
+            ("((s+1)^8)^8", 10, "degree 64 is above"),
+            ("(s+1)^30*(s+2)^20", 8, "degree 50 is above"),
         ];
         for (text, pos, msg) in cases {
             let e = parse_tf(text).unwrap_err();
