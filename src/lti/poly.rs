@@ -5,7 +5,7 @@
 //! exact double root `-40`); higher degrees from the eigenvalues of the balanced
 //! companion matrix, polished by Newton's method on the original coefficients.
 
-use nalgebra::DMatrix;
+use nalgebra::{linalg::Schur, DMatrix};
 use num_complex::Complex64;
 
 /// A real polynomial, coefficients in ascending powers.
@@ -176,13 +176,53 @@ fn companion_roots(p: &Poly) -> Vec<Complex64> {
         m[(i, n - 1)] = -p.coeffs[i] / lead;
     }
     balance(&mut m);
-    let eig = m.complex_eigenvalues();
+    // nalgebra's own `complex_eigenvalues` sets no iteration limit, and the shifted QR
+    // iteration can stall on very symmetric root sets (1 + 10 s^8 never finishes):
+    // limit it and fall back to Durand-Kerner
+    let eig: Vec<Complex64> = match Schur::try_new(m, f64::EPSILON, 200 * n) {
+        Some(schur) => schur.complex_eigenvalues().iter().copied().collect(),
+        None => durand_kerner(p),
+    };
     let dp = p.derivative();
     let mut roots: Vec<Complex64> = eig.iter().map(|&z| polish(p, &dp, z)).collect();
     merge_multiple_roots(p, &mut roots);
     make_conjugate_symmetric(p, &mut roots);
     roots.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     roots
+}
+
+/// All roots at once by the Weierstrass (Durand-Kerner) iteration, started on a circle of
+/// the roots' geometric-mean radius at angles that break any symmetry of the polynomial.
+fn durand_kerner(p: &Poly) -> Vec<Complex64> {
+    let n = p.degree();
+    let c: Vec<f64> = p.coeffs.iter().map(|x| x / p.leading()).collect();
+    let radius = c[0].abs().powf(1.0 / n as f64).max(1e-3);
+    let mut z: Vec<Complex64> = (0..n)
+        .map(|k| {
+            Complex64::from_polar(
+                radius,
+                0.4 + 2.0 * std::f64::consts::PI * k as f64 / n as f64,
+            )
+        })
+        .collect();
+    let monic = Poly::new(c);
+    for _ in 0..2000 {
+        let mut change: f64 = 0.0;
+        for i in 0..n {
+            let denom: Complex64 = (0..n).filter(|&j| j != i).map(|j| z[i] - z[j]).product();
+            if denom.norm() == 0.0 {
+                z[i] += Complex64::new(1e-9 * radius, 1e-9 * radius);
+                continue;
+            }
+            let step = monic.eval(z[i]) / denom;
+            z[i] -= step;
+            change = change.max(step.norm() / z[i].norm().max(1e-300));
+        }
+        if change < 1e-14 {
+            break;
+        }
+    }
+    z
 }
 
 /// Parlett-Reinsch balancing by powers of two: scales rows and columns so that the
@@ -390,6 +430,25 @@ mod tests {
             3,
             "{got:?}"
         );
+    }
+
+    #[test]
+    fn symmetric_root_sets_do_not_stall_the_eigenvalue_solver() {
+        // found by the fuzzer: the QR iteration never converged on this companion matrix
+        let p = Poly::new(vec![1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 10.0]);
+        let roots = p.roots();
+        assert_eq!(roots.len(), 8);
+        let r = 0.1f64.powf(1.0 / 8.0);
+        for z in &roots {
+            assert!((z.norm() - r).abs() < 1e-12, "{z}");
+            assert!(p.eval(*z).norm() < 1e-12);
+        }
+        for k in 0..4 {
+            // every root of s^8 = -0.1 is there, with its conjugate
+            let want = Complex64::from_polar(r, std::f64::consts::PI * (2 * k + 1) as f64 / 8.0);
+            assert!(roots.iter().any(|z| (z - want).norm() < 1e-10));
+            assert!(roots.iter().any(|z| (z - want.conj()).norm() < 1e-10));
+        }
     }
 
     #[test]
