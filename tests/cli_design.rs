@@ -1,19 +1,8 @@
 //! `testbench design` and `testbench analyze` as a user runs them: output, JSON keys,
 //! figures, exit codes and error messages.
 
-use std::process::Command;
-
-fn testbench(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
-        .args(args)
-        .output()
-        .expect("run testbench");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::testbench;
 
 const PAPER: [&str; 12] = [
     "--w1",

@@ -2,19 +2,9 @@
 //! thread-count invariance, single-case reruns, and bad scenarios.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn testbench(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
-        .args(args)
-        .output()
-        .expect("run testbench");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::testbench;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("testbench-run-{name}-{}", std::process::id()));
