@@ -60,6 +60,26 @@ pub const ORANGE: RGBColor = RGBColor(230, 100, 20);
 /// Third curve colour.
 pub const GREEN: RGBColor = RGBColor(44, 160, 44);
 
+/// A figure over frequency (log axis).
+fn frequency_figure(
+    name: &str,
+    title: &str,
+    y_label: &str,
+    log_y: bool,
+    curves: Vec<Curve>,
+) -> Figure {
+    Figure {
+        name: name.into(),
+        title: title.into(),
+        x_label: FREQ.into(),
+        y_label: y_label.into(),
+        log_x: true,
+        x_range: None,
+        log_y,
+        curves,
+    }
+}
+
 /// The four figures of a design: Figs. 2-5 of the paper.
 pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) -> Vec<Figure> {
     let mut corners = loop_.corners();
@@ -91,52 +111,40 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
         phase.push((w, last));
     }
     vec![
-        Figure {
-            name: "sensitivity".into(),
-            title: "Force sensitivity (Fig. 2)".into(),
-            x_label: FREQ.into(),
-            log_x: true,
-            x_range: None,
-            y_label: "magnitude".into(),
-            log_y: true,
-            curves: vec![
+        frequency_figure(
+            "sensitivity",
+            "Force sensitivity (Fig. 2)",
+            "magnitude",
+            true,
+            vec![
                 curve("|S_ff(jw)|", series(&|w| loop_.s_ff(w).norm()), BLUE, false),
                 curve("1/|W1(jw)|", series(&|w| 1.0 / w1.mag(w)), ORANGE, true),
             ],
-        },
-        Figure {
-            name: "complementary_sensitivity".into(),
-            title: "Complementary force sensitivity (Fig. 3)".into(),
-            x_label: FREQ.into(),
-            log_x: true,
-            x_range: None,
-            y_label: "magnitude".into(),
-            log_y: true,
-            curves: vec![
+        ),
+        frequency_figure(
+            "complementary_sensitivity",
+            "Complementary force sensitivity (Fig. 3)",
+            "magnitude",
+            true,
+            vec![
                 curve("|T_ff(jw)|", series(&|w| loop_.t_ff(w).norm()), BLUE, false),
                 curve("1/|W2(jw)|", series(&|w| 1.0 / w2.mag(w)), ORANGE, true),
             ],
-        },
-        Figure {
-            name: "compensator_magnitude".into(),
-            title: "Compensator magnitude (Fig. 4)".into(),
-            x_label: FREQ.into(),
-            log_x: true,
-            x_range: None,
-            y_label: "|H(jw)|".into(),
-            log_y: true,
-            curves: vec![curve(h_label, series(&|w| h.mag(w)), GREEN, false)],
-        },
-        Figure {
-            name: "compensator_phase".into(),
-            title: "Compensator phase (Fig. 5)".into(),
-            x_label: FREQ.into(),
-            log_x: true,
-            x_range: None,
-            y_label: "phase of H(jw), degrees".into(),
-            log_y: false,
-            curves: vec![curve(h_label, phase, GREEN, false)],
-        },
+        ),
+        frequency_figure(
+            "compensator_magnitude",
+            "Compensator magnitude (Fig. 4)",
+            "|H(jw)|",
+            true,
+            vec![curve(h_label, series(&|w| h.mag(w)), GREEN, false)],
+        ),
+        frequency_figure(
+            "compensator_phase",
+            "Compensator phase (Fig. 5)",
+            "phase of H(jw), degrees",
+            false,
+            vec![curve(h_label, phase, GREEN, false)],
+        ),
     ]
 }
 

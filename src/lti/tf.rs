@@ -240,26 +240,6 @@ impl Tf {
         Self::new(self.gain, zeros, poles)
     }
 
-    /// The closest pole-zero pair (relative distance), if any: what [`Tf::cancel`] would
-    /// remove first.
-    pub fn nearest_pole_zero_pair(&self) -> Option<(Complex64, Complex64, f64)> {
-        let mut best: Option<(Complex64, Complex64, f64)> = None;
-        for &z in &self.zeros {
-            for &p in &self.poles {
-                let d = rel_dist(z, p);
-                if best.is_none_or(|b| d < b.2) {
-                    best = Some((z, p, d));
-                }
-            }
-        }
-        best
-    }
-
-    /// The DC gain `F(0)` (infinite for a pole at the origin).
-    pub fn dc_gain(&self) -> f64 {
-        self.freq(0.0).re
-    }
-
     /// Magnitudes of all nonzero finite poles and zeros: the corner frequencies.
     pub fn corner_frequencies(&self) -> Vec<f64> {
         self.zeros

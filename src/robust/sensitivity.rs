@@ -83,3 +83,40 @@ impl Sensitivities {
         c
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    /// Eq 8 from the loop equations themselves: with `G x_e = H (f_s - f_d)` and
+    /// `f_s = E (x - x_0) + f_0`, `x = x_d - x_e`, solving for `x_e` and `f_e = f_d - f_s`
+    /// gives the four sensitivities as the responses to `x_d - x_0` and `f_d - f_0`.
+    #[test]
+    fn sensitivities_solve_the_loop_equations() {
+        let e = Tf::environment(0.1, 30.0, 1e5);
+        let g = Tf::from_real(1.0, &[], &[-40.0, -40.0]).inv();
+        let h = Tf::from_real(
+            2.79,
+            &[-40.0, -40.0, -10.0, -1.38],
+            &[-1527.0, -475.0, -2.28, 0.0113],
+        );
+        let l = Sensitivities::new(&e, &g, &h);
+        for w in [0.0, 0.5, 7.0, 120.0, 3000.0] {
+            let (ew, gw, hw) = (e.freq(w), g.freq(w), h.freq(w));
+            // (G + H E) x_e = H E a - H b, f_e = b - E a + E x_e, a = x_d - x_0, b = f_d - f_0
+            let response = |a: f64, b: f64| -> (Complex64, Complex64) {
+                let x_e = (hw * ew * a - hw * b) / (gw + hw * ew);
+                (x_e, b - ew * a + ew * x_e)
+            };
+            let (xa, fa) = response(1.0, 0.0);
+            let (xb, fb) = response(0.0, 1.0);
+            let close = |a: Complex64, b: Complex64| (a - b).norm() <= 1e-12 * b.norm().max(1e-12);
+            assert!(close(l.s_xx(w), xa), "S_xx at {w}");
+            assert!(close(l.s_fx(w), fa), "S_fx at {w}");
+            assert!(close(l.s_xf(w), xb), "S_xf at {w}");
+            assert!(close(l.s_ff(w), fb), "S_ff at {w}");
+            assert!(close(l.s_ff(w) + l.t_ff(w), Complex64::new(1.0, 0.0)));
+        }
+    }
+}

@@ -189,22 +189,19 @@ impl Robustness {
                 hi.map_or("no case above the nominal".to_string(), short)
             ),
         };
-        let _ = writeln!(
-            out,
-            "  stiffness, N/m: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
-            passed(&self.passed_stiffness),
-            iv(&self.stiffness.guaranteed),
-            iv(&self.stiffness.linear_stable),
-            iv(&self.stiffness.sampled_stable)
-        );
-        let _ = writeln!(
-            out,
-            "  damping, N s/m: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
-            passed(&self.passed_damping),
-            iv(&self.damping.guaranteed),
-            iv(&self.damping.linear_stable),
-            iv(&self.damping.sampled_stable)
-        );
+        for (name, passed_on, envelope) in [
+            ("stiffness, N/m", &self.passed_stiffness, &self.stiffness),
+            ("damping, N s/m", &self.passed_damping, &self.damping),
+        ] {
+            let _ = writeln!(
+                out,
+                "  {name}: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
+                passed(passed_on),
+                iv(&envelope.guaranteed),
+                iv(&envelope.linear_stable),
+                iv(&envelope.sampled_stable)
+            );
+        }
         out
     }
 }

@@ -324,11 +324,6 @@ impl Plant {
         self.world.integration_parameters.dt
     }
 
-    /// The inward unit normal of the contact surface (the force axis, world).
-    pub fn force_axis(&self) -> Vector3<f64> {
-        self.inward
-    }
-
     /// The measurement of the current state (before any step: contact-free, at rest).
     pub fn measure(&mut self) -> Measurement {
         if let Some(m) = &self.last {
@@ -343,14 +338,14 @@ impl Plant {
     /// prismatic joints) and returns the measurement after it.
     pub fn step(&mut self, tau: &[f64]) -> Measurement {
         assert_eq!(tau.len(), self.arm.dof(), "one torque per joint");
-        let q = self.joint_positions();
-        let frames = self.arm.frames(&q);
         for (i, j) in self.arm.joints.iter().enumerate() {
-            // the joint frame's axis in world coordinates
+            // the joint frame's axis in world coordinates, from the parent body's pose (the
+            // base is fixed at the world origin)
             let world_from_joint = if i == 0 {
                 j.parent_from_joint
             } else {
-                frames.world_from_body[i - 1] * j.parent_from_joint
+                pose_from_rapier(self.world.bodies[self.links[i - 1]].position())
+                    * j.parent_from_joint
             };
             let axis = world_from_joint.rotation * j.axis.into_inner();
             let origin = world_from_joint.translation.vector;
@@ -372,11 +367,10 @@ impl Plant {
         // start of the step: exact statics, and no numerical damping; see docs/plant.md)
         let (d, v) = self.body_state();
         let f = -self.spec.stiffness * d - self.spec.damping * v;
-        let outward = -self.inward;
         {
             let rb = &mut self.world.bodies[self.body];
             rb.reset_forces(true);
-            rb.add_force(vec_to_rapier(&(outward * -f)), true);
+            rb.add_force(vec_to_rapier(&(self.inward * f)), true);
         }
         self.world.step();
         for &h in &self.links {
