@@ -5,12 +5,14 @@
 #![warn(missing_docs)]
 
 pub mod arm_report;
+pub mod bench;
 pub mod control;
 pub mod io;
 pub mod lti;
 pub mod model;
 pub mod plots;
 pub mod predict;
+pub mod recording;
 pub mod report;
 pub mod robust;
 pub mod run;

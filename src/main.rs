@@ -11,7 +11,8 @@ use testbench::robust::{synthesize, Analysis, Environment, Route, Sensitivities,
 #[derive(Parser)]
 #[command(
     name = "testbench",
-    version = concat!(env!("CARGO_PKG_VERSION"), " (rapier3d-f64 ", env!("TESTBENCH_RAPIER_VERSION"), ")"),
+    version = concat!(env!("CARGO_PKG_VERSION"), " (rapier3d-f64 ", env!("TESTBENCH_RAPIER_VERSION"),
+        ", writes rerun ", env!("TESTBENCH_RERUN_VERSION"), " recordings)"),
     about = "Design, analyse and test robust force controllers against uncertain contact environments"
 )]
 struct Cli {
@@ -31,6 +32,41 @@ enum Command {
     Run(RunArgs),
     /// Validate a scenario without running it, and print what it resolves to.
     Check(CheckArgs),
+    /// Combine the partial results of `run --shard K/N` into one run's results.
+    Merge(MergeArgs),
+    /// Time a scenario's cases on one thread and on all threads (nothing is written).
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
+    /// Number of cases (default: the scenario's).
+    #[arg(long)]
+    cases: Option<usize>,
+    /// The most threads to time (default: all cores); one thread is always timed too.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Repetitions per thread count (the report gives medians).
+    #[arg(long, default_value_t = 3)]
+    reps: usize,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// The shards' output folders (each holds shard.ron, or one subfolder that does).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// No summary table.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -43,6 +79,9 @@ struct RunArgs {
     /// Run only case I (reproduces row I of cases.csv).
     #[arg(long, value_name = "I")]
     case: Option<usize>,
+    /// Run only the cases i with i mod N = K, and leave shard.ron for `testbench merge`.
+    #[arg(long, value_name = "K/N", conflicts_with = "case")]
+    shard: Option<testbench::run::Shard>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -61,6 +100,18 @@ struct RunArgs {
     /// Wall-clock limit per case, in seconds: a case running longer fails as timed out.
     #[arg(long, value_name = "SECONDS")]
     case_timeout: Option<f64>,
+    /// Cases in recording.rrd: Worst(N) (the N largest force errors and the nominal
+    /// case), All, Cases([I, J, ...]) or None (default: the scenario's record section).
+    #[arg(long, value_name = "SELECTION")]
+    record: Option<String>,
+    /// Record every K-th physics step (default: the scenario's, or one per control period).
+    #[arg(long, value_name = "K")]
+    decimate: Option<usize>,
+    /// Stream the recording live to a running rerun viewer as well (default URL: the
+    /// viewer's own, rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1,
+          default_missing_value = testbench::recording::DEFAULT_CONNECT_URL)]
+    connect: Option<String>,
 }
 
 #[derive(Args)]
@@ -206,6 +257,10 @@ fn write_plots(dir: &Option<PathBuf>, inputs: &Inputs, h: &Tf) -> Result<(), Fai
     for p in written {
         eprintln!("wrote {}", p.display());
     }
+    let rrd = dir.join("design.rrd");
+    testbench::recording::record_design(&rrd, "design", &loop_, &inputs.w1, &inputs.w2)
+        .map_err(bad_input)?;
+    eprintln!("wrote {}", rrd.display());
     Ok(())
 }
 
@@ -418,7 +473,28 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
         }
         eprintln!("\ninterrupted: writing the cases finished so far (Ctrl-C again to quit now)");
     });
+    let record = &prepared.loaded.scenario.record;
+    let selection = match &args.record {
+        None => record.cases.clone(),
+        Some(text) => ron::from_str::<testbench::scenario::RecordCases>(text).map_err(|e| {
+            bad_input(format!(
+                "--record \"{text}\": {e}; expected Worst(N), All, Cases([I, ...]) or None"
+            ))
+        })?,
+    };
+    if args.decimate == Some(0) {
+        return Err(bad_input("--decimate: expected at least 1".into()));
+    }
+    let decimate = args.decimate.or(record.decimate.map(|d| d.0));
+    let target = testbench::recording::RecordTarget {
+        file: dir.join("recording.rrd"),
+        connect: args.connect.clone(),
+    };
+    let recorder = testbench::recording::Recorder::open(&prepared, &selection, decimate, &target)
+        .map_err(bad_input)?;
     let options = testbench::run::RunOptions {
+        recorder: recorder.clone(),
+        shard: args.shard,
         stop: Some(stop.clone()),
         case_timeout,
         only_case: args.case,
@@ -435,6 +511,63 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
     let robustness = testbench::run::Robustness::new(&prepared, &results);
     testbench::run::write_results(&prepared, &results, &info, &robustness, &dir)
         .map_err(bad_input)?;
+    if let Some(shard) = args.shard {
+        let partial = testbench::run::Partial {
+            shard,
+            scenario_path: prepared.loaded.path.clone(),
+            scenario_text: prepared.loaded.text.clone(),
+            seed: prepared.loaded.scenario.monte_carlo.seed,
+            cases: prepared.cases,
+            interrupted: info.interrupted,
+            results: results.clone(),
+        };
+        testbench::run::write_partial(&dir, &partial).map_err(bad_input)?;
+    }
+    let figures = testbench::run::figures(&prepared, &results);
+    testbench::plots::write_figures(&figures, &dir.join("plots")).map_err(bad_input)?;
+    drop(options);
+    let recording = match recorder {
+        Some(r) => Some(
+            r.finish(&prepared, &results, args.threads, Some(stop.clone()))
+                .map_err(bad_input)?,
+        ),
+        None => None,
+    };
+    if !args.quiet {
+        print!(
+            "{}",
+            testbench::run::summary_table(&prepared, &results, &robustness)
+        );
+        println!("results in {}", dir.display());
+        if let Some(r) = recording {
+            println!("recording: rerun {}", r.display());
+        }
+    }
+    Ok(run_code(info.interrupted, &results))
+}
+
+/// The exit code of a run's results: 130 when interrupted, 1 when a case failed.
+fn run_code(interrupted: bool, results: &[testbench::run::CaseResult]) -> u8 {
+    if interrupted {
+        130
+    } else if results.iter().all(|r| r.passed()) {
+        0
+    } else {
+        1
+    }
+}
+
+fn merge(args: &MergeArgs) -> Result<u8, Failure> {
+    let (prepared, results, interrupted) = testbench::run::merge(&args.dirs).map_err(bad_input)?;
+    let dir = args.out.join(&prepared.loaded.scenario.name);
+    let info = testbench::run::RunInfo {
+        command_line: std::env::args().collect(),
+        threads: rayon::current_num_threads(),
+        interrupted,
+    };
+    let robustness = testbench::run::Robustness::new(&prepared, &results);
+    testbench::run::write_results(&prepared, &results, &info, &robustness, &dir)
+        .map_err(bad_input)?;
     let figures = testbench::run::figures(&prepared, &results);
     testbench::plots::write_figures(&figures, &dir.join("plots")).map_err(bad_input)?;
     if !args.quiet {
@@ -442,15 +575,33 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
             "{}",
             testbench::run::summary_table(&prepared, &results, &robustness)
         );
-        println!("results in {}", dir.display());
+        println!("merged {} shards into {}", args.dirs.len(), dir.display());
     }
-    Ok(if info.interrupted {
-        130
-    } else if results.iter().all(|r| r.passed()) {
-        0
-    } else {
-        1
-    })
+    Ok(run_code(interrupted, &results))
+}
+
+fn bench(args: &BenchArgs) -> Result<u8, Failure> {
+    let mut prepared = prepare(&args.scenario, None)?;
+    match args.cases {
+        Some(0) => return Err(bad_input("--cases: expected at least one case".into())),
+        Some(n) => prepared.cases = n,
+        None => {}
+    }
+    let all = match args.threads {
+        Some(0) => return Err(bad_input("--threads: expected at least one thread".into())),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
+    let report = testbench::bench::bench(&prepared, &threads, args.reps).map_err(bad_input)?;
+    match args.format {
+        Format::Text => print!("{}", testbench::bench::text(&report)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&report).unwrap_or_default()
+        ),
+    }
+    Ok(0)
 }
 
 fn check(args: &CheckArgs) -> Result<u8, Failure> {
@@ -484,6 +635,8 @@ fn main() -> ExitCode {
         Command::Arm(a) => arm(a),
         Command::Run(a) => run(a),
         Command::Check(a) => check(a),
+        Command::Merge(a) => merge(a),
+        Command::Bench(a) => bench(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

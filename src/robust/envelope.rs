@@ -8,7 +8,7 @@ use super::plant::{Environment, TargetDynamics};
 use crate::lti::{norm, DiscreteTf, Method, Peak, Sos, Tf};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// `max_w |E_k(jw)/E(jw) - 1| / |W2(jw)|`: at most 1 exactly when `E_k` is in the
 /// multiplicative uncertainty set `(1 + Delta W2) E`, `||Delta|| <= 1` (eq 12).
@@ -51,7 +51,7 @@ fn limit_ratio(env: &Environment, nominal: &Environment) -> f64 {
 }
 
 /// Stability of a loop, with its least damping ratio (negative when unstable).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LoopStability {
     /// All poles in the open left half-plane (continuous) or unit disc (sampled).
     pub stable: bool,

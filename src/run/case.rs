@@ -26,6 +26,8 @@ pub struct TraceRow {
     pub f_d: f64,
     /// Environment deflection, m.
     pub deflection: f64,
+    /// Where tool and contact body touch (world, m), while they do.
+    pub contact_point: Option<[f64; 3]>,
 }
 
 /// Why a case stopped early.
@@ -49,6 +51,8 @@ pub struct CaseOutcome {
     pub divergence: Option<Divergence>,
     /// The trace, when asked for.
     pub trace: Option<Vec<TraceRow>>,
+    /// The joint angles of every trace row, row after row (`dof` values each).
+    pub joints: Option<Vec<f64>>,
 }
 
 /// What may stop a case from outside: the run's interrupt flag, a wall-clock limit, and
@@ -141,6 +145,53 @@ impl Prepared {
         }
     }
 
+    /// The simulated world of a case with parameters `p`.
+    pub fn plant(&self, p: &[f64], seed: u64) -> Result<Plant, String> {
+        let s = &self.loaded.scenario;
+        let physics = PhysicsSpec {
+            dt: s.task.dt.0,
+            ..PhysicsSpec::default()
+        };
+        let body = self.contact_body(p);
+        Plant::new(&self.loaded.arm, &s.arm.q0, &body, &physics, s.sensor, seed)
+            .map_err(|e| e.to_string())
+    }
+
+    /// The controller of a case with parameters `p`: target dynamics with the scenario's
+    /// compensator, its model masses off by the case's mass error.
+    pub fn controller(&self, p: &[f64]) -> Controller {
+        let s = &self.loaded.scenario;
+        let arm = &self.loaded.arm;
+        let inward = -Vector3::from(s.environment.surface.normal.0).normalize();
+        let approach = Approach {
+            distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
+            duration: s.task.approach.duration,
+            speed: s.task.approach.speed,
+        };
+        let cfg = ControllerConfig {
+            kp: self.target.kp,
+            kv: self.target.kv,
+            compensator: self.compensator.clone(),
+            method: self.method,
+            period_steps: self.period_steps,
+            dt: s.task.dt.0,
+            delay: s.controller.delay,
+            posture: s.controller.posture,
+            force_gain: 1.0 + p[7],
+            approach,
+            contact_threshold: s.task.contact_threshold.0,
+        };
+        let model = arm.with_mass_errors(&vec![p[6]; arm.dof()]);
+        let profile = s.task.force.clone();
+        Controller::new(
+            model,
+            &s.arm.q0,
+            inward,
+            cfg,
+            Box::new(move |t| profile.at(t)),
+        )
+    }
+
     /// Simulates case `index`; `trace` keeps every sample.
     pub fn simulate(&self, p: &[f64], seed: u64, trace: bool) -> Result<CaseOutcome, String> {
         self.simulate_with(p, seed, trace, &Watch::default())
@@ -162,45 +213,14 @@ impl Prepared {
         let s = &self.loaded.scenario;
         let arm = &self.loaded.arm;
         let dt = s.task.dt.0;
-        let physics = PhysicsSpec {
-            dt,
-            ..PhysicsSpec::default()
-        };
-        let body = self.contact_body(p);
-        let mut plant = Plant::new(arm, &s.arm.q0, &body, &physics, s.sensor, seed)
-            .map_err(|e| Stopped::Invalid(e.to_string()))?;
+        let mut plant = self.plant(p, seed).map_err(Stopped::Invalid)?;
         let started = std::time::Instant::now();
         let inward = -Vector3::from(s.environment.surface.normal.0).normalize();
-        let approach = Approach {
-            distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
-            duration: s.task.approach.duration,
-            speed: s.task.approach.speed,
-        };
-        let cfg = ControllerConfig {
-            kp: self.target.kp,
-            kv: self.target.kv,
-            compensator: self.compensator.clone(),
-            method: self.method,
-            period_steps: self.period_steps,
-            dt,
-            delay: s.controller.delay,
-            posture: s.controller.posture,
-            force_gain: 1.0 + p[7],
-            approach,
-            contact_threshold: s.task.contact_threshold.0,
-        };
-        let model = arm.with_mass_errors(&vec![p[6]; arm.dof()]);
-        let profile = s.task.force.clone();
-        let mut controller = Controller::new(
-            model,
-            &s.arm.q0,
-            inward,
-            cfg,
-            Box::new(move |t| profile.at(t)),
-        );
+        let mut controller = self.controller(p);
         let steps = (s.task.duration.0 / dt).round() as usize;
         let mut series = Series::with_capacity(steps);
         let mut rows = trace.then(|| Vec::with_capacity(steps));
+        let mut joints = trace.then(|| Vec::with_capacity(steps * arm.dof()));
         let mut m = plant.measure();
         let mut divergence = None;
         // the state when force control starts: (step, depth, depth speed, frozen target)
@@ -263,7 +283,15 @@ impl Prepared {
                     f_sensed: sig.f_s,
                     f_d: sig.f_d,
                     deflection: m.body_displacement,
+                    contact_point: m
+                        .in_contact
+                        .then_some(m.contact_point)
+                        .flatten()
+                        .map(|p| p.coords.into()),
                 });
+            }
+            if let Some(j) = joints.as_mut() {
+                j.extend_from_slice(&m.q);
             }
             if let Some(reason) = check(&m) {
                 divergence = Some(Divergence {
@@ -297,6 +325,7 @@ impl Prepared {
             predicted,
             divergence,
             trace: rows,
+            joints,
         })
     }
 

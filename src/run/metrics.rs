@@ -1,11 +1,11 @@
 //! Metrics of a case over its evaluation window, and the verdict against thresholds.
 
 use crate::scenario::{TaskSpec, Thresholds};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A case's force-tracking metrics. Times in s, forces in N, deflection in m. Values that
 /// do not apply (no contact) are NaN.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Time of first contact (controller switched to force control).
     pub first_contact: f64,

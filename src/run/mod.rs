@@ -7,22 +7,26 @@ mod metrics;
 mod output;
 mod prepare;
 mod robustness;
+mod shard;
 
 pub use case::{CaseOutcome, Divergence, Stopped, TraceRow, Watch};
 pub use figures::figures;
 pub use metrics::{short, verdict, Metrics};
-pub use output::{summary_table, write_results, RunInfo};
+pub use output::{content_hash, summary_table, worst_first, write_results, RunInfo};
 pub use prepare::{describe, Prepared, PARAM_NAMES};
 pub use robustness::Robustness;
+pub use shard::{merge, write_partial, Partial, Shard, PARTIAL_FILE};
 
+use crate::recording::{CaseLabel, Recorder};
 use crate::robust::envelope::{continuous_stability, sampled_stability, set_ratio, LoopStability};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 /// Options of `testbench run`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
     /// Only case `i`.
     pub only_case: Option<usize>,
@@ -36,10 +40,14 @@ pub struct RunOptions {
     pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// Wall-clock limit per case.
     pub case_timeout: Option<std::time::Duration>,
+    /// The recording the chosen cases stream to.
+    pub recorder: Option<Recorder>,
+    /// Run only this shard's cases.
+    pub shard: Option<Shard>,
 }
 
 /// What the theory says of a case's environment.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaseTheory {
     /// Whether the environment is in the design's `W2` uncertainty set (eq 12); `None`
     /// when the compensator was not synthesised (no `W2`).
@@ -57,7 +65,7 @@ pub struct CaseTheory {
 }
 
 /// One case's result.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaseResult {
     /// Case index.
     pub index: usize,
@@ -98,30 +106,48 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
+/// A case's trace, kept for the trace CSV or the recording.
+pub struct CaseTrace {
+    /// One row per physics step.
+    pub rows: Vec<TraceRow>,
+    /// The joint angles of every row, row after row.
+    pub joints: Vec<f64>,
+}
+
 impl Prepared {
-    /// Runs one case; never panics (a panic inside is the case's error). `None` when the
-    /// run was interrupted before the case finished.
-    pub fn run_case(
-        &self,
-        index: usize,
-        traces: Option<&PathBuf>,
-        watch: &Watch,
-    ) -> Option<CaseResult> {
-        let params = self.case_params(index);
-        let seed = self
-            .loaded
+    /// The seed of case `index`'s own randomness (sensor noise).
+    pub fn case_seed(&self, index: usize) -> u64 {
+        self.loaded
             .scenario
             .monte_carlo
             .seed
             .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ index as u64;
+            ^ index as u64
+    }
+
+    /// The nominal case: every parameter at the centre of its range.
+    pub fn nominal_params(&self) -> Vec<f64> {
+        self.params.iter().map(|(_, p)| p.centre()).collect()
+    }
+
+    /// Runs one case with parameters `params` and the randomness of case `index`; never
+    /// panics (a panic inside is the case's error). `None` when the run was interrupted
+    /// before the case finished. The trace is kept when `keep_trace` is set.
+    pub fn run_params(
+        &self,
+        index: usize,
+        params: Vec<f64>,
+        keep_trace: bool,
+        watch: &Watch,
+    ) -> Option<(CaseResult, Option<CaseTrace>)> {
+        let seed = self.case_seed(index);
         let thresholds = self.loaded.scenario.thresholds;
         IN_CASE.with(|c| c.set(true));
         let outcome = catch_unwind(AssertUnwindSafe(|| {
-            self.simulate_with(&params, seed, traces.is_some(), watch)
+            self.simulate_with(&params, seed, keep_trace, watch)
         }));
         IN_CASE.with(|c| c.set(false));
-        let (metrics, mut reasons, error, trace, predicted) = match outcome {
+        let (metrics, reasons, error, trace, predicted) = match outcome {
             Ok(Ok(o)) => {
                 let mut reasons = verdict(&o.metrics, &thresholds);
                 let error = o.divergence.map(|d| {
@@ -129,7 +155,11 @@ impl Prepared {
                     reasons.insert(0, e.clone());
                     e
                 });
-                (o.metrics, reasons, error, o.trace, o.predicted)
+                let trace = o
+                    .trace
+                    .zip(o.joints)
+                    .map(|(rows, joints)| CaseTrace { rows, joints });
+                (o.metrics, reasons, error, trace, o.predicted)
             }
             Ok(Err(Stopped::Interrupted)) => return None,
             Ok(Err(Stopped::Invalid(e))) => {
@@ -141,19 +171,38 @@ impl Prepared {
             }
         };
         let theory = self.case_theory(&params, predicted);
-        if let (Some(dir), Some(rows)) = (traces, trace) {
-            if let Err(e) = output::write_trace(dir, index, &rows) {
-                reasons.push(format!("trace not written: {e}"));
-            }
-        }
-        Some(CaseResult {
+        let result = CaseResult {
             index,
             params,
             metrics,
             reasons,
             error,
             theory,
-        })
+        };
+        Some((result, trace))
+    }
+
+    /// Runs case `index`, writes its trace CSV into `traces` and streams it to `recorder`
+    /// when that records it.
+    pub fn run_case(
+        &self,
+        index: usize,
+        traces: Option<&PathBuf>,
+        recorder: Option<&Recorder>,
+        watch: &Watch,
+    ) -> Option<CaseResult> {
+        let record = recorder.filter(|r| r.streams(index));
+        let keep = traces.is_some() || record.is_some();
+        let (mut result, trace) = self.run_params(index, self.case_params(index), keep, watch)?;
+        if let (Some(dir), Some(t)) = (traces, &trace) {
+            if let Err(e) = output::write_trace(dir, index, &self.loaded.arm, t) {
+                result.reasons.push(format!("trace not written: {e}"));
+            }
+        }
+        if let Some(r) = record {
+            r.log_case(self, &CaseLabel::Index(index), &result, trace.as_ref());
+        }
+        Some(result)
     }
 
     /// The theory's verdicts for the environment of parameters `p`.
@@ -194,7 +243,9 @@ impl Prepared {
     pub fn run(&self, options: &RunOptions) -> Result<Vec<CaseResult>, String> {
         let indices: Vec<usize> = match options.only_case {
             Some(i) => vec![i],
-            None => (0..self.cases).collect(),
+            None => (0..self.cases)
+                .filter(|&i| options.shard.is_none_or(|s| s.contains(i)))
+                .collect(),
         };
         let bar = if options.quiet {
             ProgressBar::hidden()
@@ -237,7 +288,7 @@ impl Prepared {
                         timeout: options.case_timeout,
                         fault_panic: fault == Some(i),
                     };
-                    let r = self.run_case(i, traces, &watch);
+                    let r = self.run_case(i, traces, options.recorder.as_ref(), &watch);
                     bar.inc(1);
                     r
                 })

@@ -5,7 +5,7 @@
 use super::metrics::short;
 use super::prepare::{Prepared, PARAM_NAMES};
 use super::robustness::Robustness;
-use super::{CaseResult, TraceRow};
+use super::CaseResult;
 use crate::io::write_atomic;
 use serde_json::{json, Value};
 use std::fmt::Write;
@@ -62,7 +62,7 @@ fn metric_values(r: &CaseResult) -> [f64; 9] {
 }
 
 /// FNV-1a, 64 bits: a stable content hash of the scenario text.
-fn fnv1a(text: &str) -> String {
+pub fn content_hash(text: &str) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= u64::from(b);
@@ -95,7 +95,9 @@ fn distribution(results: &[CaseResult], k: usize) -> (f64, f64, f64, f64) {
 }
 
 /// Cases ordered from worst to best: failures first, then by force error RMS.
-fn worst_first(results: &[CaseResult]) -> Vec<&CaseResult> {
+/// The cases failed first, then by force error RMS, largest first (NaN: no contact or
+/// no run, first of all), ties by index.
+pub fn worst_first(results: &[CaseResult]) -> Vec<&CaseResult> {
     let mut v: Vec<&CaseResult> = results.iter().collect();
     let key = |r: &CaseResult| {
         if r.metrics.force_rms.is_nan() {
@@ -298,7 +300,7 @@ fn summary_json(
     json!({
         "scenario": s.name,
         "file": p.loaded.path.display().to_string(),
-        "content_hash": fnv1a(&p.loaded.text),
+        "content_hash": content_hash(&p.loaded.text),
         "testbench_version": env!("CARGO_PKG_VERSION"),
         "rapier_version": env!("TESTBENCH_RAPIER_VERSION"),
         "interrupted": info.interrupted,
@@ -344,16 +346,31 @@ pub fn write_results(
     write_atomic(&dir.join("summary.json"), summary.as_bytes())
 }
 
-/// Writes one case's trace as `case_NNNN.csv` in `dir`.
-pub fn write_trace(dir: &Path, index: usize, rows: &[TraceRow]) -> Result<(), String> {
+/// Writes one case's trace as `case_NNNN.csv` in `dir`: the rows, then one column per
+/// joint angle (`q_<joint name>`, rad or m).
+pub fn write_trace(
+    dir: &Path,
+    index: usize,
+    arm: &crate::model::Arm,
+    trace: &super::CaseTrace,
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut text = String::from("t,x,x_d,f_s,f_sensed,f_d,deflection\n");
-    for r in rows {
-        let _ = writeln!(
+    let mut text = String::from("t,x,x_d,f_s,f_sensed,f_d,deflection");
+    for j in &arm.joints {
+        let _ = write!(text, ",q_{}", j.name);
+    }
+    text.push('\n');
+    let dof = arm.dof();
+    for (r, q) in trace.rows.iter().zip(trace.joints.chunks_exact(dof.max(1))) {
+        let _ = write!(
             text,
             "{},{},{},{},{},{},{}",
             r.t, r.x, r.x_d, r.f_s, r.f_sensed, r.f_d, r.deflection
         );
+        for v in q {
+            let _ = write!(text, ",{v}");
+        }
+        text.push('\n');
     }
     write_atomic(&dir.join(format!("case_{index:04}.csv")), text.as_bytes())
 }

@@ -129,6 +129,9 @@ pub struct Scenario {
     /// Force-sensor imperfections.
     #[serde(default)]
     pub sensor: SensorSpec,
+    /// Which cases go into the recording for the rerun viewer.
+    #[serde(default)]
+    pub record: RecordSpec,
 }
 
 /// The robot.
@@ -423,6 +426,18 @@ impl ForceProfile {
         }
     }
 
+    /// The largest `|f_d|` the profile reaches, N.
+    pub fn peak(&self) -> f64 {
+        match self {
+            ForceProfile::Step { value, from, .. } => value.abs().max(from.abs()),
+            ForceProfile::Ramp { from, to, .. } => from.abs().max(to.abs()),
+            ForceProfile::Sine {
+                mean, amplitude, ..
+            } => mean.abs() + amplitude.abs(),
+            ForceProfile::Piecewise(p) => p.iter().map(|x| x.1.abs()).fold(0.0, f64::max),
+        }
+    }
+
     /// The time of the last change of a step or ramp (for settling), s after contact.
     pub fn last_change(&self) -> f64 {
         match self {
@@ -483,6 +498,54 @@ pub struct MonteCarloSpec {
     pub cases: Option<usize>,
     /// Seed of every case's generator.
     pub seed: u64,
+}
+
+/// Which cases a run records (`record` section; `--record` overrides `cases`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordSpec {
+    /// The recorded cases.
+    #[serde(default)]
+    pub cases: RecordCases,
+    /// Log every k-th physics step (default: one sample per control period).
+    #[serde(default)]
+    pub decimate: Option<Count>,
+}
+
+/// The cases of a recording.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RecordCases {
+    /// The `n` cases with the largest force error RMS (failed runs first), and the
+    /// nominal case: every parameter at the centre of its range.
+    Worst(usize),
+    /// Every case, streamed as it finishes.
+    All,
+    /// These case indices.
+    Cases(Vec<usize>),
+    /// No recording.
+    None,
+}
+
+impl Default for RecordCases {
+    fn default() -> Self {
+        Self::Worst(8)
+    }
+}
+
+/// A count checked while reading: at least 1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "u64")]
+pub struct Count(pub usize);
+
+impl TryFrom<u64> for Count {
+    type Error = String;
+    fn try_from(v: u64) -> Result<Self, String> {
+        if v >= 1 {
+            usize::try_from(v).map(Self).map_err(|e| e.to_string())
+        } else {
+            Err("expected a count of at least 1, found 0".into())
+        }
+    }
 }
 
 /// Pass/fail limits; a case fails when any given limit is exceeded.

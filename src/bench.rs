@@ -1,0 +1,140 @@
+//! `testbench bench`: whole-run figures for a user's own scenario. The cases run (without
+//! writing anything) on one thread and on all threads, a few times each; the medians give
+//! simulated steps per second per thread (controller included), cases per second and the
+//! parallel speedup. Peak memory is the process's high-water mark.
+
+use crate::run::{Prepared, RunOptions};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The timings of one thread count.
+#[derive(Clone, Debug, Serialize)]
+pub struct Timing {
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall-clock time of each repetition, s.
+    pub wall_s: Vec<f64>,
+    /// Their median, s.
+    pub median_s: f64,
+    /// Physics steps (controller included) per second per thread, from the median.
+    pub steps_per_s_per_thread: f64,
+    /// Microseconds per physics step per thread, from the median.
+    pub us_per_step: f64,
+    /// Cases per second, from the median.
+    pub cases_per_s: f64,
+}
+
+/// What `testbench bench` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// Scenario name.
+    pub scenario: String,
+    /// Cases per run.
+    pub cases: usize,
+    /// Physics steps per case.
+    pub steps_per_case: usize,
+    /// Physics steps per control period.
+    pub steps_per_control_period: usize,
+    /// One timing per thread count (1, then all).
+    pub timings: Vec<Timing>,
+    /// Median wall time on one thread over the median on all threads.
+    pub speedup: f64,
+    /// Peak resident memory of the process, bytes (`VmHWM`; `None` where unknown).
+    pub peak_rss_bytes: Option<u64>,
+}
+
+/// The process's peak resident set size, from `/proc/self/status` (Linux).
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+/// Times `reps` runs of `p`'s cases at each thread count in `threads`.
+pub fn bench(p: &Prepared, threads: &[usize], reps: usize) -> Result<Report, String> {
+    let s = &p.loaded.scenario;
+    let steps_per_case = (s.task.duration.0 / s.task.dt.0).round() as usize;
+    let mut timings = Vec::new();
+    for &t in threads {
+        let options = RunOptions {
+            threads: Some(t),
+            quiet: true,
+            ..RunOptions::default()
+        };
+        let mut wall = Vec::new();
+        for _ in 0..reps.max(1) {
+            let start = Instant::now();
+            let results = p.run(&options)?;
+            wall.push(start.elapsed().as_secs_f64());
+            std::hint::black_box(results);
+        }
+        let m = median(&wall);
+        let steps = (p.cases * steps_per_case) as f64;
+        timings.push(Timing {
+            threads: t,
+            median_s: m,
+            steps_per_s_per_thread: steps / (m * t as f64),
+            us_per_step: m * t as f64 / steps * 1e6,
+            cases_per_s: p.cases as f64 / m,
+            wall_s: wall,
+        });
+    }
+    let speedup = match (timings.first(), timings.last()) {
+        (Some(a), Some(b)) => a.median_s / b.median_s,
+        _ => 1.0,
+    };
+    Ok(Report {
+        scenario: s.name.clone(),
+        cases: p.cases,
+        steps_per_case,
+        steps_per_control_period: p.period_steps,
+        timings,
+        speedup,
+        peak_rss_bytes: peak_rss_bytes(),
+    })
+}
+
+/// The report as a table.
+pub fn text(r: &Report) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: {} cases x {} physics steps (controller every {} steps)",
+        r.scenario, r.cases, r.steps_per_case, r.steps_per_control_period
+    );
+    let _ = writeln!(
+        out,
+        "{:>7}  {:>10}  {:>18}  {:>10}  {:>9}",
+        "threads", "median s", "steps/s per thread", "us/step", "cases/s"
+    );
+    for t in &r.timings {
+        let _ = writeln!(
+            out,
+            "{:>7}  {:>10.3}  {:>18.0}  {:>10.3}  {:>9.1}",
+            t.threads, t.median_s, t.steps_per_s_per_thread, t.us_per_step, t.cases_per_s
+        );
+    }
+    let _ = writeln!(
+        out,
+        "speedup 1 -> {} threads: {:.2}x",
+        r.timings.last().map_or(1, |t| t.threads),
+        r.speedup
+    );
+    if let Some(b) = r.peak_rss_bytes {
+        let _ = writeln!(out, "peak resident memory: {:.1} MiB", b as f64 / 1048576.0);
+    }
+    out
+}

@@ -1,0 +1,156 @@
+//! The 3D scene of a case: the arm's collision shapes under their link frames, the contact
+//! body with its spring axis, and the style of the contact point and force arrow.
+
+use super::case::{GREEN, RED};
+use crate::model::{PlacedShape, Shape};
+use crate::run::{CaseResult, Prepared};
+use nalgebra::{Isometry3, Vector3};
+use rerun::{Color, RecordingStream, RecordingStreamResult, TimeColumn};
+
+const LINK: [u8; 3] = [160, 170, 185];
+const BODY: [u8; 3] = [205, 170, 110];
+
+fn color(c: [u8; 3]) -> Color {
+    Color::from_rgb(c[0], c[1], c[2])
+}
+
+fn quaternion(iso: &Isometry3<f64>) -> rerun::Quaternion {
+    let q = iso.rotation.quaternion();
+    rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
+}
+
+fn translation(iso: &Isometry3<f64>) -> [f32; 3] {
+    let t = iso.translation.vector;
+    [t.x as f32, t.y as f32, t.z as f32]
+}
+
+/// A static rigid transform of an entity.
+fn log_pose(rec: &RecordingStream, path: &str, iso: &Isometry3<f64>) -> RecordingStreamResult<()> {
+    rec.log_static(
+        path,
+        &rerun::Transform3D::from_translation_rotation(translation(iso), quaternion(iso)),
+    )
+}
+
+/// Sends an entity's rigid transform over time as columns.
+pub fn send_poses(
+    rec: &RecordingStream,
+    path: &str,
+    times: &TimeColumn,
+    poses: impl Iterator<Item = Isometry3<f64>> + Clone,
+) -> RecordingStreamResult<()> {
+    rec.send_columns(
+        path,
+        [times.clone()],
+        rerun::Transform3D::update_fields()
+            .with_many_translation(poses.clone().map(|p| translation(&p)))
+            .with_many_quaternion(poses.map(|p| quaternion(&p)))
+            .columns_of_unit_batches()?,
+    )
+}
+
+/// Logs one collision shape at `path` (its pose in the link frame, then the primitive).
+fn log_shape(rec: &RecordingStream, path: &str, s: &PlacedShape) -> RecordingStreamResult<()> {
+    log_pose(rec, path, &s.body_from_shape)?;
+    let fill = rerun::components::FillMode::Solid;
+    match s.shape {
+        Shape::Box { size } => rec.log_static(
+            path,
+            &rerun::Boxes3D::from_sizes([[size[0] as f32, size[1] as f32, size[2] as f32]])
+                .with_colors([color(LINK)])
+                .with_fill_mode(fill),
+        ),
+        Shape::Cylinder { radius, length } => rec.log_static(
+            path,
+            &rerun::Cylinders3D::from_lengths_and_radii([length as f32], [radius as f32])
+                .with_colors([color(LINK)])
+                .with_fill_mode(fill),
+        ),
+        // rerun's capsule starts at the origin; the URDF's is centred
+        Shape::Capsule { radius, length } => rec.log_static(
+            path,
+            &rerun::Capsules3D::from_lengths_and_radii([length as f32], [radius as f32])
+                .with_translations([[0.0, 0.0, -0.5 * length as f32]])
+                .with_colors([color(LINK)])
+                .with_fill_mode(fill),
+        ),
+        Shape::Sphere { radius } => rec.log_static(
+            path,
+            &rerun::Ellipsoids3D::from_radii([radius as f32])
+                .with_colors([color(LINK)])
+                .with_fill_mode(fill),
+        ),
+    }
+}
+
+/// Logs the static part of case `base`'s scene.
+pub fn log_static(
+    rec: &RecordingStream,
+    base: &str,
+    p: &Prepared,
+    result: &CaseResult,
+) -> RecordingStreamResult<()> {
+    let arm = &p.loaded.arm;
+    rec.log_static(
+        format!("{base}/world"),
+        &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
+    )?;
+    for (k, s) in arm.base_shapes.iter().enumerate() {
+        log_shape(
+            rec,
+            &format!("{base}/world/arm/{}/shape_{k}", arm.base_link),
+            s,
+        )?;
+    }
+    for joint in &arm.joints {
+        for (k, s) in joint.shapes.iter().enumerate() {
+            log_shape(
+                rec,
+                &format!("{base}/world/arm/{}/shape_{k}", joint.child_link),
+                s,
+            )?;
+        }
+    }
+    let body = p.contact_body(&result.params);
+    let outward = Vector3::from(body.normal).normalize();
+    let rotation = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &outward)
+        .unwrap_or_else(|| {
+            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+        });
+    let [hx, hy, hz] = body.half_extents;
+    log_pose(
+        rec,
+        &format!("{base}/world/body/box"),
+        &Isometry3::from_parts(Vector3::zeros().into(), rotation),
+    )?;
+    rec.log_static(
+        format!("{base}/world/body/box"),
+        &rerun::Boxes3D::from_half_sizes([[hx as f32, hy as f32, hz as f32]])
+            .with_colors([color(BODY)])
+            .with_fill_mode(rerun::components::FillMode::Solid),
+    )?;
+    // the spring-damper axis: from the body's underside at rest to its anchor
+    let surface = Vector3::from(body.surface_point);
+    let under = surface - outward * (2.0 * hz);
+    let anchor = under - outward * (4.0 * hz).max(0.05);
+    let f = |v: Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
+    rec.log_static(
+        format!("{base}/world/spring"),
+        &rerun::LineStrips3D::new([[f(under), f(anchor)]])
+            .with_colors([color([90, 90, 90])])
+            .with_radii([0.002_f32]),
+    )?;
+    rec.log_static(
+        format!("{base}/world/contact"),
+        &rerun::Points3D::update_fields()
+            .with_colors([color(GREEN)])
+            .with_radii([0.006_f32]),
+    )?;
+    rec.log_static(
+        format!("{base}/world/contact_force"),
+        &rerun::Arrows3D::update_fields()
+            .with_colors([color(RED)])
+            .with_radii([0.003_f32]),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,130 @@
+//! Summary entities: the design's frequency responses on a `log10_omega` timeline, and
+//! the per-case metrics against stiffness and against the case index.
+
+use super::case::{send_series, series_style, BLUE, GREEN, ORANGE, RED};
+use crate::plots::Figure;
+use crate::run::{CaseResult, Prepared};
+use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+
+/// The frequency timeline: one second of "duration" is one decade, `log10(omega)` with
+/// omega in rad/s (the viewer has no numeric x axis other than a timeline).
+pub const LOG10_OMEGA: &str = "log10_omega";
+/// The stiffness timeline of the metric scatter: `log10(K_E)` with `K_E` in N/m.
+pub const LOG10_STIFFNESS: &str = "log10_stiffness";
+/// The case-index timeline of the metric series.
+pub const CASE: &str = "case";
+
+/// An entity-path name for a curve label: `|S_ff(jw)|` is `S_ff`, `1/|W1(jw)|` is
+/// `inv_W1`.
+fn entity_name(label: &str) -> String {
+    label
+        .replace("1/", "inv_")
+        .replace("(jw)", "")
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect()
+}
+
+/// Logs the curves of frequency figures under `design/<figure>/<curve>`; magnitudes
+/// (figures with a log y axis) in dB.
+pub fn log_bode(rec: &RecordingStream, figures: &[Figure]) -> RecordingStreamResult<()> {
+    let colors = [BLUE, ORANGE, GREEN, RED];
+    for fig in figures.iter().filter(|f| f.log_x) {
+        for (k, c) in fig.curves.iter().enumerate() {
+            let points: Vec<(f64, f64)> = c
+                .points
+                .iter()
+                .copied()
+                .filter(|(w, v)| *w > 0.0 && v.is_finite() && (!fig.log_y || *v > 0.0))
+                .collect();
+            let path = format!("design/{}/{}", fig.name, entity_name(&c.label));
+            let (name, values): (String, Vec<f64>) = if fig.log_y {
+                (
+                    format!("{} (dB)", c.label),
+                    points.iter().map(|(_, v)| 20.0 * v.log10()).collect(),
+                )
+            } else {
+                (
+                    format!("{} ({})", c.label, fig.y_label),
+                    points.iter().map(|p| p.1).collect(),
+                )
+            };
+            series_style(rec, &path, &name, colors[k % colors.len()])?;
+            let times =
+                TimeColumn::new_duration_secs(LOG10_OMEGA, points.iter().map(|p| p.0.log10()));
+            send_series(rec, &path, &times, values)?;
+        }
+    }
+    Ok(())
+}
+
+/// Logs the scenario's design: `|S_ff|`, `|T_ff|`, `1/|W1|`, `1/|W2|`, `|H|` and the
+/// phase of `H` in the nominal loop.
+pub fn log_design(rec: &RecordingStream, p: &Prepared) -> RecordingStreamResult<()> {
+    let loop_ = crate::robust::Sensitivities::new(&p.nominal.tf(), &p.target.tf(), &p.compensator);
+    let (w1, w2) = match &p.loaded.scenario.controller.compensator {
+        crate::scenario::CompensatorSpec::Synthesize { w1, w2, .. } => {
+            (crate::lti::parse_tf(w1).ok(), crate::lti::parse_tf(w2).ok())
+        }
+        _ => (None, None),
+    };
+    // without weights, plot a flat 0 dB line in their place
+    let one = crate::lti::Tf::constant(1.0);
+    let mut figures = crate::plots::design_figures(
+        &loop_,
+        w1.as_ref().unwrap_or(&one),
+        w2.as_ref().unwrap_or(&one),
+        "H(jw)",
+    );
+    if w1.is_none() {
+        for f in &mut figures {
+            f.curves.retain(|c| !c.label.contains('W'));
+        }
+    }
+    log_bode(rec, &figures)
+}
+
+/// Logs each case's force error RMS and steady-state error against `log10(K_E)`
+/// (`summary/<metric>/pass` and `.../fail`, as points) and against the case index.
+pub fn log_metrics(
+    rec: &RecordingStream,
+    _p: &Prepared,
+    results: &[CaseResult],
+) -> RecordingStreamResult<()> {
+    for (metric, value) in [
+        (
+            "force_rms",
+            (|r: &CaseResult| r.metrics.force_rms) as fn(&CaseResult) -> f64,
+        ),
+        ("steady_state", |r: &CaseResult| r.metrics.steady_state),
+    ] {
+        for (group, pass, color) in [("pass", true, GREEN), ("fail", false, RED)] {
+            let cases: Vec<&CaseResult> = results
+                .iter()
+                .filter(|r| r.passed() == pass && value(r).is_finite())
+                .collect();
+            if cases.is_empty() {
+                continue;
+            }
+            let path = format!("summary/{metric}/{group}");
+            rec.log_static(
+                path.as_str(),
+                &rerun::SeriesPoints::new()
+                    .with_names([format!("{metric} (N), {group}")])
+                    .with_colors([rerun::Color::from_rgb(color[0], color[1], color[2])])
+                    .with_marker_sizes([3.0]),
+            )?;
+            let stiffness = TimeColumn::new_duration_secs(
+                LOG10_STIFFNESS,
+                cases.iter().map(|r| r.params[0].log10()),
+            );
+            let index = TimeColumn::new_sequence(CASE, cases.iter().map(|r| r.index as i64));
+            rec.send_columns(
+                path.as_str(),
+                [stiffness, index],
+                rerun::Scalars::new(cases.iter().map(|r| value(r))).columns_of_unit_batches()?,
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,239 @@
+//! Runs split over machines: `--shard K/N` runs the cases `i` with `i mod N = K` and
+//! leaves a partial result (`shard.ron`) beside its own outputs; `testbench merge`
+//! combines the partial results into what one run of every case writes. Each case
+//! depends on `(seed, i)` alone, so the merge is exact.
+
+use super::{CaseResult, Prepared};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The file a shard leaves for `testbench merge`.
+pub const PARTIAL_FILE: &str = "shard.ron";
+
+/// One of `count` interleaved parts of a run: the cases `i` with `i mod count = index`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// `K`, from 0.
+    pub index: usize,
+    /// `N`.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("'{s}': expected K/N with 0 <= K < N, e.g. 0/4");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index < count {
+            Ok(Self { index, count })
+        } else {
+            Err(bad())
+        }
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl Shard {
+    /// Whether case `i` belongs to the shard.
+    pub fn contains(&self, i: usize) -> bool {
+        i % self.count == self.index
+    }
+}
+
+/// A shard's partial result: enough to rebuild the run and its results exactly.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Partial {
+    /// Which part of the run.
+    pub shard: Shard,
+    /// The scenario file as the shard read it (URDF paths resolve against it).
+    pub scenario_path: PathBuf,
+    /// The scenario's text.
+    pub scenario_text: String,
+    /// The seed of the run (after `--seed`).
+    pub seed: u64,
+    /// The number of cases of the whole run (after `--cases`).
+    pub cases: usize,
+    /// Whether the shard was interrupted.
+    pub interrupted: bool,
+    /// The shard's results, in index order.
+    pub results: Vec<CaseResult>,
+}
+
+/// Writes `shard.ron` into `dir`.
+pub fn write_partial(dir: &Path, partial: &Partial) -> Result<(), String> {
+    let text = ron::ser::to_string(partial).map_err(|e| format!("{PARTIAL_FILE}: {e}"))?;
+    crate::io::write_atomic(&dir.join(PARTIAL_FILE), text.as_bytes())
+}
+
+/// Reads the partial results in `dirs` (each a shard's output folder, or a folder that
+/// holds `shard.ron` one level down) and rebuilds the whole run: the scenario as the
+/// shards ran it, every case in index order, and whether any shard was interrupted.
+pub fn merge(dirs: &[PathBuf]) -> Result<(Prepared, Vec<CaseResult>, bool), String> {
+    let mut partials = Vec::new();
+    for d in dirs {
+        let file = if d.join(PARTIAL_FILE).is_file() {
+            d.join(PARTIAL_FILE)
+        } else {
+            let found: Vec<PathBuf> = std::fs::read_dir(d)
+                .map_err(|e| format!("{}: {e}", d.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path().join(PARTIAL_FILE)))
+                .filter(|f| f.is_file())
+                .collect();
+            match found.as_slice() {
+                [one] => one.clone(),
+                [] => {
+                    return Err(format!(
+                        "{}: no {PARTIAL_FILE} (was it run with --shard?)",
+                        d.display()
+                    ))
+                }
+                _ => {
+                    return Err(format!(
+                        "{}: several {PARTIAL_FILE} below; name the folders",
+                        d.display()
+                    ))
+                }
+            }
+        };
+        let text =
+            std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+        let p: Partial = ron::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+        partials.push((file, p));
+    }
+    let Some((first_file, first)) = partials.first() else {
+        return Err("merge: name at least one shard folder".into());
+    };
+    let n = first.shard.count;
+    let mut seen = vec![None::<&Path>; n];
+    for (file, p) in &partials {
+        let same = p.scenario_text == first.scenario_text
+            && p.seed == first.seed
+            && p.cases == first.cases
+            && p.shard.count == n;
+        if !same {
+            return Err(format!(
+                "{} and {}: not shards of the same run (scenario, seed, cases and shard count must agree)",
+                first_file.display(),
+                file.display()
+            ));
+        }
+        if let Some(other) = seen[p.shard.index] {
+            return Err(format!(
+                "shard {} given twice: {} and {}",
+                p.shard,
+                other.display(),
+                file.display()
+            ));
+        }
+        seen[p.shard.index] = Some(file);
+    }
+    if let Some(k) = seen.iter().position(Option::is_none) {
+        return Err(format!("shard {k}/{n} is missing"));
+    }
+    let mut loaded = crate::scenario::from_text(first.scenario_text.clone(), &first.scenario_path)
+        .map_err(|e| e.to_string())?;
+    loaded.scenario.monte_carlo.seed = first.seed;
+    let mut prepared = Prepared::new(loaded).map_err(|e| e.to_string())?;
+    prepared.cases = first.cases;
+    let interrupted = partials.iter().any(|(_, p)| p.interrupted);
+    let mut results: Vec<CaseResult> = partials.into_iter().flat_map(|(_, p)| p.results).collect();
+    results.sort_by_key(|r| r.index);
+    if !interrupted && results.len() != prepared.cases {
+        return Err(format!(
+            "the shards hold {} cases, the run has {}",
+            results.len(),
+            prepared.cases
+        ));
+    }
+    Ok((prepared, results, interrupted))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_parse_and_partition() {
+        let s: Shard = "2/3".parse().unwrap();
+        assert_eq!(s, Shard { index: 2, count: 3 });
+        assert!(s.contains(5) && !s.contains(6));
+        for bad in ["3/3", "1", "a/2", "0/0", "-1/2"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn partial_results_round_trip_exactly() {
+        use crate::robust::envelope::LoopStability;
+        let m = super::super::Metrics {
+            first_contact: 0.1 + 0.2,
+            force_rms: f64::NAN,
+            force_peak: 1e-300,
+            overshoot: -0.0,
+            steady_state: 5e-324,
+            settle_time: f64::INFINITY,
+            contact_losses: 3,
+            penetration: 1.0 / 3.0,
+            final_force: 9.999_999_999_999_998,
+        };
+        let stab = LoopStability {
+            stable: true,
+            least_damping: std::f64::consts::FRAC_1_SQRT_2,
+        };
+        let r = CaseResult {
+            index: 7,
+            params: vec![12345.678901234567, f64::MIN_POSITIVE, -2.5e-17],
+            metrics: m,
+            reasons: vec!["force_rms \"quoted\" 1.2 > 1".into()],
+            error: None,
+            theory: super::super::CaseTheory {
+                inside_set: Some(false),
+                set_ratio: Some(1.0000000000000002),
+                continuous: stab,
+                sampled: stab,
+                predicted: Some(m),
+                predicted_pass: None,
+            },
+        };
+        let p = Partial {
+            shard: Shard { index: 0, count: 1 },
+            scenario_path: "s.ron".into(),
+            scenario_text: "Scenario(\n name: \"x\" // comment\n)".into(),
+            seed: u64::MAX,
+            cases: 1,
+            interrupted: false,
+            results: vec![r.clone()],
+        };
+        let back: Partial = ron::from_str(&ron::ser::to_string(&p).unwrap()).unwrap();
+        let b = &back.results[0];
+        let bits = |m: &super::super::Metrics| {
+            [
+                m.first_contact,
+                m.force_rms,
+                m.force_peak,
+                m.overshoot,
+                m.steady_state,
+                m.settle_time,
+                m.penetration,
+                m.final_force,
+            ]
+            .map(f64::to_bits)
+        };
+        assert_eq!(bits(&b.metrics), bits(&r.metrics));
+        assert_eq!(
+            b.params.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            r.params.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(b.reasons, r.reasons);
+        assert_eq!(b.theory.set_ratio, r.theory.set_ratio);
+        assert_eq!(back.scenario_text, p.scenario_text);
+        assert_eq!(back.seed, u64::MAX);
+    }
+}

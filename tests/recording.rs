@@ -1,0 +1,268 @@
+//! The `.rrd` recording of a run, decoded with the rerun crate's own reader: entity
+//! paths, samples per series after decimation, values equal to the trace CSV, the choice
+//! of cases, and a run that asked to stream to a viewer that is not there.
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::StoreKind;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::testbench;
+
+const QUICK: &str = "tests/scenarios/quick.ron";
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("testbench-rec-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The recording's scalar series: entity path -> (sim_time or other time, value), sorted;
+/// and every entity path with any data; and whether a blueprint came with it.
+struct Decoded {
+    scalars: BTreeMap<String, Vec<(i64, f64)>>,
+    entities: Vec<String>,
+    blueprint: bool,
+}
+
+fn decode(path: &Path) -> Decoded {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let scalar = rerun::Scalars::descriptor_scalars().component;
+    let mut out = Decoded {
+        scalars: BTreeMap::new(),
+        entities: Vec::new(),
+        blueprint: false,
+    };
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
+            continue;
+        };
+        if store.kind() == StoreKind::Blueprint {
+            out.blueprint = true;
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        let entity = chunk.entity_path().to_string();
+        if !out.entities.contains(&entity) {
+            out.entities.push(entity.clone());
+        }
+        let Some(time) = chunk
+            .timelines()
+            .get(&"sim_time".into())
+            .or_else(|| chunk.timelines().values().next())
+        else {
+            continue;
+        };
+        let times: Vec<i64> = time.times_raw().to_vec();
+        let values: Vec<&[f64]> = chunk.iter_slices::<f64>(scalar).collect();
+        if values.is_empty() {
+            continue;
+        }
+        let series = out.scalars.entry(entity).or_default();
+        for (t, v) in times.iter().zip(values) {
+            assert_eq!(v.len(), 1, "one scalar per row");
+            series.push((*t, v[0]));
+        }
+    }
+    for s in out.scalars.values_mut() {
+        s.sort_by_key(|p| p.0);
+    }
+    out
+}
+
+#[test]
+fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
+    let d = scratch("cases");
+    let (code, out, err) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--traces",
+        "--record",
+        "Cases([1, 3])",
+        "--decimate",
+        "7",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let rec = decode(&d.join("quick/recording.rrd"));
+    assert!(rec.blueprint, "a default view comes with the recording");
+    assert!(!d.join("quick/recording.rrd.partial").exists());
+    for e in [
+        "/cases/0003/force/f_s",
+        "/cases/0003/force/f_d",
+        "/cases/0003/force/error",
+        "/cases/0003/position/x",
+        "/cases/0003/position/x_d",
+        "/cases/0003/position/x_0",
+        "/cases/0003/joints/j1",
+        "/cases/0003/world/arm/link1",
+        "/cases/0003/world/arm/link3",
+        "/cases/0003/world/body",
+        "/cases/0003/world/contact_force",
+        "/cases/0003/info",
+        "/cases/0001/force/f_s",
+        "/design/sensitivity/S_ff",
+        "/design/complementary_sensitivity/inv_W2",
+        "/summary/force_rms/pass",
+    ] {
+        assert!(
+            rec.entities.iter().any(|x| x == e),
+            "{e} missing from {:?}",
+            rec.entities
+        );
+    }
+    assert!(
+        !rec.entities
+            .iter()
+            .any(|e| e.starts_with("/cases/0000") || e.starts_with("/cases/nominal")),
+        "only the chosen cases"
+    );
+    let csv = std::fs::read_to_string(d.join("quick/traces/case_0003.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let f_s = &rec.scalars["/cases/0003/force/f_s"];
+    assert_eq!(
+        f_s.len(),
+        rows.len().div_ceil(7),
+        "every 7th of {} steps",
+        rows.len()
+    );
+    for (k, (t, f)) in f_s.iter().enumerate() {
+        let row = &rows[7 * k];
+        assert_eq!(*f, row[3], "f_s at row {}", 7 * k);
+        assert!(
+            (*t as f64 * 1e-9 - row[0]).abs() < 1e-9,
+            "sim_time at row {}",
+            7 * k
+        );
+    }
+    let error = &rec.scalars["/cases/0003/force/error"];
+    for (k, (_, e)) in error.iter().enumerate() {
+        assert_eq!(
+            *e,
+            rows[7 * k][5] - rows[7 * k][3],
+            "f_d - f_s at row {}",
+            7 * k
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn worst_cases_and_the_nominal_case_by_default() {
+    let d = scratch("worst");
+    let (code, out, err) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--record",
+        "Worst(2)",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let rec = decode(&d.join("quick/recording.rrd"));
+    let mut recorded: Vec<String> = rec
+        .entities
+        .iter()
+        .filter_map(|e| {
+            e.strip_prefix("/cases/")?
+                .split('/')
+                .next()
+                .map(String::from)
+        })
+        .collect();
+    recorded.sort();
+    recorded.dedup();
+    // the two largest force_rms of cases.csv
+    let csv = std::fs::read_to_string(d.join("quick/cases.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "force_rms").unwrap();
+    let mut rms: Vec<(f64, usize)> = lines
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[col].parse().unwrap(), v[0].parse().unwrap())
+        })
+        .collect();
+    rms.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut expected: Vec<String> = rms[..2].iter().map(|(_, i)| format!("{i:04}")).collect();
+    expected.push("nominal".into());
+    expected.sort();
+    assert_eq!(recorded, expected);
+    // the re-simulated worst case logs what the run measured
+    let worst = format!("/cases/{:04}/force/error", rms[0].1);
+    let e = &rec.scalars[&worst];
+    assert!(!e.is_empty());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn no_recording_and_no_viewer() {
+    let d = scratch("none");
+    let (code, _, err) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--record",
+        "None",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!d.join("quick/recording.rrd").exists());
+    assert!(d.join("quick/cases.csv").exists());
+    // nothing listens on this port: the run completes, records the file, says so once
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let (code, _, err) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--record",
+        "Cases([0])",
+        "--connect",
+        &url,
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        err.matches("streaming to the viewer not possible").count(),
+        1,
+        "{err}"
+    );
+    assert!(decode(&d.join("quick/recording.rrd"))
+        .entities
+        .iter()
+        .any(|e| e == "/cases/0000/force/f_s"));
+    for (bad, why) in [
+        ("Worst(x)", "Worst(N)"),
+        ("Cases([99])", "case 99 does not exist"),
+    ] {
+        let (code, _, err) = testbench(&[
+            "run",
+            QUICK,
+            "--quiet",
+            "--record",
+            bad,
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains(why), "{bad}: {err}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -1,0 +1,143 @@
+//! `run --shard K/N` and `merge`: three shards run as separate processes merge into the
+//! byte-identical `cases.csv` and `junit.xml` of one unsharded run, with its exit code;
+//! incomplete or mismatched sets of shards are refused.
+
+use std::path::PathBuf;
+
+mod common;
+use common::testbench;
+
+const QUICK: &str = "tests/scenarios/quick.ron";
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("testbench-shard-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn read(p: PathBuf) -> String {
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn three_shards_merge_into_the_unsharded_run() {
+    let d = scratch("merge");
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    // a threshold that some cases fail, so the exit code carries a verdict
+    let (whole, whole_err) = {
+        let (c, _, e) = testbench(&[
+            "run",
+            QUICK,
+            "--quiet",
+            "--record",
+            "None",
+            "--cases",
+            "10",
+            "--out",
+            &s(&d.join("whole")),
+        ]);
+        (c, e)
+    };
+    assert!(whole == 0 || whole == 1, "{whole_err}");
+    let mut dirs = Vec::new();
+    for k in 0..3 {
+        let dir = d.join(format!("shard{k}"));
+        let (c, _, e) = testbench(&[
+            "run",
+            QUICK,
+            "--quiet",
+            "--record",
+            "None",
+            "--cases",
+            "10",
+            "--shard",
+            &format!("{k}/3"),
+            "--out",
+            &s(&dir),
+        ]);
+        assert!(c == 0 || c == 1, "{e}");
+        let part = read(dir.join("quick/cases.csv"));
+        let expected = (0..10).filter(|i| i % 3 == k).count();
+        assert_eq!(
+            part.lines().count(),
+            expected + 1,
+            "shard {k} runs its cases only"
+        );
+        dirs.push(s(&dir));
+    }
+    // the shards in another order, named by their parent folders
+    let merged = d.join("merged");
+    let mut args = vec![
+        "merge",
+        dirs[2].as_str(),
+        dirs[0].as_str(),
+        dirs[1].as_str(),
+    ];
+    let out = s(&merged);
+    args.extend(["--quiet", "--out", out.as_str()]);
+    let (c, _, e) = testbench(&args);
+    assert_eq!(c, whole, "merge exits like the whole run: {e}");
+    for f in ["cases.csv", "junit.xml"] {
+        assert_eq!(
+            read(merged.join("quick").join(f)),
+            read(d.join("whole/quick").join(f)),
+            "{f} byte-identical"
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(merged.join("quick/summary.json"))).unwrap();
+    assert_eq!(summary["cases"], 10);
+
+    // incomplete, duplicated, mismatched
+    let (c, _, e) = testbench(&[
+        "merge",
+        dirs[0].as_str(),
+        dirs[1].as_str(),
+        "--out",
+        out.as_str(),
+    ]);
+    assert_eq!(c, 2);
+    assert!(e.contains("shard 2/3 is missing"), "{e}");
+    let (c, _, e) = testbench(&[
+        "merge",
+        dirs[0].as_str(),
+        dirs[0].as_str(),
+        dirs[1].as_str(),
+        "--out",
+        out.as_str(),
+    ]);
+    assert_eq!(c, 2);
+    assert!(e.contains("given twice"), "{e}");
+    let other = d.join("other");
+    let (c, _, e) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--record",
+        "None",
+        "--cases",
+        "10",
+        "--seed",
+        "9",
+        "--shard",
+        "2/3",
+        "--out",
+        &s(&other),
+    ]);
+    assert!(c <= 1, "{e}");
+    let (c, _, e) = testbench(&[
+        "merge",
+        dirs[0].as_str(),
+        dirs[1].as_str(),
+        other.to_str().unwrap(),
+        "--out",
+        out.as_str(),
+    ]);
+    assert_eq!(c, 2);
+    assert!(e.contains("not shards of the same run"), "{e}");
+    let (c, _, e) = testbench(&["run", QUICK, "--shard", "3/3"]);
+    assert_eq!(c, 2);
+    assert!(e.contains("K/N"), "{e}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
