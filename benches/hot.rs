@@ -101,6 +101,24 @@ fn main() {
     measure("compensator update (paper H, 4th)", 200000, || {
         e = black_box(paper_filter.step(black_box(e.sin())));
     });
+    measure("case theory (continuous + sampled)", 50, || {
+        black_box(p.case_theory(black_box(&params), None));
+    });
+    let env = Prepared::environment(&params);
+    let (g, h) = (p.theory.g, &p.theory.h);
+    measure("  continuous_stability", 50, || {
+        black_box(testbench::robust::envelope::continuous_stability(
+            &env, &g, h,
+        ));
+    });
+    measure("  sampled_stability", 50, || {
+        black_box(testbench::robust::envelope::sampled_stability(
+            &env,
+            &g,
+            h,
+            &p.theory.sampling,
+        ));
+    });
     measure("world construction (Plant::new)", 200, || {
         black_box(p.plant(&params, 1).expect("plant"));
     });

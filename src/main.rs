@@ -2,6 +2,11 @@
 //! codes (0: all good, 1: a verdict failed, 2: bad input or I/O error).
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// mimalloc: Rapier allocates and frees its solver buffers every step, and glibc's
+/// allocator took a fifth of a step's instructions (docs/performance.md).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use testbench::lti::{parse_tf, Tf};

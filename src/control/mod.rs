@@ -166,8 +166,8 @@ impl Controller {
         let n = self.model.dof();
         let frames = self.model.frames(q);
         let pose = frames.world_from_tool;
-        let j = self.model.jacobian(q);
-        let jd_qd = self.model.jacobian_dot_qdot(q, qd);
+        let j = self.model.jacobian_at(&frames);
+        let jd_qd = self.model.jacobian_dot_qdot_at(&frames, qd);
         let qd_v = DVector::from_column_slice(qd);
         let twist: Vector6<f64> = &j * &qd_v;
         let (p, v) = (
@@ -205,10 +205,7 @@ impl Controller {
         let rows = &self.rows;
         let jt = DMatrix::from_fn(rows.len(), n, |r, c| j[(rows[r], c)]);
         let at = DVector::from_iterator(rows.len(), rows.iter().map(|&r| a[r]));
-        let pinv = jt
-            .clone()
-            .pseudo_inverse(1e-9)
-            .unwrap_or_else(|_| DMatrix::zeros(n, rows.len()));
+        let pinv = right_pseudo_inverse(&jt);
         let (kpn, kvn) = self.cfg.posture;
         let posture =
             DVector::from_iterator(n, (0..n).map(|i| kpn * (self.q0[i] - q[i]) - kvn * qd[i]));
@@ -224,7 +221,9 @@ impl Controller {
         wrench[0] = sensed.x;
         wrench[1] = sensed.y;
         wrench[2] = sensed.z;
-        let tau = self.model.mass_matrix(q) * qdd + self.model.bias(q, qd) + j.transpose() * wrench;
+        let tau = self.model.mass_matrix_at(&frames) * qdd
+            + self.model.bias_at(&frames, qd)
+            + j.transpose() * wrench;
         self.signals = ControlSignals {
             x_d: s_d,
             x: depth,
@@ -233,5 +232,55 @@ impl Controller {
             h_out,
         };
         tau
+    }
+}
+
+/// The pseudo-inverse of the task Jacobian `J` (rows <= joints): `J^T (J J^T)^-1` by a
+/// Cholesky factorisation while `J J^T` is well conditioned (the cheap path, a tenth of
+/// an SVD), the SVD's pseudo-inverse (singular values under 1e-9 dropped) near a
+/// singularity.
+fn right_pseudo_inverse(j: &DMatrix<f64>) -> DMatrix<f64> {
+    let jt = j.transpose();
+    if let Some(c) = (j * &jt).cholesky() {
+        let d = c.l_dirty().diagonal();
+        let (lo, hi) = d
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
+        // squared diagonal of L bounds the conditioning of J J^T from below
+        if lo > 1e-6 * hi && lo * lo > 1e-18 {
+            return jt * c.inverse();
+        }
+    }
+    j.clone()
+        .pseudo_inverse(1e-9)
+        .unwrap_or_else(|_| DMatrix::zeros(j.ncols(), j.nrows()))
+}
+
+#[cfg(test)]
+mod pseudo_inverse_tests {
+    use super::right_pseudo_inverse;
+    use nalgebra::DMatrix;
+
+    #[test]
+    fn cholesky_path_equals_the_svd_pseudo_inverse() {
+        let j = DMatrix::from_row_slice(2, 3, &[0.3, -0.7, 0.2, 0.5, 0.1, -0.9]);
+        let fast = right_pseudo_inverse(&j);
+        let svd = j.clone().pseudo_inverse(1e-12).unwrap();
+        assert!(
+            (&fast - &svd).norm() < 1e-13 * svd.norm(),
+            "{fast} vs {svd}"
+        );
+        assert!((&j * &fast - DMatrix::identity(2, 2)).norm() < 1e-14);
+    }
+
+    #[test]
+    fn singular_jacobian_falls_back_to_the_svd() {
+        // two parallel rows: rank 1
+        let j = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0]);
+        let p = right_pseudo_inverse(&j);
+        assert!(p.iter().all(|v| v.is_finite()));
+        // the Moore-Penrose conditions that survive rank loss
+        assert!((&j * &p * &j - &j).norm() < 1e-12);
+        assert!((&p * &j * &p - &p).norm() < 1e-12);
     }
 }

@@ -1,12 +1,16 @@
 //! The joint-space mass matrix by the composite-rigid-body algorithm.
 
-use super::Arm;
+use super::{Arm, Frames};
 use nalgebra::{DMatrix, Matrix6};
 
 impl Arm {
     /// `M(q)`, symmetric positive definite.
     pub fn mass_matrix(&self, q: &[f64]) -> DMatrix<f64> {
-        let frames = self.frames(q);
+        self.mass_matrix_at(&self.frames(q))
+    }
+
+    /// [`Arm::mass_matrix`] at the configuration whose frames are `frames`.
+    pub fn mass_matrix_at(&self, frames: &Frames) -> DMatrix<f64> {
         let n = self.dof();
         let mut m = DMatrix::zeros(n, n);
         let mut composite = Matrix6::zeros();

@@ -1,14 +1,18 @@
 //! The geometric Jacobian of the tool frame and `Jdot qdot`.
 
 use super::spatial::{bottom, cross_motion, top};
-use super::Arm;
+use super::{Arm, Frames};
 use nalgebra::{Matrix6xX, Vector6};
 
 impl Arm {
     /// The 6 x n Jacobian of the tool frame: rows linear velocity of the tool origin, then
     /// angular velocity, both in world axes.
     pub fn jacobian(&self, q: &[f64]) -> Matrix6xX<f64> {
-        let frames = self.frames(q);
+        self.jacobian_at(&self.frames(q))
+    }
+
+    /// [`Arm::jacobian`] at the configuration whose frames are `frames`.
+    pub fn jacobian_at(&self, frames: &Frames) -> Matrix6xX<f64> {
         let p = frames.world_from_tool.translation.vector;
         let carriers = self.carrier_count();
         let mut j = Matrix6xX::zeros(self.dof());
@@ -23,7 +27,11 @@ impl Arm {
 
     /// `Jdot qdot`: the tool's linear and angular acceleration when `qdd = 0`.
     pub fn jacobian_dot_qdot(&self, q: &[f64], qd: &[f64]) -> Vector6<f64> {
-        let frames = self.frames(q);
+        self.jacobian_dot_qdot_at(&self.frames(q), qd)
+    }
+
+    /// [`Arm::jacobian_dot_qdot`] at the configuration whose frames are `frames`.
+    pub fn jacobian_dot_qdot_at(&self, frames: &Frames, qd: &[f64]) -> Vector6<f64> {
         let p = frames.world_from_tool.translation.vector;
         let mut v = Vector6::zeros();
         let mut a = Vector6::zeros();

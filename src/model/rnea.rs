@@ -3,30 +3,40 @@
 //! joint damping.
 
 use super::spatial::{cross_force, cross_motion, join};
-use super::Arm;
+use super::{Arm, Frames};
 use nalgebra::{DVector, Vector3, Vector6};
 
 impl Arm {
     /// Joint torques (forces for prismatic joints) that produce `qdd` at `(q, qd)`.
     pub fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
-        self.rnea(q, qd, qdd, &self.gravity)
+        self.rnea(&self.frames(q), qd, qdd, &self.gravity)
     }
 
     /// The bias forces `v(q, qd)`: gravity (9.81 m/s^2 along -z of the base), Coriolis,
     /// centrifugal and joint damping (`inverse_dynamics` with `qdd = 0`).
     pub fn bias(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        self.bias_at(&self.frames(q), qd)
+    }
+
+    /// [`Arm::bias`] at the configuration whose frames are `frames`.
+    pub fn bias_at(&self, frames: &Frames, qd: &[f64]) -> DVector<f64> {
         let zeros = vec![0.0; self.dof()];
-        self.rnea(q, qd, &zeros, &self.gravity)
+        self.rnea(frames, qd, &zeros, &self.gravity)
     }
 
     /// The gravity torques `g(q)` alone.
     pub fn gravity_torques(&self, q: &[f64]) -> DVector<f64> {
         let zeros = vec![0.0; self.dof()];
-        self.rnea(q, &zeros, &zeros, &self.gravity)
+        self.rnea(&self.frames(q), &zeros, &zeros, &self.gravity)
     }
 
-    fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
-        let frames = self.frames(q);
+    fn rnea(
+        &self,
+        frames: &Frames,
+        qd: &[f64],
+        qdd: &[f64],
+        gravity: &Vector3<f64>,
+    ) -> DVector<f64> {
         let n = self.dof();
         // the base accelerates upwards instead of gravity pulling down
         let mut v = Vector6::zeros();

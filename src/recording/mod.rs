@@ -126,7 +126,12 @@ impl Recorder {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         }
         let partial = target.file.with_extension("rrd.partial");
-        let file_sink = rerun::sink::FileSink::new(&partial)
+        // the footer's chunk manifest grows with every chunk written: a recording of every
+        // case goes without it (the viewer reads the file all the same)
+        let options = rerun::sink::FileSinkOptions {
+            write_footer: *cases != RecordCases::All,
+        };
+        let file_sink = rerun::sink::FileSink::with_options(&partial, options)
             .map_err(|e| format!("{}: {e}", partial.display()))?;
         let builder = rerun::RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(app))
             .recording_id(id)

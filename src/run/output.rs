@@ -6,7 +6,7 @@ use super::metrics::short;
 use super::prepare::{Prepared, PARAM_NAMES};
 use super::robustness::Robustness;
 use super::CaseResult;
-use crate::io::write_atomic;
+use crate::io::{write_atomic, write_atomic_with};
 use serde_json::{json, Value};
 use std::fmt::Write;
 use std::path::Path;
@@ -190,14 +190,14 @@ pub fn summary_table(p: &Prepared, results: &[CaseResult], robustness: &Robustne
     out
 }
 
-fn csv_text(results: &[CaseResult]) -> Result<String, String> {
-    let mut w = csv::Writer::from_writer(Vec::new());
+fn write_csv(out: &mut dyn std::io::Write, results: &[CaseResult]) -> std::io::Result<()> {
+    let mut w = csv::Writer::from_writer(out);
     let mut header: Vec<&str> = vec!["case"];
     header.extend(PARAM_NAMES);
     header.extend(METRICS);
     header.extend(THEORY);
     header.extend(["pass", "reasons"]);
-    w.write_record(&header).map_err(|e| e.to_string())?;
+    w.write_record(&header)?;
     for r in results {
         let mut row: Vec<String> = vec![r.index.to_string()];
         row.extend(r.params.iter().map(|v| v.to_string()));
@@ -214,10 +214,9 @@ fn csv_text(results: &[CaseResult]) -> Result<String, String> {
         row.push(t.predicted_pass.map_or(String::new(), |b| b.to_string()));
         row.push(r.passed().to_string());
         row.push(r.reasons.join("; "));
-        w.write_record(&row).map_err(|e| e.to_string())?;
+        w.write_record(&row)?;
     }
-    let bytes = w.into_inner().map_err(|e| e.to_string())?;
-    String::from_utf8(bytes).map_err(|e| e.to_string())
+    w.flush()
 }
 
 fn xml_escape(s: &str) -> String {
@@ -227,45 +226,48 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn junit_text(name: &str, results: &[CaseResult]) -> String {
+fn write_junit(
+    out: &mut dyn std::io::Write,
+    name: &str,
+    results: &[CaseResult],
+) -> std::io::Result<()> {
     let failed = results.iter().filter(|r| !r.passed()).count();
-    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(
+    writeln!(out, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>")?;
+    writeln!(
         out,
         "<testsuites tests=\"{}\" failures=\"{failed}\">",
         results.len()
-    );
-    let _ = writeln!(
+    )?;
+    writeln!(
         out,
         "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{failed}\">",
         xml_escape(name),
         results.len()
-    );
+    )?;
     for r in results {
         let params: Vec<String> = PARAM_NAMES
             .iter()
             .zip(&r.params)
             .map(|(n, v)| format!("{n}={}", short(*v)))
             .collect();
-        let _ = write!(
+        write!(
             out,
             "    <testcase classname=\"{}\" name=\"case_{:04} ({})\"",
             xml_escape(name),
             r.index,
             xml_escape(&params.join(", "))
-        );
+        )?;
         if r.passed() {
-            let _ = writeln!(out, "/>");
+            writeln!(out, "/>")?;
         } else {
             let msg = xml_escape(&r.reasons.join("; "));
-            let _ = writeln!(
+            writeln!(
                 out,
                 ">\n      <failure message=\"{msg}\">{msg}</failure>\n    </testcase>"
-            );
+            )?;
         }
     }
-    out.push_str("  </testsuite>\n</testsuites>\n");
-    out
+    out.write_all(b"  </testsuite>\n</testsuites>\n")
 }
 
 fn summary_json(
@@ -338,11 +340,10 @@ pub fn write_results(
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let summary = serde_json::to_string_pretty(&summary_json(p, results, info, robustness))
         .map_err(|e| e.to_string())?;
-    write_atomic(&dir.join("cases.csv"), csv_text(results)?.as_bytes())?;
-    write_atomic(
-        &dir.join("junit.xml"),
-        junit_text(&p.loaded.scenario.name, results).as_bytes(),
-    )?;
+    write_atomic_with(&dir.join("cases.csv"), |w| write_csv(w, results))?;
+    write_atomic_with(&dir.join("junit.xml"), |w| {
+        write_junit(w, &p.loaded.scenario.name, results)
+    })?;
     write_atomic(&dir.join("summary.json"), summary.as_bytes())
 }
 

@@ -180,6 +180,8 @@ impl Plant {
         p.contact_softness.damping_ratio = 1.0;
         // recycled contacts keep stale lever arms and bias the force (notes-on-rapier.md)
         p.contact_recycling = false;
+        // the tool moves at centimetres per second: no continuous collision detection
+        p.max_ccd_substeps = 0;
 
         // the arm: fixed base, then one dynamic body per movable joint
         let base = world.insert_body(RigidBodyBuilder::fixed());
