@@ -167,9 +167,12 @@ struct LoopArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
-    /// Write the paper's Figs. 2-5 (SVG and PNG) into this folder.
+    /// Write the paper's Figs. 2-5 (SVG and PNG) and design.rrd into this folder.
     #[arg(long, value_name = "DIR")]
     plots: Option<PathBuf>,
+    /// Write the recording of the design's frequency responses for the rerun viewer here.
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -254,18 +257,22 @@ fn loop_inputs(a: &LoopArgs) -> Result<Inputs, Failure> {
     Ok(Inputs { w1, w2, env, g })
 }
 
-fn write_plots(dir: &Option<PathBuf>, inputs: &Inputs, h: &Tf) -> Result<(), Failure> {
-    let Some(dir) = dir else { return Ok(()) };
+fn write_plots(a: &LoopArgs, inputs: &Inputs, h: &Tf) -> Result<(), Failure> {
     let loop_ = Sensitivities::new(&inputs.env.tf(), &inputs.g.tf(), h);
-    let figures = testbench::plots::design_figures(&loop_, &inputs.w1, &inputs.w2, "H(jw)");
-    let written = testbench::plots::write_figures(&figures, dir).map_err(bad_input)?;
-    for p in written {
-        eprintln!("wrote {}", p.display());
+    let mut rrd = a.rrd.clone();
+    if let Some(dir) = &a.plots {
+        let figures = testbench::plots::design_figures(&loop_, &inputs.w1, &inputs.w2, "H(jw)");
+        let written = testbench::plots::write_figures(&figures, dir).map_err(bad_input)?;
+        for p in written {
+            eprintln!("wrote {}", p.display());
+        }
+        rrd = rrd.or_else(|| Some(dir.join("design.rrd")));
     }
-    let rrd = dir.join("design.rrd");
-    testbench::recording::record_design(&rrd, "design", &loop_, &inputs.w1, &inputs.w2)
-        .map_err(bad_input)?;
-    eprintln!("wrote {}", rrd.display());
+    if let Some(file) = rrd {
+        testbench::recording::record_design(&file, "design", &loop_, &inputs.w1, &inputs.w2)
+            .map_err(bad_input)?;
+        eprintln!("wrote {}", file.display());
+    }
     Ok(())
 }
 
@@ -303,7 +310,7 @@ fn design(args: &DesignArgs) -> Result<u8, Failure> {
             serde_json::to_string_pretty(&report::design_json(&d, &inputs)).unwrap_or_default()
         ),
     }
-    write_plots(&args.loop_.plots, &inputs, &d.h)?;
+    write_plots(&args.loop_, &inputs, &d.h)?;
     Ok(verdict(&d.analysis))
 }
 
@@ -396,7 +403,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<u8, Failure> {
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
     }
-    write_plots(&args.loop_.plots, &inputs, &h)?;
+    write_plots(&args.loop_, &inputs, &h)?;
     Ok(verdict(&a))
 }
 

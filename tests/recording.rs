@@ -266,3 +266,24 @@ fn no_recording_and_no_viewer() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn design_leaves_a_recording_of_its_frequency_responses() {
+    let d = scratch("design");
+    let file = d.join("design.rrd");
+    let (code, _, err) = testbench(&["design", "--paper-route", "--rrd", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let rec = decode(&file);
+    assert!(rec.blueprint);
+    let s_ff = &rec.scalars["/design/sensitivity/S_ff"];
+    let inv_w1 = &rec.scalars["/design/sensitivity/inv_W1"];
+    assert_eq!(s_ff.len(), inv_w1.len());
+    // |S_ff| in dB at the lowest frequency: the loop's static error is tiny, and the
+    // design meets eq 14 (|W1 S_ff| < 1, i.e. |S_ff| below 1/|W1|) at every frequency
+    assert!(s_ff[0].1 < -40.0, "{:?}", s_ff[0]);
+    for (s, w) in s_ff.iter().zip(inv_w1) {
+        assert_eq!(s.0, w.0, "same log10(omega) grid");
+        assert!(s.1 < w.1, "|S_ff| {} dB above 1/|W1| {} dB", s.1, w.1);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
