@@ -279,17 +279,31 @@ impl Plant {
             contact.mass * (hx * hx + hz * hz) / 3.0,
             contact.mass * (hx * hx + hy * hy) / 3.0,
         );
-        let body = world.insert_body(
-            RigidBodyBuilder::dynamic()
-                .pose(pose_to_rapier(&body_pose))
-                .additional_mass_properties(MassProperties::new(
-                    Vector::ZERO,
-                    contact.mass,
-                    vec_to_rapier(&box_inertia),
-                ))
-                .gravity_scale(0.0)
-                .can_sleep(false),
-        );
+        // a normal along a world axis slides the body by locking its other five axes (no
+        // joint for the solver); any other normal puts it on a prismatic joint
+        let world_axis = [Vector3::x(), Vector3::y(), Vector3::z()]
+            .iter()
+            .position(|e| (normal.dot(e).abs() - 1.0).abs() < 1e-12);
+        let mut builder = RigidBodyBuilder::dynamic()
+            .pose(pose_to_rapier(&body_pose))
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                contact.mass,
+                vec_to_rapier(&box_inertia),
+            ))
+            .gravity_scale(0.0)
+            .can_sleep(false);
+        if let Some(k) = world_axis {
+            let free = [
+                LockedAxes::TRANSLATION_LOCKED_X,
+                LockedAxes::TRANSLATION_LOCKED_Y,
+                LockedAxes::TRANSLATION_LOCKED_Z,
+            ][k];
+            builder = builder.locked_axes(
+                LockedAxes::ROTATION_LOCKED | (LockedAxes::TRANSLATION_LOCKED - free),
+            );
+        }
+        let body = world.insert_body(builder);
         let body_collider = world.insert_collider(
             ColliderBuilder::cuboid(hx, hy, hz)
                 .density(0.0)
@@ -302,8 +316,10 @@ impl Plant {
                 .build(),
             Some(body),
         );
-        let slide = PrismaticJointBuilder::new(Vector::Z).contacts_enabled(false);
-        world.insert_impulse_joint(ground, body, slide);
+        if world_axis.is_none() {
+            let slide = PrismaticJointBuilder::new(Vector::Z).contacts_enabled(false);
+            world.insert_impulse_joint(ground, body, slide);
+        }
 
         Ok(Self {
             world,
