@@ -299,9 +299,8 @@ impl Plant {
                 LockedAxes::TRANSLATION_LOCKED_Y,
                 LockedAxes::TRANSLATION_LOCKED_Z,
             ][k];
-            builder = builder.locked_axes(
-                LockedAxes::ROTATION_LOCKED | (LockedAxes::TRANSLATION_LOCKED - free),
-            );
+            builder = builder
+                .locked_axes(LockedAxes::ROTATION_LOCKED | (LockedAxes::TRANSLATION_LOCKED - free));
         }
         let body = world.insert_body(builder);
         let body_collider = world.insert_collider(
