@@ -6,19 +6,12 @@ use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::StoreKind;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 mod common;
-use common::testbench;
+use common::{scratch, testbench};
 
 const QUICK: &str = "tests/scenarios/quick.ron";
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("testbench-rec-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// The recording's scalar series: entity path -> (sim_time or other time, value), sorted;
 /// and every entity path with any data; and whether a blueprint came with it.
@@ -75,7 +68,7 @@ fn decode(path: &Path) -> Decoded {
 
 #[test]
 fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
-    let d = scratch("cases");
+    let d = scratch("rec-cases");
     let (code, out, err) = testbench(&[
         "run",
         QUICK,
@@ -158,7 +151,7 @@ fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
 
 #[test]
 fn worst_cases_and_the_nominal_case_by_default() {
-    let d = scratch("worst");
+    let d = scratch("rec-worst");
     let (code, out, err) = testbench(&[
         "run",
         QUICK,
@@ -207,7 +200,7 @@ fn worst_cases_and_the_nominal_case_by_default() {
 
 #[test]
 fn no_recording_and_no_viewer() {
-    let d = scratch("none");
+    let d = scratch("rec-none");
     let (code, _, err) = testbench(&[
         "run",
         QUICK,
@@ -269,7 +262,7 @@ fn no_recording_and_no_viewer() {
 
 #[test]
 fn design_leaves_a_recording_of_its_frequency_responses() {
-    let d = scratch("design");
+    let d = scratch("rec-design");
     let file = d.join("design.rrd");
     let (code, _, err) = testbench(&["design", "--paper-route", "--rrd", file.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");

@@ -1,23 +1,16 @@
 //! `testbench run` and `testbench check` as CI uses them: files, exit codes,
 //! thread-count invariance, single-case reruns, and bad scenarios.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 mod common;
-use common::testbench;
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("testbench-run-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{scratch, testbench};
 
 const QUICK: &str = "tests/scenarios/quick.ron";
 
 #[test]
 fn run_writes_results_and_is_independent_of_the_thread_count() {
-    let d = scratch("threads");
+    let d = scratch("run-threads");
     let (one, two) = (d.join("one"), d.join("two"));
     let (c1, out1, err1) = testbench(&[
         "run",
@@ -68,7 +61,7 @@ fn run_writes_results_and_is_independent_of_the_thread_count() {
 
 #[test]
 fn single_case_reproduces_its_row() {
-    let d = scratch("case");
+    let d = scratch("run-case");
     let (c, _, _) = testbench(&[
         "run",
         QUICK,
@@ -99,7 +92,7 @@ fn single_case_reproduces_its_row() {
 
 #[test]
 fn a_failing_threshold_exits_1_and_names_the_cases() {
-    let d = scratch("fail");
+    let d = scratch("run-fail");
     // force_rms of these cases is 3.7 to 5.5 N: a 4.5 N limit fails some of them
     let text = std::fs::read_to_string(QUICK)
         .unwrap()
@@ -180,7 +173,7 @@ fn bad_scenarios_name_file_line_and_field_and_write_nothing() {
             "does not divide",
         ),
     ];
-    let d = scratch("bad");
+    let d = scratch("run-bad");
     for (k, (from, to, field, words)) in cases.iter().enumerate() {
         assert!(good.contains(from));
         let path = Path::new("tests/scenarios").join(format!("bad_{k}_{}.ron", std::process::id()));

@@ -5,16 +5,9 @@
 use std::path::PathBuf;
 
 mod common;
-use common::testbench;
+use common::{scratch, testbench};
 
 const QUICK: &str = "tests/scenarios/quick.ron";
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("testbench-shard-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn read(p: PathBuf) -> String {
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -22,7 +15,7 @@ fn read(p: PathBuf) -> String {
 
 #[test]
 fn three_shards_merge_into_the_unsharded_run() {
-    let d = scratch("merge");
+    let d = scratch("shard-merge");
     let s = |p: &PathBuf| p.to_str().unwrap().to_string();
     // a threshold that some cases fail, so the exit code carries a verdict
     let (whole, whole_err) = {

@@ -14,3 +14,12 @@ pub fn testbench(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// An empty scratch folder `testbench-<name>-<pid>` under the temporary directory.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("testbench-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
