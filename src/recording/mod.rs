@@ -252,7 +252,7 @@ impl Recorder {
             });
         }
         let inner = &self.0;
-        summary::log_metrics(&inner.rec, p, results).map_err(|e| format!("recording: {e}"))?;
+        summary::log_metrics(&inner.rec, results).map_err(|e| format!("recording: {e}"))?;
         let recorded: Vec<CaseLabel> = inner
             .recorded
             .lock()

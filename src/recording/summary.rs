@@ -86,11 +86,7 @@ pub fn log_design(rec: &RecordingStream, p: &Prepared) -> RecordingStreamResult<
 
 /// Logs each case's force error RMS and steady-state error against `log10(K_E)`
 /// (`summary/<metric>/pass` and `.../fail`, as points) and against the case index.
-pub fn log_metrics(
-    rec: &RecordingStream,
-    _p: &Prepared,
-    results: &[CaseResult],
-) -> RecordingStreamResult<()> {
+pub fn log_metrics(rec: &RecordingStream, results: &[CaseResult]) -> RecordingStreamResult<()> {
     for (metric, value) in [
         (
             "force_rms",
