@@ -152,6 +152,52 @@ fn contact_body_oscillates_at_its_natural_frequency_and_damping() {
     }
 }
 
+/// A contact body whose normal is no world axis slides on a prismatic joint (an axis-aligned
+/// one on locked axes): it oscillates the same, at its natural frequency and damping.
+#[test]
+fn tilted_contact_body_oscillates_like_an_axis_aligned_one() {
+    let arm = planar3();
+    let (k, c, mass, dt) = (1e5, 50.0, 0.5, 2.5e-4);
+    let decay = |normal: [f64; 3]| {
+        let mut spec = body_below_tool(&arm, &Q0, k, c, 0.2);
+        spec.mass = mass;
+        spec.normal = normal;
+        let physics = PhysicsSpec {
+            dt,
+            ..PhysicsSpec::default()
+        };
+        let mut plant = Plant::new(&arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
+        plant.set_body_state(1e-3, 0.0);
+        let g = arm.gravity_torques(&Q0);
+        (0..4000)
+            .map(|_| plant.step(g.as_slice()).body_displacement)
+            .collect::<Vec<f64>>()
+    };
+    let tilt = 0.2_f64;
+    let aligned = decay([0.0, 0.0, 1.0]);
+    let tilted = decay([tilt.sin(), 0.0, tilt.cos()]);
+    let wn = (k / mass).sqrt();
+    let zeta = c / (2.0 * (k * mass).sqrt());
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    for (name, x) in [("aligned", &aligned), ("tilted", &tilted)] {
+        let (w, z) = fit_decay(x, dt);
+        println!("{name}: omega_d {w:.3} vs {wd:.3}, zeta {z:.5} vs {zeta:.5}");
+        assert!(
+            (w / wd - 1.0).abs() < 0.02 && (z / zeta - 1.0).abs() < 0.02,
+            "{name}"
+        );
+    }
+    let worst = aligned
+        .iter()
+        .zip(&tilted)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-3 * 1e-3,
+        "the two bodies' deflections differ by {worst:e} m"
+    );
+}
+
 /// Computed torque from the model, no contact: Rapier's joint accelerations equal the
 /// commanded ones.
 fn model_and_plant_agree(arm: &Arm, q0: &[f64]) {
