@@ -119,32 +119,44 @@ fn fit_decay(x: &[f64], dt: f64) -> (f64, f64) {
     (2.0 * std::f64::consts::PI / period, zeta)
 }
 
+/// The free decay of a contact body `(K, C, M, dt)` with outward `normal`, far below the
+/// arm held by gravity compensation, released 1 mm deflected: its deflection per step.
+fn free_decay(
+    arm: &Arm,
+    (k, c, mass, dt): (f64, f64, f64, f64),
+    normal: [f64; 3],
+    steps: usize,
+) -> Vec<f64> {
+    let mut spec = body_below_tool(arm, &Q0, k, c, 0.2);
+    spec.mass = mass;
+    spec.normal = normal;
+    let physics = PhysicsSpec {
+        dt,
+        ..PhysicsSpec::default()
+    };
+    let mut plant = Plant::new(arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
+    plant.set_body_state(1e-3, 0.0);
+    let g = arm.gravity_torques(&Q0);
+    (0..steps)
+        .map(|_| plant.step(g.as_slice()).body_displacement)
+        .collect()
+}
+
 #[test]
 fn contact_body_oscillates_at_its_natural_frequency_and_damping() {
     let arm = planar3();
     // time steps with omega_n dt <= 0.15; docs/plant.md gives the error at larger steps
     for (k, c, mass, dt) in [
-        (1e5, 50.0, 0.5, 2.5e-4),
+        (1e5_f64, 50.0, 0.5, 2.5e-4),
         (1e4, 10.0, 0.5, 1e-3),
         (1e3, 3.0, 0.5, 1e-3),
         (1e6, 100.0, 2.0, 1e-4),
     ] {
-        let mut spec = body_below_tool(&arm, &Q0, k, c, 0.2);
-        spec.mass = mass;
-        let physics = PhysicsSpec {
-            dt,
-            ..PhysicsSpec::default()
-        };
-        let mut plant = Plant::new(&arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
-        plant.set_body_state(1e-3, 0.0);
-        let g = arm.gravity_torques(&Q0);
         let wn = (k / mass).sqrt();
         let zeta = c / (2.0 * (k * mass).sqrt());
         let wd = wn * (1.0 - zeta * zeta).sqrt();
         let steps = (8.0 * 2.0 * std::f64::consts::PI / wd / dt) as usize;
-        let x: Vec<f64> = (0..steps)
-            .map(|_| plant.step(g.as_slice()).body_displacement)
-            .collect();
+        let x = free_decay(&arm, (k, c, mass, dt), [0.0, 0.0, 1.0], steps);
         let (w_fit, z_fit) = fit_decay(&x, dt);
         let (ew, ez) = (w_fit / wd - 1.0, z_fit / zeta - 1.0);
         println!("K {k:e} C {c} M {mass} dt {dt:e} (wn dt {:.3}): omega_d {w_fit:.3} vs {wd:.3} ({ew:+.2e}), zeta {z_fit:.5} vs {zeta:.5} ({ez:+.2e})", wn * dt);
@@ -158,21 +170,7 @@ fn contact_body_oscillates_at_its_natural_frequency_and_damping() {
 fn tilted_contact_body_oscillates_like_an_axis_aligned_one() {
     let arm = planar3();
     let (k, c, mass, dt) = (1e5, 50.0, 0.5, 2.5e-4);
-    let decay = |normal: [f64; 3]| {
-        let mut spec = body_below_tool(&arm, &Q0, k, c, 0.2);
-        spec.mass = mass;
-        spec.normal = normal;
-        let physics = PhysicsSpec {
-            dt,
-            ..PhysicsSpec::default()
-        };
-        let mut plant = Plant::new(&arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
-        plant.set_body_state(1e-3, 0.0);
-        let g = arm.gravity_torques(&Q0);
-        (0..4000)
-            .map(|_| plant.step(g.as_slice()).body_displacement)
-            .collect::<Vec<f64>>()
-    };
+    let decay = |normal| free_decay(&arm, (k, c, mass, dt), normal, 4000);
     let tilt = 0.2_f64;
     let aligned = decay([0.0, 0.0, 1.0]);
     let tilted = decay([tilt.sin(), 0.0, tilt.cos()]);

@@ -2,7 +2,7 @@
 //! byte-identical `cases.csv` and `junit.xml` of one unsharded run, with its exit code;
 //! incomplete or mismatched sets of shards are refused.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 mod common;
 use common::{scratch, testbench};
@@ -13,42 +13,25 @@ fn read(p: PathBuf) -> String {
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// `testbench run` of ten quick cases into `out`, with `extra` flags: exit code, stderr.
+fn run_quick(extra: &[&str], out: &Path) -> (i32, String) {
+    let mut args = vec!["run", QUICK, "--quiet", "--record", "None", "--cases", "10"];
+    args.extend(extra);
+    args.extend(["--out", out.to_str().unwrap()]);
+    let (c, _, e) = testbench(&args);
+    (c, e)
+}
+
 #[test]
 fn three_shards_merge_into_the_unsharded_run() {
     let d = scratch("shard-merge");
     let s = |p: &PathBuf| p.to_str().unwrap().to_string();
-    // a threshold that some cases fail, so the exit code carries a verdict
-    let (whole, whole_err) = {
-        let (c, _, e) = testbench(&[
-            "run",
-            QUICK,
-            "--quiet",
-            "--record",
-            "None",
-            "--cases",
-            "10",
-            "--out",
-            &s(&d.join("whole")),
-        ]);
-        (c, e)
-    };
+    let (whole, whole_err) = run_quick(&[], &d.join("whole"));
     assert!(whole == 0 || whole == 1, "{whole_err}");
     let mut dirs = Vec::new();
     for k in 0..3 {
         let dir = d.join(format!("shard{k}"));
-        let (c, _, e) = testbench(&[
-            "run",
-            QUICK,
-            "--quiet",
-            "--record",
-            "None",
-            "--cases",
-            "10",
-            "--shard",
-            &format!("{k}/3"),
-            "--out",
-            &s(&dir),
-        ]);
+        let (c, e) = run_quick(&["--shard", &format!("{k}/3")], &dir);
         assert!(c == 0 || c == 1, "{e}");
         let part = read(dir.join("quick/cases.csv"));
         let expected = (0..10).filter(|i| i % 3 == k).count();
@@ -59,7 +42,7 @@ fn three_shards_merge_into_the_unsharded_run() {
         );
         dirs.push(s(&dir));
     }
-    // the shards in another order, named by their parent folders
+    // the shards in another order, named by their --out folders (shard.ron is one level down)
     let merged = d.join("merged");
     let mut args = vec![
         "merge",
@@ -103,21 +86,7 @@ fn three_shards_merge_into_the_unsharded_run() {
     assert_eq!(c, 2);
     assert!(e.contains("given twice"), "{e}");
     let other = d.join("other");
-    let (c, _, e) = testbench(&[
-        "run",
-        QUICK,
-        "--quiet",
-        "--record",
-        "None",
-        "--cases",
-        "10",
-        "--seed",
-        "9",
-        "--shard",
-        "2/3",
-        "--out",
-        &s(&other),
-    ]);
+    let (c, e) = run_quick(&["--seed", "9", "--shard", "2/3"], &other);
     assert!(c <= 1, "{e}");
     let (c, _, e) = testbench(&[
         "merge",

@@ -230,11 +230,7 @@ impl Recorder {
                 .map(CaseLabel::Index)
                 .collect();
             labels.push(CaseLabel::Nominal);
-            let mut builder = rayon::ThreadPoolBuilder::new();
-            if let Some(t) = threads {
-                builder = builder.num_threads(t);
-            }
-            let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
+            let pool = crate::run::thread_pool(threads)?;
             let watch = Watch {
                 stop,
                 ..Watch::default()

@@ -89,6 +89,15 @@ impl CaseResult {
     }
 }
 
+/// A pool of `threads` workers (default: one per core).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t);
+    }
+    builder.build().map_err(|e| format!("thread pool: {e}"))
+}
+
 thread_local! {
     static IN_CASE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
@@ -261,11 +270,7 @@ impl Prepared {
             }
             b
         };
-        let mut builder = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = options.threads {
-            builder = builder.num_threads(t);
-        }
-        let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
+        let pool = thread_pool(options.threads)?;
         let traces = options.traces.as_ref();
         let fault: Option<usize> = std::env::var("TESTBENCH_FAULT_PANIC_CASE")
             .ok()
