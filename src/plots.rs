@@ -7,6 +7,8 @@ use crate::lti::norm::{band, log_grid};
 use crate::lti::Tf;
 use crate::robust::Sensitivities;
 use plotters::prelude::*;
+use std::collections::HashSet;
+use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 /// One curve of a figure.
@@ -148,8 +150,61 @@ pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) ->
     ]
 }
 
+/// Radius of a case's marker in scatter figures, pixels.
+const MARKER_RADIUS: i32 = 4;
+
+/// Dots per `<path>` element: one path per case would make the SVG tree (and the run's
+/// memory) grow with the number of cases, one path for all would make the rasteriser's
+/// edge list do so.
+const MARKERS_PER_PATH: usize = 256;
+
+/// Round-capped zero-length strokes, one per pixel in `pixels` (sorted, so the SVG does not
+/// depend on the order the cases finished in), as `<path>` elements.
+fn marker_paths(pixels: &HashSet<(i32, i32)>, color: RGBColor) -> String {
+    let mut sorted: Vec<_> = pixels.iter().copied().collect();
+    sorted.sort_unstable();
+    let RGBColor(r, g, b) = color;
+    let mut out = String::new();
+    for chunk in sorted.chunks(MARKERS_PER_PATH) {
+        out.push_str("<path d=\"");
+        for (x, y) in chunk {
+            write!(out, "M{x} {y}h0").expect("writing to a String");
+        }
+        write!(
+            out,
+            "\" fill=\"none\" stroke=\"#{r:02X}{g:02X}{b:02X}\" stroke-width=\"{}\" \
+             stroke-linecap=\"round\"/>\n",
+            2 * MARKER_RADIUS
+        )
+        .expect("writing to a String");
+    }
+    out
+}
+
+/// The text drawn in place of scatter series `i`, replaced by its path once the SVG is
+/// complete.
+fn marker_placeholder(i: usize) -> String {
+    format!("testbench-markers-{i}")
+}
+
+/// Replaces the `<text>` element holding placeholder `i` with `markers[i]`.
+fn put_markers(svg: &str, markers: &[String]) -> Result<String, String> {
+    let mut out = svg.to_string();
+    for (i, path) in markers.iter().enumerate() {
+        let missing = || format!("scatter series {i} missing from the SVG");
+        let at = out
+            .find(&format!("\n{}\n</text>", marker_placeholder(i)))
+            .ok_or_else(missing)?;
+        let start = out[..at].rfind("<text").ok_or_else(missing)?;
+        let end = at + out[at..].find("</text>").ok_or_else(missing)? + "</text>".len();
+        out.replace_range(start..end, path);
+    }
+    Ok(out)
+}
+
 fn draw_svg(fig: &Figure) -> Result<String, String> {
     let mut svg = String::new();
+    let mut markers = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -252,12 +307,29 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                                 });
                         }
                         Style::Points => {
+                            // a dot per distinct pixel, drawn by `marker_paths` in place
+                            // of a placeholder text once the SVG is complete
+                            let mut pixels = HashSet::new();
+                            let mut anchor = None;
+                            for p in data {
+                                anchor.get_or_insert(p);
+                                pixels.insert(chart.backend_coord(&p));
+                            }
+                            let Some(anchor) = anchor else { continue };
+                            markers.push(marker_paths(&pixels, c.color));
                             let fill = ShapeStyle::from(&c.color).filled();
+                            let placeholder = Text::new(
+                                marker_placeholder(markers.len() - 1),
+                                anchor,
+                                ("sans-serif", 1),
+                            );
                             chart
-                                .draw_series(data.map(|p| Circle::new(p, 4, fill)))
+                                .draw_series(std::iter::once(placeholder))
                                 .map_err(|e| e.to_string())?
                                 .label(c.label.as_str())
-                                .legend(move |(x, y)| Circle::new((x + 12, y), 4, fill));
+                                .legend(move |(x, y)| {
+                                    Circle::new((x + 12, y), MARKER_RADIUS, fill)
+                                });
                         }
                     }
                 }
@@ -287,7 +359,7 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
         }
         root.present().map_err(|e| e.to_string())?;
     }
-    Ok(svg)
+    put_markers(&svg, &markers)
 }
 
 /// Tick labels on log axes, decades only: `0.01`, `1`, `100`, `1e4` (the minor grid lines
@@ -342,4 +414,66 @@ pub fn write_figures(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, Str
         }
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scatter(n: usize) -> Figure {
+        // a deterministic cloud over two decades
+        let points = (0..n)
+            .map(|i| {
+                let u = (i as f64 * 0.618_033_988_749_895).fract();
+                let v = (i as f64 * 0.754_877_666_246_693).fract();
+                (10f64.powf(4.0 + 2.0 * u), 200.0 * v)
+            })
+            .collect();
+        Figure {
+            name: "scatter".into(),
+            title: "cases".into(),
+            x_label: "K_E".into(),
+            y_label: "C_E".into(),
+            log_x: true,
+            x_range: None,
+            log_y: false,
+            curves: vec![Curve {
+                label: "passed".into(),
+                points,
+                color: GREEN,
+                style: Style::Points,
+            }],
+        }
+    }
+
+    #[test]
+    fn scatter_markers_are_batched_paths_that_render_as_dots() {
+        let svg = draw_svg(&scatter(5000)).unwrap();
+        assert!(!svg.contains("testbench-markers"), "placeholder replaced");
+        // the legend's marker is the only circle
+        assert_eq!(svg.matches("<circle").count(), 1);
+        let dots = svg.matches("h0").count();
+        assert!(dots > 1000 && dots <= 5000, "{dots} distinct pixels");
+        let paths = svg.matches("stroke-linecap=\"round\"").count();
+        assert_eq!(paths, dots.div_ceil(MARKERS_PER_PATH));
+        // the first dot's pixel is painted in the series colour
+        let at = svg.find("<path d=\"M").unwrap() + "<path d=\"M".len();
+        let xy: Vec<u32> = svg[at..svg[at..].find('h').unwrap() + at]
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let png = svg_to_png(&svg).unwrap();
+        let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).unwrap();
+        let c = pixmap.pixel(xy[0], xy[1]).unwrap();
+        assert_eq!((c.red(), c.green(), c.blue()), (GREEN.0, GREEN.1, GREEN.2));
+    }
+
+    #[test]
+    fn scatter_svg_does_not_depend_on_the_order_of_the_cases() {
+        let fig = scatter(300);
+        let mut reversed = scatter(300);
+        reversed.curves[0].points.reverse();
+        // the placeholder sits at the first point, which the path replaces
+        assert_eq!(draw_svg(&fig).unwrap(), draw_svg(&reversed).unwrap());
+    }
 }
