@@ -205,12 +205,10 @@ impl Controller {
         let rows = &self.rows;
         let jt = DMatrix::from_fn(rows.len(), n, |r, c| j[(rows[r], c)]);
         let at = DVector::from_iterator(rows.len(), rows.iter().map(|&r| a[r]));
-        let pinv = right_pseudo_inverse(&jt);
         let (kpn, kvn) = self.cfg.posture;
         let posture =
             DVector::from_iterator(n, (0..n).map(|i| kpn * (self.q0[i] - q[i]) - kvn * qd[i]));
-        let null = DMatrix::identity(n, n) - &pinv * &jt;
-        let qdd = &pinv * at + null * posture;
+        let qdd = resolve_redundancy(&jt, &at, &posture);
 
         // cancel the sensed contact wrench: the normal force from the sensor, the rest of
         // the wrench as a six-axis sensor sees it
@@ -221,9 +219,9 @@ impl Controller {
         wrench[0] = sensed.x;
         wrench[1] = sensed.y;
         wrench[2] = sensed.z;
-        let tau = self.model.mass_matrix_at(&frames) * qdd
-            + self.model.bias_at(&frames, qd)
-            + j.transpose() * wrench;
+        // M qdd + v in one Newton-Euler pass
+        let tau =
+            self.model.inverse_dynamics_at(&frames, qd, qdd.as_slice()) + j.transpose() * wrench;
         self.signals = ControlSignals {
             x_d: s_d,
             x: depth,
@@ -235,52 +233,68 @@ impl Controller {
     }
 }
 
-/// The pseudo-inverse of the task Jacobian `J` (rows <= joints): `J^T (J J^T)^-1` by a
-/// Cholesky factorisation while `J J^T` is well conditioned (the cheap path, a tenth of
-/// an SVD), the SVD's pseudo-inverse (singular values under 1e-9 dropped) near a
-/// singularity.
-fn right_pseudo_inverse(j: &DMatrix<f64>) -> DMatrix<f64> {
-    let jt = j.transpose();
-    if let Some(c) = (j * &jt).cholesky() {
+/// Joint accelerations that give the task acceleration `a` on the rows `j` of the
+/// Jacobian (rows <= joints) and follow the posture acceleration `p` in the null space:
+/// `J^+ a + (I - J^+ J) p`, computed as `p + J^+ (a - J p)`. `J^+ = J^T (J J^T)^-1` by a
+/// Cholesky factorisation while `J J^T` is well conditioned (the cheap path: one solve,
+/// no matrix inverse), the SVD's pseudo-inverse (singular values under 1e-9 dropped) near
+/// a singularity.
+fn resolve_redundancy(j: &DMatrix<f64>, a: &DVector<f64>, p: &DVector<f64>) -> DVector<f64> {
+    let e = a - j * p;
+    if let Some(c) = (j * j.transpose()).cholesky() {
         let d = c.l_dirty().diagonal();
         let (lo, hi) = d
             .iter()
             .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
         // squared diagonal of L bounds the conditioning of J J^T from below
         if lo > 1e-6 * hi && lo * lo > 1e-18 {
-            return jt * c.inverse();
+            return p + j.tr_mul(&c.solve(&e));
         }
     }
-    j.clone()
+    let pinv = j
+        .clone()
         .pseudo_inverse(1e-9)
-        .unwrap_or_else(|_| DMatrix::zeros(j.ncols(), j.nrows()))
+        .unwrap_or_else(|_| DMatrix::zeros(j.ncols(), j.nrows()));
+    p + pinv * e
 }
 
 #[cfg(test)]
-mod pseudo_inverse_tests {
-    use super::right_pseudo_inverse;
-    use nalgebra::DMatrix;
+mod redundancy_tests {
+    use super::resolve_redundancy;
+    use nalgebra::{DMatrix, DVector};
+
+    /// `J^+ a + (I - J^+ J) p` with the SVD's pseudo-inverse, written out.
+    fn by_svd(j: &DMatrix<f64>, a: &DVector<f64>, p: &DVector<f64>) -> DVector<f64> {
+        let pinv = j.clone().pseudo_inverse(1e-9).unwrap();
+        let null = DMatrix::identity(j.ncols(), j.ncols()) - &pinv * j;
+        &pinv * a + null * p
+    }
 
     #[test]
     fn cholesky_path_equals_the_svd_pseudo_inverse() {
         let j = DMatrix::from_row_slice(2, 3, &[0.3, -0.7, 0.2, 0.5, 0.1, -0.9]);
-        let fast = right_pseudo_inverse(&j);
-        let svd = j.clone().pseudo_inverse(1e-12).unwrap();
+        let a = DVector::from_column_slice(&[1.5, -0.4]);
+        let p = DVector::from_column_slice(&[0.2, 0.9, -1.1]);
+        let fast = resolve_redundancy(&j, &a, &p);
+        let svd = by_svd(&j, &a, &p);
         assert!(
             (&fast - &svd).norm() < 1e-13 * svd.norm(),
             "{fast} vs {svd}"
         );
-        assert!((&j * &fast - DMatrix::identity(2, 2)).norm() < 1e-14);
+        // the task is met exactly, the posture only acts in the null space
+        assert!((&j * &fast - &a).norm() < 1e-14);
     }
 
     #[test]
     fn singular_jacobian_falls_back_to_the_svd() {
         // two parallel rows: rank 1
         let j = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0]);
-        let p = right_pseudo_inverse(&j);
-        assert!(p.iter().all(|v| v.is_finite()));
-        // the Moore-Penrose conditions that survive rank loss
-        assert!((&j * &p * &j - &j).norm() < 1e-12);
-        assert!((&p * &j * &p - &p).norm() < 1e-12);
+        // a task acceleration the arm can give (in the range of J)
+        let a = &j * DVector::from_column_slice(&[0.5, -1.0, 0.25]);
+        let p = DVector::from_column_slice(&[0.3, 0.1, -0.2]);
+        let qdd = resolve_redundancy(&j, &a, &p);
+        assert!(qdd.iter().all(|v| v.is_finite()));
+        assert!((&j * &qdd - &a).norm() < 1e-12);
+        assert!((&qdd - by_svd(&j, &a, &p)).norm() < 1e-12);
     }
 }

@@ -12,6 +12,11 @@ impl Arm {
         self.rnea(&self.frames(q), qd, qdd, &self.gravity)
     }
 
+    /// [`Arm::inverse_dynamics`] at the configuration whose frames are `frames`.
+    pub fn inverse_dynamics_at(&self, frames: &Frames, qd: &[f64], qdd: &[f64]) -> DVector<f64> {
+        self.rnea(frames, qd, qdd, &self.gravity)
+    }
+
     /// The bias forces `v(q, qd)`: gravity (9.81 m/s^2 along -z of the base), Coriolis,
     /// centrifugal and joint damping (`inverse_dynamics` with `qdd = 0`).
     pub fn bias(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
