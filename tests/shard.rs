@@ -1,6 +1,7 @@
 //! `run --shard K/N` and `merge`: three shards run as separate processes merge into the
-//! byte-identical `cases.csv` and `junit.xml` of one unsharded run, with its exit code;
-//! incomplete or mismatched sets of shards are refused.
+//! byte-identical `cases.csv` and `junit.xml` of one unsharded run, with its exit code
+//! (0 when every case passes, 1 when a case in any one shard fails); incomplete or
+//! mismatched sets of shards are refused.
 
 use std::path::{Path, PathBuf};
 
@@ -15,7 +16,14 @@ fn read(p: PathBuf) -> String {
 
 /// `testbench run` of ten quick cases into `out`, with `extra` flags: exit code, stderr.
 fn run_quick(extra: &[&str], out: &Path) -> (i32, String) {
-    let mut args = vec!["run", QUICK, "--quiet", "--record", "None", "--cases", "10"];
+    run_ten(QUICK, extra, out)
+}
+
+/// `testbench run` of ten cases of `scenario` into `out`, with `extra` flags.
+fn run_ten(scenario: &str, extra: &[&str], out: &Path) -> (i32, String) {
+    let mut args = vec![
+        "run", scenario, "--quiet", "--record", "None", "--cases", "10",
+    ];
     args.extend(extra);
     args.extend(["--out", out.to_str().unwrap()]);
     let (c, _, e) = testbench(&args);
@@ -101,5 +109,58 @@ fn three_shards_merge_into_the_unsharded_run() {
     let (c, _, e) = testbench(&["run", QUICK, "--shard", "3/3"]);
     assert_eq!(c, 2);
     assert!(e.contains("K/N"), "{e}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_failed_case_in_one_shard_makes_the_merge_exit_1() {
+    let d = scratch("shard-fail");
+    std::fs::create_dir_all(&d).unwrap();
+    // quick.ron's ten cases have force_rms 3.75..6.00 N; at 5.75 N only case 7 (6.00 N,
+    // in shard 1/3) fails, the next largest (case 2, 5.53 N) passes
+    let urdf = format!("{}/assets/planar3.urdf", env!("CARGO_MANIFEST_DIR"));
+    let text = read(PathBuf::from(QUICK))
+        .replace("../../assets/planar3.urdf", &urdf)
+        .replace("force_rms: 20.0", "force_rms: 5.75");
+    let scenario = d.join("quick.ron");
+    std::fs::write(&scenario, text).unwrap();
+    let scenario = scenario.to_str().unwrap();
+    let (whole, e) = run_ten(scenario, &[], &d.join("whole"));
+    assert_eq!(whole, 1, "case 7 fails the whole run: {e}");
+    let cases = read(d.join("whole/quick/cases.csv"));
+    let mut lines = cases.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let pass = header.iter().position(|h| *h == "pass").unwrap();
+    let failed: Vec<&str> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|row| row[pass] == "false")
+        .map(|row| row[0])
+        .collect();
+    assert_eq!(failed, ["7"], "{cases}");
+    let mut dirs = Vec::new();
+    for k in 0..3 {
+        let dir = d.join(format!("shard{k}"));
+        let (c, e) = run_ten(scenario, &["--shard", &format!("{k}/3")], &dir);
+        assert_eq!(c, i32::from(k == 1), "shard {k}/3: {e}");
+        dirs.push(dir.to_str().unwrap().to_string());
+    }
+    let merged = d.join("merged");
+    let (c, _, e) = testbench(&[
+        "merge",
+        &dirs[0],
+        &dirs[1],
+        &dirs[2],
+        "--quiet",
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 1, "merge exits 1 like the whole run: {e}");
+    for f in ["cases.csv", "junit.xml"] {
+        assert_eq!(
+            read(merged.join("quick").join(f)),
+            read(d.join("whole/quick").join(f)),
+            "{f} byte-identical"
+        );
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }
