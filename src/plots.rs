@@ -170,10 +170,10 @@ fn marker_paths(pixels: &HashSet<(i32, i32)>, color: RGBColor) -> String {
         for (x, y) in chunk {
             write!(out, "M{x} {y}h0").expect("writing to a String");
         }
-        write!(
+        writeln!(
             out,
             "\" fill=\"none\" stroke=\"#{r:02X}{g:02X}{b:02X}\" stroke-width=\"{}\" \
-             stroke-linecap=\"round\"/>\n",
+             stroke-linecap=\"round\"/>",
             2 * MARKER_RADIUS
         )
         .expect("writing to a String");
