@@ -1,6 +1,7 @@
 //! The hot parts of a case, on the MuJoCo comparison task (`scenarios/bench_mujoco_task.ron`):
-//! one physics step, the controller's model computations and its whole update, one
-//! compensator filter update, and the construction of a case's world.
+//! one closed-loop step and the physics step's share of it, the controller's model
+//! computations and its whole update, one compensator filter update, the construction
+//! of a case's world, and the floor of Rapier's step: a world with no arm at all.
 //!
 //! `cargo bench --bench hot` prints, per item, the median (and min-max) time per call
 //! over 11 batches. A std-only harness: criterion would add more to the build than it
@@ -58,17 +59,25 @@ fn main() {
         m = plant.step(&tau);
     }
     assert!(m.in_contact, "the bench state should be in contact");
-    let tau = controller.torque(&m).to_vec();
-    measure("plant step (Rapier, in contact)", 2000, || {
-        black_box(plant.step(black_box(&tau)));
-    });
-    let m = plant.measure();
-    measure("controller update (whole law)", 2000, || {
-        black_box(controller.torque(black_box(&m)));
-    });
+    // the closed loop, with the plant step's share timed inside it (a held torque would
+    // let the arm drift off the contact over the batches)
+    let mut in_plant = std::time::Duration::ZERO;
+    let mut steps = 0_u32;
     measure("closed-loop step (controller+plant)", 2000, || {
         let tau = controller.torque(&m).to_vec();
-        black_box(plant.step(&tau));
+        let start = Instant::now();
+        m = black_box(plant.step(black_box(&tau)));
+        in_plant += start.elapsed();
+        steps += 1;
+    });
+    println!(
+        "{:<34} {:>9.3} us   (mean over all the calls above)",
+        "  of which plant step (Rapier)",
+        in_plant.as_secs_f64() * 1e6 / f64::from(steps)
+    );
+    assert!(m.in_contact, "the closed loop keeps the contact");
+    measure("controller update (whole law)", 2000, || {
+        black_box(controller.torque(black_box(&m)));
     });
     measure("model: frames (FK)", 20000, || {
         black_box(arm.frames(black_box(&q0)));
@@ -122,4 +131,76 @@ fn main() {
     measure("world construction (Plant::new)", 200, || {
         black_box(p.plant(&params, 1).expect("plant"));
     });
+    let (mut floor, tool, body) = two_body_world();
+    measure("Rapier floor: no arm, 2 bodies", 2000, || {
+        floor_step(&mut floor, tool, body);
+    });
+    assert!(
+        floor
+            .narrow_phase
+            .contact_pairs()
+            .any(|c| c.has_any_active_contact()),
+        "the floor world keeps its contact"
+    );
+}
+
+/// One step of the floor world: the sphere pressed at 1 cm/s, the box held by the task's
+/// nominal spring-damper (a function of its own for `callgrind --toggle-collect`).
+#[inline(never)]
+fn floor_step(
+    w: &mut rapier3d_f64::prelude::PhysicsWorld,
+    tool: rapier3d_f64::prelude::RigidBodyHandle,
+    body: rapier3d_f64::prelude::RigidBodyHandle,
+) {
+    use rapier3d_f64::prelude::Vector;
+    let (z, v) = (w.bodies[body].translation().z, w.bodies[body].linvel().z);
+    let rb = &mut w.bodies[body];
+    rb.reset_forces(true);
+    rb.add_force(Vector::new(0.0, 0.0, -1e5 * (z + 0.02) - 50.0 * v), true);
+    w.bodies[tool].set_linvel(Vector::new(0.0, 0.0, -0.01), true);
+    w.step();
+}
+
+/// What Rapier costs before any arm: the plant's integration settings, a 2 kg sphere on
+/// the task's 0.5 kg box (on locked axes), one contact, no joints. Returns the world, the
+/// sphere and the box.
+fn two_body_world() -> (
+    rapier3d_f64::prelude::PhysicsWorld,
+    rapier3d_f64::prelude::RigidBodyHandle,
+    rapier3d_f64::prelude::RigidBodyHandle,
+) {
+    use rapier3d_f64::prelude::*;
+    let mut w = PhysicsWorld::new();
+    let ip = &mut w.integration_parameters;
+    ip.dt = 1e-3;
+    ip.num_solver_iterations = 1;
+    ip.contact_softness.natural_frequency = 1000.0;
+    ip.contact_softness.damping_ratio = 1.0;
+    ip.contact_recycling = false;
+    ip.max_ccd_substeps = 0;
+    let tool = RigidBodyBuilder::dynamic()
+        .translation(Vector::new(0.0, 0.0, 0.02))
+        .additional_mass_properties(MassProperties::new(Vector::ZERO, 2.0, Vector::splat(0.01)))
+        .locked_axes(LockedAxes::ROTATION_LOCKED)
+        .gravity_scale(0.0)
+        .can_sleep(false);
+    let tool = w.insert_body(tool);
+    w.insert_collider(ColliderBuilder::ball(0.02).density(0.0).build(), Some(tool));
+    let slide = LockedAxes::ROTATION_LOCKED
+        | LockedAxes::TRANSLATION_LOCKED_X
+        | LockedAxes::TRANSLATION_LOCKED_Y;
+    let body = RigidBodyBuilder::dynamic()
+        .translation(Vector::new(0.0, 0.0, -0.02))
+        .additional_mass_properties(MassProperties::new(Vector::ZERO, 0.5, Vector::splat(1e-3)))
+        .locked_axes(slide)
+        .gravity_scale(0.0)
+        .can_sleep(false);
+    let body = w.insert_body(body);
+    w.insert_collider(
+        ColliderBuilder::cuboid(0.05, 0.05, 0.02)
+            .density(0.0)
+            .build(),
+        Some(body),
+    );
+    (w, tool, body)
 }
