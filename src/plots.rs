@@ -308,23 +308,22 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
                         }
                         Style::Points => {
                             // a dot per distinct pixel, drawn by `marker_paths` in place
-                            // of a placeholder text once the SVG is complete
-                            let mut pixels = HashSet::new();
-                            let mut anchor = None;
-                            for p in data {
-                                anchor.get_or_insert(p);
-                                pixels.insert(chart.backend_coord(&p));
-                            }
-                            let Some(anchor) = anchor else { continue };
-                            markers.push(marker_paths(&pixels, c.color));
+                            // of a placeholder text (at the axes' corner, inside the
+                            // chart) once the SVG is complete; an empty series keeps its
+                            // legend entry
+                            let pixels: HashSet<_> =
+                                data.map(|p| chart.backend_coord(&p)).collect();
+                            let placeholder = (!pixels.is_empty()).then(|| {
+                                markers.push(marker_paths(&pixels, c.color));
+                                Text::new(
+                                    marker_placeholder(markers.len() - 1),
+                                    (x0, y0),
+                                    ("sans-serif", 1),
+                                )
+                            });
                             let fill = ShapeStyle::from(&c.color).filled();
-                            let placeholder = Text::new(
-                                marker_placeholder(markers.len() - 1),
-                                anchor,
-                                ("sans-serif", 1),
-                            );
                             chart
-                                .draw_series(std::iter::once(placeholder))
+                                .draw_series(placeholder)
                                 .map_err(|e| e.to_string())?
                                 .label(c.label.as_str())
                                 .legend(move |(x, y)| {
@@ -469,11 +468,29 @@ mod tests {
     }
 
     #[test]
+    fn an_empty_scatter_series_keeps_its_legend_entry() {
+        let mut fig = scatter(50);
+        fig.curves.push(Curve {
+            label: "failed".into(),
+            points: Vec::new(),
+            color: ORANGE,
+            style: Style::Points,
+        });
+        let svg = draw_svg(&fig).unwrap();
+        assert!(
+            svg.contains(">\nfailed\n</text>"),
+            "legend lists the empty series"
+        );
+        // two legend markers, one path of dots (the first series')
+        assert_eq!(svg.matches("<circle").count(), 2);
+        assert_eq!(svg.matches("stroke-linecap=\"round\"").count(), 1);
+    }
+
+    #[test]
     fn scatter_svg_does_not_depend_on_the_order_of_the_cases() {
         let fig = scatter(300);
         let mut reversed = scatter(300);
         reversed.curves[0].points.reverse();
-        // the placeholder sits at the first point, which the path replaces
         assert_eq!(draw_svg(&fig).unwrap(), draw_svg(&reversed).unwrap());
     }
 }
