@@ -199,15 +199,7 @@ fn tilted_contact_body_oscillates_like_an_axis_aligned_one() {
 /// Computed torque from the model, no contact: Rapier's joint accelerations equal the
 /// commanded ones.
 fn model_and_plant_agree(arm: &Arm, q0: &[f64]) {
-    let far = ContactBodySpec {
-        mass: 1.0,
-        damping: 0.0,
-        stiffness: 1e4,
-        surface_point: [10.0, 10.0, -10.0],
-        normal: [0.0, 0.0, 1.0],
-        half_extents: [0.05, 0.05, 0.02],
-        friction: 0.0,
-    };
+    let far = far_body();
     let physics = PhysicsSpec::default();
     let mut plant = Plant::new(arm, q0, &far, &physics, SensorSpec::default(), 1).unwrap();
     let dt = plant.dt();
@@ -238,6 +230,95 @@ fn model_and_plant_agree(arm: &Arm, q0: &[f64]) {
     }
     println!("{}: worst |qdd_rapier - qdd_cmd| = {worst:.3e} rad/s^2, {:.2e} of the largest command {scale:.2}", arm.name, worst / scale);
     assert!(worst <= 0.01 * scale, "{}: {worst} vs {scale}", arm.name);
+}
+
+/// The contact body out of reach.
+fn far_body() -> ContactBodySpec {
+    ContactBodySpec {
+        mass: 1.0,
+        damping: 0.0,
+        stiffness: 1e4,
+        surface_point: [10.0, 10.0, -10.0],
+        normal: [0.0, 0.0, 1.0],
+        half_extents: [0.05, 0.05, 0.02],
+        friction: 0.0,
+    }
+}
+
+/// Joint 2 of the planar arm limited to 0.05 rad either way from Q0, gravity compensated,
+/// pushed down by 2 N m for 1 s, then up for 1 s (free, it would turn by more than a
+/// radian each way). Returns the limits, the time step and `(q, qd)` after every step.
+fn push_into_limits(always_on: bool) -> ((f64, f64), f64, Vec<(Vec<f64>, Vec<f64>)>) {
+    let mut arm = planar3();
+    let (lo, hi) = (Q0[1] - 0.05, Q0[1] + 0.05);
+    arm.joints[1].limits = Some((lo, hi));
+    let physics = PhysicsSpec::default();
+    let mut plant = Plant::new(&arm, &Q0, &far_body(), &physics, SensorSpec::default(), 1).unwrap();
+    if always_on {
+        plant = plant.with_limits_always_on();
+    }
+    let dt = plant.dt();
+    let steps = (1.0 / dt).round() as usize;
+    let mut m = plant.measure();
+    let mut states = Vec::with_capacity(2 * steps);
+    for k in 0..2 * steps {
+        let mut tau = arm.gravity_torques(&m.q);
+        tau[1] += if k < steps { 2.0 } else { -2.0 };
+        m = plant.step(tau.as_slice());
+        states.push((m.q.clone(), m.qd.clone()));
+    }
+    ((lo, hi), dt, states)
+}
+
+#[test]
+fn a_joint_stops_at_its_limits_and_moves_freely_between_them() {
+    let ((lo, hi), dt, states) = push_into_limits(false);
+    let q2 = |k: usize| states[k].0[1];
+    let q_max = (0..states.len()).map(q2).fold(f64::MIN, f64::max);
+    let q_min = (0..states.len()).map(q2).fold(f64::MAX, f64::min);
+    let speed = states.iter().map(|s| s.1[1].abs()).fold(0.0, f64::max);
+    let (at_hi, at_lo) = (q2(states.len() / 2 - 1), q2(states.len() - 1));
+    println!(
+        "limits [{lo:.4}, {hi:.4}]: q2 max {q_max:.6} (at 1 s {at_hi:.6}), min {q_min:.6} \
+         (at 2 s {at_lo:.6}), fastest {speed:.3} rad/s"
+    );
+    // Rapier's limit acts from the step after the joint passes it: the joint overshoots
+    // by at most the travel of the step it passes in and of the one in which the
+    // constraint stops it, then the constraint's error correction pushes it back
+    assert!(
+        speed > 0.5,
+        "the joint hits its limits at speed ({speed} rad/s)"
+    );
+    for (q, limit) in [(q_max, hi), (q_min, lo)] {
+        let overshoot = (q - limit).abs();
+        assert!(
+            overshoot <= 2.0 * speed * dt,
+            "overshoot {overshoot:.3e} rad, two steps at {speed:.3} rad/s: {:.3e}",
+            2.0 * speed * dt
+        );
+    }
+    for (q, limit) in [(at_hi, hi), (at_lo, lo)] {
+        assert!(
+            (q - limit).abs() < 1e-6,
+            "resting {:.3e} rad off the limit",
+            q - limit
+        );
+    }
+}
+
+#[test]
+fn switching_limit_constraints_on_only_past_the_limits_changes_nothing() {
+    // the plant builds a limit constraint only once its joint is past the limit; Rapier
+    // builds them all every step, idle (zero impulse bounds) inside the limits
+    let (_, _, switched) = push_into_limits(false);
+    let (_, _, always) = push_into_limits(true);
+    let bits = |s: &[(Vec<f64>, Vec<f64>)]| -> Vec<u64> {
+        s.iter()
+            .flat_map(|(q, qd)| q.iter().chain(qd))
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&switched), bits(&always), "bit-identical trajectories");
 }
 
 #[test]

@@ -113,6 +113,10 @@ pub struct Plant {
     sensor: ForceSensor,
     time: f64,
     last: Option<Measurement>,
+    /// Whether each joint's limit constraint is switched on in Rapier ([`Plant::switch_limits`]).
+    limit_on: Vec<bool>,
+    /// Whether the limits are switched at all (off: Rapier builds them every step).
+    switching: bool,
 }
 
 /// A collider for `shape` placed at `body_from_shape` (parry's cylinders run along y,
@@ -155,6 +159,15 @@ fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f6
             std::f64::consts::PI,
         )
     })
+}
+
+/// The Rapier joint axis a URDF joint moves along (the joint frames turn Rapier's x axis
+/// onto the URDF axis).
+fn free_axis(kind: JointKind) -> JointAxis {
+    match kind {
+        JointKind::Revolute => JointAxis::AngX,
+        JointKind::Prismatic => JointAxis::LinX,
+    }
 }
 
 const TOOL: Group = Group::GROUP_1;
@@ -224,10 +237,11 @@ impl Plant {
             let frame1 = j.parent_from_joint
                 * Isometry3::from_parts(nalgebra::Translation3::identity(), align);
             let frame2 = Isometry3::from_parts(nalgebra::Translation3::identity(), align);
-            let (mask, axis) = match j.kind {
-                JointKind::Revolute => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
-                JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
+            let mask = match j.kind {
+                JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
+                JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
             };
+            let axis = free_axis(j.kind);
             let mut joint = GenericJointBuilder::new(mask)
                 .local_frame1(pose_to_rapier(&frame1))
                 .local_frame2(pose_to_rapier(&frame2))
@@ -333,7 +347,26 @@ impl Plant {
             sensor: ForceSensor::new(sensor, physics.dt, seed),
             time: 0.0,
             last: None,
+            limit_on: arm.joints.iter().map(|j| j.limits.is_some()).collect(),
+            switching: true,
         })
+        .map(|mut plant| {
+            plant.switch_limits();
+            plant
+        })
+    }
+
+    /// Leaves every joint limit switched on in Rapier, as Rapier has them by default: for
+    /// the test that switching them changes nothing.
+    #[doc(hidden)]
+    pub fn with_limits_always_on(mut self) -> Self {
+        for i in 0..self.arm.dof() {
+            if self.arm.joints[i].limits.is_some() {
+                self.set_limit(i, true);
+            }
+        }
+        self.switching = false;
+        self
     }
 
     /// The physics time step.
@@ -389,6 +422,7 @@ impl Plant {
             rb.reset_forces(true);
             rb.add_force(vec_to_rapier(&(self.inward * f)), true);
         }
+        self.switch_limits();
         self.world.step();
         for &h in &self.links {
             let rb = &mut self.world.bodies[h];
@@ -426,12 +460,45 @@ impl Plant {
             .zip(&self.arm.joints)
             .map(|(k, j)| {
                 let c = mb.link(k).map(|l| l.joint().coords()).unwrap_or([0.0; 6]);
-                match j.kind {
-                    JointKind::Revolute => c[3],
-                    JointKind::Prismatic => c[0],
-                }
+                c[free_axis(j.kind) as usize]
             })
             .collect()
+    }
+
+    /// Rapier builds every joint-limit constraint at every step, with zero impulse bounds
+    /// while the joint is within its limits: it only acts once the joint's coordinate at
+    /// the start of the step is past a limit (`unit_joint_limit_constraint`). Building them
+    /// cost about 4 000 instructions per step for three joints (docs/performance.md). So
+    /// each limit is switched on in Rapier exactly when its joint is past it, with the same
+    /// coordinate and the same comparison: the same dynamics, without the idle constraints.
+    fn switch_limits(&mut self) {
+        if !self.switching {
+            return;
+        }
+        for i in 0..self.arm.dof() {
+            let j = &self.arm.joints[i];
+            let Some((lo, hi)) = j.limits else { continue };
+            let (mb, _) = self.multibody();
+            let Some(link) = mb.link(i + 1) else { continue };
+            let q = link.joint().coords()[free_axis(j.kind) as usize];
+            let past = q < lo || hi < q;
+            if past != self.limit_on[i] {
+                self.set_limit(i, past);
+            }
+        }
+    }
+
+    /// Switches joint `i`'s limit constraint in Rapier on or off.
+    fn set_limit(&mut self, i: usize, on: bool) {
+        let axis = free_axis(self.arm.joints[i].kind);
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(MultibodyJointHandle(self.links[0].0))
+            .expect("the arm's multibody exists for the plant's lifetime");
+        let link = mb.link_mut(i + 1).expect("one multibody link per joint");
+        link.joint.data.limit_axes.set(axis.into(), on);
+        self.limit_on[i] = on;
     }
 
     fn multibody(&self) -> (&Multibody, usize) {
