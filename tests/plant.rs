@@ -245,10 +245,13 @@ fn far_body() -> ContactBodySpec {
     }
 }
 
+/// `(q, qd)` after every step.
+type States = Vec<(Vec<f64>, Vec<f64>)>;
+
 /// Joint 2 of the planar arm limited to 0.05 rad either way from Q0, gravity compensated,
 /// pushed down by 2 N m for 1 s, then up for 1 s (free, it would turn by more than a
 /// radian each way). Returns the limits, the time step and `(q, qd)` after every step.
-fn push_into_limits(always_on: bool) -> ((f64, f64), f64, Vec<(Vec<f64>, Vec<f64>)>) {
+fn push_into_limits(always_on: bool) -> ((f64, f64), f64, States) {
     let mut arm = planar3();
     let (lo, hi) = (Q0[1] - 0.05, Q0[1] + 0.05);
     arm.joints[1].limits = Some((lo, hi));
@@ -312,7 +315,7 @@ fn switching_limit_constraints_on_only_past_the_limits_changes_nothing() {
     // builds them all every step, idle (zero impulse bounds) inside the limits
     let (_, _, switched) = push_into_limits(false);
     let (_, _, always) = push_into_limits(true);
-    let bits = |s: &[(Vec<f64>, Vec<f64>)]| -> Vec<u64> {
+    let bits = |s: &States| -> Vec<u64> {
         s.iter()
             .flat_map(|(q, qd)| q.iter().chain(qd))
             .map(|v| v.to_bits())
