@@ -1,7 +1,10 @@
 //! `testbench bench`: whole-run figures for a user's own scenario. The cases run (without
 //! writing anything) on one thread and on all threads, a few times each; the medians give
 //! simulated steps per second per thread (controller included), cases per second and the
-//! parallel speedup. Peak memory is the process's high-water mark.
+//! parallel speedup. The process's CPU time tells a machine that gave the run fewer cores
+//! than threads (the wall-clock speedup falls short, the CPU time does not grow) from
+//! work that grows with the threads (the CPU time grows). Peak memory is the process's
+//! high-water mark.
 
 use crate::run::{Prepared, RunOptions};
 use serde::Serialize;
@@ -16,6 +19,11 @@ pub struct Timing {
     pub wall_s: Vec<f64>,
     /// Their median, s.
     pub median_s: f64,
+    /// Process CPU time (all threads, user and system) of each repetition, s; empty where
+    /// unknown.
+    pub cpu_s: Vec<f64>,
+    /// Their median, s (`None` where unknown).
+    pub median_cpu_s: Option<f64>,
     /// Physics steps (controller included) per second per thread, from the median.
     pub steps_per_s_per_thread: f64,
     /// Microseconds per physics step per thread, from the median.
@@ -39,6 +47,9 @@ pub struct Report {
     pub timings: Vec<Timing>,
     /// Median wall time on one thread over the median on all threads.
     pub speedup: f64,
+    /// Median CPU time on all threads over the median on one thread: 1 when running in
+    /// parallel costs no extra work (`None` where unknown).
+    pub cpu_ratio: Option<f64>,
     /// Peak resident memory of the process, bytes (`VmHWM`; `None` where unknown).
     pub peak_rss_bytes: Option<u64>,
 }
@@ -49,6 +60,25 @@ pub fn peak_rss_bytes() -> Option<u64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+/// CPU time of the whole process so far (all threads, user and system), s; `None` where
+/// unknown.
+pub fn process_cpu_s() -> Option<f64> {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: clock_gettime writes one timespec through the pointer it is given
+        let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+        (rc == 0).then_some(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
 }
 
 fn median(v: &[f64]) -> f64 {
@@ -74,10 +104,15 @@ pub fn bench(p: &Prepared, threads: &[usize], reps: usize) -> Result<Report, Str
             ..RunOptions::default()
         };
         let mut wall = Vec::new();
+        let mut cpu = Vec::new();
         for _ in 0..reps.max(1) {
+            let cpu_start = process_cpu_s();
             let start = Instant::now();
             let results = p.run(&options)?;
             wall.push(start.elapsed().as_secs_f64());
+            if let (Some(a), Some(b)) = (cpu_start, process_cpu_s()) {
+                cpu.push(b - a);
+            }
             std::hint::black_box(results);
         }
         let m = median(&wall);
@@ -89,11 +124,17 @@ pub fn bench(p: &Prepared, threads: &[usize], reps: usize) -> Result<Report, Str
             us_per_step: m * t as f64 / steps * 1e6,
             cases_per_s: p.cases as f64 / m,
             wall_s: wall,
+            median_cpu_s: (!cpu.is_empty()).then(|| median(&cpu)),
+            cpu_s: cpu,
         });
     }
     let speedup = match (timings.first(), timings.last()) {
         (Some(a), Some(b)) => a.median_s / b.median_s,
         _ => 1.0,
+    };
+    let cpu_ratio = match (timings.first(), timings.last()) {
+        (Some(a), Some(b)) => b.median_cpu_s.zip(a.median_cpu_s).map(|(b, a)| b / a),
+        _ => None,
     };
     Ok(Report {
         scenario: s.name.clone(),
@@ -102,6 +143,7 @@ pub fn bench(p: &Prepared, threads: &[usize], reps: usize) -> Result<Report, Str
         steps_per_control_period: p.period_steps,
         timings,
         speedup,
+        cpu_ratio,
         peak_rss_bytes: peak_rss_bytes(),
     })
 }
@@ -117,14 +159,17 @@ pub fn text(r: &Report) -> String {
     );
     let _ = writeln!(
         out,
-        "{:>7}  {:>10}  {:>18}  {:>10}  {:>9}",
-        "threads", "median s", "steps/s per thread", "us/step", "cases/s"
+        "{:>7}  {:>10}  {:>18}  {:>10}  {:>9}  {:>10}",
+        "threads", "median s", "steps/s per thread", "us/step", "cases/s", "CPU s"
     );
     for t in &r.timings {
+        let cpu = t
+            .median_cpu_s
+            .map_or_else(|| "-".to_string(), |c| format!("{c:.3}"));
         let _ = writeln!(
             out,
-            "{:>7}  {:>10.3}  {:>18.0}  {:>10.3}  {:>9.1}",
-            t.threads, t.median_s, t.steps_per_s_per_thread, t.us_per_step, t.cases_per_s
+            "{:>7}  {:>10.3}  {:>18.0}  {:>10.3}  {:>9.1}  {:>10}",
+            t.threads, t.median_s, t.steps_per_s_per_thread, t.us_per_step, t.cases_per_s, cpu
         );
     }
     let _ = writeln!(
@@ -133,6 +178,15 @@ pub fn text(r: &Report) -> String {
         r.timings.last().map_or(1, |t| t.threads),
         r.speedup
     );
+    if let (Some(ratio), Some(t)) = (r.cpu_ratio, r.timings.last()) {
+        let busy = t.median_cpu_s.unwrap_or(0.0) / t.median_s;
+        let _ = writeln!(
+            out,
+            "CPU time on {} threads / on 1: {ratio:.2} (1 = no extra work in parallel); \
+             cores busy: {busy:.2} of {}",
+            t.threads, t.threads
+        );
+    }
     if let Some(b) = r.peak_rss_bytes {
         let _ = writeln!(out, "peak resident memory: {:.1} MiB", b as f64 / 1048576.0);
     }
