@@ -1,0 +1,59 @@
+//! Draws the README's figure: on `paper_example.ron`, the simulated contact force against
+//! the linear prediction of the design. `cargo run --release --example fidelity_plot`
+//! writes `docs/img/fidelity.svg` and `.png`.
+
+use std::path::Path;
+use testbench::plots::{write_figures, Curve, Figure, Style, BLUE, GREEN, ORANGE};
+use testbench::run::Prepared;
+
+fn main() -> Result<(), String> {
+    let loaded = testbench::scenario::load(Path::new("scenarios/paper_example.ron"))
+        .map_err(|e| e.to_string())?;
+    let p = Prepared::new(loaded).map_err(|e| e.to_string())?;
+    let params = p.case_params(0);
+    let outcome = p.simulate(&params, 1, true)?;
+    let trace = outcome.trace.ok_or("no trace")?;
+    let (k, predicted) = p
+        .predicted_force(&params, &trace, outcome.metrics.first_contact)
+        .ok_or("no contact")?;
+    let every = 20;
+    let pick = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+        (k..trace.len())
+            .step_by(every)
+            .map(|i| (trace[i].t, f(i)))
+            .collect()
+    };
+    let figure = Figure {
+        name: "fidelity".into(),
+        title: "paper_example: simulated vs predicted contact force".into(),
+        x_label: "time, s".into(),
+        y_label: "force on the environment, N".into(),
+        log_x: false,
+        log_y: false,
+        x_range: None,
+        curves: vec![
+            Curve {
+                label: "f_d (desired)".into(),
+                points: pick(&|i| trace[i].f_d),
+                color: GREEN,
+                style: Style::Dashed,
+            },
+            Curve {
+                label: "f_s, Rapier plant".into(),
+                points: pick(&|i| trace[i].f_s),
+                color: BLUE,
+                style: Style::Solid,
+            },
+            Curve {
+                label: "f_s, linear prediction".into(),
+                points: pick(&|i| predicted[i - k]),
+                color: ORANGE,
+                style: Style::Dashed,
+            },
+        ],
+    };
+    for path in write_figures(&[figure], Path::new("docs/img"))? {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
