@@ -3,8 +3,9 @@
 //! simulated steps per second per thread (controller included), cases per second and the
 //! parallel speedup. The process's CPU time tells a machine that gave the run fewer cores
 //! than threads (the wall-clock speedup falls short, the CPU time does not grow) from
-//! work that grows with the threads (the CPU time grows). Peak memory is the process's
-//! high-water mark.
+//! work that grows with the threads (the CPU time grows). It counts rayon's idle workers
+//! too while they spin before sleeping, so with few cases per thread "cores busy"
+//! overstates the work done. Peak memory is the process's high-water mark.
 
 use crate::run::{Prepared, RunOptions};
 use serde::Serialize;
@@ -186,9 +187,63 @@ pub fn text(r: &Report) -> String {
              cores busy: {busy:.2} of {}",
             t.threads, t.threads
         );
+        if busy < 0.9 * t.threads as f64 {
+            let _ = writeln!(
+                out,
+                "note: fewer cores busy than threads: other load on the machine, or too \
+                 few cases to keep every thread busy; the speedup understates the scaling"
+            );
+        }
     }
     if let Some(b) = r.peak_rss_bytes {
         let _ = writeln!(out, "peak resident memory: {:.1} MiB", b as f64 / 1048576.0);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(wall: [f64; 2], cpu: [f64; 2]) -> Report {
+        let timing = |threads: usize, wall: f64, cpu: f64| Timing {
+            threads,
+            wall_s: vec![wall],
+            median_s: wall,
+            cpu_s: vec![cpu],
+            median_cpu_s: Some(cpu),
+            steps_per_s_per_thread: 0.0,
+            us_per_step: 0.0,
+            cases_per_s: 0.0,
+        };
+        Report {
+            scenario: "s".into(),
+            cases: 8,
+            steps_per_case: 100,
+            steps_per_control_period: 1,
+            timings: vec![timing(1, wall[0], cpu[0]), timing(2, wall[1], cpu[1])],
+            speedup: wall[0] / wall[1],
+            cpu_ratio: Some(cpu[1] / cpu[0]),
+            peak_rss_bytes: None,
+        }
+    }
+
+    #[test]
+    fn the_text_says_when_the_run_did_not_get_its_cores() {
+        // two threads, each busy all the time: no note
+        let full = text(&report([2.0, 1.0], [2.0, 2.0]));
+        assert!(
+            full.contains("CPU time on 2 threads / on 1: 1.00"),
+            "{full}"
+        );
+        assert!(full.contains("cores busy: 2.00 of 2"), "{full}");
+        assert!(!full.contains("note:"), "{full}");
+        // the same work took 1.5 s of wall time on two threads: 1.33 cores busy
+        let starved = text(&report([2.0, 1.5], [2.0, 2.0]));
+        assert!(starved.contains("cores busy: 1.33 of 2"), "{starved}");
+        assert!(
+            starved.contains("note: fewer cores busy than threads"),
+            "{starved}"
+        );
+    }
 }
