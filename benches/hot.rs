@@ -17,7 +17,7 @@ fn measure(name: &str, calls_per_batch: usize, mut f: impl FnMut()) {
     for _ in 0..calls_per_batch / 10 + 1 {
         f();
     }
-    let mut per_call: Vec<f64> = (0..BATCHES)
+    let per_call: Vec<f64> = (0..BATCHES)
         .map(|_| {
             let start = Instant::now();
             for _ in 0..calls_per_batch {
@@ -26,13 +26,18 @@ fn measure(name: &str, calls_per_batch: usize, mut f: impl FnMut()) {
             start.elapsed().as_secs_f64() / calls_per_batch as f64
         })
         .collect();
+    report(name, per_call);
+}
+
+/// Prints the median (and min-max) of per-call times, s.
+fn report(name: &str, mut per_call: Vec<f64>) {
     per_call.sort_by(f64::total_cmp);
     let us = |s: f64| s * 1e6;
     println!(
         "{name:<34} {:>9.3} us   ({:.3} - {:.3})",
-        us(per_call[BATCHES / 2]),
+        us(per_call[per_call.len() / 2]),
         us(per_call[0]),
-        us(per_call[BATCHES - 1])
+        us(per_call[per_call.len() - 1])
     );
 }
 
@@ -59,22 +64,24 @@ fn main() {
         m = plant.step(&tau);
     }
     assert!(m.in_contact, "the bench state should be in contact");
-    // the closed loop, with the plant step's share timed inside it (a held torque would
-    // let the arm drift off the contact over the batches)
-    let mut in_plant = std::time::Duration::ZERO;
-    let mut steps = 0_u32;
-    measure("closed-loop step (controller+plant)", 2000, || {
-        let tau = controller.torque(&m).to_vec();
+    // the closed loop, with the plant step's share timed inside it, batch by batch (a held
+    // torque would let the arm drift off the contact over the batches)
+    const STEPS: usize = 2000;
+    let (mut whole, mut in_plant) = (Vec::new(), Vec::new());
+    for _ in 0..BATCHES {
+        let mut plant_s = 0.0;
         let start = Instant::now();
-        m = black_box(plant.step(black_box(&tau)));
-        in_plant += start.elapsed();
-        steps += 1;
-    });
-    println!(
-        "{:<34} {:>9.3} us   (mean over all the calls above)",
-        "  of which plant step (Rapier)",
-        in_plant.as_secs_f64() * 1e6 / f64::from(steps)
-    );
+        for _ in 0..STEPS {
+            let tau = controller.torque(&m).to_vec();
+            let step_start = Instant::now();
+            m = black_box(plant.step(black_box(&tau)));
+            plant_s += step_start.elapsed().as_secs_f64();
+        }
+        whole.push(start.elapsed().as_secs_f64() / STEPS as f64);
+        in_plant.push(plant_s / STEPS as f64);
+    }
+    report("closed-loop step (controller+plant)", whole);
+    report("  of which plant step (Rapier)", in_plant);
     assert!(m.in_contact, "the closed loop keeps the contact");
     measure("controller update (whole law)", 2000, || {
         black_box(controller.torque(black_box(&m)));
