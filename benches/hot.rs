@@ -178,13 +178,8 @@ fn two_body_world() -> (
 ) {
     use rapier3d_f64::prelude::*;
     let mut w = PhysicsWorld::new();
-    let ip = &mut w.integration_parameters;
-    ip.dt = 1e-3;
-    ip.num_solver_iterations = 1;
-    ip.contact_softness.natural_frequency = 1000.0;
-    ip.contact_softness.damping_ratio = 1.0;
-    ip.contact_recycling = false;
-    ip.max_ccd_substeps = 0;
+    // the task's 1 ms step (the default)
+    w.integration_parameters = testbench::sim::PhysicsSpec::default().integration_parameters();
     let tool = RigidBodyBuilder::dynamic()
         .translation(Vector::new(0.0, 0.0, 0.02))
         .additional_mass_properties(MassProperties::new(Vector::ZERO, 2.0, Vector::splat(0.01)))

@@ -58,6 +58,24 @@ impl Default for PhysicsSpec {
     }
 }
 
+impl PhysicsSpec {
+    /// Rapier's integration parameters for these settings, as the plant's world uses them.
+    pub fn integration_parameters(&self) -> IntegrationParameters {
+        let mut p = IntegrationParameters {
+            dt: self.dt,
+            num_solver_iterations: self.solver_iterations,
+            // recycled contacts keep stale lever arms and bias the force (notes-on-rapier.md)
+            contact_recycling: false,
+            // the tool moves at centimetres per second: no continuous collision detection
+            max_ccd_substeps: 0,
+            ..IntegrationParameters::default()
+        };
+        p.contact_softness.natural_frequency = self.contact_frequency;
+        p.contact_softness.damping_ratio = 1.0;
+        p
+    }
+}
+
 /// What the robot's sensors report after a step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measurement {
@@ -186,15 +204,7 @@ impl Plant {
         validate(arm, q0, contact, physics)?;
         let mut world = PhysicsWorld::new();
         world.gravity = vec_to_rapier(&arm.gravity);
-        let p = &mut world.integration_parameters;
-        p.dt = physics.dt;
-        p.num_solver_iterations = physics.solver_iterations;
-        p.contact_softness.natural_frequency = physics.contact_frequency;
-        p.contact_softness.damping_ratio = 1.0;
-        // recycled contacts keep stale lever arms and bias the force (notes-on-rapier.md)
-        p.contact_recycling = false;
-        // the tool moves at centimetres per second: no continuous collision detection
-        p.max_ccd_substeps = 0;
+        world.integration_parameters = physics.integration_parameters();
 
         // the arm: fixed base, then one dynamic body per movable joint
         let base = world.insert_body(RigidBodyBuilder::fixed());
@@ -334,7 +344,7 @@ impl Plant {
             world.insert_impulse_joint(ground, body, slide);
         }
 
-        Ok(Self {
+        let mut plant = Self {
             world,
             arm: arm.clone(),
             links,
@@ -349,11 +359,9 @@ impl Plant {
             last: None,
             limit_on: arm.joints.iter().map(|j| j.limits.is_some()).collect(),
             switching: true,
-        })
-        .map(|mut plant| {
-            plant.switch_limits();
-            plant
-        })
+        };
+        plant.switch_limits();
+        Ok(plant)
     }
 
     /// Leaves every joint limit switched on in Rapier, as Rapier has them by default: for
