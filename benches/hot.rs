@@ -9,7 +9,7 @@
 
 use std::hint::black_box;
 use std::time::Instant;
-use testbench::run::Prepared;
+use testbench::run::{Case, CaseTheory, Plan};
 
 const BATCHES: usize = 11;
 
@@ -45,8 +45,9 @@ fn main() {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/bench_mujoco_task.ron");
     let loaded = testbench::scenario::load(&path).expect("bundled scenario");
-    let p = Prepared::new(loaded).expect("bundled scenario prepares");
+    let p = Plan::new(loaded).expect("bundled scenario plans");
     let params = p.nominal_params();
+    let case = Case::with_params(&p, 1, params);
     let arm = p.loaded.arm.clone();
     let q0 = p.loaded.scenario.arm.q0.clone();
     let qd = vec![0.1, -0.2, 0.3];
@@ -56,8 +57,8 @@ fn main() {
     );
 
     // a physics step of the closed loop, in contact and holding 10 N
-    let mut plant = p.plant(&params, 1).expect("plant");
-    let mut controller = p.controller(&params);
+    let mut plant = case.plant().expect("plant");
+    let mut controller = case.controller();
     let mut m = plant.measure();
     for _ in 0..1500 {
         let tau = controller.torque(&m).to_vec();
@@ -118,9 +119,9 @@ fn main() {
         e = black_box(paper_filter.step(black_box(e.sin())));
     });
     measure("case theory (continuous + sampled)", 50, || {
-        black_box(p.case_theory(black_box(&params), None));
+        black_box(CaseTheory::of(&p, black_box(&params), None));
     });
-    let env = Prepared::environment(&params);
+    let env = params.environment();
     let (g, h) = (p.theory.g, &p.theory.h);
     measure("  continuous_stability", 50, || {
         black_box(testbench::robust::envelope::continuous_stability(
@@ -128,7 +129,7 @@ fn main() {
         ));
     });
     measure("  sampled_stability", 50, || {
-        black_box(testbench::robust::envelope::sampled_stability(
+        black_box(testbench::robust::sampled::sampled_stability(
             &env,
             &g,
             h,
@@ -136,7 +137,7 @@ fn main() {
         ));
     });
     measure("world construction (Plant::new)", 200, || {
-        black_box(p.plant(&params, 1).expect("plant"));
+        black_box(case.plant().expect("plant"));
     });
     let (mut floor, tool, body) = two_body_world();
     measure("Rapier floor: no arm, 2 bodies", 2000, || {

@@ -3,18 +3,20 @@
 //! writes `docs/img/fidelity.svg` and `.png`.
 
 use std::path::Path;
-use testbench::plots::{write_figures, Curve, Figure, Style, BLUE, GREEN, ORANGE};
-use testbench::run::Prepared;
+use testbench::palette::{BLUE, GREEN, ORANGE};
+use testbench::plot::{write_figures, Curve, Figure, Style};
+use testbench::run::{Case, Plan, Watch};
 
-fn main() -> Result<(), String> {
-    let loaded = testbench::scenario::load(Path::new("scenarios/paper_example.ron"))
-        .map_err(|e| e.to_string())?;
-    let p = Prepared::new(loaded).map_err(|e| e.to_string())?;
-    let params = p.case_params(0);
-    let outcome = p.simulate(&params, 1, true)?;
-    let trace = outcome.trace.ok_or("no trace")?;
-    let (k, predicted) = p
-        .predicted_force(&params, &trace, outcome.metrics.first_contact)
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let loaded = testbench::scenario::load(Path::new("scenarios/paper_example.ron"))?;
+    let plan = Plan::new(loaded)?;
+    let case = Case::new(&plan, 0);
+    let outcome = case
+        .simulate(true, &Watch::default())
+        .map_err(|e| format!("{e:?}"))?;
+    let trace = outcome.trace.ok_or("no trace")?.rows;
+    let (k, predicted) = case
+        .predicted_force(&trace, outcome.metrics.first_contact)
         .ok_or("no contact")?;
     let every = 20;
     let pick = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {

@@ -7,7 +7,7 @@
 //! too while they spin before sleeping, so with few cases per thread "cores busy"
 //! overstates the work done. Peak memory is the process's high-water mark.
 
-use crate::run::{Prepared, RunOptions};
+use crate::run::{case_indices, run_cases, Plan, RunError, RunOptions};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -94,22 +94,22 @@ fn median(v: &[f64]) -> f64 {
 }
 
 /// Times `reps` runs of `p`'s cases at each thread count in `threads`.
-pub fn bench(p: &Prepared, threads: &[usize], reps: usize) -> Result<Report, String> {
+pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunError> {
     let s = &p.loaded.scenario;
     let steps_per_case = (s.task.duration.0 / s.task.dt.0).round() as usize;
     let mut timings = Vec::new();
     for &t in threads {
         let options = RunOptions {
             threads: Some(t),
-            quiet: true,
             ..RunOptions::default()
         };
+        let indices = case_indices(p, None, None);
         let mut wall = Vec::new();
         let mut cpu = Vec::new();
         for _ in 0..reps.max(1) {
             let cpu_start = process_cpu_s();
             let start = Instant::now();
-            let results = p.run(&options)?;
+            let results = run_cases(p, &indices, &options, &[])?;
             wall.push(start.elapsed().as_secs_f64());
             if let (Some(a), Some(b)) = (cpu_start, process_cpu_s()) {
                 cpu.push(b - a);

@@ -3,18 +3,18 @@
 //! response predicted for the simulated environment and the discretised compensator.
 
 use std::path::Path;
-use testbench::run::Prepared;
+use testbench::run::{Case, Plan, Watch};
 
 #[test]
 fn paper_example_force_step_matches_the_linear_prediction() {
     let loaded = testbench::scenario::load(Path::new("scenarios/paper_example.ron")).unwrap();
-    let p = Prepared::new(loaded).unwrap();
-    let params = p.case_params(0);
-    let outcome = p.simulate(&params, 1, true).unwrap();
-    assert!(outcome.divergence.is_none());
-    let trace = outcome.trace.unwrap();
+    let p = Plan::new(loaded).unwrap();
+    let case = Case::new(&p, 0);
+    let outcome = case.simulate(true, &Watch::default()).unwrap();
+    assert!(outcome.ended.is_none());
+    let trace = outcome.trace.unwrap().rows;
     let tc = outcome.metrics.first_contact;
-    let (k, predicted) = p.predicted_force(&params, &trace, tc).unwrap();
+    let (k, predicted) = case.predicted_force(&trace, tc).unwrap();
     let s = &p.loaded.scenario;
     let step = s.task.force.last_step_size();
     let window_start = tc + s.task.force.last_change();

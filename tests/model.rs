@@ -241,6 +241,7 @@ fn err(urdf: &str, tool: Option<&str>) -> String {
         Err(ModelError::Unsupported { message, .. }) | Err(ModelError::Read { message, .. }) => {
             message
         }
+        Err(e @ ModelError::UnknownTool { .. }) => e.to_string(),
         Ok(_) => panic!("accepted: {urdf}"),
     }
 }

@@ -145,10 +145,11 @@ fn a_diverging_case_fails_with_its_reason_and_time_and_the_others_are_unaffected
 fn a_panicking_case_is_reported_and_the_run_completes() {
     let d = scratch("panic");
     let out = bin()
-        .env("TESTBENCH_FAULT_PANIC_CASE", "2")
         .args([
             "run",
             "tests/scenarios/quick.ron",
+            "--inject-panic",
+            "2",
             "--out",
             d.to_str().unwrap(),
         ])

@@ -60,31 +60,22 @@ fn run_writes_results_and_is_independent_of_the_thread_count() {
 }
 
 #[test]
-fn single_case_reproduces_its_row() {
+fn single_case_reproduces_its_row_in_its_own_folder() {
     let d = scratch("run-case");
+    let out = d.to_str().unwrap();
+    let (c, _, _) = testbench(&["run", QUICK, "--quiet", "--out", out]);
+    assert_eq!(c, 0);
+    let all = std::fs::read_to_string(d.join("quick/cases.csv")).unwrap();
     let (c, _, _) = testbench(&[
-        "run",
-        QUICK,
-        "--quiet",
-        "--out",
-        d.join("all").to_str().unwrap(),
+        "run", QUICK, "--quiet", "--case", "3", "--traces", "--out", out,
     ]);
     assert_eq!(c, 0);
-    let (c, _, _) = testbench(&[
-        "run",
-        QUICK,
-        "--quiet",
-        "--case",
-        "3",
-        "--traces",
-        "--out",
-        d.join("one").to_str().unwrap(),
-    ]);
-    assert_eq!(c, 0);
-    let all = std::fs::read_to_string(d.join("all/quick/cases.csv")).unwrap();
-    let one = std::fs::read_to_string(d.join("one/quick/cases.csv")).unwrap();
+    let after = std::fs::read_to_string(d.join("quick/cases.csv")).unwrap();
+    assert_eq!(after, all, "the full run's results are left as they were");
+    let one = std::fs::read_to_string(d.join("quick/case_0003/cases.csv")).unwrap();
+    assert_eq!(one.lines().count(), 2);
     assert_eq!(one.lines().nth(1), all.lines().nth(4), "row 3");
-    let trace = std::fs::read_to_string(d.join("one/quick/traces/case_0003.csv")).unwrap();
+    let trace = std::fs::read_to_string(d.join("quick/case_0003/traces/case_0003.csv")).unwrap();
     assert!(trace.starts_with("t,x,x_d,f_s,f_sensed,f_d,deflection"));
     assert_eq!(trace.lines().count(), 4001, "one row per physics step");
     std::fs::remove_dir_all(&d).unwrap();
@@ -202,5 +193,32 @@ fn bad_scenarios_name_file_line_and_field_and_write_nothing() {
         assert!(!out_dir.exists(), "{to}: something was written");
         assert!(!err.contains("panicked"));
     }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_trace_that_cannot_be_written_is_an_error_not_a_verdict() {
+    let d = scratch("run-trace-error");
+    // a file where the traces folder should go
+    std::fs::create_dir_all(d.join("quick")).unwrap();
+    std::fs::write(d.join("quick/traces"), "in the way").unwrap();
+    let (c, _, err) = testbench(&[
+        "run",
+        QUICK,
+        "--quiet",
+        "--traces",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 2, "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("quick/traces"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(d.join("quick"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["traces"], "no result files and no partial recording");
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -3,21 +3,27 @@
 
 use std::path::Path;
 use std::process::Command;
-use testbench::run::{Prepared, RunOptions};
+use testbench::run::{case_indices, run_cases, CaseResult, Plan, RunOptions};
 
-fn prepared(path: &str) -> Prepared {
-    Prepared::new(testbench::scenario::load(Path::new(path)).unwrap()).unwrap()
+fn plan(path: &str) -> Plan {
+    Plan::new(testbench::scenario::load(Path::new(path)).unwrap()).unwrap()
+}
+
+/// The plan's first case, run.
+fn first_case(p: &Plan) -> CaseResult {
+    run_cases(
+        p,
+        &case_indices(p, Some(0), None),
+        &RunOptions::default(),
+        &[],
+    )
+    .unwrap()[0]
+        .clone()
 }
 
 #[test]
 fn slow_controller_is_predicted_unstable_and_simulated_unstable() {
-    let slow = prepared("scenarios/slow_controller.ron");
-    let r = &slow
-        .run(&RunOptions {
-            quiet: true,
-            ..RunOptions::default()
-        })
-        .unwrap()[0];
+    let r = &first_case(&plan("scenarios/slow_controller.ron"));
     assert!(r.theory.continuous.stable, "the continuous loop is stable");
     assert!(!r.theory.sampled.stable, "the 100 Hz sampled loop is not");
     assert!(r.theory.sampled.least_damping < 0.0);
@@ -30,13 +36,7 @@ fn slow_controller_is_predicted_unstable_and_simulated_unstable() {
     assert!(r.metrics.force_peak > 50.0, "{:?}", r.metrics);
     assert_eq!(r.theory.predicted_pass, Some(false));
     // the same design at 1 kHz: stable, passing, and the prediction agrees
-    let fast = prepared("scenarios/paper_example.ron");
-    let r = &fast
-        .run(&RunOptions {
-            quiet: true,
-            ..RunOptions::default()
-        })
-        .unwrap()[0];
+    let r = &first_case(&plan("scenarios/paper_example.ron"));
     assert!(r.theory.sampled.stable && r.passed());
     assert_eq!(r.theory.predicted_pass, Some(true));
     assert_eq!(r.metrics.contact_losses, 0);

@@ -1,4 +1,4 @@
-//! The target-dynamics controller of the paper (eq 2-4; notes section 2):
+//! The target-dynamics controller of the paper (eq 2-4; docs/math.md section 2):
 //!
 //! ```text
 //! a   = xdd_d + K_v xd_e + K_p x_e - n (h * (f_s - f_d))     task-space acceleration

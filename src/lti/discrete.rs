@@ -1,5 +1,5 @@
 //! Discretisation of a continuous `H(s)` for a sample time `T`, realised as a cascade of
-//! second-order sections (notes section 7: `H` spans five decades, so never as expanded
+//! second-order sections (docs/math.md section 7: `H` spans five decades, so never as expanded
 //! polynomial coefficients).
 
 use super::tf::Tf;

@@ -7,6 +7,7 @@ pub mod norm;
 pub mod parse;
 pub mod poly;
 pub mod spectral;
+pub mod state_space;
 pub mod tf;
 
 pub use discrete::{DiscreteTf, Method, Sos, SosFilter};
@@ -14,4 +15,5 @@ pub use norm::{hinf_norm, Peak};
 pub use parse::{parse_tf, ParseError};
 pub use poly::Poly;
 pub use spectral::{all_pass, Spectrum};
+pub use state_space::StateSpace;
 pub use tf::Tf;

@@ -196,7 +196,7 @@ mod tests {
 
     #[test]
     fn paper_weight_sum_has_the_printed_numerator() {
-        // notes section 6: numerator 1.69 s^4 - 26.25 s^2 + 25 (in s), roots ±3.81, ±1.01
+        // docs/math.md section 6: numerator 1.69 s^4 - 26.25 s^2 + 25 (in s), roots ±3.81, ±1.01
         let sum = Spectrum::abs_sq(&w1()).add(&Spectrum::abs_sq(&w2()));
         let num_x = Poly::from_roots(&sum.zeros).scale(sum.gain);
         let num_s = even_poly_in_s(&num_x);

@@ -3,7 +3,7 @@
 
 use super::{Arm, Inertia, Joint, JointKind, PlacedShape, Shape, ToolFrame};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use urdf_rs::{JointType, Robot};
 
@@ -27,6 +27,38 @@ pub enum ModelError {
         /// What, naming the link or joint.
         message: String,
     },
+    /// The tool link named is not in the URDF.
+    #[error("{path}: no link named '{link}' for the tool (links: {})", links.join(", "))]
+    UnknownTool {
+        /// The file.
+        path: String,
+        /// The link named.
+        link: String,
+        /// The URDF's links.
+        links: Vec<String>,
+    },
+}
+
+/// What is wrong with a URDF, before the file's name is attached.
+enum Fault {
+    Unsupported(String),
+    UnknownTool { link: String, links: Vec<String> },
+}
+
+impl From<String> for Fault {
+    fn from(message: String) -> Self {
+        Self::Unsupported(message)
+    }
+}
+
+impl Fault {
+    fn at(self, path: &str) -> ModelError {
+        let path = path.to_string();
+        match self {
+            Self::Unsupported(message) => ModelError::Unsupported { path, message },
+            Self::UnknownTool { link, links } => ModelError::UnknownTool { path, link, links },
+        }
+    }
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -67,17 +99,14 @@ impl Arm {
             path: origin.to_string(),
             message: format!("not a valid URDF: {e}"),
         })?;
-        build(&robot, tool).map_err(|message| ModelError::Unsupported {
-            path: origin.to_string(),
-            message,
-        })
+        build(&robot, tool).map_err(|f| f.at(origin))
     }
 }
 
 fn shapes_of(
     l: &urdf_rs::Link,
     body_from_link: &Isometry3<f64>,
-) -> Result<Vec<PlacedShape>, String> {
+) -> Result<Vec<PlacedShape>, Fault> {
     let mut out = Vec::new();
     for c in &l.collision {
         let shape = match &c.geometry {
@@ -95,7 +124,8 @@ fn shapes_of(
                 return Err(format!(
                     "link '{}': mesh collision geometry ('{filename}') is not supported; use boxes, cylinders, capsules or spheres",
                     l.name
-                ))
+                )
+                .into())
             }
         };
         out.push(PlacedShape {
@@ -107,137 +137,179 @@ fn shapes_of(
     Ok(out)
 }
 
-fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, String> {
-    let links: HashMap<&str, &urdf_rs::Link> =
-        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    if links.len() != robot.links.len() {
-        return Err("two links have the same name".into());
+/// A URDF's links and joints as a tree, checked: supported joint types, no mimic joints,
+/// known links, one parent per link, one root.
+struct Tree<'a> {
+    robot: &'a Robot,
+    links: HashMap<&'a str, &'a urdf_rs::Link>,
+    parent_joint: HashMap<&'a str, &'a urdf_rs::Joint>,
+    children: HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    base: &'a str,
+}
+
+fn check_joint(j: &urdf_rs::Joint, links: &HashMap<&str, &urdf_rs::Link>) -> Result<(), Fault> {
+    if let JointType::Floating | JointType::Planar | JointType::Spherical = j.joint_type {
+        return Err(format!(
+            "joint '{}' is {:?}: only revolute, continuous, prismatic and fixed joints are supported",
+            j.name, j.joint_type
+        )
+        .into());
     }
-    // every joint: supported type, no mimic, known links, one parent per link
-    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
-    for j in &robot.joints {
-        match j.joint_type {
-            JointType::Floating | JointType::Planar | JointType::Spherical => {
-                return Err(format!(
-                    "joint '{}' is {:?}: only revolute, continuous, prismatic and fixed joints are supported",
-                    j.name, j.joint_type
-                ))
-            }
-            _ => {}
-        }
-        if j.mimic.is_some() {
-            return Err(format!(
-                "joint '{}' is a mimic joint: not supported",
-                j.name
-            ));
-        }
-        for l in [&j.parent.link, &j.child.link] {
-            if !links.contains_key(l.as_str()) {
-                return Err(format!(
-                    "joint '{}' names link '{l}', which does not exist",
-                    j.name
-                ));
-            }
-        }
-        if parent_joint.insert(j.child.link.as_str(), j).is_some() {
-            return Err(format!(
-                "link '{}' is the child of two joints: closed kinematic loops are not supported",
-                j.child.link
-            ));
-        }
-        children.entry(j.parent.link.as_str()).or_default().push(j);
+    if j.mimic.is_some() {
+        return Err(format!("joint '{}' is a mimic joint: not supported", j.name).into());
     }
-    let roots: Vec<&str> = robot
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|l| !parent_joint.contains_key(l))
-        .collect();
-    let base = match roots.as_slice() {
-        [one] => *one,
-        [] => return Err("no root link: the joints form a closed loop".into()),
-        many => {
-            return Err(format!(
-                "several root links ({}): the URDF must be one tree",
-                many.join(", ")
-            ))
+    for l in [&j.parent.link, &j.child.link] {
+        if !links.contains_key(l.as_str()) {
+            return Err(
+                format!("joint '{}' names link '{l}', which does not exist", j.name).into(),
+            );
         }
-    };
-    // the tool link
-    let tool_link: String = match tool {
-        Some(t) => {
-            if !links.contains_key(t) {
-                let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    }
+    Ok(())
+}
+
+impl<'a> Tree<'a> {
+    fn new(robot: &'a Robot) -> Result<Self, Fault> {
+        let links: HashMap<&str, &urdf_rs::Link> =
+            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        if links.len() != robot.links.len() {
+            return Err(String::from("two links have the same name").into());
+        }
+        let mut parent_joint = HashMap::new();
+        let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+        for j in &robot.joints {
+            check_joint(j, &links)?;
+            if parent_joint.insert(j.child.link.as_str(), j).is_some() {
                 return Err(format!(
-                    "no link named '{t}' for the tool (links: {})",
-                    names.join(", ")
-                ));
+                    "link '{}' is the child of two joints: closed kinematic loops are not supported",
+                    j.child.link
+                )
+                .into());
             }
-            t.to_string()
+            children.entry(j.parent.link.as_str()).or_default().push(j);
         }
-        None => {
-            let mut at = base;
-            loop {
-                match children.get(at).map(Vec::as_slice) {
-                    None | Some([]) => break at.to_string(),
-                    Some([one]) => at = one.child.link.as_str(),
-                    Some(_) => {
-                        return Err(format!(
-                            "link '{at}' has several children: name the tool link (--tool or end_effector)"
-                        ))
-                    }
+        let roots: Vec<&str> = robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|l| !parent_joint.contains_key(l))
+            .collect();
+        let base = match roots.as_slice() {
+            [one] => *one,
+            [] => return Err(String::from("no root link: the joints form a closed loop").into()),
+            many => {
+                return Err(format!(
+                    "several root links ({}): the URDF must be one tree",
+                    many.join(", ")
+                )
+                .into())
+            }
+        };
+        Ok(Self {
+            robot,
+            links,
+            parent_joint,
+            children,
+            base,
+        })
+    }
+
+    /// The tool link: the one named, or the end of the chain when the tree is one.
+    fn tool_link(&self, tool: Option<&str>) -> Result<String, Fault> {
+        if let Some(t) = tool {
+            if !self.links.contains_key(t) {
+                return Err(Fault::UnknownTool {
+                    link: t.to_string(),
+                    links: self.robot.links.iter().map(|l| l.name.clone()).collect(),
+                });
+            }
+            return Ok(t.to_string());
+        }
+        let mut at = self.base;
+        loop {
+            match self.children.get(at).map(Vec::as_slice) {
+                None | Some([]) => return Ok(at.to_string()),
+                Some([one]) => at = one.child.link.as_str(),
+                Some(_) => {
+                    return Err(format!(
+                    "link '{at}' has several children: name the tool link (--tool or end_effector)"
+                )
+                    .into())
                 }
             }
         }
-    };
-    // path from the base to the tool
-    let mut path: Vec<&urdf_rs::Joint> = Vec::new();
-    let mut at = tool_link.as_str();
-    while let Some(j) = parent_joint.get(at) {
-        path.push(j);
-        at = j.parent.link.as_str();
     }
-    path.reverse();
-    let on_path: std::collections::HashSet<&str> = path.iter().map(|j| j.name.as_str()).collect();
-    for j in &robot.joints {
-        if j.joint_type != JointType::Fixed && !on_path.contains(j.name.as_str()) {
-            return Err(format!(
-                "joint '{}' moves link '{}', which is not on the chain from '{base}' to the tool '{tool_link}'",
-                j.name, j.child.link
-            ));
+
+    /// The movable joints from the base to `tool_link`; every other joint must be fixed.
+    fn chain(&self, tool_link: &str) -> Result<Vec<&'a urdf_rs::Joint>, Fault> {
+        let mut path: Vec<&urdf_rs::Joint> = Vec::new();
+        let mut at = tool_link;
+        while let Some(j) = self.parent_joint.get(at) {
+            path.push(j);
+            at = j.parent.link.as_str();
         }
+        path.reverse();
+        let on_path: HashSet<&str> = path.iter().map(|j| j.name.as_str()).collect();
+        if let Some(j) = self
+            .robot
+            .joints
+            .iter()
+            .find(|j| j.joint_type != JointType::Fixed && !on_path.contains(j.name.as_str()))
+        {
+            return Err(format!(
+                "joint '{}' moves link '{}', which is not on the chain from '{}' to the tool '{tool_link}'",
+                j.name, j.child.link, self.base
+            )
+            .into());
+        }
+        Ok(path
+            .into_iter()
+            .filter(|j| j.joint_type != JointType::Fixed)
+            .collect())
     }
-    // which body every link belongs to and where: walk the tree from the base
-    // body index: None = base, Some(i) = i-th movable joint of the path
-    let movable: Vec<&urdf_rs::Joint> = path
-        .iter()
-        .copied()
-        .filter(|j| j.joint_type != JointType::Fixed)
-        .collect();
-    let body_of_joint: HashMap<&str, usize> = movable
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.name.as_str(), i))
-        .collect();
-    let mut placement: HashMap<&str, (Option<usize>, Isometry3<f64>)> = HashMap::new();
-    let mut stack = vec![(base, None::<usize>, Isometry3::identity())];
-    // joints from a body frame to the next movable joint's frame
-    let mut joint_frames: HashMap<usize, Isometry3<f64>> = HashMap::new();
-    while let Some((link, body, body_from_link)) = stack.pop() {
-        placement.insert(link, (body, body_from_link));
-        for j in children.get(link).into_iter().flatten() {
-            let body_from_joint = body_from_link * pose(&j.origin);
-            if let Some(&i) = body_of_joint.get(j.name.as_str()) {
-                joint_frames.insert(i, body_from_joint);
-                stack.push((j.child.link.as_str(), Some(i), Isometry3::identity()));
-            } else {
-                stack.push((j.child.link.as_str(), body, body_from_joint));
+
+    /// Which body every link belongs to (`None`: the base, `Some(i)`: the body moved by
+    /// the `i`-th movable joint) and where in its frame; and each movable joint's frame in
+    /// its parent body.
+    fn placement(&self, movable: &[&urdf_rs::Joint]) -> (Placement<'a>, Vec<Isometry3<f64>>) {
+        let body_of_joint: HashMap<&str, usize> = movable
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.as_str(), i))
+            .collect();
+        let mut placement = HashMap::new();
+        let mut joint_frames = vec![Isometry3::identity(); movable.len()];
+        let mut stack = vec![(self.base, None::<usize>, Isometry3::identity())];
+        while let Some((link, body, body_from_link)) = stack.pop() {
+            placement.insert(link, (body, body_from_link));
+            for j in self.children.get(link).into_iter().flatten() {
+                let body_from_joint = body_from_link * pose(&j.origin);
+                if let Some(&i) = body_of_joint.get(j.name.as_str()) {
+                    joint_frames[i] = body_from_joint;
+                    stack.push((j.child.link.as_str(), Some(i), Isometry3::identity()));
+                } else {
+                    stack.push((j.child.link.as_str(), body, body_from_joint));
+                }
             }
         }
+        (placement, joint_frames)
     }
-    let mut inertias = vec![Inertia::zero(); movable.len()];
-    let mut shapes: Vec<Vec<PlacedShape>> = vec![Vec::new(); movable.len()];
+}
+
+/// Each link's body and pose in the body frame.
+type Placement<'a> = HashMap<&'a str, (Option<usize>, Isometry3<f64>)>;
+
+/// The bodies' inertias and collision shapes, and the base's shapes.
+struct Bodies {
+    inertias: Vec<Inertia>,
+    shapes: Vec<Vec<PlacedShape>>,
+    base_shapes: Vec<PlacedShape>,
+}
+
+/// Every link folded into the body it is fixed to.
+fn bodies(robot: &Robot, placement: &Placement, n: usize) -> Result<Bodies, Fault> {
+    let mut inertias = vec![Inertia::zero(); n];
+    let mut shapes: Vec<Vec<PlacedShape>> = vec![Vec::new(); n];
     let mut base_shapes = Vec::new();
     for l in &robot.links {
         let (body, body_from_link) = placement[l.name.as_str()];
@@ -253,9 +325,45 @@ fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, String> {
             return Err(format!(
                 "link '{}' has mass {}: must be >= 0",
                 l.name, l.inertial.mass.value
-            ));
+            )
+            .into());
         }
     }
+    Ok(Bodies {
+        inertias,
+        shapes,
+        base_shapes,
+    })
+}
+
+/// A joint's limits: none for continuous joints or infinite bounds.
+fn limits(j: &urdf_rs::Joint) -> Result<Option<(f64, f64)>, Fault> {
+    match j.joint_type {
+        JointType::Continuous => Ok(None),
+        _ if j.limit.lower.is_finite() && j.limit.upper.is_finite() => {
+            if j.limit.lower > j.limit.upper {
+                return Err(format!(
+                    "joint '{}': lower limit {} is above the upper limit {}",
+                    j.name, j.limit.lower, j.limit.upper
+                )
+                .into());
+            }
+            Ok(Some((j.limit.lower, j.limit.upper)))
+        }
+        _ => Ok(None),
+    }
+}
+
+fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, Fault> {
+    let tree = Tree::new(robot)?;
+    let tool_link = tree.tool_link(tool)?;
+    let movable = tree.chain(&tool_link)?;
+    let (placement, joint_frames) = tree.placement(&movable);
+    let Bodies {
+        inertias,
+        mut shapes,
+        base_shapes,
+    } = bodies(robot, &placement, movable.len())?;
     let mut joints = Vec::with_capacity(movable.len());
     for (i, j) in movable.iter().enumerate() {
         // mass anywhere below this joint?
@@ -264,24 +372,11 @@ fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, String> {
             return Err(format!(
                 "joint '{}' moves link '{}', but nothing below it has mass: the mass matrix would be singular",
                 j.name, j.child.link
-            ));
+            )
+            .into());
         }
-        let axis = Vector3::from(j.axis.xyz.0);
-        let axis = Unit::try_new(axis, 1e-12)
+        let axis = Unit::try_new(Vector3::from(j.axis.xyz.0), 1e-12)
             .ok_or_else(|| format!("joint '{}' has a zero axis", j.name))?;
-        let limits = match j.joint_type {
-            JointType::Continuous => None,
-            _ if j.limit.lower.is_finite() && j.limit.upper.is_finite() => {
-                if j.limit.lower > j.limit.upper {
-                    return Err(format!(
-                        "joint '{}': lower limit {} is above the upper limit {}",
-                        j.name, j.limit.lower, j.limit.upper
-                    ));
-                }
-                Some((j.limit.lower, j.limit.upper))
-            }
-            _ => None,
-        };
         joints.push(Joint {
             name: j.name.clone(),
             kind: if j.joint_type == JointType::Prismatic {
@@ -289,9 +384,9 @@ fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, String> {
             } else {
                 JointKind::Revolute
             },
-            parent_from_joint: joint_frames[&i],
+            parent_from_joint: joint_frames[i],
             axis,
-            limits,
+            limits: limits(j)?,
             damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
             child_link: j.child.link.clone(),
             inertia: inertias[i],
@@ -301,7 +396,7 @@ fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, String> {
     let (tool_body, body_from_tool) = placement[tool_link.as_str()];
     Ok(Arm {
         name: robot.name.clone(),
-        base_link: base.to_string(),
+        base_link: tree.base.to_string(),
         base_shapes,
         joints,
         tool: ToolFrame {

@@ -1,153 +1,15 @@
-//! Figures in the paper's style (Figs. 2-5): log-log magnitude plots of the force
-//! sensitivity with its bound `1/|W_1|`, the complementary sensitivity with `1/|W_2|`, and
-//! the compensator's magnitude and phase. Drawn as SVG with plotters, rendered to PNG with
-//! resvg and the bundled DejaVu Sans font, so the output is the same on every machine.
+//! Drawing a [`Figure`] as SVG and rendering it to PNG.
 
-use crate::lti::norm::{band, log_grid};
-use crate::lti::Tf;
-use crate::robust::Sensitivities;
+use super::{Curve, Figure, PlotError, Style};
+use crate::palette::Rgb;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::collections::HashSet;
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
 
-/// One curve of a figure.
-pub struct Curve {
-    /// Legend label.
-    pub label: String,
-    /// `(omega, value)` points.
-    pub points: Vec<(f64, f64)>,
-    /// Line colour.
-    pub color: RGBColor,
-    /// How the points are drawn.
-    pub style: Style,
-}
-
-/// How a curve is drawn.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Style {
-    /// A solid line.
-    Solid,
-    /// A dashed line (bounds, references).
-    Dashed,
-    /// Unconnected markers (one per case).
-    Points,
-}
-
-/// A figure: title, axis labels, curves, and whether the y axis is logarithmic.
-pub struct Figure {
-    /// File stem (`sensitivity` gives `sensitivity.svg` and `sensitivity.png`).
-    pub name: String,
-    /// Title.
-    pub title: String,
-    /// X axis label.
-    pub x_label: String,
-    /// Y axis label.
-    pub y_label: String,
-    /// Logarithmic x axis (frequency) or linear (time).
-    pub log_x: bool,
-    /// The x axis range, when it should not be fitted to the data.
-    pub x_range: Option<(f64, f64)>,
-    /// Logarithmic y axis (magnitudes) or linear (phase).
-    pub log_y: bool,
-    /// The curves.
-    pub curves: Vec<Curve>,
-}
-
-const FREQ: &str = "frequency omega, rad/s";
-/// Colours of the figures' curves.
-pub const BLUE: RGBColor = RGBColor(31, 119, 180);
-/// Second curve colour.
-pub const ORANGE: RGBColor = RGBColor(230, 100, 20);
-/// Third curve colour.
-pub const GREEN: RGBColor = RGBColor(44, 160, 44);
-
-/// A figure over frequency (log axis).
-fn frequency_figure(
-    name: &str,
-    title: &str,
-    y_label: &str,
-    log_y: bool,
-    curves: Vec<Curve>,
-) -> Figure {
-    Figure {
-        name: name.into(),
-        title: title.into(),
-        x_label: FREQ.into(),
-        y_label: y_label.into(),
-        log_x: true,
-        x_range: None,
-        log_y,
-        curves,
-    }
-}
-
-/// The four figures of a design: Figs. 2-5 of the paper.
-pub fn design_figures(loop_: &Sensitivities, w1: &Tf, w2: &Tf, h_label: &str) -> Vec<Figure> {
-    let mut corners = loop_.corners();
-    corners.extend(w1.corner_frequencies());
-    corners.extend(w2.corner_frequencies());
-    let (lo, hi) = band(&corners);
-    let omega = log_grid(lo.max(1e-3), hi.min(1e5), 600);
-    let series = |f: &dyn Fn(f64) -> f64| omega.iter().map(|&w| (w, f(w))).collect::<Vec<_>>();
-    let curve = |label: &str, points, color, dashed: bool| Curve {
-        label: label.to_string(),
-        points,
-        color,
-        style: if dashed { Style::Dashed } else { Style::Solid },
-    };
-    let h = &loop_.h;
-    let mut phase = Vec::with_capacity(omega.len());
-    let mut last = 0.0;
-    let mut offset = 0.0;
-    for (i, &w) in omega.iter().enumerate() {
-        let p = h.freq(w).arg().to_degrees();
-        if i > 0 {
-            if p + offset - last > 180.0 {
-                offset -= 360.0;
-            } else if p + offset - last < -180.0 {
-                offset += 360.0;
-            }
-        }
-        last = p + offset;
-        phase.push((w, last));
-    }
-    vec![
-        frequency_figure(
-            "sensitivity",
-            "Force sensitivity (Fig. 2)",
-            "magnitude",
-            true,
-            vec![
-                curve("|S_ff(jw)|", series(&|w| loop_.s_ff(w).norm()), BLUE, false),
-                curve("1/|W1(jw)|", series(&|w| 1.0 / w1.mag(w)), ORANGE, true),
-            ],
-        ),
-        frequency_figure(
-            "complementary_sensitivity",
-            "Complementary force sensitivity (Fig. 3)",
-            "magnitude",
-            true,
-            vec![
-                curve("|T_ff(jw)|", series(&|w| loop_.t_ff(w).norm()), BLUE, false),
-                curve("1/|W2(jw)|", series(&|w| 1.0 / w2.mag(w)), ORANGE, true),
-            ],
-        ),
-        frequency_figure(
-            "compensator_magnitude",
-            "Compensator magnitude (Fig. 4)",
-            "|H(jw)|",
-            true,
-            vec![curve(h_label, series(&|w| h.mag(w)), GREEN, false)],
-        ),
-        frequency_figure(
-            "compensator_phase",
-            "Compensator phase (Fig. 5)",
-            "phase of H(jw), degrees",
-            false,
-            vec![curve(h_label, phase, GREEN, false)],
-        ),
-    ]
+fn color(c: Rgb) -> RGBColor {
+    RGBColor(c.0, c.1, c.2)
 }
 
 /// Radius of a case's marker in scatter figures, pixels.
@@ -160,10 +22,10 @@ const MARKERS_PER_PATH: usize = 256;
 
 /// Round-capped zero-length strokes, one per pixel in `pixels` (sorted, so the SVG does not
 /// depend on the order the cases finished in), as `<path>` elements.
-fn marker_paths(pixels: &HashSet<(i32, i32)>, color: RGBColor) -> String {
+fn marker_paths(pixels: &HashSet<(i32, i32)>, color: Rgb) -> String {
     let mut sorted: Vec<_> = pixels.iter().copied().collect();
     sorted.sort_unstable();
-    let RGBColor(r, g, b) = color;
+    let Rgb(r, g, b) = color;
     let mut out = String::new();
     for chunk in sorted.chunks(MARKERS_PER_PATH) {
         out.push_str("<path d=\"");
@@ -188,10 +50,13 @@ fn marker_placeholder(i: usize) -> String {
 }
 
 /// Replaces the `<text>` element holding placeholder `i` with `markers[i]`.
-fn put_markers(svg: &str, markers: &[String]) -> Result<String, String> {
+fn put_markers(name: &str, svg: &str, markers: &[String]) -> Result<String, PlotError> {
     let mut out = svg.to_string();
     for (i, path) in markers.iter().enumerate() {
-        let missing = || format!("scatter series {i} missing from the SVG");
+        let missing = || PlotError::Render {
+            figure: name.to_string(),
+            message: format!("scatter series {i} missing from the SVG"),
+        };
         let at = out
             .find(&format!("\n{}\n</text>", marker_placeholder(i)))
             .ok_or_else(missing)?;
@@ -202,24 +67,28 @@ fn put_markers(svg: &str, markers: &[String]) -> Result<String, String> {
     Ok(out)
 }
 
-fn draw_svg(fig: &Figure) -> Result<String, String> {
-    let mut svg = String::new();
-    let mut markers = Vec::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let pts = fig.curves.iter().flat_map(|c| c.points.iter());
-        let finite: Vec<(f64, f64)> = pts
-            .copied()
-            .filter(|(x, y)| {
-                y.is_finite()
-                    && x.is_finite()
-                    && (!fig.log_y || *y > 0.0)
-                    && (!fig.log_x || *x > 0.0)
-            })
+/// The axes' ranges of a figure, fitted to its drawable points unless it sets the x range.
+#[derive(Clone, Copy)]
+struct Frame {
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+/// Whether a point can be drawn on the figure's axes.
+fn drawable(fig: &Figure, (x, y): (f64, f64)) -> bool {
+    y.is_finite() && x.is_finite() && (!fig.log_y || y > 0.0) && (!fig.log_x || x > 0.0)
+}
+
+impl Frame {
+    fn fit(fig: &Figure) -> Result<Self, PlotError> {
+        let finite: Vec<(f64, f64)> = fig
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().copied())
+            .filter(|&p| drawable(fig, p))
             .collect();
         if finite.is_empty() {
-            return Err(format!("{}: nothing to plot", fig.name));
+            return Err(PlotError::Empty(fig.name.clone()));
         }
         let (mut x0, mut x1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
             (a.min(*x), b.max(*x))
@@ -248,119 +117,157 @@ fn draw_svg(fig: &Figure) -> Result<String, String> {
             y0 -= pad;
             y1 += pad;
         }
+        Ok(Self {
+            x: (x0, x1),
+            y: (y0, y1),
+        })
+    }
+}
+
+/// A drawing error of figure `fig`.
+fn render_error(fig: &Figure) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
+    |e| PlotError::Render {
+        figure: fig.name.clone(),
+        message: e.to_string(),
+    }
+}
+
+/// A linear or logarithmic axis over f64 values.
+trait Axis: Ranged<ValueType = f64> + ValueFormatter<f64> {}
+
+impl<T: Ranged<ValueType = f64> + ValueFormatter<f64>> Axis for T {}
+
+type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
+
+/// Draws one curve. A scatter's dots are drawn by `marker_paths` in place of a
+/// placeholder text (at the axes' corner, inside the chart) once the SVG is complete; an
+/// empty series keeps its legend entry.
+fn draw_curve<X: Axis, Y: Axis>(
+    chart: &mut Chart<'_, '_, X, Y>,
+    fig: &Figure,
+    c: &Curve,
+    frame: Frame,
+    markers: &mut Vec<String>,
+) -> Result<(), PlotError> {
+    let err = render_error(fig);
+    let data = c.points.iter().copied().filter(|&p| drawable(fig, p));
+    let s = ShapeStyle::from(&color(c.color)).stroke_width(2);
+    let line = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 24, y)], s);
+    match c.style {
+        Style::Dashed => {
+            chart
+                .draw_series(DashedLineSeries::new(data, 8, 5, s))
+                .map_err(|e| err(&e))?
+                .label(c.label.as_str())
+                .legend(line);
+        }
+        Style::Solid => {
+            chart
+                .draw_series(LineSeries::new(data, s))
+                .map_err(|e| err(&e))?
+                .label(c.label.as_str())
+                .legend(line);
+        }
+        Style::Points => {
+            let pixels: HashSet<_> = data.map(|p| chart.backend_coord(&p)).collect();
+            let placeholder = (!pixels.is_empty()).then(|| {
+                markers.push(marker_paths(&pixels, c.color));
+                Text::new(
+                    marker_placeholder(markers.len() - 1),
+                    (frame.x.0, frame.y.0),
+                    ("sans-serif", 1),
+                )
+            });
+            let fill = ShapeStyle::from(&color(c.color)).filled();
+            chart
+                .draw_series(placeholder)
+                .map_err(|e| err(&e))?
+                .label(c.label.as_str())
+                .legend(move |(x, y)| Circle::new((x + 12, y), MARKER_RADIUS, fill));
+        }
+    }
+    Ok(())
+}
+
+/// Draws the mesh, the curves and the legend into a chart with axes `X`, `Y`.
+fn draw_chart<'a, 'b: 'a, X: Axis, Y: Axis>(
+    mut chart: Chart<'a, 'b, X, Y>,
+    fig: &Figure,
+    frame: Frame,
+    markers: &mut Vec<String>,
+) -> Result<(), PlotError> {
+    let err = render_error(fig);
+    let label = |log: bool, span: f64| {
+        move |v: &f64| {
+            if log {
+                tick(*v)
+            } else {
+                linear_tick(*v, span)
+            }
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_label_formatter(&label(fig.log_x, frame.x.1 - frame.x.0))
+        .y_label_formatter(&label(fig.log_y, frame.y.1 - frame.y.0))
+        .x_desc(fig.x_label.as_str())
+        .y_desc(fig.y_label.as_str())
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for c in &fig.curves {
+        draw_curve(&mut chart, fig, c, frame, markers)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// The figure as SVG text, 800 x 520 pixels.
+pub fn draw_svg(fig: &Figure) -> Result<String, PlotError> {
+    let err = render_error(fig);
+    let frame = Frame::fit(fig)?;
+    let mut svg = String::new();
+    let mut markers = Vec::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
         let mut builder = ChartBuilder::on(&root);
         builder
             .caption(&fig.title, ("sans-serif", 24))
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(72);
-        let style = |c: &Curve| ShapeStyle::from(&c.color).stroke_width(2);
-        macro_rules! finish {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_label_formatter(&|x| {
-                        if fig.log_x {
-                            tick(*x)
-                        } else {
-                            linear_tick(*x, x1 - x0)
-                        }
-                    })
-                    .y_label_formatter(&|y| {
-                        if fig.log_y {
-                            tick(*y)
-                        } else {
-                            linear_tick(*y, y1 - y0)
-                        }
-                    })
-                    .x_desc(fig.x_label.as_str())
-                    .y_desc(fig.y_label.as_str())
-                    .label_style(("sans-serif", 15))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-                for c in &fig.curves {
-                    let data = c.points.iter().copied().filter(|(x, y)| {
-                        y.is_finite()
-                            && x.is_finite()
-                            && (!fig.log_y || *y > 0.0)
-                            && (!fig.log_x || *x > 0.0)
-                    });
-                    let s = style(c);
-                    match c.style {
-                        Style::Dashed => {
-                            chart
-                                .draw_series(DashedLineSeries::new(data, 8, 5, s))
-                                .map_err(|e| e.to_string())?
-                                .label(c.label.as_str())
-                                .legend(move |(x, y)| {
-                                    PathElement::new(vec![(x, y), (x + 24, y)], s)
-                                });
-                        }
-                        Style::Solid => {
-                            chart
-                                .draw_series(LineSeries::new(data, s))
-                                .map_err(|e| e.to_string())?
-                                .label(c.label.as_str())
-                                .legend(move |(x, y)| {
-                                    PathElement::new(vec![(x, y), (x + 24, y)], s)
-                                });
-                        }
-                        Style::Points => {
-                            // a dot per distinct pixel, drawn by `marker_paths` in place
-                            // of a placeholder text (at the axes' corner, inside the
-                            // chart) once the SVG is complete; an empty series keeps its
-                            // legend entry
-                            let pixels: HashSet<_> =
-                                data.map(|p| chart.backend_coord(&p)).collect();
-                            let placeholder = (!pixels.is_empty()).then(|| {
-                                markers.push(marker_paths(&pixels, c.color));
-                                Text::new(
-                                    marker_placeholder(markers.len() - 1),
-                                    (x0, y0),
-                                    ("sans-serif", 1),
-                                )
-                            });
-                            let fill = ShapeStyle::from(&c.color).filled();
-                            chart
-                                .draw_series(placeholder)
-                                .map_err(|e| e.to_string())?
-                                .label(c.label.as_str())
-                                .legend(move |(x, y)| {
-                                    Circle::new((x + 12, y), MARKER_RADIUS, fill)
-                                });
-                        }
-                    }
-                }
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 16))
-                    .position(SeriesLabelPosition::LowerRight)
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-            }};
-        }
+        let ((x0, x1), (y0, y1)) = (frame.x, frame.y);
+        let linear = |a: f64, b: f64| RangedCoordf64::from(a..b);
         match (fig.log_x, fig.log_y) {
-            (true, true) => finish!(builder
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?),
-            (true, false) => finish!(builder
-                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(|e| e.to_string())?),
-            (false, true) => finish!(builder
-                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?),
-            (false, false) => finish!(builder
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|e| e.to_string())?),
+            (true, true) => {
+                let c = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale());
+                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+            }
+            (true, false) => {
+                let c = builder.build_cartesian_2d((x0..x1).log_scale(), linear(y0, y1));
+                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+            }
+            (false, true) => {
+                let c = builder.build_cartesian_2d(linear(x0, x1), (y0..y1).log_scale());
+                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+            }
+            (false, false) => {
+                let c = builder.build_cartesian_2d(linear(x0, x1), linear(y0, y1));
+                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+            }
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| err(&e))?;
     }
-    put_markers(&svg, &markers)
+    put_markers(&fig.name, &svg, &markers)
 }
-
 /// Tick labels on log axes, decades only: `0.01`, `1`, `100`, `1e4` (the minor grid lines
 /// stay unlabelled).
 fn tick(v: f64) -> String {
@@ -382,37 +289,24 @@ fn linear_tick(v: f64, span: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-/// Renders SVG text to PNG bytes with the bundled font.
-pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
+/// Renders SVG text (of figure `name`) to PNG bytes with the bundled font.
+pub fn svg_to_png(svg: &str, name: &str) -> Result<Vec<u8>, PlotError> {
+    let fail = |message: String| PlotError::Render {
+        figure: name.to_string(),
+        message,
+    };
     use resvg::{tiny_skia, usvg};
     let mut opt = usvg::Options::default();
     opt.fontdb_mut().load_font_data(FONT.to_vec());
     opt.fontdb_mut().set_sans_serif_family("DejaVu Sans");
-    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| e.to_string())?;
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| fail(e.to_string()))?;
     let size = tree.size().to_int_size();
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
-        .ok_or_else(|| "empty figure".to_string())?;
+        .ok_or_else(|| fail("empty figure".into()))?;
     resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
-    pixmap.encode_png().map_err(|e| e.to_string())
-}
-
-/// Writes each figure as `NAME.svg` and `NAME.png` into `dir` (created if needed), each
-/// file written to a temporary name and renamed. Returns the paths written.
-pub fn write_figures(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut written = Vec::new();
-    for fig in figures {
-        let svg = draw_svg(fig)?;
-        let png = svg_to_png(&svg)?;
-        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
-            let path = dir.join(format!("{}.{ext}", fig.name));
-            crate::io::write_atomic(&path, bytes)?;
-            written.push(path);
-        }
-    }
-    Ok(written)
+    pixmap.encode_png().map_err(|e| fail(e.to_string()))
 }
 
 #[cfg(test)]
@@ -445,6 +339,8 @@ mod tests {
         }
     }
 
+    use crate::palette::{GREEN, ORANGE};
+
     #[test]
     fn scatter_markers_are_batched_paths_that_render_as_dots() {
         let svg = draw_svg(&scatter(5000)).unwrap();
@@ -461,7 +357,7 @@ mod tests {
             .split(' ')
             .map(|v| v.parse().unwrap())
             .collect();
-        let png = svg_to_png(&svg).unwrap();
+        let png = svg_to_png(&svg, "scatter").unwrap();
         let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).unwrap();
         let c = pixmap.pixel(xy[0], xy[1]).unwrap();
         assert_eq!((c.red(), c.green(), c.blue()), (GREEN.0, GREEN.1, GREEN.2));

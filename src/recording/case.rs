@@ -1,33 +1,25 @@
 //! One recorded case: force and position series, joint angles, the 3D scene over time,
 //! and its parameters, metrics and verdict as a text document.
 
-use super::{scene, CaseLabel, SIM_TIME};
-use crate::run::{short, CaseResult, CaseTrace, Prepared, PARAM_NAMES};
+use super::{color, scene, CaseLabel, SIM_TIME};
+use crate::palette::{Rgb, BLUE, GREEN, GREY, ORANGE, RED, SERIES};
+use crate::run::{short, Case, CaseParams, CaseResult, CaseTrace, Plan, TraceRow};
+use crate::sim::ContactBodySpec;
 use nalgebra::Vector3;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
-
-/// Colours of the series (matplotlib's first four, as in the SVG plots).
-pub const BLUE: [u8; 3] = [31, 119, 180];
-/// Second series colour.
-pub const ORANGE: [u8; 3] = [255, 127, 14];
-/// Third series colour.
-pub const GREEN: [u8; 3] = [44, 160, 44];
-/// Fourth series colour.
-pub const RED: [u8; 3] = [214, 39, 40];
-const GREY: [u8; 3] = [127, 127, 127];
 
 /// Logs the static style of a scalar series: its name (with unit) and colour.
 pub fn series_style(
     rec: &RecordingStream,
     path: &str,
     name: &str,
-    color: [u8; 3],
+    rgb: Rgb,
 ) -> RecordingStreamResult<()> {
     rec.log_static(
         path,
         &rerun::SeriesLines::new()
             .with_names([name])
-            .with_colors([rerun::Color::from_rgb(color[0], color[1], color[2])]),
+            .with_colors([color(rgb)]),
     )
 }
 
@@ -50,17 +42,17 @@ fn f32x3(v: &Vector3<f64>) -> [f32; 3] {
 }
 
 /// The case's parameters, metrics, theory and verdict, as markdown.
-fn info_markdown(p: &Prepared, label: &CaseLabel, r: &CaseResult) -> String {
+fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
     use std::fmt::Write;
     let mut md = String::new();
     let verdict = if r.passed() { "PASS" } else { "FAIL" };
     let _ = writeln!(md, "# case {label}: {verdict}\n");
-    for reason in &r.reasons {
+    for reason in &r.failures {
         let _ = writeln!(md, "- {reason}");
     }
     let _ = writeln!(md, "\n## parameters\n\n| parameter | value |\n|---|---|");
-    for (name, v) in PARAM_NAMES.iter().zip(&r.params) {
-        let _ = writeln!(md, "| {name} | {} |", short(*v));
+    for (name, v) in CaseParams::NAMES.iter().zip(r.params.values()) {
+        let _ = writeln!(md, "| {name} | {} |", short(v));
     }
     let m = &r.metrics;
     let _ = writeln!(md, "\n## metrics\n\n| metric | value |\n|---|---|");
@@ -112,10 +104,146 @@ fn info_markdown(p: &Prepared, label: &CaseLabel, r: &CaseResult) -> String {
     md
 }
 
-/// Logs case `label`: static style, scene and text, then the decimated trace as columns.
+/// The rows of a trace that are recorded, and their time column.
+struct Samples<'a> {
+    rows: Vec<usize>,
+    times: TimeColumn,
+    trace: &'a CaseTrace,
+}
+
+impl Samples<'_> {
+    fn column(&self, f: impl Fn(&TraceRow) -> f64) -> Vec<f64> {
+        self.rows.iter().map(|&i| f(&self.trace.rows[i])).collect()
+    }
+}
+
+/// The force and position series, and each joint's angle.
+fn log_series(
+    rec: &RecordingStream,
+    base: &str,
+    p: &Plan,
+    x0: f64,
+    s: &Samples,
+) -> RecordingStreamResult<()> {
+    for (name, unit, color, values) in [
+        ("force/f_s", "N", BLUE, s.column(|r| r.f_s)),
+        ("force/f_sensed", "N", GREY, s.column(|r| r.f_sensed)),
+        ("force/f_d", "N", ORANGE, s.column(|r| r.f_d)),
+        ("force/error", "N", RED, s.column(|r| r.f_d - r.f_s)),
+        ("position/x", "m", BLUE, s.column(|r| r.x)),
+        ("position/x_d", "m", ORANGE, s.column(|r| r.x_d)),
+        ("position/x_0", "m", GREEN, s.column(|_| x0)),
+        ("position/deflection", "m", GREY, s.column(|r| r.deflection)),
+    ] {
+        let path = format!("{base}/{name}");
+        let short_name = name.rsplit('/').next().unwrap_or(name);
+        series_style(rec, &path, &format!("{short_name} ({unit})"), color)?;
+        send_series(rec, &path, &s.times, values)?;
+    }
+    let arm = &p.loaded.arm;
+    let dof = arm.dof();
+    for (j, joint) in arm.joints.iter().enumerate() {
+        let path = format!("{base}/joints/{}", joint.name);
+        let unit = match joint.kind {
+            crate::model::JointKind::Revolute => "rad",
+            crate::model::JointKind::Prismatic => "m",
+        };
+        let color = SERIES[j % SERIES.len()];
+        series_style(rec, &path, &format!("{} ({unit})", joint.name), color)?;
+        let angles = s.rows.iter().map(|&i| s.trace.joints[i * dof + j]);
+        send_series(rec, &path, &s.times, angles)?;
+    }
+    Ok(())
+}
+
+/// The links and the contact body over time.
+fn log_motion(
+    rec: &RecordingStream,
+    base: &str,
+    p: &Plan,
+    body: &ContactBodySpec,
+    s: &Samples,
+) -> RecordingStreamResult<()> {
+    let arm = &p.loaded.arm;
+    let dof = arm.dof();
+    let frames: Vec<_> = s
+        .rows
+        .iter()
+        .map(|&i| arm.frames(&s.trace.joints[i * dof..(i + 1) * dof]))
+        .collect();
+    for (b, joint) in arm.joints.iter().enumerate() {
+        let poses = frames.iter().map(|f| f.world_from_body[b]);
+        let path = format!("{base}/world/arm/{}", joint.child_link);
+        scene::send_poses(rec, &path, &s.times, poses)?;
+    }
+    // the contact body along its axis
+    let outward = Vector3::from(body.normal).normalize();
+    let rest = Vector3::from(body.surface_point) - outward * body.half_extents[2];
+    rec.send_columns(
+        format!("{base}/world/body"),
+        [s.times.clone()],
+        rerun::Transform3D::update_fields()
+            .with_many_translation(
+                s.column(|r| r.deflection)
+                    .into_iter()
+                    .map(|d| f32x3(&(rest - outward * d))),
+            )
+            .columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+/// The contact point and force while in contact: the force the tool applies, an arrow
+/// ending at the contact, `force_scale` metres per newton.
+fn log_contact(
+    rec: &RecordingStream,
+    base: &str,
+    body: &ContactBodySpec,
+    s: &Samples,
+    force_scale: f64,
+) -> RecordingStreamResult<()> {
+    let r = &s.trace.rows;
+    let outward = Vector3::from(body.normal).normalize();
+    let lengths: Vec<usize> = s
+        .rows
+        .iter()
+        .map(|&i| usize::from(r[i].contact_point.is_some()))
+        .collect();
+    let touching: Vec<(&TraceRow, Vector3<f64>)> = s
+        .rows
+        .iter()
+        .filter_map(|&i| Some((&r[i], Vector3::from(r[i].contact_point?))))
+        .collect();
+    let arrows: Vec<(Vector3<f64>, Vector3<f64>)> = touching
+        .iter()
+        .map(|(row, c)| {
+            let v = -outward * (row.f_s * force_scale);
+            (c - v, v)
+        })
+        .collect();
+    rec.send_columns(
+        format!("{base}/world/contact"),
+        [s.times.clone()],
+        rerun::Points3D::update_fields()
+            .with_positions(touching.iter().map(|(_, c)| f32x3(c)))
+            .columns(lengths.iter().copied())?,
+    )?;
+    rec.send_columns(
+        format!("{base}/world/contact_force"),
+        [s.times.clone()],
+        rerun::Arrows3D::update_fields()
+            .with_origins(arrows.iter().map(|(o, _)| f32x3(o)))
+            .with_vectors(arrows.iter().map(|(_, v)| f32x3(v)))
+            .with_labels(touching.iter().map(|(row, _)| format!("{:.2} N", row.f_s)))
+            .columns(lengths.iter().copied())?,
+    )?;
+    Ok(())
+}
+
+/// Logs case `label`: its text, then the decimated trace as columns with the 3D scene.
 pub fn log_case(
     rec: &RecordingStream,
-    p: &Prepared,
+    p: &Plan,
     label: &CaseLabel,
     result: &CaseResult,
     trace: Option<&CaseTrace>,
@@ -128,105 +256,13 @@ pub fn log_case(
         &rerun::TextDocument::from_markdown(info_markdown(p, label, result)),
     )?;
     let Some(trace) = trace else { return Ok(()) };
-    let arm = &p.loaded.arm;
-    let dof = arm.dof();
     let rows: Vec<usize> = (0..trace.rows.len()).step_by(decimate).collect();
     let times = TimeColumn::new_duration_secs(SIM_TIME, rows.iter().map(|&i| trace.rows[i].t));
-    let col = |f: &dyn Fn(usize) -> f64| rows.iter().map(|&i| f(i)).collect::<Vec<f64>>();
-    let r = &trace.rows;
-    let x0 = p.loaded.scenario.environment.surface.gap.0 - result.params[4];
-    for (name, unit, color, values) in [
-        ("force/f_s", "N", BLUE, col(&|i| r[i].f_s)),
-        ("force/f_sensed", "N", GREY, col(&|i| r[i].f_sensed)),
-        ("force/f_d", "N", ORANGE, col(&|i| r[i].f_d)),
-        ("force/error", "N", RED, col(&|i| r[i].f_d - r[i].f_s)),
-        ("position/x", "m", BLUE, col(&|i| r[i].x)),
-        ("position/x_d", "m", ORANGE, col(&|i| r[i].x_d)),
-        ("position/x_0", "m", GREEN, col(&|_| x0)),
-        ("position/deflection", "m", GREY, col(&|i| r[i].deflection)),
-    ] {
-        let path = format!("{base}/{name}");
-        let short_name = name.rsplit('/').next().unwrap_or(name);
-        series_style(rec, &path, &format!("{short_name} ({unit})"), color)?;
-        send_series(rec, &path, &times, values)?;
-    }
-    for (j, joint) in arm.joints.iter().enumerate() {
-        let path = format!("{base}/joints/{}", joint.name);
-        let unit = match joint.kind {
-            crate::model::JointKind::Revolute => "rad",
-            crate::model::JointKind::Prismatic => "m",
-        };
-        let color = [BLUE, ORANGE, GREEN, RED, GREY][j % 5];
-        series_style(rec, &path, &format!("{} ({unit})", joint.name), color)?;
-        send_series(rec, &path, &times, col(&|i| trace.joints[i * dof + j]))?;
-    }
-    scene::log_static(rec, &base, p, result)?;
-    // links over time
-    let frames: Vec<_> = rows
-        .iter()
-        .map(|&i| arm.frames(&trace.joints[i * dof..(i + 1) * dof]))
-        .collect();
-    for (b, joint) in arm.joints.iter().enumerate() {
-        let poses = frames.iter().map(|f| f.world_from_body[b]);
-        scene::send_poses(
-            rec,
-            &format!("{base}/world/arm/{}", joint.child_link),
-            &times,
-            poses,
-        )?;
-    }
-    // the contact body along its axis
-    let body = p.contact_body(&result.params);
-    let outward = Vector3::from(body.normal).normalize();
-    let rest = Vector3::from(body.surface_point) - outward * body.half_extents[2];
-    rec.send_columns(
-        format!("{base}/world/body"),
-        [times.clone()],
-        rerun::Transform3D::update_fields()
-            .with_many_translation(
-                rows.iter()
-                    .map(|&i| f32x3(&(rest - outward * r[i].deflection))),
-            )
-            .columns_of_unit_batches()?,
-    )?;
-    // contact point and force: the force the tool applies, an arrow ending at the contact
-    let lengths: Vec<usize> = rows
-        .iter()
-        .map(|&i| usize::from(r[i].contact_point.is_some()))
-        .collect();
-    let touching: Vec<usize> = rows
-        .iter()
-        .copied()
-        .filter(|&i| r[i].contact_point.is_some())
-        .collect();
-    let points: Vec<[f32; 3]> = touching
-        .iter()
-        .filter_map(|&i| r[i].contact_point)
-        .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32])
-        .collect();
-    let arrows: Vec<(Vector3<f64>, Vector3<f64>)> = touching
-        .iter()
-        .filter_map(|&i| {
-            let c = Vector3::from(r[i].contact_point?);
-            let v = -outward * (r[i].f_s * force_scale);
-            Some((c - v, v))
-        })
-        .collect();
-    rec.send_columns(
-        format!("{base}/world/contact"),
-        [times.clone()],
-        rerun::Points3D::update_fields()
-            .with_positions(points)
-            .columns(lengths.iter().copied())?,
-    )?;
-    rec.send_columns(
-        format!("{base}/world/contact_force"),
-        [times],
-        rerun::Arrows3D::update_fields()
-            .with_origins(arrows.iter().map(|(o, _)| f32x3(o)))
-            .with_vectors(arrows.iter().map(|(_, v)| f32x3(v)))
-            .with_labels(touching.iter().map(|&i| format!("{:.2} N", r[i].f_s)))
-            .columns(lengths.iter().copied())?,
-    )?;
-    Ok(())
+    let samples = Samples { rows, times, trace };
+    let x0 = p.loaded.scenario.environment.surface.gap.0 - result.params.surface_offset;
+    let body = Case::with_params(p, result.index, result.params).contact_body();
+    log_series(rec, &base, p, x0, &samples)?;
+    scene::log_static(rec, &base, &p.loaded.arm, &body)?;
+    log_motion(rec, &base, p, &body, &samples)?;
+    log_contact(rec, &base, &body, &samples, force_scale)
 }

@@ -7,7 +7,12 @@ mod case;
 mod scene;
 mod summary;
 
-use crate::run::{CaseResult, Prepared, Watch};
+use crate::io::WriteError;
+use crate::palette::Rgb;
+use crate::run::{
+    run_case, thread_pool, worst_first, CaseObserver, CaseResult, CaseTrace, ObserverError, Plan,
+    RunError, Watch,
+};
 use crate::scenario::RecordCases;
 use rayon::prelude::*;
 use rerun::RecordingStream;
@@ -15,6 +20,36 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
+
+/// Why a recording cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    /// The selection names a case the run does not have.
+    #[error("record: case {index} does not exist (the run has cases 0 to {last})")]
+    UnknownCase {
+        /// The case named.
+        index: usize,
+        /// The run's last case.
+        last: usize,
+    },
+    /// The recording stream failed.
+    #[error("recording: {0}")]
+    Stream(#[from] rerun::RecordingStreamError),
+    /// The recording could not be flushed to its sinks.
+    #[error("recording: {0}")]
+    Flush(#[from] rerun::sink::SinkFlushError),
+    /// The `.rrd` file or its folder could not be written.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// The worst cases could not be run again.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// A palette colour as rerun's.
+fn color(c: Rgb) -> rerun::Color {
+    rerun::Color::from_rgb(c.0, c.1, c.2)
+}
 
 /// The rerun version whose `.rrd` format this build writes.
 pub const RERUN_VERSION: &str = env!("TESTBENCH_RERUN_VERSION");
@@ -58,8 +93,17 @@ struct Inner {
     partial: PathBuf,
     file: PathBuf,
     recorded: Mutex<BTreeSet<CaseLabel>>,
+    /// What went wrong without stopping the run, for the caller to report.
+    warnings: Mutex<Vec<String>>,
     /// Arrow length per newton of contact force, m/N.
     force_scale: f64,
+}
+
+impl Drop for Inner {
+    /// A recording that was not finished (the run failed) leaves no partial file.
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.partial);
+    }
 }
 
 /// A run's recording; cheap to clone and shared by the worker threads.
@@ -69,61 +113,81 @@ pub struct Recorder(Arc<Inner>);
 /// The default viewer address (`rerun` started without arguments listens there).
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 
-/// Whether something accepts connections at the host and port of a
+/// Why streaming to a viewer cannot start.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct Unreachable(String);
+
+/// The viewer's address, when something accepts connections at the host and port of a
 /// `rerun+http://host:port/proxy` URL.
-fn viewer_listening(url: &str) -> Result<(), String> {
+fn viewer_at(url: &str) -> Result<rerun::external::re_uri::ProxyUri, Unreachable> {
     use std::net::ToSocketAddrs;
-    let rest = url
-        .split_once("://")
-        .map(|(_, r)| r)
-        .ok_or_else(|| format!("'{url}' is not a URL like {}", rerun::DEFAULT_CONNECT_URL))?;
+    let rest = url.split_once("://").map(|(_, r)| r).ok_or_else(|| {
+        Unreachable(format!(
+            "'{url}' is not a URL like {}",
+            rerun::DEFAULT_CONNECT_URL
+        ))
+    })?;
     let host_port = rest.split('/').next().unwrap_or(rest);
     let addrs: Vec<_> = host_port
         .to_socket_addrs()
-        .map_err(|e| format!("{host_port}: {e}"))?
+        .map_err(|e| Unreachable(format!("{host_port}: {e}")))?
         .collect();
-    for a in &addrs {
-        if std::net::TcpStream::connect_timeout(a, Duration::from_millis(500)).is_ok() {
-            return Ok(());
-        }
+    let answers = addrs
+        .iter()
+        .any(|a| std::net::TcpStream::connect_timeout(a, Duration::from_millis(500)).is_ok());
+    if !answers {
+        return Err(Unreachable(format!("no viewer answers at {host_port}")));
     }
-    Err(format!("no viewer answers at {host_port}"))
+    url.parse().map_err(|e| Unreachable(format!("{url}: {e}")))
+}
+
+/// The recording of a run of `p`: application `testbench_<scenario>`, and a recording id
+/// of the scenario's content hash, seed and number of cases.
+fn stream_builder(p: &Plan) -> rerun::RecordingStreamBuilder {
+    let s = &p.loaded.scenario;
+    let app = format!("testbench_{}", s.name);
+    let id = format!(
+        "{}-{}-seed{}-n{}",
+        s.name,
+        crate::run::output::content_hash(&p.loaded.text),
+        s.monte_carlo.seed,
+        p.cases
+    );
+    rerun::RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(app))
+        .recording_id(id)
+        .recording_name(format!(
+            "{} (seed {}, {} cases)",
+            s.name, s.monte_carlo.seed, p.cases
+        ))
 }
 
 impl Recorder {
     /// Opens the recording of a run of `p`, or `None` when `cases` is `None`. The
     /// application id is `testbench_<scenario>`; the recording id adds the scenario's
     /// content hash, seed and number of cases, so runs of different scenarios or settings
-    /// open side by side in one viewer. Streaming that cannot start is reported once on
-    /// stderr and the run records to the file alone.
+    /// open side by side in one viewer. Streaming that cannot start is a warning
+    /// ([`Recorder::take_warnings`]) and the run records to the file alone.
     pub fn open(
-        p: &Prepared,
+        p: &Plan,
         cases: &RecordCases,
         decimate: Option<usize>,
         target: &RecordTarget,
-    ) -> Result<Option<Self>, String> {
+    ) -> Result<Option<Self>, RecordingError> {
         if *cases == RecordCases::None {
             return Ok(None);
         }
         let s = &p.loaded.scenario;
         if let RecordCases::Cases(list) = cases {
-            if let Some(i) = list.iter().find(|&&i| i >= p.cases) {
-                return Err(format!(
-                    "record: case {i} does not exist (the run has cases 0 to {})",
-                    p.cases - 1
-                ));
+            if let Some(&index) = list.iter().find(|&&i| i >= p.cases) {
+                return Err(RecordingError::UnknownCase {
+                    index,
+                    last: p.cases - 1,
+                });
             }
         }
-        let app = format!("testbench_{}", s.name);
-        let id = format!(
-            "{}-{}-seed{}-n{}",
-            s.name,
-            crate::run::content_hash(&p.loaded.text),
-            s.monte_carlo.seed,
-            p.cases
-        );
         if let Some(dir) = target.file.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            crate::io::create_dir(dir)?;
         }
         let partial = target.file.with_extension("rrd.partial");
         // the footer's chunk manifest grows with every chunk written: a recording of every
@@ -132,33 +196,25 @@ impl Recorder {
             write_footer: *cases != RecordCases::All,
         };
         let file_sink = rerun::sink::FileSink::with_options(&partial, options)
-            .map_err(|e| format!("{}: {e}", partial.display()))?;
-        let builder = rerun::RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(app))
-            .recording_id(id)
-            .recording_name(format!(
-                "{} (seed {}, {} cases)",
-                s.name, s.monte_carlo.seed, p.cases
-            ));
-        let grpc = match &target.connect {
-            None => None,
-            Some(url) => {
-                match viewer_listening(url).and_then(|()| {
-                    url.parse::<rerun::external::re_uri::ProxyUri>()
-                        .map_err(|e| format!("{url}: {e}"))
-                }) {
-                    Ok(uri) => Some(rerun::sink::GrpcSink::new(uri)),
-                    Err(e) => {
-                        eprintln!("streaming to the viewer not possible ({e}): recording to the file only");
-                        None
-                    }
+            .map_err(|e| WriteError::at(&partial, std::io::Error::other(e)))?;
+        let builder = stream_builder(p);
+        let mut warnings = Vec::new();
+        let grpc = target
+            .connect
+            .as_deref()
+            .and_then(|url| match viewer_at(url) {
+                Ok(uri) => Some(rerun::sink::GrpcSink::new(uri)),
+                Err(e) => {
+                    warnings.push(format!(
+                        "streaming to the viewer not possible ({e}): recording to the file only"
+                    ));
+                    None
                 }
-            }
-        };
+            });
         let rec = match grpc {
             Some(g) => builder.set_sinks((file_sink, g)),
             None => builder.set_sinks((file_sink,)),
-        }
-        .map_err(|e| format!("recording: {e}"))?;
+        }?;
         let (streamed, stream_all) = match cases {
             RecordCases::All => (BTreeSet::new(), true),
             RecordCases::Cases(list) => (list.iter().copied().collect(), false),
@@ -174,10 +230,21 @@ impl Recorder {
             partial,
             file: target.file.clone(),
             recorded: Mutex::new(BTreeSet::new()),
+            warnings: Mutex::new(warnings),
             force_scale: 0.1 / peak_force,
         }));
-        summary::log_design(&recorder.0.rec, p).map_err(|e| format!("recording: {e}"))?;
+        summary::log_design(&recorder.0.rec, p)?;
         Ok(Some(recorder))
+    }
+
+    /// The warnings so far (a viewer that could not be reached, a case that could not be
+    /// logged), each once.
+    pub fn take_warnings(&self) -> Vec<String> {
+        self.0
+            .warnings
+            .lock()
+            .map(|mut w| std::mem::take(&mut *w))
+            .unwrap_or_default()
     }
 
     /// Whether case `index` is recorded while the run goes on.
@@ -185,14 +252,14 @@ impl Recorder {
         self.0.stream_all || self.0.streamed.contains(&index)
     }
 
-    /// Logs one case: its traces, its 3D scene and its verdict. A failure to log is
-    /// reported on stderr and does not stop the run.
+    /// Logs one case: its traces, its 3D scene and its verdict. A failure to log is a
+    /// warning and does not stop the run.
     pub fn log_case(
         &self,
-        p: &Prepared,
+        p: &Plan,
         label: &CaseLabel,
         result: &CaseResult,
-        trace: Option<&crate::run::CaseTrace>,
+        trace: Option<&CaseTrace>,
     ) {
         let inner = &self.0;
         let logged = case::log_case(
@@ -210,67 +277,113 @@ impl Recorder {
                     r.insert(label.clone());
                 }
             }
-            Err(e) => eprintln!("recording case {label}: {e}"),
+            Err(e) => {
+                if let Ok(mut w) = inner.warnings.lock() {
+                    w.push(format!("recording case {label}: {e}"));
+                }
+            }
         }
     }
 
-    /// After the run: records the `Worst(n)` cases and the nominal case (simulated again:
-    /// a case depends on `(seed, index)` alone), the per-case metrics and the default
-    /// view, then completes the file. Returns its path.
+    /// Records the `Worst(n)` cases and the nominal case, simulated again (a case
+    /// depends on `(seed, index)` alone).
+    fn record_worst(
+        &self,
+        p: &Plan,
+        results: &[CaseResult],
+        n: usize,
+        threads: Option<usize>,
+        stop: Option<Arc<std::sync::atomic::AtomicBool>>,
+    ) -> Result<(), RunError> {
+        let mut labels: Vec<CaseLabel> = worst(results, n)
+            .into_iter()
+            .map(CaseLabel::Index)
+            .collect();
+        labels.push(CaseLabel::Nominal);
+        let watch = Watch {
+            stop,
+            ..Watch::default()
+        };
+        thread_pool(threads)?.install(|| {
+            labels.par_iter().for_each(|label| {
+                let (index, params) = match label {
+                    CaseLabel::Index(i) => (*i, p.case_params(*i)),
+                    CaseLabel::Nominal => (usize::MAX, p.nominal_params()),
+                };
+                if let Some((result, trace)) = run_case(p, index, params, true, &watch) {
+                    self.log_case(p, label, &result, trace.as_ref());
+                }
+            })
+        });
+        Ok(())
+    }
+
+    /// After the run: records the `Worst(n)` cases and the nominal case, the per-case
+    /// metrics and the default view, then completes the file. Returns its path and the
+    /// warnings not yet taken.
     pub fn finish(
         self,
-        p: &Prepared,
+        p: &Plan,
         results: &[CaseResult],
         threads: Option<usize>,
         stop: Option<Arc<std::sync::atomic::AtomicBool>>,
-    ) -> Result<PathBuf, String> {
+    ) -> Result<(PathBuf, Vec<String>), RecordingError> {
         if let RecordCases::Worst(n) = self.0.cases {
-            let mut labels: Vec<CaseLabel> = worst(results, n)
-                .into_iter()
-                .map(CaseLabel::Index)
-                .collect();
-            labels.push(CaseLabel::Nominal);
-            let pool = crate::run::thread_pool(threads)?;
-            let watch = Watch {
-                stop,
-                ..Watch::default()
-            };
-            pool.install(|| {
-                labels.par_iter().for_each(|label| {
-                    let (index, params) = match label {
-                        CaseLabel::Index(i) => (*i, p.case_params(*i)),
-                        CaseLabel::Nominal => (usize::MAX, p.nominal_params()),
-                    };
-                    if let Some((result, trace)) = p.run_params(index, params, true, &watch) {
-                        self.log_case(p, label, &result, trace.as_ref());
-                    }
-                })
-            });
+            self.record_worst(p, results, n, threads, stop)?;
         }
         let inner = &self.0;
-        summary::log_metrics(&inner.rec, results).map_err(|e| format!("recording: {e}"))?;
+        summary::log_metrics(&inner.rec, results)?;
         let recorded: Vec<CaseLabel> = inner
             .recorded
             .lock()
             .map(|r| r.iter().cloned().collect())
             .unwrap_or_default();
         let first = worst(results, 1).first().copied().map(CaseLabel::Index);
-        blueprint::send(&inner.rec, &recorded, first.as_ref())
-            .map_err(|e| format!("recording: {e}"))?;
-        inner
-            .rec
-            .flush_with_timeout(Duration::from_secs(30))
-            .map_err(|e| format!("recording: {e}"))?;
+        blueprint::send(&inner.rec, &recorded, first.as_ref())?;
+        inner.rec.flush_with_timeout(Duration::from_secs(30))?;
         inner.rec.disconnect();
-        std::fs::rename(&inner.partial, &inner.file)
-            .map_err(|e| format!("{}: {e}", inner.file.display()))?;
-        Ok(inner.file.clone())
+        std::fs::rename(&inner.partial, &inner.file).map_err(|e| WriteError::at(&inner.file, e))?;
+        Ok((inner.file.clone(), self.take_warnings()))
+    }
+}
+
+impl Recorder {
+    /// The observer that records the cases this recording streams as they finish.
+    pub fn observer<'a>(&'a self, plan: &'a Plan) -> CaseStream<'a> {
+        CaseStream {
+            recorder: self,
+            plan,
+        }
+    }
+}
+
+/// Records the streamed cases of a run as they finish ([`Recorder::observer`]).
+pub struct CaseStream<'a> {
+    recorder: &'a Recorder,
+    plan: &'a Plan,
+}
+
+impl CaseObserver for CaseStream<'_> {
+    fn wants_trace(&self, index: usize) -> bool {
+        self.recorder.streams(index)
+    }
+
+    fn case_finished(
+        &self,
+        result: &CaseResult,
+        trace: Option<&CaseTrace>,
+    ) -> Result<(), ObserverError> {
+        if self.recorder.streams(result.index) {
+            let label = CaseLabel::Index(result.index);
+            self.recorder.log_case(self.plan, &label, result, trace);
+        }
+        Ok(())
     }
 }
 
 /// The indices of the `n` worst cases ([`crate::run::worst_first`]).
 fn worst(results: &[CaseResult], n: usize) -> Vec<usize> {
-    crate::run::worst_first(results)
+    worst_first(results)
         .into_iter()
         .take(n)
         .map(|r| r.index)
@@ -284,19 +397,17 @@ pub fn record_design(
     loop_: &crate::robust::Sensitivities,
     w1: &crate::lti::Tf,
     w2: &crate::lti::Tf,
-) -> Result<(), String> {
+) -> Result<(), RecordingError> {
     let partial = file.with_extension("rrd.partial");
     let rec = rerun::RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!(
         "testbench_design_{name}"
     )))
     .recording_id(format!("design-{name}"))
-    .save(&partial)
-    .map_err(|e| format!("{}: {e}", partial.display()))?;
-    let figures = crate::plots::design_figures(loop_, w1, w2, "H(jw)");
-    summary::log_bode(&rec, &figures).map_err(|e| format!("recording: {e}"))?;
-    blueprint::send_design(&rec).map_err(|e| format!("recording: {e}"))?;
-    rec.flush_with_timeout(Duration::from_secs(30))
-        .map_err(|e| format!("recording: {e}"))?;
+    .save(&partial)?;
+    let figures = crate::plot::design_figures(loop_, Some((w1, w2)), "H(jw)");
+    summary::log_bode(&rec, &figures)?;
+    blueprint::send_design(&rec)?;
+    rec.flush_with_timeout(Duration::from_secs(30))?;
     rec.disconnect();
-    std::fs::rename(&partial, file).map_err(|e| format!("{}: {e}", file.display()))
+    std::fs::rename(&partial, file).map_err(|e| WriteError::at(file, e).into())
 }

@@ -1,18 +1,12 @@
 //! The 3D scene of a case: the arm's collision shapes under their link frames, the contact
 //! body with its spring axis, and the style of the contact point and force arrow.
 
-use super::case::{GREEN, RED};
-use crate::model::{PlacedShape, Shape};
-use crate::run::{CaseResult, Prepared};
+use super::color;
+use crate::model::{Arm, PlacedShape, Shape};
+use crate::palette::{Rgb, BODY, GREEN, LINK, RED};
+use crate::sim::ContactBodySpec;
 use nalgebra::{Isometry3, Vector3};
-use rerun::{Color, RecordingStream, RecordingStreamResult, TimeColumn};
-
-const LINK: [u8; 3] = [160, 170, 185];
-const BODY: [u8; 3] = [205, 170, 110];
-
-fn color(c: [u8; 3]) -> Color {
-    Color::from_rgb(c[0], c[1], c[2])
-}
+use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
 fn quaternion(iso: &Isometry3<f64>) -> rerun::Quaternion {
     let q = iso.rotation.quaternion();
@@ -83,14 +77,8 @@ fn log_shape(rec: &RecordingStream, path: &str, s: &PlacedShape) -> RecordingStr
     }
 }
 
-/// Logs the static part of case `base`'s scene.
-pub fn log_static(
-    rec: &RecordingStream,
-    base: &str,
-    p: &Prepared,
-    result: &CaseResult,
-) -> RecordingStreamResult<()> {
-    let arm = &p.loaded.arm;
+/// Logs the arm's collision shapes under their link frames.
+fn log_arm(rec: &RecordingStream, base: &str, arm: &Arm) -> RecordingStreamResult<()> {
     rec.log_static(
         format!("{base}/world"),
         &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
@@ -111,7 +99,18 @@ pub fn log_static(
             )?;
         }
     }
-    let body = p.contact_body(&result.params);
+    Ok(())
+}
+
+/// Logs the static part of case `base`'s scene: the arm, the contact body `body` with its
+/// spring axis, and the style of the contact point and force arrow.
+pub fn log_static(
+    rec: &RecordingStream,
+    base: &str,
+    arm: &Arm,
+    body: &ContactBodySpec,
+) -> RecordingStreamResult<()> {
+    log_arm(rec, base, arm)?;
     let outward = Vector3::from(body.normal).normalize();
     let rotation = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &outward)
         .unwrap_or_else(|| {
@@ -137,7 +136,7 @@ pub fn log_static(
     rec.log_static(
         format!("{base}/world/spring"),
         &rerun::LineStrips3D::new([[f(under), f(anchor)]])
-            .with_colors([color([90, 90, 90])])
+            .with_colors([color(Rgb(90, 90, 90))])
             .with_radii([0.002_f32]),
     )?;
     rec.log_static(

@@ -1,9 +1,11 @@
 //! Summary entities: the design's frequency responses on a `log10_omega` timeline, and
 //! the per-case metrics against stiffness and against the case index.
 
-use super::case::{send_series, series_style, BLUE, GREEN, ORANGE, RED};
-use crate::plots::Figure;
-use crate::run::{CaseResult, Prepared};
+use super::case::{send_series, series_style};
+use super::color;
+use crate::palette::{GREEN, RED, SERIES};
+use crate::plot::Figure;
+use crate::run::{CaseResult, Plan};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
 /// The frequency timeline: one second of "duration" is one decade, `log10(omega)` with
@@ -28,7 +30,6 @@ fn entity_name(label: &str) -> String {
 /// Logs the curves of frequency figures under `design/<figure>/<curve>`; magnitudes
 /// (figures with a log y axis) in dB.
 pub fn log_bode(rec: &RecordingStream, figures: &[Figure]) -> RecordingStreamResult<()> {
-    let colors = [BLUE, ORANGE, GREEN, RED];
     for fig in figures.iter().filter(|f| f.log_x) {
         for (k, c) in fig.curves.iter().enumerate() {
             let points: Vec<(f64, f64)> = c
@@ -49,7 +50,7 @@ pub fn log_bode(rec: &RecordingStream, figures: &[Figure]) -> RecordingStreamRes
                     points.iter().map(|p| p.1).collect(),
                 )
             };
-            series_style(rec, &path, &name, colors[k % colors.len()])?;
+            series_style(rec, &path, &name, SERIES[k % 4])?;
             let times =
                 TimeColumn::new_duration_secs(LOG10_OMEGA, points.iter().map(|p| p.0.log10()));
             send_series(rec, &path, &times, values)?;
@@ -58,30 +59,12 @@ pub fn log_bode(rec: &RecordingStream, figures: &[Figure]) -> RecordingStreamRes
     Ok(())
 }
 
-/// Logs the scenario's design: `|S_ff|`, `|T_ff|`, `1/|W1|`, `1/|W2|`, `|H|` and the
-/// phase of `H` in the nominal loop.
-pub fn log_design(rec: &RecordingStream, p: &Prepared) -> RecordingStreamResult<()> {
+/// Logs the plan's design: `|S_ff|`, `|T_ff|`, `|H|` and the phase of `H` in the nominal
+/// loop, with `1/|W1|` and `1/|W2|` when the compensator was synthesised.
+pub fn log_design(rec: &RecordingStream, p: &Plan) -> RecordingStreamResult<()> {
     let loop_ = crate::robust::Sensitivities::new(&p.nominal.tf(), &p.target.tf(), &p.compensator);
-    let (w1, w2) = match &p.loaded.scenario.controller.compensator {
-        crate::scenario::CompensatorSpec::Synthesize { w1, w2, .. } => {
-            (crate::lti::parse_tf(w1).ok(), crate::lti::parse_tf(w2).ok())
-        }
-        _ => (None, None),
-    };
-    // without weights, plot a flat 0 dB line in their place
-    let one = crate::lti::Tf::constant(1.0);
-    let mut figures = crate::plots::design_figures(
-        &loop_,
-        w1.as_ref().unwrap_or(&one),
-        w2.as_ref().unwrap_or(&one),
-        "H(jw)",
-    );
-    if w1.is_none() {
-        for f in &mut figures {
-            f.curves.retain(|c| !c.label.contains('W'));
-        }
-    }
-    log_bode(rec, &figures)
+    let weights = p.weights.as_ref().map(|(w1, w2)| (w1, w2));
+    log_bode(rec, &crate::plot::design_figures(&loop_, weights, "H(jw)"))
 }
 
 /// Logs each case's force error RMS and steady-state error against `log10(K_E)`
@@ -94,7 +77,7 @@ pub fn log_metrics(rec: &RecordingStream, results: &[CaseResult]) -> RecordingSt
         ),
         ("steady_state", |r: &CaseResult| r.metrics.steady_state),
     ] {
-        for (group, pass, color) in [("pass", true, GREEN), ("fail", false, RED)] {
+        for (group, pass, rgb) in [("pass", true, GREEN), ("fail", false, RED)] {
             let cases: Vec<&CaseResult> = results
                 .iter()
                 .filter(|r| r.passed() == pass && value(r).is_finite())
@@ -107,12 +90,12 @@ pub fn log_metrics(rec: &RecordingStream, results: &[CaseResult]) -> RecordingSt
                 path.as_str(),
                 &rerun::SeriesPoints::new()
                     .with_names([format!("{metric} (N), {group}")])
-                    .with_colors([rerun::Color::from_rgb(color[0], color[1], color[2])])
+                    .with_colors([color(rgb)])
                     .with_marker_sizes([3.0]),
             )?;
             let stiffness = TimeColumn::new_duration_secs(
                 LOG10_STIFFNESS,
-                cases.iter().map(|r| r.params[0].log10()),
+                cases.iter().map(|r| r.params.stiffness.log10()),
             );
             let index = TimeColumn::new_sequence(CASE, cases.iter().map(|r| r.index as i64));
             rec.send_columns(

@@ -250,8 +250,8 @@ pub fn analysis_text_report(a: &Analysis, inputs: &Inputs) -> String {
 pub fn envelope_text(
     stiffness: &crate::robust::envelope::Envelope,
     damping: &crate::robust::envelope::Envelope,
-    sampling: &crate::robust::envelope::Sampling,
-    ranges: ((f64, f64), (f64, f64)),
+    sampling: &crate::robust::sampled::Sampling,
+    ranges: &crate::robust::envelope::SearchRanges,
 ) -> String {
     use crate::robust::envelope::Interval;
     // an end beyond the searched range is written as the range's end with < or >
@@ -275,8 +275,8 @@ pub fn envelope_text(
         }
     );
     for (name, unit, e, r) in [
-        ("stiffness", "N/m", stiffness, ranges.0),
-        ("damping", "N s/m", damping, ranges.1),
+        ("stiffness", "N/m", stiffness, ranges.stiffness),
+        ("damping", "N s/m", damping, ranges.damping),
     ] {
         let _ = writeln!(
             out,

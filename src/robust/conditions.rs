@@ -1,4 +1,4 @@
-//! The robustness conditions of eq 13-19 (notes section 4), each a supremum over
+//! The robustness conditions of eq 13-19 (docs/math.md section 4), each a supremum over
 //! frequency with the frequency where it peaks.
 
 use super::sensitivity::Sensitivities;

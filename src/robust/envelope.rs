@@ -5,8 +5,8 @@
 
 use super::analysis::characteristic_polynomial;
 use super::plant::{Environment, TargetDynamics};
-use crate::lti::{norm, DiscreteTf, Method, Peak, Sos, Tf};
-use nalgebra::DMatrix;
+use super::sampled::{sampled_stability, Sampling};
+use crate::lti::{norm, Peak, Tf};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -60,7 +60,7 @@ pub struct LoopStability {
     pub least_damping: f64,
 }
 
-fn least_damping(poles: impl Iterator<Item = Complex64>) -> f64 {
+pub(crate) fn least_damping(poles: impl Iterator<Item = Complex64>) -> f64 {
     poles
         .map(|s| {
             if s.norm() == 0.0 {
@@ -78,123 +78,6 @@ pub fn continuous_stability(env: &Environment, g: &TargetDynamics, h: &Tf) -> Lo
     LoopStability {
         stable: poles.iter().all(|p| p.re < 0.0),
         least_damping: least_damping(poles.into_iter()),
-    }
-}
-
-/// How the controller samples the loop.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sampling {
-    /// Control period, s.
-    pub period: f64,
-    /// Discretisation of `H`.
-    pub method: Method,
-    /// One period of delay between measurement and acceleration.
-    pub delay: bool,
-}
-
-/// State-space `(A, B, C, D)` of a cascade of second-order sections (transposed direct
-/// form II, two states per section).
-fn sos_state_space(sos: &Sos) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64) {
-    let n = 2 * sos.sections.len();
-    let (mut a, mut b, mut c) = (
-        DMatrix::zeros(n, n),
-        DMatrix::zeros(n, 1),
-        DMatrix::zeros(1, n),
-    );
-    // the input of section j is u_j = C_prev x + D_prev u; build section by section
-    let mut c_in = DMatrix::<f64>::zeros(1, n); // u_j as a function of the states
-    let mut d_in = 1.0; // and of the input
-    for (j, s) in sos.sections.iter().enumerate() {
-        let (w1, w2) = (2 * j, 2 * j + 1);
-        let [b0, b1, b2] = s.b;
-        let [a1, a2] = s.a;
-        // y = b0 u + w1; w1+ = (b1 - a1 b0) u - a1 w1 + w2; w2+ = (b2 - a2 b0) u - a2 w1
-        for k in 0..n {
-            a[(w1, k)] += (b1 - a1 * b0) * c_in[(0, k)];
-            a[(w2, k)] += (b2 - a2 * b0) * c_in[(0, k)];
-        }
-        a[(w1, w1)] -= a1;
-        a[(w1, w2)] += 1.0;
-        a[(w2, w1)] -= a2;
-        b[(w1, 0)] += (b1 - a1 * b0) * d_in;
-        b[(w2, 0)] += (b2 - a2 * b0) * d_in;
-        let mut c_out = c_in.clone() * b0;
-        c_out[(0, w1)] += 1.0;
-        c_in = c_out;
-        d_in *= b0;
-    }
-    c.copy_from(&c_in);
-    (a, b, c, d_in)
-}
-
-/// The sampled-data loop the controller runs: the tool as a double integrator under a
-/// held acceleration, the environment `f = M xdd + C xd + K x`, the discretised `H`, the
-/// position feedback `K_p`, `K_v`, and the optional delay. Stable when every eigenvalue
-/// of its one-period map is inside the unit circle.
-pub fn sampled_stability(
-    env: &Environment,
-    g: &TargetDynamics,
-    h: &Tf,
-    sampling: &Sampling,
-) -> LoopStability {
-    let t = sampling.period;
-    let sos = DiscreteTf::from_continuous(h, t, sampling.method).to_sos();
-    let (ah, bh, ch, dh) = sos_state_space(&sos);
-    let nh = ah.nrows();
-    // states: x, v, a_applied (the acceleration held over the last period), H's states,
-    // and with a delay the queued command
-    let extra = usize::from(sampling.delay);
-    let n = 3 + nh + extra;
-    let (ix, iv, ia, ih) = (0, 1, 2, 3);
-    // sampled force f = M a_applied + C v + K x, as a row over the states
-    let mut f = DMatrix::<f64>::zeros(1, n);
-    f[(0, ix)] = env.stiffness;
-    f[(0, iv)] = env.damping;
-    f[(0, ia)] = env.mass;
-    // H's output y = C_H w + D_H f; the command a_cmd = -K_v v - K_p x - y
-    let mut a_cmd = DMatrix::<f64>::zeros(1, n);
-    a_cmd[(0, ix)] = -g.kp;
-    a_cmd[(0, iv)] = -g.kv;
-    for k in 0..nh {
-        a_cmd[(0, ih + k)] -= ch[(0, k)];
-    }
-    a_cmd -= &f * dh;
-    // the acceleration applied over the coming period
-    let a_now = if sampling.delay {
-        let mut r = DMatrix::<f64>::zeros(1, n);
-        r[(0, 3 + nh)] = 1.0;
-        r
-    } else {
-        a_cmd.clone()
-    };
-    let mut m = DMatrix::<f64>::zeros(n, n);
-    for k in 0..n {
-        m[(ix, k)] = t * t / 2.0 * a_now[(0, k)];
-        m[(iv, k)] = t * a_now[(0, k)];
-        m[(ia, k)] = a_now[(0, k)];
-    }
-    m[(ix, ix)] += 1.0;
-    m[(ix, iv)] += t;
-    m[(iv, iv)] += 1.0;
-    for r in 0..nh {
-        for k in 0..nh {
-            m[(ih + r, ih + k)] += ah[(r, k)];
-        }
-        for k in 0..n {
-            m[(ih + r, k)] += bh[(r, 0)] * f[(0, k)];
-        }
-    }
-    if sampling.delay {
-        for k in 0..n {
-            m[(3 + nh, k)] = a_cmd[(0, k)];
-        }
-    }
-    let eig = m.complex_eigenvalues();
-    let stable = eig.iter().all(|z| z.norm() < 1.0);
-    let poles = eig.iter().filter(|z| z.norm() > 0.0).map(|z| z.ln() / t);
-    LoopStability {
-        stable,
-        least_damping: least_damping(poles),
     }
 }
 
@@ -279,6 +162,32 @@ pub struct Envelope {
     pub sampled_stable: Option<Interval>,
 }
 
+/// The stiffness and damping ranges an envelope is searched over.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SearchRanges {
+    /// N/m.
+    pub stiffness: (f64, f64),
+    /// N s/m.
+    pub damping: (f64, f64),
+}
+
+impl SearchRanges {
+    /// Around `nominal`: stiffness from three decades below to three above it, damping from
+    /// 0 to 1000 N s/m, each widened to the sampled range (its finite ends) so that every
+    /// case lies inside. `testbench run` and `testbench analyze` search the same ranges.
+    pub fn around(nominal: &Environment, stiffness: (f64, f64), damping: (f64, f64)) -> Self {
+        let finite = |v: f64, default: f64| if v.is_finite() { v } else { default };
+        let k = nominal.stiffness;
+        Self {
+            stiffness: (
+                finite(stiffness.0, k).min(k * 1e-3),
+                finite(stiffness.1, k).max(k * 1e3),
+            ),
+            damping: (0.0, finite(damping.1, 0.0).max(1e3)),
+        }
+    }
+}
+
 /// Everything needed to judge an environment against the design.
 #[derive(Clone, Debug)]
 pub struct Theory {
@@ -339,6 +248,7 @@ impl Theory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lti::Method;
 
     fn paper_w2() -> Tf {
         Tf::from_real(1.2, &[-1.0 / 1.2], &[-10.0])
@@ -462,78 +372,13 @@ mod tests {
     }
 
     #[test]
-    fn sampled_loop_of_the_paper_design_loses_stability_when_the_rate_drops() {
-        let h = Tf::from_real(
-            2.79141,
-            &[-40.0, -40.0, -10.0, -1.38506],
-            &[-1527.2, -475.35, -2.28354, 0.01212],
-        );
-        let env = Environment::stiffness(1e5);
-        let at = |period: f64| {
-            sampled_stability(
-                &env,
-                &g(),
-                &h,
-                &Sampling {
-                    period,
-                    method: Method::Tustin { prewarp: None },
-                    delay: false,
-                },
-            )
-        };
-        assert!(at(1e-3).stable && at(8e-3).stable);
-        assert!(!at(1e-2).stable, "{:?}", at(1e-2));
-        assert!(continuous_stability(&env, &g(), &h).stable);
-        // independent check: the time-domain sampled loop of crate::predict converges at
-        // 8 ms and grows at 10 ms
-        let response = |period: f64| {
-            let lp = crate::predict::LinearLoop {
-                env,
-                kp: 1600.0,
-                kv: 80.0,
-                compensator: h.clone(),
-                method: Method::Tustin { prewarp: None },
-                dt: period / 10.0,
-                period_steps: 10,
-                delay: false,
-            };
-            let start = crate::predict::ContactStart {
-                x: 0.0,
-                v: 0.0,
-                x_d: 0.0,
-                x0: 0.0,
-            };
-            lp.force_response(start, |_| 10.0, 20_000)
-        };
-        let tail_swing = |f: &[f64]| {
-            let tail = &f[f.len() - 2000..];
-            tail.iter().fold(f64::MIN, |a, b| a.max(*b))
-                - tail.iter().fold(f64::MAX, |a, b| a.min(*b))
-        };
-        assert!(
-            tail_swing(&response(8e-3)) < 0.1,
-            "{}",
-            tail_swing(&response(8e-3))
-        );
-        assert!(
-            tail_swing(&response(1e-2)) > 100.0,
-            "{}",
-            tail_swing(&response(1e-2))
-        );
-    }
-
-    #[test]
-    fn sos_state_space_reproduces_the_filter() {
-        let h = Tf::from_real(3.0, &[-2.0, -30.0], &[-1.0, -50.0, -400.0]);
-        let sos = DiscreteTf::from_continuous(&h, 1e-3, Method::Matched).to_sos();
-        let (a, b, c, d) = sos_state_space(&sos);
-        let mut f = sos.filter();
-        let mut x = DMatrix::<f64>::zeros(a.nrows(), 1);
-        for k in 0..50 {
-            let u = if k % 7 == 0 { 1.0 } else { -0.3 };
-            let y = (&c * &x)[(0, 0)] + d * u;
-            x = &a * &x + &b * u;
-            assert!((y - f.step(u)).abs() < 1e-12);
-        }
+    fn search_ranges_cover_three_decades_and_the_sampled_range() {
+        let nominal = Environment::stiffness(1e5);
+        let r = SearchRanges::around(&nominal, (1e4, 1e9), (0.0, 0.0));
+        assert_eq!(r.stiffness, (1e2, 1e9));
+        assert_eq!(r.damping, (0.0, 1e3));
+        let normal = SearchRanges::around(&nominal, (f64::NEG_INFINITY, f64::INFINITY), (0.0, 5e3));
+        assert_eq!(normal.stiffness, (1e2, 1e8));
+        assert_eq!(normal.damping, (0.0, 5e3));
     }
 }

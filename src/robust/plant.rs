@@ -1,9 +1,14 @@
 //! The loop the compensator sees (eq 2, 5-6): the environment `E(s)`, the target
-//! dynamics `G(s)` and the plant `P = E / G` (notes section 3; eq 21a's `H/C` is an OCR
+//! dynamics `G(s)` and the plant `P = E / G` (docs/math.md section 3; eq 21a's `H/C` is an OCR
 //! error).
 
 use crate::lti::{Poly, Tf};
 use serde::Serialize;
+
+/// A loop that is not physical or not stable by construction, with why.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidLoop(pub String);
 
 /// The contact environment `E(s) = M_E s^2 + C_E s + K_E` (eq 6), in SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -28,38 +33,40 @@ impl Environment {
 
     /// Checks that the coefficients describe a passive body in contact: finite,
     /// non-negative, with a positive stiffness.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidLoop> {
         for (name, v) in [
             ("mass", self.mass),
             ("damping", self.damping),
             ("stiffness", self.stiffness),
         ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(format!(
+                return Err(InvalidLoop(format!(
                     "environment {name} must be a finite number >= 0, found {v}"
-                ));
+                )));
             }
         }
         if self.stiffness <= 0.0 {
-            return Err(format!(
+            return Err(InvalidLoop(format!(
                 "environment stiffness must be positive, found {}",
                 self.stiffness
-            ));
+            )));
         }
         Ok(())
     }
 
     /// Reads `E(s)` from a polynomial transfer function of degree at most two.
-    pub fn from_tf(e: &Tf) -> Result<Self, String> {
+    pub fn from_tf(e: &Tf) -> Result<Self, InvalidLoop> {
         if !e.poles.is_empty() {
-            return Err("the environment must be a polynomial M s^2 + C s + K".into());
+            return Err(InvalidLoop(
+                "the environment must be a polynomial M s^2 + C s + K".into(),
+            ));
         }
         let c = e.num_poly();
         if c.degree() > 2 {
-            return Err(format!(
+            return Err(InvalidLoop(format!(
                 "the environment must have degree at most 2 (M s^2 + C s + K), found degree {}",
                 c.degree()
-            ));
+            )));
         }
         let k = |i: usize| c.coeffs().get(i).copied().unwrap_or(0.0);
         let env = Self {
@@ -93,12 +100,12 @@ pub struct TargetDynamics {
 
 impl TargetDynamics {
     /// Checks that `G` is Hurwitz (both gains positive and finite).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidLoop> {
         if !(self.kp.is_finite() && self.kv.is_finite() && self.kp > 0.0 && self.kv > 0.0) {
-            return Err(format!(
+            return Err(InvalidLoop(format!(
                 "G(s) = s^2 + {} s + {} is not Hurwitz: kp and kv must be positive",
                 self.kv, self.kp
-            ));
+            )));
         }
         Ok(())
     }

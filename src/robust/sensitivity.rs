@@ -1,4 +1,4 @@
-//! Sensitivity functions of the contact loop (eq 9-11, notes section 3), evaluated on the
+//! Sensitivity functions of the contact loop (eq 9-11, docs/math.md section 3), evaluated on the
 //! imaginary axis. With `P = E/G`:
 //! `S_ff = 1/(1 + P H)`, `T_ff = 1 - S_ff`, `Q = H/(1 + P H)`, `S_xx = P Q = T_ff`,
 //! `S_xf = -Q/G`, `S_fx = -S_ff E`.

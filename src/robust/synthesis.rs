@@ -1,5 +1,5 @@
 //! Synthesis of the force compensator by the modified problem (section 5, eq 20-30;
-//! notes section 5, steps 1-8). With `R_1 = W_1`, `R_2 = W_1 P`, `S_1 = 0`,
+//! docs/math.md section 5, steps 1-8). With `R_1 = W_1`, `R_2 = W_1 P`, `S_1 = 0`,
 //! `S_2 = -W_2 P`:
 //!
 //! 1. `U_2`: spectral factor of `P~P (W_1~W_1 + W_2~W_2)` (eq 25a);
@@ -133,8 +133,16 @@ struct Formal {
     q: Tf,
 }
 
-/// Steps 1-7 up to the formal `Q`.
-fn formal_solution(problem: &Problem, route: Route) -> Result<Formal, SynthesisError> {
+/// The factors of steps 1-3.
+struct Factors {
+    u1: Tf,
+    u2: Tf,
+    u4: Tf,
+}
+
+/// Steps 1-3: `U_2`, `U_1` and `U_3` of the nominal plant, and `U_4`, the spectral
+/// factor of `1/2 - U_3`.
+fn factors(problem: &Problem) -> Result<Factors, SynthesisError> {
     let (w1, w2) = (&problem.w1, &problem.w2);
     let p = plant(&problem.env, &problem.g);
     if p.zeros.iter().any(|z| z.re == 0.0) {
@@ -174,6 +182,12 @@ fn formal_solution(problem: &Problem, route: Route) -> Result<Formal, SynthesisE
     let u4 = half_minus_u3
         .spectral_factor()
         .map_err(|e| SynthesisError::Numerical(format!("1/2 - U3: {e}")))?;
+    Ok(Factors { u1, u2, u4 })
+}
+
+/// Steps 1-7 up to the formal `Q`.
+fn formal_solution(problem: &Problem, route: Route) -> Result<Formal, SynthesisError> {
+    let Factors { u1, u2, u4 } = factors(problem)?;
     // Step 4: V over the RHP poles of U_1 (after the paper's cancellation, if asked).
     let u1 = match route {
         Route::Exact => u1,
@@ -251,8 +265,11 @@ pub fn synthesize(problem: &Problem, route: Route) -> Result<Design, SynthesisEr
     problem
         .env
         .validate()
-        .map_err(SynthesisError::BadParameter)?;
-    problem.g.validate().map_err(SynthesisError::BadParameter)?;
+        .map_err(|e| SynthesisError::BadParameter(e.0))?;
+    problem
+        .g
+        .validate()
+        .map_err(|e| SynthesisError::BadParameter(e.0))?;
     if !(problem.tau.is_finite() && problem.tau > 0.0) {
         return Err(SynthesisError::BadParameter(format!(
             "tau must be a positive number of seconds, found {}",

@@ -1,69 +1,28 @@
-//! One Monte-Carlo case: its own world, its own controller, its metrics.
+//! One Monte-Carlo case: its own world and controller built from the plan and the case's
+//! parameters, simulated step by step, and the linear prediction from its contact state.
+//! No I/O, no global state: the same `(plan, index)` gives the same outcome on any thread.
 
 use super::metrics::{Metrics, Series};
-use super::prepare::Prepared;
-use crate::control::{Approach, Controller, ControllerConfig};
-use crate::sim::{ContactBodySpec, PhysicsSpec, Plant};
-use nalgebra::{Unit, UnitQuaternion, Vector3};
+use super::params::CaseParams;
+use super::plan::Plan;
+use super::result::{CaseFailure, CaseTrace, TraceRow};
+use crate::control::{Approach, Controller, ControllerConfig, Phase};
+use crate::robust::sampled::{ContactStart, LinearLoop};
+use crate::sim::{ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
-/// One sample of a case's trace (written by `--traces`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TraceRow {
-    /// Time, s.
-    pub t: f64,
-    /// Depth of the tool along the inward normal from its start, m.
-    pub x: f64,
-    /// Desired depth, m.
-    pub x_d: f64,
-    /// True normal force, N.
-    pub f_s: f64,
-    /// Sensed force as the controller reads it, N.
-    pub f_sensed: f64,
-    /// Desired force, N.
-    pub f_d: f64,
-    /// Environment deflection, m.
-    pub deflection: f64,
-    /// Where tool and contact body touch (world, m), while they do.
-    pub contact_point: Option<[f64; 3]>,
-}
-
-/// Why a case stopped early.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Divergence {
-    /// Simulated time, s.
-    pub time: f64,
-    /// What went wrong.
-    pub reason: String,
-}
-
-/// The outcome of a case's simulation.
-#[derive(Clone, Debug)]
-pub struct CaseOutcome {
-    /// Metrics over the evaluation window.
-    pub metrics: Metrics,
-    /// The same metrics of the linear prediction ([`crate::predict`]) started from the
-    /// simulated state at first contact; `None` without contact.
-    pub predicted: Option<Metrics>,
-    /// Set when the simulation diverged and was stopped.
-    pub divergence: Option<Divergence>,
-    /// The trace, when asked for.
-    pub trace: Option<Vec<TraceRow>>,
-    /// The joint angles of every trace row, row after row (`dof` values each).
-    pub joints: Option<Vec<f64>>,
-}
-
-/// What may stop a case from outside: the run's interrupt flag, a wall-clock limit, and
-/// a fault injected for testing the runner's isolation of panics.
+/// What may stop a case from outside: the run's interrupt flag and a wall-clock limit.
 #[derive(Clone, Debug, Default)]
 pub struct Watch {
     /// Set by Ctrl-C: stop as soon as possible.
     pub stop: Option<Arc<AtomicBool>>,
     /// Wall-clock limit of the case.
     pub timeout: Option<Duration>,
-    /// Panic inside the case (the `TESTBENCH_FAULT_PANIC_CASE` hook of the runner's tests).
+    /// Panic inside the case, to test that the runner isolates it.
+    #[cfg(feature = "fault-injection")]
     pub fault_panic: bool,
 }
 
@@ -71,9 +30,24 @@ pub struct Watch {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stopped {
     /// The case cannot run (invalid physics for its parameters).
-    Invalid(String),
+    Invalid(SimError),
     /// The run was interrupted.
     Interrupted,
+}
+
+/// The outcome of a case's simulation.
+#[derive(Clone, Debug)]
+pub struct CaseOutcome {
+    /// Metrics over the evaluation window.
+    pub metrics: Metrics,
+    /// The same metrics of the linear prediction ([`LinearLoop`]) started from the
+    /// simulated state at first contact; `None` without contact.
+    pub predicted: Option<Metrics>,
+    /// Set when the simulation was stopped early: [`CaseFailure::Diverged`] or
+    /// [`CaseFailure::TimedOut`].
+    pub ended: Option<CaseFailure>,
+    /// The trace, when asked for.
+    pub trace: Option<CaseTrace>,
 }
 
 /// Limits beyond which a case is declared diverged.
@@ -82,7 +56,8 @@ const MAX_TOOL_SPEED: f64 = 20.0;
 const MAX_FORCE: f64 = 1e5;
 const MAX_DEFLECTION: f64 = 0.1;
 
-fn check(m: &crate::sim::Measurement) -> Option<String> {
+/// Why a measured state counts as diverged, if it does.
+fn divergence(m: &Measurement) -> Option<String> {
     if m.q.iter().chain(&m.qd).any(|v| !v.is_finite()) || !m.normal_force.is_finite() {
         return Some("non-finite state".into());
     }
@@ -105,21 +80,59 @@ fn check(m: &crate::sim::Measurement) -> Option<String> {
     None
 }
 
-impl Prepared {
-    /// The contact body of a case with parameters `p` (in `PARAM_NAMES` order).
-    pub fn contact_body(&self, p: &[f64]) -> ContactBodySpec {
-        let s = &self.loaded.scenario;
-        let arm = &self.loaded.arm;
-        let surface = &s.environment.surface;
-        let outward = Vector3::from(surface.normal.0).normalize();
-        let inward = -outward;
-        // the tool's farthest point along the inward normal at q0
-        let frames = arm.frames(&s.arm.q0);
-        let carrier = arm.tool.body.map_or(nalgebra::Isometry3::identity(), |b| {
-            frames.world_from_body[b]
-        });
-        let support = arm
+/// The state when force control starts, for the linear prediction.
+#[derive(Clone, Copy)]
+struct ContactState {
+    /// The physics step at which the controller switched.
+    step: usize,
+    /// Depth and depth rate of the tool then (from the previous step's measurement).
+    depth: f64,
+    speed: f64,
+    /// The frozen position target.
+    x_d: f64,
+}
+
+/// One case of a plan: its parameters and the seed of its own randomness.
+#[derive(Clone, Copy)]
+pub struct Case<'a> {
+    /// The plan the case belongs to.
+    pub plan: &'a Plan,
+    /// Its parameters.
+    pub params: CaseParams,
+    /// The seed of its sensor noise.
+    pub seed: u64,
+}
+
+impl<'a> Case<'a> {
+    /// Case `index` of `plan`.
+    pub fn new(plan: &'a Plan, index: usize) -> Self {
+        Self::with_params(plan, index, plan.case_params(index))
+    }
+
+    /// A case of `plan` with given parameters and case `index`'s randomness.
+    pub fn with_params(plan: &'a Plan, index: usize, params: CaseParams) -> Self {
+        Self {
+            plan,
+            params,
+            seed: plan.case_seed(index),
+        }
+    }
+
+    /// The outward unit normal of the untilted surface.
+    fn outward(&self) -> Vector3<f64> {
+        Vector3::from(self.plan.loaded.scenario.environment.surface.normal.0).normalize()
+    }
+
+    /// The tool's farthest point along the inward normal at `q0`.
+    fn tool_support(&self) -> Point3<f64> {
+        let arm = &self.plan.loaded.arm;
+        let inward = -self.outward();
+        let frames = arm.frames(&self.plan.loaded.scenario.arm.q0);
+        let carrier = arm
             .tool
+            .body
+            .map_or(Isometry3::identity(), |b| frames.world_from_body[b]);
+        arm.tool
             .body
             .map(|b| &arm.joints[b].shapes)
             .into_iter()
@@ -127,260 +140,285 @@ impl Prepared {
             .filter(|sh| sh.link == arm.tool.link)
             .map(|sh| carrier * sh.support(&(carrier.rotation.inverse() * inward)))
             .max_by(|a, b| a.coords.dot(&inward).total_cmp(&b.coords.dot(&inward)))
-            .unwrap_or_else(|| frames.world_from_tool.translation.vector.into());
-        let point = support.coords + inward * (surface.gap.0 - p[4]);
+            .unwrap_or_else(|| frames.world_from_tool.translation.vector.into())
+    }
+
+    /// The contact body: the scenario's surface, placed `gap - surface_offset` beyond the
+    /// tool along the inward normal and tilted by `surface_tilt`.
+    pub fn contact_body(&self) -> ContactBodySpec {
+        let p = &self.params;
+        let surface = &self.plan.loaded.scenario.environment.surface;
+        let outward = self.outward();
+        let point = self.tool_support().coords - outward * (surface.gap.0 - p.surface_offset);
         let tilt = UnitQuaternion::from_axis_angle(
             &Unit::new_normalize(Vector3::from(surface.tilt_axis.0)),
-            p[5],
+            p.surface_tilt,
         );
-        let normal = tilt * outward;
         ContactBodySpec {
-            stiffness: p[0],
-            damping: p[1],
-            mass: p[2],
-            friction: p[3],
+            stiffness: p.stiffness,
+            damping: p.damping,
+            mass: p.mass,
+            friction: p.friction,
             surface_point: point.into(),
-            normal: normal.into(),
+            normal: (tilt * outward).into(),
             half_extents: surface.half_extents.0,
         }
     }
 
-    /// The simulated world of a case with parameters `p`.
-    pub fn plant(&self, p: &[f64], seed: u64) -> Result<Plant, String> {
-        let s = &self.loaded.scenario;
+    /// The simulated world.
+    pub fn plant(&self) -> Result<Plant, SimError> {
+        let s = &self.plan.loaded.scenario;
         let physics = PhysicsSpec {
             dt: s.task.dt.0,
             ..PhysicsSpec::default()
         };
-        let body = self.contact_body(p);
-        Plant::new(&self.loaded.arm, &s.arm.q0, &body, &physics, s.sensor, seed)
-            .map_err(|e| e.to_string())
+        Plant::new(
+            &self.plan.loaded.arm,
+            &s.arm.q0,
+            &self.contact_body(),
+            &physics,
+            s.sensor,
+            self.seed,
+        )
     }
 
-    /// The controller of a case with parameters `p`: target dynamics with the scenario's
-    /// compensator, its model masses off by the case's mass error.
-    pub fn controller(&self, p: &[f64]) -> Controller {
-        let s = &self.loaded.scenario;
-        let arm = &self.loaded.arm;
-        let inward = -Vector3::from(s.environment.surface.normal.0).normalize();
+    /// The controller: target dynamics with the plan's compensator, its model masses off
+    /// by the case's mass error, its force reading off by the force-gain error.
+    pub fn controller(&self) -> Controller {
+        let plan = self.plan;
+        let s = &plan.loaded.scenario;
+        let arm = &plan.loaded.arm;
         let approach = Approach {
             distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
             duration: s.task.approach.duration,
             speed: s.task.approach.speed,
         };
         let cfg = ControllerConfig {
-            kp: self.target.kp,
-            kv: self.target.kv,
-            compensator: self.compensator.clone(),
-            method: self.method,
-            period_steps: self.period_steps,
+            kp: plan.target.kp,
+            kv: plan.target.kv,
+            compensator: plan.compensator.clone(),
+            method: plan.method,
+            period_steps: plan.period_steps,
             dt: s.task.dt.0,
             delay: s.controller.delay,
             posture: s.controller.posture,
-            force_gain: 1.0 + p[7],
+            force_gain: 1.0 + self.params.force_gain_error,
             approach,
             contact_threshold: s.task.contact_threshold.0,
         };
-        let model = arm.with_mass_errors(&vec![p[6]; arm.dof()]);
+        let model = arm.with_mass_errors(&vec![self.params.mass_error; arm.dof()]);
         let profile = s.task.force.clone();
         Controller::new(
             model,
             &s.arm.q0,
-            inward,
+            -self.outward(),
             cfg,
             Box::new(move |t| profile.at(t)),
         )
     }
 
-    /// Simulates case `index`; `trace` keeps every sample.
-    pub fn simulate(&self, p: &[f64], seed: u64, trace: bool) -> Result<CaseOutcome, String> {
-        self.simulate_with(p, seed, trace, &Watch::default())
-            .map_err(|e| match e {
-                Stopped::Invalid(m) => m,
-                Stopped::Interrupted => "interrupted".into(),
-            })
+    /// The linear loop of the case's environment, controlled as the plan says.
+    pub fn linear_loop(&self) -> LinearLoop {
+        let plan = self.plan;
+        LinearLoop {
+            env: self.params.environment(),
+            kp: plan.target.kp,
+            kv: plan.target.kv,
+            compensator: plan.compensator.clone(),
+            method: plan.method,
+            dt: plan.loaded.scenario.task.dt.0,
+            period_steps: plan.period_steps,
+            delay: plan.loaded.scenario.controller.delay,
+        }
     }
 
-    /// [`Prepared::simulate`] under a [`Watch`]: stops when the run is interrupted, and
-    /// ends the case as failed when it runs past its wall-clock deadline.
-    pub fn simulate_with(
-        &self,
-        p: &[f64],
-        seed: u64,
-        trace: bool,
-        watch: &Watch,
-    ) -> Result<CaseOutcome, Stopped> {
-        let s = &self.loaded.scenario;
-        let arm = &self.loaded.arm;
+    /// Why the watch ends the case now, if it does: `Err` when the run was interrupted,
+    /// `Ok(Some)` when the case ran out of wall-clock time.
+    fn watched(watch: &Watch, started: Instant, time: f64) -> Result<Option<CaseFailure>, Stopped> {
+        if watch
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+        {
+            return Err(Stopped::Interrupted);
+        }
+        #[cfg(feature = "fault-injection")]
+        if watch.fault_panic {
+            panic!("fault injected into case");
+        }
+        Ok(watch
+            .timeout
+            .filter(|limit| started.elapsed() > *limit)
+            .map(|limit| CaseFailure::TimedOut {
+                t: time,
+                limit: limit.as_secs_f64(),
+            }))
+    }
+
+    /// Simulates the case (keeping every sample when `trace` is set) under `watch`: stops
+    /// when the run is interrupted, and ends the case as failed when it diverges or runs
+    /// past its wall-clock deadline.
+    pub fn simulate(&self, trace: bool, watch: &Watch) -> Result<CaseOutcome, Stopped> {
+        let s = &self.plan.loaded.scenario;
         let dt = s.task.dt.0;
-        let mut plant = self.plant(p, seed).map_err(Stopped::Invalid)?;
-        let started = std::time::Instant::now();
-        let inward = -Vector3::from(s.environment.surface.normal.0).normalize();
-        let mut controller = self.controller(p);
+        let mut plant = self.plant().map_err(Stopped::Invalid)?;
+        let mut controller = self.controller();
         let steps = (s.task.duration.0 / dt).round() as usize;
-        let mut series = Series::with_capacity(steps);
-        let mut rows = trace.then(|| Vec::with_capacity(steps));
-        let mut joints = trace.then(|| Vec::with_capacity(steps * arm.dof()));
+        let mut run = Stepping::new(self, steps, trace);
+        let started = Instant::now();
         let mut m = plant.measure();
-        let mut divergence = None;
-        // the state when force control starts: (step, depth, depth speed, frozen target)
-        let mut contact_start: Option<(usize, f64, f64, f64)> = None;
-        let mut last_depth = (0.0, 0.0);
-        let start_position = arm.frames(&s.arm.q0).world_from_tool.translation.vector;
+        let mut ended = None;
         for step in 0..steps {
             if step % 256 == 0 {
-                if watch
-                    .stop
-                    .as_ref()
-                    .is_some_and(|f| f.load(Ordering::Relaxed))
-                {
-                    return Err(Stopped::Interrupted);
-                }
-                if let Some(limit) = watch.timeout {
-                    if started.elapsed() > limit {
-                        divergence = Some(Divergence {
-                            time: m.time,
-                            reason: format!(
-                                "timed out: {:.1} s of wall-clock time (--case-timeout)",
-                                limit.as_secs_f64()
-                            ),
-                        });
-                        break;
-                    }
-                }
-                if watch.fault_panic {
-                    panic!("fault injected into case (TESTBENCH_FAULT_PANIC_CASE)");
+                ended = Self::watched(watch, started, m.time)?;
+                if ended.is_some() {
+                    break;
                 }
             }
             let tau = controller.torque(&m).to_vec();
             m = plant.step(&tau);
-            let sig = controller.signals();
-            let since = match controller.phase() {
-                crate::control::Phase::Force { since } => Some(since),
-                crate::control::Phase::Approach => None,
-            };
-            if since.is_some() && contact_start.is_none() {
-                // the controller switched on the measurement of the previous step
-                let (x, x_prev) = last_depth;
-                contact_start = Some((step, x, (x - x_prev) / dt, sig.x_d));
-            }
-            let depth = (m.world_from_tool.translation.vector - start_position).dot(&inward);
-            last_depth = (depth, last_depth.0);
-            series.push(
-                m.time,
-                m.normal_force,
-                sig.f_d,
-                m.in_contact,
-                m.body_displacement,
-                since,
-            );
-            if let Some(r) = rows.as_mut() {
-                r.push(TraceRow {
-                    t: m.time,
-                    x: sig.x,
-                    x_d: sig.x_d,
-                    f_s: m.normal_force,
-                    f_sensed: sig.f_s,
-                    f_d: sig.f_d,
-                    deflection: m.body_displacement,
-                    contact_point: m
-                        .in_contact
-                        .then_some(m.contact_point)
-                        .flatten()
-                        .map(|p| p.coords.into()),
-                });
-            }
-            if let Some(j) = joints.as_mut() {
-                j.extend_from_slice(&m.q);
-            }
-            if let Some(reason) = check(&m) {
-                divergence = Some(Divergence {
-                    time: m.time,
-                    reason,
-                });
+            run.record(step, &m, &controller);
+            if let Some(what) = divergence(&m) {
+                ended = Some(CaseFailure::Diverged { t: m.time, what });
                 break;
             }
         }
-        let predicted = contact_start.map(|(step, x, v, x_d)| {
-            let start = crate::predict::ContactStart {
-                x,
-                v,
-                x_d,
-                x0: s.environment.surface.gap.0 - p[4],
-            };
-            // force control starts at t0 = step dt; output k is the force after k + 1 steps
-            let forces =
-                self.linear_loop(p)
-                    .force_response(start, |t| s.task.force.at(t), steps - step + 1);
-            let t0 = step as f64 * dt;
-            let mut pred = Series::with_capacity(forces.len());
-            for (k, f) in forces.iter().enumerate() {
-                let t = t0 + (k + 1) as f64 * dt;
-                pred.push(t, *f, s.task.force.at(t - t0), true, 0.0, Some(t0));
-            }
-            pred.metrics(&s.task)
-        });
+        let predicted = run.contact.map(|c| self.predict(c, steps));
         Ok(CaseOutcome {
-            metrics: series.metrics(&s.task),
+            metrics: run.series.metrics(&s.task),
             predicted,
-            divergence,
-            trace: rows,
-            joints,
+            ended,
+            trace: run.trace,
         })
     }
 
-    /// The environment `E_k` of a case with parameters `p` (in `PARAM_NAMES` order).
-    pub fn environment(p: &[f64]) -> crate::robust::Environment {
-        crate::robust::Environment {
-            mass: p[2],
-            damping: p[1],
-            stiffness: p[0],
+    /// The metrics of the linear prediction from the contact state `c` on.
+    fn predict(&self, c: ContactState, steps: usize) -> Metrics {
+        let s = &self.plan.loaded.scenario;
+        let dt = s.task.dt.0;
+        let start = ContactStart {
+            x: c.depth,
+            v: c.speed,
+            x_d: c.x_d,
+            x0: s.environment.surface.gap.0 - self.params.surface_offset,
+        };
+        // force control starts at t0 = step dt; output k is the force after k + 1 steps
+        let forces =
+            self.linear_loop()
+                .force_response(start, |t| s.task.force.at(t), steps - c.step + 1);
+        let t0 = c.step as f64 * dt;
+        let mut pred = Series::with_capacity(forces.len());
+        for (k, f) in forces.iter().enumerate() {
+            let t = t0 + (k + 1) as f64 * dt;
+            pred.push(t, *f, s.task.force.at(t - t0), true, 0.0, Some(t0));
         }
+        pred.metrics(&s.task)
     }
 
-    /// The linear loop of a case's environment, controlled as the scenario says.
-    fn linear_loop(&self, p: &[f64]) -> crate::predict::LinearLoop {
-        crate::predict::LinearLoop {
-            env: Self::environment(p),
-            kp: self.target.kp,
-            kv: self.target.kv,
-            compensator: self.compensator.clone(),
-            method: self.method,
-            dt: self.loaded.scenario.task.dt.0,
-            period_steps: self.period_steps,
-            delay: self.loaded.scenario.controller.delay,
-        }
-    }
-}
-
-impl Prepared {
-    /// The linear prediction ([`crate::predict`]) of a simulated case's force from the
-    /// state at first contact on: the index of the trace row it starts at, and the
-    /// predicted force for every row from there. `None` without contact.
+    /// The linear prediction of a simulated case's force from the state at first contact
+    /// on: the index of the trace row it starts at, and the predicted force for every row
+    /// from there. `None` without contact.
     pub fn predicted_force(
         &self,
-        p: &[f64],
         trace: &[TraceRow],
         first_contact: f64,
     ) -> Option<(usize, Vec<f64>)> {
-        let s = &self.loaded.scenario;
+        let s = &self.plan.loaded.scenario;
         let dt = s.task.dt.0;
         let k = trace.iter().position(|r| r.t >= first_contact - 1e-12)?;
         if k < 2 {
             return None;
         }
         // the controller switched on the measurement after row k - 1
-        let start = crate::predict::ContactStart {
+        let start = ContactStart {
             x: trace[k - 1].x,
             v: (trace[k - 1].x - trace[k - 2].x) / dt,
             x_d: trace[k].x_d,
-            x0: s.environment.surface.gap.0 - p[4],
+            x0: s.environment.surface.gap.0 - self.params.surface_offset,
         };
-        let lp = self.linear_loop(p);
         let force = s.task.force.clone();
         Some((
             k - 1,
-            lp.force_response(start, |t| force.at(t), trace.len() - (k - 1)),
+            self.linear_loop()
+                .force_response(start, |t| force.at(t), trace.len() - (k - 1)),
         ))
+    }
+}
+
+/// What a simulation collects step by step: the metric series, the trace when kept, and
+/// the state at first contact.
+struct Stepping {
+    series: Series,
+    trace: Option<CaseTrace>,
+    contact: Option<ContactState>,
+    /// Depth at the last two steps.
+    last_depth: (f64, f64),
+    start_position: Vector3<f64>,
+    inward: Vector3<f64>,
+    dt: f64,
+}
+
+impl Stepping {
+    fn new(case: &Case, steps: usize, trace: bool) -> Self {
+        let s = &case.plan.loaded.scenario;
+        let arm = &case.plan.loaded.arm;
+        Self {
+            series: Series::with_capacity(steps),
+            trace: trace.then(|| CaseTrace {
+                rows: Vec::with_capacity(steps),
+                joints: Vec::with_capacity(steps * arm.dof()),
+            }),
+            contact: None,
+            last_depth: (0.0, 0.0),
+            start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
+            inward: -case.outward(),
+            dt: s.task.dt.0,
+        }
+    }
+
+    /// Takes the measurement after physics step `step`.
+    fn record(&mut self, step: usize, m: &Measurement, controller: &Controller) {
+        let sig = controller.signals();
+        let since = match controller.phase() {
+            Phase::Force { since } => Some(since),
+            Phase::Approach => None,
+        };
+        if since.is_some() && self.contact.is_none() {
+            // the controller switched on the measurement of the previous step
+            let (x, x_prev) = self.last_depth;
+            self.contact = Some(ContactState {
+                step,
+                depth: x,
+                speed: (x - x_prev) / self.dt,
+                x_d: sig.x_d,
+            });
+        }
+        let depth = (m.world_from_tool.translation.vector - self.start_position).dot(&self.inward);
+        self.last_depth = (depth, self.last_depth.0);
+        self.series.push(
+            m.time,
+            m.normal_force,
+            sig.f_d,
+            m.in_contact,
+            m.body_displacement,
+            since,
+        );
+        if let Some(trace) = self.trace.as_mut() {
+            trace.rows.push(TraceRow {
+                t: m.time,
+                x: sig.x,
+                x_d: sig.x_d,
+                f_s: m.normal_force,
+                f_sensed: sig.f_s,
+                f_d: sig.f_d,
+                deflection: m.body_displacement,
+                contact_point: m
+                    .in_contact
+                    .then_some(m.contact_point)
+                    .flatten()
+                    .map(|p| p.coords.into()),
+            });
+            trace.joints.extend_from_slice(&m.q);
+        }
     }
 }

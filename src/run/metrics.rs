@@ -1,7 +1,97 @@
 //! Metrics of a case over its evaluation window, and the verdict against thresholds.
 
+use super::result::CaseFailure;
 use crate::scenario::{TaskSpec, Thresholds};
 use serde::{Deserialize, Serialize};
+
+/// One of a case's metrics, by name: the columns of `cases.csv` and the rows of the
+/// summary table, in [`Metric::ALL`] order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Metric {
+    /// [`Metrics::first_contact`].
+    FirstContact,
+    /// [`Metrics::force_rms`].
+    ForceRms,
+    /// [`Metrics::force_peak`].
+    ForcePeak,
+    /// [`Metrics::overshoot`].
+    Overshoot,
+    /// [`Metrics::steady_state`].
+    SteadyState,
+    /// [`Metrics::settle_time`].
+    SettleTime,
+    /// [`Metrics::contact_losses`].
+    ContactLosses,
+    /// [`Metrics::penetration`].
+    Penetration,
+    /// [`Metrics::final_force`].
+    FinalForce,
+}
+
+impl Metric {
+    /// Every metric, in column order.
+    pub const ALL: [Metric; 9] = [
+        Metric::FirstContact,
+        Metric::ForceRms,
+        Metric::ForcePeak,
+        Metric::Overshoot,
+        Metric::SteadyState,
+        Metric::SettleTime,
+        Metric::ContactLosses,
+        Metric::Penetration,
+        Metric::FinalForce,
+    ];
+
+    /// The metrics a scenario can set a limit on, in the order a verdict checks them.
+    pub const JUDGED: [Metric; 7] = [
+        Metric::ForceRms,
+        Metric::ForcePeak,
+        Metric::Overshoot,
+        Metric::SteadyState,
+        Metric::SettleTime,
+        Metric::Penetration,
+        Metric::ContactLosses,
+    ];
+
+    /// The column name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::FirstContact => "first_contact",
+            Metric::ForceRms => "force_rms",
+            Metric::ForcePeak => "force_peak",
+            Metric::Overshoot => "overshoot",
+            Metric::SteadyState => "steady_state",
+            Metric::SettleTime => "settle_time",
+            Metric::ContactLosses => "contact_losses",
+            Metric::Penetration => "penetration",
+            Metric::FinalForce => "final_force",
+        }
+    }
+
+    /// The SI unit (empty for ratios and counts).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Metric::FirstContact | Metric::SettleTime => "s",
+            Metric::ForceRms | Metric::ForcePeak | Metric::SteadyState | Metric::FinalForce => "N",
+            Metric::Penetration => "m",
+            Metric::Overshoot | Metric::ContactLosses => "",
+        }
+    }
+
+    /// The scenario's limit on this metric, if it sets one.
+    pub fn limit(self, th: &Thresholds) -> Option<f64> {
+        match self {
+            Metric::ForceRms => th.force_rms,
+            Metric::ForcePeak => th.force_peak,
+            Metric::Overshoot => th.overshoot,
+            Metric::SteadyState => th.steady_state,
+            Metric::SettleTime => th.settle_time,
+            Metric::Penetration => th.penetration,
+            Metric::ContactLosses => th.contact_losses.map(|l| l as f64),
+            Metric::FirstContact | Metric::FinalForce => None,
+        }
+    }
+}
 
 /// A case's force-tracking metrics. Times in s, forces in N, deflection in m. Values that
 /// do not apply (no contact) are NaN.
@@ -26,6 +116,39 @@ pub struct Metrics {
     pub penetration: f64,
     /// `f_s` at the end.
     pub final_force: f64,
+}
+
+impl Metrics {
+    /// The metrics of a case that produced none (it could not run): NaN, and an infinite
+    /// settling time.
+    pub fn none() -> Self {
+        Self {
+            first_contact: f64::NAN,
+            force_rms: f64::NAN,
+            force_peak: f64::NAN,
+            overshoot: f64::NAN,
+            steady_state: f64::NAN,
+            settle_time: f64::INFINITY,
+            contact_losses: 0,
+            penetration: f64::NAN,
+            final_force: f64::NAN,
+        }
+    }
+
+    /// The value of one metric.
+    pub fn get(&self, metric: Metric) -> f64 {
+        match metric {
+            Metric::FirstContact => self.first_contact,
+            Metric::ForceRms => self.force_rms,
+            Metric::ForcePeak => self.force_peak,
+            Metric::Overshoot => self.overshoot,
+            Metric::SteadyState => self.steady_state,
+            Metric::SettleTime => self.settle_time,
+            Metric::ContactLosses => self.contact_losses as f64,
+            Metric::Penetration => self.penetration,
+            Metric::FinalForce => self.final_force,
+        }
+    }
 }
 
 /// The time series a case's metrics are computed from.
@@ -132,32 +255,24 @@ impl Series {
     }
 }
 
-/// The reasons a case fails its thresholds (empty: it passes).
-pub fn verdict(m: &Metrics, th: &Thresholds) -> Vec<String> {
-    let mut reasons = Vec::new();
+/// Why a case fails its thresholds, in [`Metric::JUDGED`] order (empty: it passes); a
+/// case without contact fails for that alone.
+pub fn verdict(m: &Metrics, th: &Thresholds) -> Vec<CaseFailure> {
     if m.first_contact.is_nan() {
-        reasons.push("no contact".to_string());
-        return reasons;
+        return vec![CaseFailure::NoContact];
     }
-    let mut over = |name: &str, value: f64, limit: Option<f64>, unit: &str| {
-        if let Some(l) = limit {
-            if value.is_nan() || value > l {
-                reasons.push(format!("{name} {} {unit} > {l} {unit}", short(value)));
-            }
-        }
-    };
-    over("force_rms", m.force_rms, th.force_rms, "N");
-    over("force_peak", m.force_peak, th.force_peak, "N");
-    over("overshoot", m.overshoot, th.overshoot, "");
-    over("steady_state", m.steady_state, th.steady_state, "N");
-    over("settle_time", m.settle_time, th.settle_time, "s");
-    over("penetration", m.penetration, th.penetration, "m");
-    if let Some(l) = th.contact_losses {
-        if m.contact_losses > l {
-            reasons.push(format!("contact_losses {} > {l}", m.contact_losses));
-        }
-    }
-    reasons
+    Metric::JUDGED
+        .iter()
+        .filter_map(|&metric| {
+            let limit = metric.limit(th)?;
+            let value = m.get(metric);
+            (value.is_nan() || value > limit).then_some(CaseFailure::Threshold {
+                metric,
+                value,
+                limit,
+            })
+        })
+        .collect()
 }
 
 /// Four significant digits.
@@ -271,7 +386,7 @@ mod tests {
         assert!(m.first_contact.is_nan());
         assert_eq!(
             verdict(&m, &Thresholds::default()),
-            vec!["no contact".to_string()]
+            vec![CaseFailure::NoContact]
         );
     }
 
@@ -292,8 +407,9 @@ mod tests {
         };
         let r = verdict(&m, &th);
         assert_eq!(r.len(), 1);
+        let text = r[0].to_string();
         assert!(
-            r[0].starts_with("force_rms 1.6") && r[0].ends_with("N > 0.5 N"),
+            text.starts_with("force_rms 1.6") && text.ends_with("N > 0.5 N"),
             "{r:?}"
         );
     }

@@ -1,20 +1,27 @@
-//! From a loaded scenario to everything a case needs: the compensator (synthesised at
-//! load time when asked), the nominal environment, the number of cases, the grid.
+//! From a loaded scenario to everything a case needs, resolved once: the compensator
+//! (synthesised here when the scenario asks), its weights, the nominal environment, the
+//! control rate and discretisation, the parameter table and the number of cases.
 
+use super::params::CaseParams;
 use crate::lti::{parse_tf, Method, Tf};
-use crate::robust::envelope::{Sampling, Theory};
+use crate::robust::envelope::{SearchRanges, Theory};
+use crate::robust::sampled::Sampling;
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
-use crate::scenario::{locate, CompensatorSpec, Discretization, Loaded, Param, ScenarioError};
+use crate::scenario::{
+    case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, ScenarioError,
+};
 use num_complex::Complex64;
 
 /// A scenario ready to run.
-pub struct Prepared {
+pub struct Plan {
     /// The scenario and its arm.
     pub loaded: Loaded,
     /// The continuous compensator `H(s)`.
     pub compensator: Tf,
     /// The synthesis report, when `H` was synthesised.
     pub design: Option<Design>,
+    /// The design's weights `(W1, W2)`, when `H` was synthesised.
+    pub weights: Option<(Tf, Tf)>,
     /// The design's nominal environment.
     pub nominal: Environment,
     /// `G(s)`.
@@ -25,123 +32,178 @@ pub struct Prepared {
     pub period_steps: usize,
     /// Number of cases.
     pub cases: usize,
-    /// The uncertain parameters in sampling order, with their names.
-    pub params: Vec<(&'static str, Param)>,
+    /// The uncertain parameters, in [`CaseParams::NAMES`] order.
+    pub params: [Param; 8],
     /// Grid sizes of the parameters (1 for random or fixed ones).
-    pub grid_sizes: Vec<usize>,
+    pub grid_sizes: [usize; 8],
     /// The theory each case is judged against.
     pub theory: Theory,
 }
 
-/// Names of the sampled parameters, in the order they are drawn (the columns of
-/// `cases.csv`).
-pub const PARAM_NAMES: [&str; 8] = [
-    "stiffness",
-    "damping",
-    "mass",
-    "friction",
-    "surface_offset",
-    "surface_tilt",
-    "mass_error",
-    "force_gain_error",
-];
+/// An error at a field of the scenario.
+fn at(loaded: &Loaded, field: &str, message: String) -> ScenarioError {
+    ScenarioError {
+        file: loaded.path.display().to_string(),
+        position: locate(&loaded.text, field),
+        path: field.to_string(),
+        message,
+    }
+}
 
-impl Prepared {
-    /// Resolves the compensator and the sampling plan; design errors are scenario errors.
+/// The nominal environment: the scenario's, or the centre of each parameter's range.
+fn nominal(loaded: &Loaded) -> Environment {
+    let env = &loaded.scenario.environment;
+    match env.nominal {
+        Some(n) => Environment {
+            mass: n.mass.0,
+            damping: n.damping.0,
+            stiffness: n.stiffness.0,
+        },
+        None => Environment {
+            mass: env.mass.0.centre(),
+            damping: env.damping.0.centre(),
+            stiffness: env.stiffness.0.centre(),
+        },
+    }
+}
+
+const COMPENSATOR: &str = "controller.compensator";
+
+fn parse_field(loaded: &Loaded, name: &str, text: &str) -> Result<Tf, ScenarioError> {
+    parse_tf(text).map_err(|e| {
+        at(
+            loaded,
+            &format!("{COMPENSATOR}.{name}"),
+            format!("\"{text}\": {} at column {}", e.message, e.position + 1),
+        )
+    })
+}
+
+/// A compensator given as zeros and poles; complex roots must come in conjugate pairs.
+fn zpk(
+    loaded: &Loaded,
+    gain: f64,
+    zeros: &[(f64, f64)],
+    poles: &[(f64, f64)],
+) -> Result<Tf, ScenarioError> {
+    let c = |v: &[(f64, f64)]| {
+        v.iter()
+            .map(|&(re, im)| Complex64::new(re, im))
+            .collect::<Vec<_>>()
+    };
+    let (z, p) = (c(zeros), c(poles));
+    for (name, roots) in [("zeros", &z), ("poles", &p)] {
+        let symmetric = roots.iter().all(|r| {
+            r.im == 0.0
+                || roots
+                    .iter()
+                    .any(|q| (q - r.conj()).norm() <= 1e-12 * r.norm())
+        });
+        if !symmetric || roots.iter().any(|r| !r.re.is_finite() || !r.im.is_finite()) {
+            return Err(at(
+                loaded,
+                &format!("{COMPENSATOR}.Zpk.{name}"),
+                "complex roots must come with their conjugates".into(),
+            ));
+        }
+    }
+    Ok(Tf::new(gain, z, p))
+}
+
+/// What a compensator section resolves to: `H`, and the design with its weights when
+/// `H` is synthesised (paper section 5).
+type Resolved = (Tf, Option<(Design, (Tf, Tf))>);
+
+fn compensator(
+    loaded: &Loaded,
+    nominal: Environment,
+    target: TargetDynamics,
+) -> Result<Resolved, ScenarioError> {
+    let integral = |ki: f64| Tf::new(ki, vec![], vec![Complex64::new(0.0, 0.0)]);
+    let h = match &loaded.scenario.controller.compensator {
+        CompensatorSpec::Synthesize {
+            w1,
+            w2,
+            tau,
+            paper_route,
+        } => {
+            let problem = Problem {
+                w1: parse_field(loaded, "w1", w1)?,
+                w2: parse_field(loaded, "w2", w2)?,
+                env: nominal,
+                g: target,
+                tau: tau.0,
+            };
+            let route = if *paper_route {
+                Route::Paper { cancel_tol: 0.02 }
+            } else {
+                Route::Exact
+            };
+            let d =
+                synthesize(&problem, route).map_err(|e| at(loaded, COMPENSATOR, e.to_string()))?;
+            return Ok((d.h.clone(), Some((d, (problem.w1, problem.w2)))));
+        }
+        CompensatorSpec::Zpk { gain, zeros, poles } => zpk(loaded, *gain, zeros, poles)?,
+        CompensatorSpec::Tf(text) => parse_field(loaded, "Tf", text)?,
+        CompensatorSpec::Integral(ki) => integral(*ki),
+        CompensatorSpec::Pi { kp, ki } => Tf::constant(*kp).add(&integral(*ki)),
+        CompensatorSpec::None => Tf::constant(0.0),
+    };
+    Ok((h, None))
+}
+
+/// The discretisation of `H` at the control period `period`.
+fn method(loaded: &Loaded, period: f64) -> Result<Method, ScenarioError> {
+    Ok(match loaded.scenario.controller.discretization {
+        Discretization::Tustin => Method::Tustin { prewarp: None },
+        Discretization::TustinPrewarp(w) => {
+            let nyquist = std::f64::consts::PI / period;
+            if !(w > 0.0 && w < nyquist) {
+                return Err(at(
+                    loaded,
+                    "controller.discretization",
+                    format!(
+                        "prewarp frequency {w} rad/s must be in (0, {nyquist:.1}) (the Nyquist frequency)"
+                    ),
+                ));
+            }
+            Method::Tustin { prewarp: Some(w) }
+        }
+        Discretization::Matched => Method::Matched,
+    })
+}
+
+/// The scenario's uncertain parameters in [`CaseParams::NAMES`] order.
+fn param_table(loaded: &Loaded) -> [Param; 8] {
+    let s = &loaded.scenario;
+    let env = &s.environment;
+    [
+        &env.stiffness.0,
+        &env.damping.0,
+        &env.mass.0,
+        &env.friction.0,
+        &env.surface.offset.0,
+        &env.surface.tilt.0,
+        &s.arm.mass_error.0,
+        &s.controller.force_gain_error.0,
+    ]
+    .map(Clone::clone)
+}
+
+impl Plan {
+    /// Resolves the scenario; design errors are scenario errors at the compensator.
     pub fn new(loaded: Loaded) -> Result<Self, ScenarioError> {
         let s = &loaded.scenario;
-        let at = |field: &str, message: String| ScenarioError {
-            file: loaded.path.display().to_string(),
-            position: locate(&loaded.text, field),
-            path: field.to_string(),
-            message,
-        };
-        let env = &s.environment;
-        let nominal = match env.nominal {
-            Some(n) => Environment {
-                mass: n.mass.0,
-                damping: n.damping.0,
-                stiffness: n.stiffness.0,
-            },
-            None => Environment {
-                mass: env.mass.0.centre(),
-                damping: env.damping.0.centre(),
-                stiffness: env.stiffness.0.centre(),
-            },
-        };
+        let nominal = nominal(&loaded);
         let target = TargetDynamics {
             kp: s.controller.kp.0,
             kv: s.controller.kv.0,
         };
-        let field = "controller.compensator";
-        let parse = |name: &str, text: &str| {
-            parse_tf(text).map_err(|e| {
-                at(
-                    &format!("{field}.{name}"),
-                    format!("\"{text}\": {} at column {}", e.message, e.position + 1),
-                )
-            })
-        };
-        let mut weight2 = None;
-        let (compensator, design) = match &s.controller.compensator {
-            CompensatorSpec::Synthesize {
-                w1,
-                w2,
-                tau,
-                paper_route,
-            } => {
-                let problem = Problem {
-                    w1: parse("w1", w1)?,
-                    w2: parse("w2", w2)?,
-                    env: nominal,
-                    g: target,
-                    tau: tau.0,
-                };
-                let route = if *paper_route {
-                    Route::Paper { cancel_tol: 0.02 }
-                } else {
-                    Route::Exact
-                };
-                let d = synthesize(&problem, route).map_err(|e| at(field, e.to_string()))?;
-                weight2 = Some(problem.w2);
-                (d.h.clone(), Some(d))
-            }
-            CompensatorSpec::Zpk { gain, zeros, poles } => {
-                let c = |v: &[(f64, f64)]| {
-                    v.iter()
-                        .map(|&(re, im)| Complex64::new(re, im))
-                        .collect::<Vec<_>>()
-                };
-                let (z, p) = (c(zeros), c(poles));
-                for (name, roots) in [("zeros", &z), ("poles", &p)] {
-                    let symmetric = roots.iter().all(|r| {
-                        r.im == 0.0
-                            || roots
-                                .iter()
-                                .any(|q| (q - r.conj()).norm() <= 1e-12 * r.norm())
-                    });
-                    if !symmetric || roots.iter().any(|r| !r.re.is_finite() || !r.im.is_finite()) {
-                        return Err(at(
-                            &format!("{field}.Zpk.{name}"),
-                            "complex roots must come with their conjugates".into(),
-                        ));
-                    }
-                }
-                (Tf::new(*gain, z, p), None)
-            }
-            CompensatorSpec::Tf(text) => (parse("Tf", text)?, None),
-            CompensatorSpec::Integral(ki) => {
-                (Tf::new(*ki, vec![], vec![Complex64::new(0.0, 0.0)]), None)
-            }
-            CompensatorSpec::Pi { kp, ki } => (
-                Tf::constant(*kp).add(&Tf::new(*ki, vec![], vec![Complex64::new(0.0, 0.0)])),
-                None,
-            ),
-            CompensatorSpec::None => (Tf::constant(0.0), None),
-        };
+        let (compensator, design) = compensator(&loaded, nominal, target)?;
         if !compensator.is_proper() {
             return Err(at(
-                field,
+                &loaded,
+                COMPENSATOR,
                 format!("the compensator {compensator} is not proper: it cannot run as a filter"),
             ));
         }
@@ -150,44 +212,19 @@ impl Prepared {
             .controller
             .control_rate
             .map_or(1, |r| (1.0 / (r.0 * dt)).round() as usize);
-        let method = match s.controller.discretization {
-            Discretization::Tustin => Method::Tustin { prewarp: None },
-            Discretization::TustinPrewarp(w) => {
-                let nyquist = std::f64::consts::PI / (dt * period_steps as f64);
-                if !(w > 0.0 && w < nyquist) {
-                    return Err(at("controller.discretization", format!("prewarp frequency {w} rad/s must be in (0, {nyquist:.1}) (the Nyquist frequency)")));
-                }
-                Method::Tustin { prewarp: Some(w) }
-            }
-            Discretization::Matched => Method::Matched,
-        };
-        let params: Vec<(&'static str, Param)> = PARAM_NAMES
-            .iter()
-            .zip([
-                &env.stiffness.0,
-                &env.damping.0,
-                &env.mass.0,
-                &env.friction.0,
-                &env.surface.offset.0,
-                &env.surface.tilt.0,
-                &s.arm.mass_error.0,
-                &s.controller.force_gain_error.0,
-            ])
-            .map(|(n, p)| (*n, p.clone()))
-            .collect();
-        let grid_sizes: Vec<usize> = params
-            .iter()
-            .map(|(_, p)| p.grid().map_or(1, |g| g.len()))
-            .collect();
-        let grid_total: usize = grid_sizes.iter().product();
-        let cases = s.monte_carlo.cases.unwrap_or(grid_total);
+        let period = dt * period_steps as f64;
+        let method = method(&loaded, period)?;
+        let params = param_table(&loaded);
+        let grid_sizes = params.each_ref().map(|p| p.grid().map_or(1, |g| g.len()));
+        let cases = s.monte_carlo.cases.unwrap_or(grid_sizes.iter().product());
+        let (design, weights) = design.unzip();
         let theory = Theory {
             nominal,
             g: target,
             h: compensator.clone(),
-            w2: weight2,
+            w2: weights.as_ref().map(|(_, w2)| w2.clone()),
             sampling: Sampling {
-                period: dt * period_steps as f64,
+                period,
                 method,
                 delay: s.controller.delay,
             },
@@ -196,6 +233,7 @@ impl Prepared {
             theory,
             compensator,
             design,
+            weights,
             nominal,
             target,
             method,
@@ -207,90 +245,43 @@ impl Prepared {
         })
     }
 
-    /// The sampled parameters of case `index`, in [`PARAM_NAMES`] order. Grid parameters
-    /// take the case's position in the full factorial (mixed radix, first parameter
-    /// fastest); the others are drawn from the case's own generator.
-    pub fn case_params(&self, index: usize) -> Vec<f64> {
-        let mut rng = crate::scenario::case_rng(self.loaded.scenario.monte_carlo.seed, index);
+    /// The sampled parameters of case `index`. Grid parameters take the case's position in
+    /// the full factorial (mixed radix, first parameter fastest); the others are drawn
+    /// from the case's own generator.
+    pub fn case_params(&self, index: usize) -> CaseParams {
+        let mut rng = case_rng(self.loaded.scenario.monte_carlo.seed, index);
         let mut rest = index;
-        self.params
-            .iter()
-            .zip(&self.grid_sizes)
-            .map(|((_, p), &size)| {
-                let k = rest % size;
-                rest /= size;
-                p.sample(&mut rng, k)
-            })
-            .collect()
-    }
-}
-
-/// What `testbench check` prints: the scenario as resolved.
-pub fn describe(p: &Prepared) -> String {
-    use std::fmt::Write;
-    let s = &p.loaded.scenario;
-    let a = &p.loaded.arm;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "scenario '{}' ({}): ok",
-        s.name,
-        p.loaded.path.display()
-    );
-    let _ = writeln!(
-        out,
-        "arm '{}': {} joints, tool '{}', q0 = {:?}",
-        a.name,
-        a.dof(),
-        a.tool.link,
-        s.arm.q0
-    );
-    let n = &p.nominal;
-    let _ = writeln!(
-        out,
-        "nominal environment: M_E = {} kg, C_E = {} N s/m, K_E = {} N/m",
-        n.mass, n.damping, n.stiffness
-    );
-    let _ = writeln!(out, "G(s) = s^2 + {} s + {}", p.target.kv, p.target.kp);
-    let _ = writeln!(out, "H(s) = {}", p.compensator);
-    if let Some(d) = &p.design {
-        let c = &d.analysis.conditions;
-        let _ = writeln!(
-            out,
-            "  synthesised: lambda = {:.6}, ||W2 Tff|| = {:.6}, Psi = {:.6}, Gamma = {:.6}, nominal loop {}",
-            d.lambda_opt,
-            c.w2_t_ff.value,
-            c.psi.value,
-            c.gamma.value,
-            if d.analysis.stable { "stable" } else { "UNSTABLE" }
-        );
-        for w in &d.analysis.warnings {
-            let _ = writeln!(out, "  warning: {w}");
+        let mut values = [0.0; 8];
+        for ((v, p), &size) in values.iter_mut().zip(&self.params).zip(&self.grid_sizes) {
+            let k = rest % size;
+            rest /= size;
+            *v = p.sample(&mut rng, k);
         }
+        CaseParams::from_values(values)
     }
-    let dt = s.task.dt.0;
-    let _ = writeln!(
-        out,
-        "physics dt = {dt} s, control every {} step(s) ({} Hz), delay {}, {:?}",
-        p.period_steps,
-        1.0 / (dt * p.period_steps as f64),
-        if s.controller.delay {
-            "one period"
-        } else {
-            "none"
-        },
-        p.method
-    );
-    let _ = writeln!(
-        out,
-        "{} s per case, {} cases, seed {}",
-        s.task.duration.0, p.cases, s.monte_carlo.seed
-    );
-    let _ = writeln!(out, "parameters:");
-    for (name, param) in &p.params {
-        let _ = writeln!(out, "  {name:<17} {param:?}");
+
+    /// The nominal case: every parameter at the centre of its range.
+    pub fn nominal_params(&self) -> CaseParams {
+        CaseParams::from_values(self.params.each_ref().map(Param::centre))
     }
-    let _ = writeln!(out, "force profile: {:?}", s.task.force);
-    let _ = writeln!(out, "thresholds: {:?}", s.thresholds);
-    out
+
+    /// The seed of case `index`'s own randomness (sensor noise).
+    pub fn case_seed(&self, index: usize) -> u64 {
+        self.loaded
+            .scenario
+            .monte_carlo
+            .seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ index as u64
+    }
+
+    /// The stiffness and damping ranges the envelopes are searched over: the sampled
+    /// ranges, widened around the nominal ([`SearchRanges::around`]).
+    pub fn search_ranges(&self) -> SearchRanges {
+        SearchRanges::around(
+            &self.nominal,
+            self.params[0].range(),
+            self.params[1].range(),
+        )
+    }
 }

@@ -3,8 +3,9 @@
 //! do linear prediction and simulation disagree.
 
 use super::metrics::short;
-use super::prepare::Prepared;
-use super::CaseResult;
+use super::params::CaseParams;
+use super::plan::Plan;
+use super::result::CaseResult;
 use crate::robust::envelope::{Envelope, Interval};
 use serde::Serialize;
 use std::fmt::Write;
@@ -37,9 +38,16 @@ pub struct Robustness {
     pub damping: Envelope,
 }
 
-/// The interval of parameter `k` around `centre` on which every case passed.
-fn passed_interval(results: &[CaseResult], k: usize, centre: f64) -> Option<Interval> {
-    let mut v: Vec<(f64, bool)> = results.iter().map(|r| (r.params[k], r.passed())).collect();
+/// The interval of parameter `param` around `centre` on which every case passed.
+fn passed_interval(
+    results: &[CaseResult],
+    param: fn(&CaseParams) -> f64,
+    centre: f64,
+) -> Option<Interval> {
+    let mut v: Vec<(f64, bool)> = results
+        .iter()
+        .map(|r| (param(&r.params), r.passed()))
+        .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.first()?.0 == v.last()?.0 {
         return None; // the parameter does not vary
@@ -53,7 +61,7 @@ fn passed_interval(results: &[CaseResult], k: usize, centre: f64) -> Option<Inte
 
 impl Robustness {
     /// Computes the section for a run's results.
-    pub fn new(p: &Prepared, results: &[CaseResult]) -> Self {
+    pub fn new(p: &Plan, results: &[CaseResult]) -> Self {
         let has_set = p.theory.w2.is_some();
         let inside: Vec<&CaseResult> = results
             .iter()
@@ -64,13 +72,7 @@ impl Robustness {
             .filter(|r| r.theory.inside_set == Some(false) && r.passed())
             .count();
         let nominal = p.nominal;
-        let k_range = p.params[0].1.range();
-        let c_range = p.params[1].1.range();
-        let k_search = (
-            k_range.0.min(nominal.stiffness * 1e-3),
-            k_range.1.max(nominal.stiffness * 1e3),
-        );
-        let c_search = (0.0, c_range.1.max(1e3));
+        let search = p.search_ranges();
         Self {
             inside_set: has_set.then_some(inside.len()),
             inside_passed: has_set.then(|| inside.iter().filter(|r| r.passed()).count()),
@@ -80,59 +82,24 @@ impl Robustness {
                 .iter()
                 .filter(|r| !r.theory.continuous.stable)
                 .count(),
-            diverged: results
-                .iter()
-                .filter(|r| {
-                    r.error
-                        .as_deref()
-                        .is_some_and(|e| e.starts_with("diverged"))
-                })
-                .count(),
+            diverged: results.iter().filter(|r| r.diverged()).count(),
             disagreements: results
                 .iter()
                 .filter(|r| r.theory.predicted_pass.is_some_and(|pp| pp != r.passed()))
                 .map(|r| r.index)
                 .collect(),
-            passed_stiffness: passed_interval(results, 0, nominal.stiffness),
-            passed_damping: passed_interval(results, 1, nominal.damping),
-            stiffness: p.theory.stiffness_envelope(k_search),
-            damping: p.theory.damping_envelope(c_search),
+            passed_stiffness: passed_interval(results, |q| q.stiffness, nominal.stiffness),
+            passed_damping: passed_interval(results, |q| q.damping, nominal.damping),
+            stiffness: p.theory.stiffness_envelope(search.stiffness),
+            damping: p.theory.damping_envelope(search.damping),
         }
     }
 
     /// The robustness lines of the summary table.
-    pub fn text(&self, p: &Prepared, results: &[CaseResult]) -> String {
+    pub fn text(&self, p: &Plan, results: &[CaseResult]) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "\nrobustness (theory against simulation):");
-        match (self.inside_set, self.inside_passed, self.outside_passed) {
-            (Some(i), Some(ip), Some(op)) => {
-                let _ = writeln!(
-                    out,
-                    "  inside the W2 uncertainty set: {i} cases, {ip} met the thresholds; outside: {}, {op} still met them",
-                    results.len() - i
-                );
-                if i == 0
-                    && p.loaded.scenario.environment.mass.0.range().0 > 0.0
-                    && p.nominal.mass == 0.0
-                {
-                    let w = (p.theory.w2.as_ref().map_or(1.0, |w| w.mag(f64::INFINITY))
-                        * p.nominal.stiffness
-                        / p.loaded.scenario.environment.mass.0.range().1)
-                        .sqrt();
-                    let _ = writeln!(
-                        out,
-                        "  (the simulated body's mass leaves the set of a massless nominal: M_E w^2 / K_E > |W2| above about {} rad/s)",
-                        short(w)
-                    );
-                }
-            }
-            _ => {
-                let _ = writeln!(
-                    out,
-                    "  the compensator was not synthesised: no W2 set to check against"
-                );
-            }
-        }
+        self.set_lines(&mut out, p, results);
         let rate = 1.0 / p.theory.sampling.period;
         let _ = writeln!(
             out,
@@ -143,32 +110,77 @@ impl Robustness {
             self.continuous_unstable,
             self.diverged
         );
+        self.disagreement_lines(&mut out, results);
+        self.envelope_lines(&mut out);
+        out
+    }
+
+    /// How many cases were inside the `W2` set, and how many of each kind passed.
+    fn set_lines(&self, out: &mut String, p: &Plan, results: &[CaseResult]) {
+        let (Some(i), Some(ip), Some(op)) =
+            (self.inside_set, self.inside_passed, self.outside_passed)
+        else {
+            let _ = writeln!(
+                out,
+                "  the compensator was not synthesised: no W2 set to check against"
+            );
+            return;
+        };
+        let _ = writeln!(
+            out,
+            "  inside the W2 uncertainty set: {i} cases, {ip} met the thresholds; outside: {}, {op} still met them",
+            results.len() - i
+        );
+        let mass = p.loaded.scenario.environment.mass.0.range();
+        if i == 0 && mass.0 > 0.0 && p.nominal.mass == 0.0 {
+            let w = (p.theory.w2.as_ref().map_or(1.0, |w| w.mag(f64::INFINITY))
+                * p.nominal.stiffness
+                / mass.1)
+                .sqrt();
+            let _ = writeln!(
+                out,
+                "  (the simulated body's mass leaves the set of a massless nominal: M_E w^2 / K_E > |W2| above about {} rad/s)",
+                short(w)
+            );
+        }
+    }
+
+    /// The cases where the linear prediction's verdict differs from the simulation's.
+    fn disagreement_lines(&self, out: &mut String, results: &[CaseResult]) {
         if self.disagreements.is_empty() {
             let _ = writeln!(
                 out,
                 "  linear prediction and simulation agree on every case's verdict"
             );
-        } else {
+            return;
+        }
+        let _ = writeln!(
+            out,
+            "  linear prediction and simulation disagree on {} cases:",
+            self.disagreements.len()
+        );
+        for r in results
+            .iter()
+            .filter(|r| self.disagreements.binary_search(&r.index).is_ok())
+            .take(10)
+        {
+            let pred = r.theory.predicted.map_or(f64::NAN, |m| m.force_rms);
             let _ = writeln!(
                 out,
-                "  linear prediction and simulation disagree on {} cases:",
-                self.disagreements.len()
+                "    case {}: K_E {} N/m, C_E {} N s/m: simulated {} (force_rms {} N), predicted {} (force_rms {} N)",
+                r.index,
+                short(r.params.stiffness),
+                short(r.params.damping),
+                if r.passed() { "pass" } else { "fail" },
+                short(r.metrics.force_rms),
+                if r.theory.predicted_pass == Some(true) { "pass" } else { "fail" },
+                short(pred)
             );
-            for &i in self.disagreements.iter().take(10) {
-                let r = &results[results.iter().position(|r| r.index == i).unwrap_or(0)];
-                let pred = r.theory.predicted.map_or(f64::NAN, |m| m.force_rms);
-                let _ = writeln!(
-                    out,
-                    "    case {i}: K_E {} N/m, C_E {} N s/m: simulated {} (force_rms {} N), predicted {} (force_rms {} N)",
-                    short(r.params[0]),
-                    short(r.params[1]),
-                    if r.passed() { "pass" } else { "fail" },
-                    short(r.metrics.force_rms),
-                    if r.theory.predicted_pass == Some(true) { "pass" } else { "fail" },
-                    short(pred)
-                );
-            }
         }
+    }
+
+    /// Where the simulated cases passed, next to where the theory guarantees it.
+    fn envelope_lines(&self, out: &mut String) {
         let iv = |i: &Option<Interval>| match i {
             None => "none".to_string(),
             Some(Interval { lo, hi }) => format!(
@@ -202,6 +214,5 @@ impl Robustness {
                 iv(&envelope.sampled_stable)
             );
         }
-        out
     }
 }

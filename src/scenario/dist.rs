@@ -3,6 +3,7 @@
 //! Case `i` draws from a generator keyed by `(seed, i)` alone, so any case can be rerun by
 //! itself and results never depend on the thread count or the order cases finish in.
 
+use super::InvalidValue;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -142,7 +143,7 @@ impl Param {
     }
 
     /// Checks the parameter's own consistency; `what` says which values are allowed.
-    pub fn validate(&self, positive: bool, non_negative: bool) -> Result<(), String> {
+    pub fn validate(&self, positive: bool, non_negative: bool) -> Result<(), InvalidValue> {
         let numbers: Vec<f64> = match self {
             Param::Fixed(v) => vec![*v],
             Param::Uniform(a, b) | Param::LogUniform(a, b) => vec![*a, *b],
@@ -152,45 +153,55 @@ impl Param {
             Param::Sweep { lo, hi, .. } => vec![*lo, *hi],
         };
         if let Some(x) = numbers.iter().find(|x| !x.is_finite()) {
-            return Err(format!("expected finite numbers, found {x}"));
+            return Err(InvalidValue(format!("expected finite numbers, found {x}")));
         }
         match self {
             Param::Uniform(a, b) | Param::LogUniform(a, b) if a > b => {
-                return Err(format!("lower bound {a} is above upper bound {b}"))
+                return Err(InvalidValue(format!(
+                    "lower bound {a} is above upper bound {b}"
+                )))
             }
             Param::LogUniform(a, _) if *a <= 0.0 => {
-                return Err(format!("LogUniform needs positive bounds, found {a}"))
+                return Err(InvalidValue(format!(
+                    "LogUniform needs positive bounds, found {a}"
+                )))
             }
             Param::Normal { std, .. } if *std < 0.0 => {
-                return Err(format!("std must be >= 0, found {std}"))
+                return Err(InvalidValue(format!("std must be >= 0, found {std}")))
             }
             Param::TruncatedNormal { std, lo, hi, .. } => {
                 if *std <= 0.0 {
-                    return Err(format!("std must be > 0, found {std}"));
+                    return Err(InvalidValue(format!("std must be > 0, found {std}")));
                 }
                 if lo > hi {
-                    return Err(format!("lower bound {lo} is above upper bound {hi}"));
+                    return Err(InvalidValue(format!(
+                        "lower bound {lo} is above upper bound {hi}"
+                    )));
                 }
             }
             Param::Choice(v) | Param::Grid(v) if v.is_empty() => {
-                return Err("expected at least one value".into())
+                return Err(InvalidValue("expected at least one value".into()))
             }
-            Param::Sweep { n, .. } if *n == 0 => return Err("n must be at least 1".into()),
+            Param::Sweep { n, .. } if *n == 0 => {
+                return Err(InvalidValue("n must be at least 1".into()))
+            }
             Param::Sweep { lo, log: true, .. } if *lo <= 0.0 => {
-                return Err(format!("a log sweep needs positive bounds, found {lo}"))
+                return Err(InvalidValue(format!(
+                    "a log sweep needs positive bounds, found {lo}"
+                )))
             }
             _ => {}
         }
         let (lo, _) = self.range();
         if positive && lo <= 0.0 {
-            return Err(format!(
+            return Err(InvalidValue(format!(
                 "expected positive values, but the parameter can be {lo}"
-            ));
+            )));
         }
         if non_negative && lo < 0.0 {
-            return Err(format!(
+            return Err(InvalidValue(format!(
                 "expected values >= 0, but the parameter can be {lo}"
-            ));
+            )));
         }
         Ok(())
     }
@@ -258,14 +269,17 @@ mod tests {
         assert!(Param::Uniform(2.0, 1.0)
             .validate(false, false)
             .unwrap_err()
+            .0
             .contains("above"));
         assert!(Param::Fixed(-1.0)
             .validate(true, false)
             .unwrap_err()
+            .0
             .contains("positive"));
         assert!(Param::Fixed(f64::NAN)
             .validate(false, false)
             .unwrap_err()
+            .0
             .contains("finite"));
         assert!(Param::Normal {
             mean: 1.0,

@@ -2,7 +2,7 @@
 //! the checks that involve several fields or other files.
 
 use super::Scenario;
-use crate::model::Arm;
+use crate::model::{Arm, ModelError};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -47,28 +47,11 @@ pub struct Loaded {
     pub arm: Arm,
 }
 
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur.push(
-                (prev[j] + usize::from(ca != *cb))
-                    .min(prev[j + 1] + 1)
-                    .min(cur[j] + 1),
-            );
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
 /// `did you mean 'x'?` for the closest candidate, if it is close.
 fn suggestion(found: &str, expected: &[&str]) -> String {
     expected
         .iter()
-        .map(|e| (edit_distance(found, e), e))
+        .map(|e| (strsim::levenshtein(found, e), e))
         .filter(|(d, e)| *d <= 2.max(e.len() / 3))
         .min()
         .map_or(String::new(), |(_, e)| format!(" (did you mean '{e}'?)"))
@@ -132,48 +115,44 @@ pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
     from_text(text, path)
 }
 
-/// Parses and checks scenario text as if read from `path` (relative paths in it are
-/// resolved from `path`'s folder).
-pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
-    let file = path.display().to_string();
-    let error = |position, path: &str, message: String| ScenarioError {
-        file: file.clone(),
+/// An error at a position of scenario file `file`.
+fn error_at(
+    file: &Path,
+    position: Option<(usize, usize)>,
+    path: &str,
+    message: String,
+) -> ScenarioError {
+    ScenarioError {
+        file: file.display().to_string(),
         position,
         path: path.to_string(),
         message,
+    }
+}
+
+/// Parses the RON text, naming the field and position of the first error.
+fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+    let spanned = |s: ron::error::SpannedError, field: &str| {
+        let position = Some((s.span.start.line, s.span.start.col));
+        error_at(path, position, field, ron_message(&s.code))
     };
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let mut de = ron::Deserializer::from_str_with_options(&text, &options).map_err(|e| {
-        error(
-            Some((e.span.start.line, e.span.start.col)),
-            "",
-            ron_message(&e.code),
-        )
-    })?;
+    let mut de =
+        ron::Deserializer::from_str_with_options(text, &options).map_err(|e| spanned(e, ""))?;
     let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let field = e.path().to_string();
-        let code = e.into_inner();
-        let message = ron_message(&code);
-        let spanned = de.span_error(code);
         let field = if field == "." { String::new() } else { field };
-        error(
-            Some((spanned.span.start.line, spanned.span.start.col)),
-            &field,
-            message,
-        )
+        let code = e.into_inner();
+        spanned(de.span_error(code), &field)
     })?;
-    de.end().map_err(|e| {
-        let s = de.span_error(e);
-        error(
-            Some((s.span.start.line, s.span.start.col)),
-            "",
-            ron_message(&s.code),
-        )
-    })?;
-    let at = |field: &str, message: String| error(locate(&text, field), field, message);
+    de.end().map_err(|e| spanned(de.span_error(e), ""))?;
+    Ok(scenario)
+}
 
-    let s = &scenario;
+/// The checks that involve several fields: a usable name, the time step against the
+/// duration and the control rate, the case count, the surface's normal and size.
+fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(), ScenarioError> {
     if s.name.is_empty() || s.name.contains(['/', '\\']) || s.name.starts_with('.') {
         return Err(at(
             "name",
@@ -213,19 +192,24 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
             "expected a nonzero vector".into(),
         ));
     }
-    if s.environment
-        .surface
-        .half_extents
-        .0
-        .iter()
-        .any(|h| !(h.is_finite() && *h > 0.0))
-    {
+    let extents = s.environment.surface.half_extents.0;
+    if extents.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
         return Err(at(
             "environment.surface.half_extents",
             "expected three positive numbers".into(),
         ));
     }
-    let urdf = path.parent().unwrap_or(Path::new(".")).join(&s.arm.urdf);
+    Ok(())
+}
+
+/// The arm the scenario names, its URDF resolved from the scenario's folder `dir`, with
+/// one start position per movable joint.
+fn load_arm(
+    s: &Scenario,
+    dir: &Path,
+    at: &dyn Fn(&str, String) -> ScenarioError,
+) -> Result<Arm, ScenarioError> {
+    let urdf = dir.join(&s.arm.urdf);
     if !urdf.exists() {
         return Err(at(
             "arm.urdf",
@@ -236,28 +220,34 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
         ));
     }
     let arm = Arm::from_urdf_file(&urdf, s.arm.end_effector.as_deref()).map_err(|e| {
-        let field = if e.to_string().contains("no link named") {
-            "arm.end_effector"
-        } else {
-            "arm.urdf"
+        let field = match e {
+            ModelError::UnknownTool { .. } => "arm.end_effector",
+            _ => "arm.urdf",
         };
         at(field, e.to_string())
     })?;
     if s.arm.q0.len() != arm.dof() {
+        let names: Vec<&str> = arm.joints.iter().map(|j| j.name.as_str()).collect();
         return Err(at(
             "arm.q0",
             format!(
                 "expected {} values (one per movable joint: {}), found {}",
                 arm.dof(),
-                arm.joints
-                    .iter()
-                    .map(|j| j.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                names.join(", "),
                 s.arm.q0.len()
             ),
         ));
     }
+    Ok(arm)
+}
+
+/// Parses and checks scenario text as if read from `path` (relative paths in it are
+/// resolved from `path`'s folder).
+pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
+    let scenario = parse(&text, path)?;
+    let at = |field: &str, message: String| error_at(path, locate(&text, field), field, message);
+    check(&scenario, &at)?;
+    let arm = load_arm(&scenario, path.parent().unwrap_or(Path::new(".")), &at)?;
     Ok(Loaded {
         scenario,
         path: path.to_path_buf(),

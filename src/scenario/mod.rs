@@ -13,18 +13,25 @@ use crate::sim::SensorSpec;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
+/// A value the schema rejects, with what was expected (serde reports it at the field).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidValue(pub String);
+
 /// A scalar checked while reading: positive and finite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "f64")]
 pub struct Positive(pub f64);
 
 impl TryFrom<f64> for Positive {
-    type Error = String;
-    fn try_from(v: f64) -> Result<Self, String> {
+    type Error = InvalidValue;
+    fn try_from(v: f64) -> Result<Self, InvalidValue> {
         if v.is_finite() && v > 0.0 {
             Ok(Self(v))
         } else {
-            Err(format!("expected a positive number, found {v}"))
+            Err(InvalidValue(format!(
+                "expected a positive number, found {v}"
+            )))
         }
     }
 }
@@ -35,12 +42,12 @@ impl TryFrom<f64> for Positive {
 pub struct NonNegative(pub f64);
 
 impl TryFrom<f64> for NonNegative {
-    type Error = String;
-    fn try_from(v: f64) -> Result<Self, String> {
+    type Error = InvalidValue;
+    fn try_from(v: f64) -> Result<Self, InvalidValue> {
         if v.is_finite() && v >= 0.0 {
             Ok(Self(v))
         } else {
-            Err(format!("expected a number >= 0, found {v}"))
+            Err(InvalidValue(format!("expected a number >= 0, found {v}")))
         }
     }
 }
@@ -51,13 +58,13 @@ impl TryFrom<f64> for NonNegative {
 pub struct Vec3(pub [f64; 3]);
 
 impl TryFrom<Vec<f64>> for Vec3 {
-    type Error = String;
-    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+    type Error = InvalidValue;
+    fn try_from(v: Vec<f64>) -> Result<Self, InvalidValue> {
         match v.as_slice() {
             [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Self([*x, *y, *z])),
-            _ => Err(format!(
+            _ => Err(InvalidValue(format!(
                 "expected three finite numbers [x, y, z], found {v:?}"
-            )),
+            ))),
         }
     }
 }
@@ -70,8 +77,8 @@ macro_rules! checked_param {
         pub struct $name(pub Param);
 
         impl TryFrom<Param> for $name {
-            type Error = String;
-            fn try_from(p: Param) -> Result<Self, String> {
+            type Error = InvalidValue;
+            fn try_from(p: Param) -> Result<Self, InvalidValue> {
                 p.validate($positive, $non_negative)?;
                 Ok(Self(p))
             }
@@ -538,12 +545,16 @@ impl Default for RecordCases {
 pub struct Count(pub usize);
 
 impl TryFrom<u64> for Count {
-    type Error = String;
-    fn try_from(v: u64) -> Result<Self, String> {
+    type Error = InvalidValue;
+    fn try_from(v: u64) -> Result<Self, InvalidValue> {
         if v >= 1 {
-            usize::try_from(v).map(Self).map_err(|e| e.to_string())
+            usize::try_from(v)
+                .map(Self)
+                .map_err(|e| InvalidValue(e.to_string()))
         } else {
-            Err("expected a count of at least 1, found 0".into())
+            Err(InvalidValue(
+                "expected a count of at least 1, found 0".into(),
+            ))
         }
     }
 }

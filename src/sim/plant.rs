@@ -64,7 +64,7 @@ impl PhysicsSpec {
         let mut p = IntegrationParameters {
             dt: self.dt,
             num_solver_iterations: self.solver_iterations,
-            // recycled contacts keep stale lever arms and bias the force (notes-on-rapier.md)
+            // recycled contacts keep stale lever arms and bias the force (docs/plant.md)
             contact_recycling: false,
             // the tool moves at centimetres per second: no continuous collision detection
             max_ccd_substeps: 0,
@@ -110,7 +110,7 @@ pub struct Measurement {
 }
 
 /// Why a world cannot be built.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum SimError {
     /// A parameter is out of range.
     #[error("{0}")]
@@ -191,6 +191,173 @@ fn free_axis(kind: JointKind) -> JointAxis {
 const TOOL: Group = Group::GROUP_1;
 const ENVIRONMENT: Group = Group::GROUP_2;
 
+/// Rapier's mass properties of a link's inertia.
+fn mass_properties(m: &crate::model::Inertia) -> MassProperties {
+    MassProperties::with_inertia_matrix(
+        point_to_rapier(&m.com),
+        m.mass,
+        rapier3d_f64::math::Matrix::from_cols_array(&{
+            let t = m.inertia.transpose();
+            let mut a = [0.0; 9];
+            a.copy_from_slice(t.as_slice());
+            a
+        }),
+    )
+}
+
+/// The multibody joint of URDF joint `j`: its frames turn Rapier's free x axis onto the
+/// URDF axis.
+fn multibody_joint(j: &crate::model::Joint) -> GenericJoint {
+    let align = rotation_between(&Vector3::x(), &j.axis);
+    let frame1 =
+        j.parent_from_joint * Isometry3::from_parts(nalgebra::Translation3::identity(), align);
+    let frame2 = Isometry3::from_parts(nalgebra::Translation3::identity(), align);
+    let mask = match j.kind {
+        JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
+        JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+    };
+    let mut joint = GenericJointBuilder::new(mask)
+        .local_frame1(pose_to_rapier(&frame1))
+        .local_frame2(pose_to_rapier(&frame2))
+        .contacts_enabled(false);
+    if let Some((lo, hi)) = j.limits {
+        joint = joint.limits(free_axis(j.kind), [lo, hi]);
+    }
+    joint.build()
+}
+
+/// The arm in `world`: a fixed base, then one dynamic body per movable joint on a
+/// multibody joint, and the tool link's colliders. Returns the bodies and the colliders.
+fn insert_arm(
+    world: &mut PhysicsWorld,
+    arm: &Arm,
+    friction: f64,
+) -> Result<(Vec<RigidBodyHandle>, Vec<ColliderHandle>), SimError> {
+    let base = world.insert_body(RigidBodyBuilder::fixed());
+    let mut links = Vec::with_capacity(arm.dof());
+    let mut tool_colliders = Vec::new();
+    let frames = arm.frames(&vec![0.0; arm.dof()]);
+    let mut parent = base;
+    for (i, j) in arm.joints.iter().enumerate() {
+        let rb = RigidBodyBuilder::dynamic()
+            .pose(pose_to_rapier(&frames.world_from_body[i]))
+            .additional_mass_properties(mass_properties(&j.inertia))
+            .can_sleep(false);
+        let handle = world.insert_body(rb);
+        if arm.tool.body == Some(i) {
+            for s in j.shapes.iter().filter(|s| s.link == arm.tool.link) {
+                let c = collider_for(&s.shape, &s.body_from_shape)
+                    .density(0.0)
+                    .friction(friction)
+                    .collision_groups(InteractionGroups::new(
+                        TOOL,
+                        ENVIRONMENT,
+                        InteractionTestMode::And,
+                    ));
+                tool_colliders.push(world.insert_collider(c.build(), Some(handle)));
+            }
+        }
+        world
+            .multibody_joints
+            .insert(parent, handle, multibody_joint(j), true)
+            .ok_or_else(|| SimError::Invalid(format!("joint '{}' could not be built", j.name)))?;
+        links.push(handle);
+        parent = handle;
+    }
+    if tool_colliders.is_empty() {
+        return Err(SimError::Invalid(format!(
+            "the tool link '{}' has no collision shape: the contact needs one",
+            arm.tool.link
+        )));
+    }
+    Ok((links, tool_colliders))
+}
+
+/// Puts the arm's multibody at rest at `q0`, with the URDF's joint damping.
+fn pose_arm(
+    world: &mut PhysicsWorld,
+    root: RigidBodyHandle,
+    arm: &Arm,
+    q0: &[f64],
+) -> Result<(), SimError> {
+    let (mb, _) = world
+        .multibody_joints
+        .get_mut(MultibodyJointHandle(root.0))
+        .ok_or_else(|| SimError::Invalid("the arm has no multibody".into()))?;
+    // the root is a free joint until the first forward kinematics (docs/plant.md)
+    mb.forward_kinematics(&world.bodies, true);
+    mb.apply_displacements(q0);
+    mb.forward_kinematics(&world.bodies, true);
+    mb.update_rigid_bodies(&mut world.bodies, true);
+    // Rapier gives multibody dofs a default damping of 0.1; use the URDF's
+    for (d, j) in mb.damping_mut().iter_mut().zip(&arm.joints) {
+        *d = j.damping;
+    }
+    Ok(())
+}
+
+/// The contact body in `world`: a box with local z along the outward normal, at rest with
+/// its surface at the contact's surface point, free to slide along the normal only.
+/// Returns the body, its collider and its rest position.
+fn insert_contact_body(
+    world: &mut PhysicsWorld,
+    contact: &ContactBodySpec,
+) -> (RigidBodyHandle, ColliderHandle, Vector3<f64>) {
+    let normal = Vector3::from(contact.normal).normalize();
+    let rotation = rotation_between(&Vector3::z(), &normal);
+    let surface = Vector3::from(contact.surface_point);
+    let [hx, hy, hz] = contact.half_extents;
+    let rest = surface - normal * hz;
+    let body_pose = Isometry3::from_parts(rest.into(), rotation);
+    let ground = world.insert_body(RigidBodyBuilder::fixed().pose(pose_to_rapier(&body_pose)));
+    let box_inertia = Vector3::new(
+        contact.mass * (hy * hy + hz * hz) / 3.0,
+        contact.mass * (hx * hx + hz * hz) / 3.0,
+        contact.mass * (hx * hx + hy * hy) / 3.0,
+    );
+    // a normal along a world axis slides the body by locking its other five axes (no
+    // joint for the solver); any other normal puts it on a prismatic joint
+    let world_axis = [Vector3::x(), Vector3::y(), Vector3::z()]
+        .iter()
+        .position(|e| (normal.dot(e).abs() - 1.0).abs() < 1e-12);
+    let mut builder = RigidBodyBuilder::dynamic()
+        .pose(pose_to_rapier(&body_pose))
+        .additional_mass_properties(MassProperties::new(
+            Vector::ZERO,
+            contact.mass,
+            vec_to_rapier(&box_inertia),
+        ))
+        .gravity_scale(0.0)
+        .can_sleep(false);
+    if let Some(k) = world_axis {
+        let free = [
+            LockedAxes::TRANSLATION_LOCKED_X,
+            LockedAxes::TRANSLATION_LOCKED_Y,
+            LockedAxes::TRANSLATION_LOCKED_Z,
+        ][k];
+        builder = builder
+            .locked_axes(LockedAxes::ROTATION_LOCKED | (LockedAxes::TRANSLATION_LOCKED - free));
+    }
+    let body = world.insert_body(builder);
+    let collider = world.insert_collider(
+        ColliderBuilder::cuboid(hx, hy, hz)
+            .density(0.0)
+            .friction(contact.friction)
+            .collision_groups(InteractionGroups::new(
+                ENVIRONMENT,
+                TOOL,
+                InteractionTestMode::And,
+            ))
+            .build(),
+        Some(body),
+    );
+    if world_axis.is_none() {
+        let slide = PrismaticJointBuilder::new(Vector::Z).contacts_enabled(false);
+        world.insert_impulse_joint(ground, body, slide);
+    }
+    (body, collider, rest)
+}
+
 impl Plant {
     /// Builds the world with the arm at rest at `q0`.
     pub fn new(
@@ -205,145 +372,9 @@ impl Plant {
         let mut world = PhysicsWorld::new();
         world.gravity = vec_to_rapier(&arm.gravity);
         world.integration_parameters = physics.integration_parameters();
-
-        // the arm: fixed base, then one dynamic body per movable joint
-        let base = world.insert_body(RigidBodyBuilder::fixed());
-        let mut links = Vec::with_capacity(arm.dof());
-        let mut tool_colliders = Vec::new();
-        let frames = arm.frames(&vec![0.0; arm.dof()]);
-        let mut parent = base;
-        for (i, j) in arm.joints.iter().enumerate() {
-            let m = &j.inertia;
-            let props = MassProperties::with_inertia_matrix(
-                point_to_rapier(&m.com),
-                m.mass,
-                rapier3d_f64::math::Matrix::from_cols_array(&{
-                    let t = m.inertia.transpose();
-                    let mut a = [0.0; 9];
-                    a.copy_from_slice(t.as_slice());
-                    a
-                }),
-            );
-            let rb = RigidBodyBuilder::dynamic()
-                .pose(pose_to_rapier(&frames.world_from_body[i]))
-                .additional_mass_properties(props)
-                .can_sleep(false);
-            let handle = world.insert_body(rb);
-            if arm.tool.body == Some(i) {
-                for s in j.shapes.iter().filter(|s| s.link == arm.tool.link) {
-                    let c = collider_for(&s.shape, &s.body_from_shape)
-                        .density(0.0)
-                        .friction(contact.friction)
-                        .collision_groups(InteractionGroups::new(
-                            TOOL,
-                            ENVIRONMENT,
-                            InteractionTestMode::And,
-                        ));
-                    tool_colliders.push(world.insert_collider(c.build(), Some(handle)));
-                }
-            }
-            // joint frames: rotate Rapier's free x axis onto the URDF axis
-            let align = rotation_between(&Vector3::x(), &j.axis);
-            let frame1 = j.parent_from_joint
-                * Isometry3::from_parts(nalgebra::Translation3::identity(), align);
-            let frame2 = Isometry3::from_parts(nalgebra::Translation3::identity(), align);
-            let mask = match j.kind {
-                JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
-                JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
-            };
-            let axis = free_axis(j.kind);
-            let mut joint = GenericJointBuilder::new(mask)
-                .local_frame1(pose_to_rapier(&frame1))
-                .local_frame2(pose_to_rapier(&frame2))
-                .contacts_enabled(false);
-            if let Some((lo, hi)) = j.limits {
-                joint = joint.limits(axis, [lo, hi]);
-            }
-            world
-                .multibody_joints
-                .insert(parent, handle, joint.build(), true)
-                .ok_or_else(|| {
-                    SimError::Invalid(format!("joint '{}' could not be built", j.name))
-                })?;
-            links.push(handle);
-            parent = handle;
-        }
-        if tool_colliders.is_empty() {
-            return Err(SimError::Invalid(format!(
-                "the tool link '{}' has no collision shape: the contact needs one",
-                arm.tool.link
-            )));
-        }
-        {
-            let (mb, _) = world
-                .multibody_joints
-                .get_mut(MultibodyJointHandle(links[0].0))
-                .ok_or_else(|| SimError::Invalid("the arm has no multibody".into()))?;
-            // the root is a free joint until the first forward kinematics (notes-on-rapier.md)
-            mb.forward_kinematics(&world.bodies, true);
-            mb.apply_displacements(q0);
-            mb.forward_kinematics(&world.bodies, true);
-            mb.update_rigid_bodies(&mut world.bodies, true);
-            // Rapier gives multibody dofs a default damping of 0.1; use the URDF's
-            for (d, j) in mb.damping_mut().iter_mut().zip(&arm.joints) {
-                *d = j.damping;
-            }
-        }
-
-        // the contact body: box with local z along the outward normal
-        let normal = Vector3::from(contact.normal).normalize();
-        let rotation = rotation_between(&Vector3::z(), &normal);
-        let surface = Vector3::from(contact.surface_point);
-        let [hx, hy, hz] = contact.half_extents;
-        let rest = surface - normal * hz;
-        let body_pose = Isometry3::from_parts(rest.into(), rotation);
-        let ground = world.insert_body(RigidBodyBuilder::fixed().pose(pose_to_rapier(&body_pose)));
-        let box_inertia = Vector3::new(
-            contact.mass * (hy * hy + hz * hz) / 3.0,
-            contact.mass * (hx * hx + hz * hz) / 3.0,
-            contact.mass * (hx * hx + hy * hy) / 3.0,
-        );
-        // a normal along a world axis slides the body by locking its other five axes (no
-        // joint for the solver); any other normal puts it on a prismatic joint
-        let world_axis = [Vector3::x(), Vector3::y(), Vector3::z()]
-            .iter()
-            .position(|e| (normal.dot(e).abs() - 1.0).abs() < 1e-12);
-        let mut builder = RigidBodyBuilder::dynamic()
-            .pose(pose_to_rapier(&body_pose))
-            .additional_mass_properties(MassProperties::new(
-                Vector::ZERO,
-                contact.mass,
-                vec_to_rapier(&box_inertia),
-            ))
-            .gravity_scale(0.0)
-            .can_sleep(false);
-        if let Some(k) = world_axis {
-            let free = [
-                LockedAxes::TRANSLATION_LOCKED_X,
-                LockedAxes::TRANSLATION_LOCKED_Y,
-                LockedAxes::TRANSLATION_LOCKED_Z,
-            ][k];
-            builder = builder
-                .locked_axes(LockedAxes::ROTATION_LOCKED | (LockedAxes::TRANSLATION_LOCKED - free));
-        }
-        let body = world.insert_body(builder);
-        let body_collider = world.insert_collider(
-            ColliderBuilder::cuboid(hx, hy, hz)
-                .density(0.0)
-                .friction(contact.friction)
-                .collision_groups(InteractionGroups::new(
-                    ENVIRONMENT,
-                    TOOL,
-                    InteractionTestMode::And,
-                ))
-                .build(),
-            Some(body),
-        );
-        if world_axis.is_none() {
-            let slide = PrismaticJointBuilder::new(Vector::Z).contacts_enabled(false);
-            world.insert_impulse_joint(ground, body, slide);
-        }
-
+        let (links, tool_colliders) = insert_arm(&mut world, arm, contact.friction)?;
+        pose_arm(&mut world, links[0], arm, q0)?;
+        let (body, body_collider, rest) = insert_contact_body(&mut world, contact);
         let mut plant = Self {
             world,
             arm: arm.clone(),
@@ -352,7 +383,7 @@ impl Plant {
             body,
             body_collider,
             rest,
-            inward: -normal,
+            inward: -Vector3::from(contact.normal).normalize(),
             spec: *contact,
             sensor: ForceSensor::new(sensor, physics.dt, seed),
             time: 0.0,

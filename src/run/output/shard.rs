@@ -3,7 +3,10 @@
 //! combines the partial results into what one run of every case writes. Each case
 //! depends on `(seed, i)` alone, so the merge is exact.
 
-use super::{CaseResult, Prepared};
+use crate::io::{write_atomic, WriteError};
+use crate::run::plan::Plan;
+use crate::run::result::CaseResult;
+use crate::scenario::ScenarioError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -19,10 +22,15 @@ pub struct Shard {
     pub count: usize,
 }
 
+/// A `--shard` argument that is not `K/N` with `0 <= K < N`.
+#[derive(Debug, thiserror::Error)]
+#[error("'{0}': expected K/N with 0 <= K < N, e.g. 0/4")]
+pub struct ShardParseError(String);
+
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("'{s}': expected K/N with 0 <= K < N, e.g. 0/4");
+    type Err = ShardParseError;
+    fn from_str(s: &str) -> Result<Self, ShardParseError> {
+        let bad = || ShardParseError(s.to_string());
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let index: usize = k.trim().parse().map_err(|_| bad())?;
         let count: usize = n.trim().parse().map_err(|_| bad())?;
@@ -67,92 +75,156 @@ pub struct Partial {
 }
 
 /// Writes `shard.ron` into `dir`.
-pub fn write_partial(dir: &Path, partial: &Partial) -> Result<(), String> {
-    let text = ron::ser::to_string(partial).map_err(|e| format!("{PARTIAL_FILE}: {e}"))?;
-    crate::io::write_atomic(&dir.join(PARTIAL_FILE), text.as_bytes())
+pub fn write_partial(dir: &Path, partial: &Partial) -> Result<(), WriteError> {
+    let path = dir.join(PARTIAL_FILE);
+    let text = ron::ser::to_string(partial)
+        .map_err(|e| WriteError::at(&path, std::io::Error::other(e)))?;
+    write_atomic(&path, text.as_bytes())
 }
 
-/// Reads the partial results in `dirs` (each a shard's output folder, or a folder that
-/// holds `shard.ron` one level down) and rebuilds the whole run: the scenario as the
-/// shards ran it, every case in index order, and whether any shard was interrupted.
-pub fn merge(dirs: &[PathBuf]) -> Result<(Prepared, Vec<CaseResult>, bool), String> {
-    let mut partials = Vec::new();
-    for d in dirs {
-        let file = if d.join(PARTIAL_FILE).is_file() {
-            d.join(PARTIAL_FILE)
-        } else {
-            let found: Vec<PathBuf> = std::fs::read_dir(d)
-                .map_err(|e| format!("{}: {e}", d.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path().join(PARTIAL_FILE)))
-                .filter(|f| f.is_file())
-                .collect();
-            match found.as_slice() {
-                [one] => one.clone(),
-                [] => {
-                    return Err(format!(
-                        "{}: no {PARTIAL_FILE} (was it run with --shard?)",
-                        d.display()
-                    ))
-                }
-                _ => {
-                    return Err(format!(
-                        "{}: several {PARTIAL_FILE} below; name the folders",
-                        d.display()
-                    ))
-                }
-            }
-        };
-        let text =
-            std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
-        let p: Partial = ron::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
-        partials.push((file, p));
+/// Why shards cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// No folder was named.
+    #[error("merge: name at least one shard folder")]
+    NoShards,
+    /// A folder or file could not be read.
+    #[error("{}: {source}", path.display())]
+    Read {
+        /// The folder or file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// A folder holds no partial result.
+    #[error("{}: no {PARTIAL_FILE} (was it run with --shard?)", .0.display())]
+    NotAShard(PathBuf),
+    /// A folder holds several partial results one level down.
+    #[error("{}: several {PARTIAL_FILE} below; name the folders", .0.display())]
+    Ambiguous(PathBuf),
+    /// A partial result does not parse.
+    #[error("{}: {source}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        source: Box<ron::error::SpannedError>,
+    },
+    /// Two partial results are not of the same run.
+    #[error("{} and {}: not shards of the same run (scenario, seed, cases and shard count must agree)", .0.display(), .1.display())]
+    Mismatch(PathBuf, PathBuf),
+    /// A shard was given twice.
+    #[error("shard {shard} given twice: {} and {}", first.display(), second.display())]
+    Duplicate {
+        /// The shard.
+        shard: Shard,
+        /// One file.
+        first: PathBuf,
+        /// The other.
+        second: PathBuf,
+    },
+    /// A shard is missing.
+    #[error("shard {0}/{1} is missing")]
+    Missing(usize, usize),
+    /// The shards hold another number of cases than the run.
+    #[error("the shards hold {found} cases, the run has {expected}")]
+    Incomplete {
+        /// Cases found.
+        found: usize,
+        /// Cases of the run.
+        expected: usize,
+    },
+    /// The scenario the shards ran no longer prepares.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+}
+
+/// The partial result in `d`, or one level below it.
+fn partial_file(d: &Path) -> Result<PathBuf, MergeError> {
+    if d.join(PARTIAL_FILE).is_file() {
+        return Ok(d.join(PARTIAL_FILE));
     }
+    let found: Vec<PathBuf> = std::fs::read_dir(d)
+        .map_err(|source| MergeError::Read {
+            path: d.to_path_buf(),
+            source,
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path().join(PARTIAL_FILE)))
+        .filter(|f| f.is_file())
+        .collect();
+    match found.as_slice() {
+        [one] => Ok(one.clone()),
+        [] => Err(MergeError::NotAShard(d.to_path_buf())),
+        _ => Err(MergeError::Ambiguous(d.to_path_buf())),
+    }
+}
+
+fn read_partial(file: PathBuf) -> Result<(PathBuf, Partial), MergeError> {
+    let text = std::fs::read_to_string(&file).map_err(|source| MergeError::Read {
+        path: file.clone(),
+        source,
+    })?;
+    let p = ron::from_str(&text).map_err(|source| MergeError::Parse {
+        path: file.clone(),
+        source: Box::new(source),
+    })?;
+    Ok((file, p))
+}
+
+/// Checks that the partial results are every shard of one run, once each.
+fn check_complete(partials: &[(PathBuf, Partial)]) -> Result<(), MergeError> {
     let Some((first_file, first)) = partials.first() else {
-        return Err("merge: name at least one shard folder".into());
+        return Err(MergeError::NoShards);
     };
     let n = first.shard.count;
     let mut seen = vec![None::<&Path>; n];
-    for (file, p) in &partials {
+    for (file, p) in partials {
         let same = p.scenario_text == first.scenario_text
             && p.seed == first.seed
             && p.cases == first.cases
             && p.shard.count == n;
         if !same {
-            return Err(format!(
-                "{} and {}: not shards of the same run (scenario, seed, cases and shard count must agree)",
-                first_file.display(),
-                file.display()
-            ));
+            return Err(MergeError::Mismatch(first_file.clone(), file.clone()));
         }
         if let Some(other) = seen[p.shard.index] {
-            return Err(format!(
-                "shard {} given twice: {} and {}",
-                p.shard,
-                other.display(),
-                file.display()
-            ));
+            return Err(MergeError::Duplicate {
+                shard: p.shard,
+                first: other.to_path_buf(),
+                second: file.clone(),
+            });
         }
         seen[p.shard.index] = Some(file);
     }
-    if let Some(k) = seen.iter().position(Option::is_none) {
-        return Err(format!("shard {k}/{n} is missing"));
+    match seen.iter().position(Option::is_none) {
+        Some(k) => Err(MergeError::Missing(k, n)),
+        None => Ok(()),
     }
-    let mut loaded = crate::scenario::from_text(first.scenario_text.clone(), &first.scenario_path)
-        .map_err(|e| e.to_string())?;
+}
+
+/// Reads the partial results in `dirs` (each a shard's output folder, or a folder that
+/// holds `shard.ron` one level down) and rebuilds the whole run: the scenario as the
+/// shards ran it, every case in index order, and whether any shard was interrupted.
+pub fn merge(dirs: &[PathBuf]) -> Result<(Plan, Vec<CaseResult>, bool), MergeError> {
+    let partials = dirs
+        .iter()
+        .map(|d| read_partial(partial_file(d)?))
+        .collect::<Result<Vec<_>, _>>()?;
+    check_complete(&partials)?;
+    let first = &partials[0].1;
+    let mut loaded = crate::scenario::from_text(first.scenario_text.clone(), &first.scenario_path)?;
     loaded.scenario.monte_carlo.seed = first.seed;
-    let mut prepared = Prepared::new(loaded).map_err(|e| e.to_string())?;
-    prepared.cases = first.cases;
+    let mut plan = Plan::new(loaded)?;
+    plan.cases = first.cases;
     let interrupted = partials.iter().any(|(_, p)| p.interrupted);
     let mut results: Vec<CaseResult> = partials.into_iter().flat_map(|(_, p)| p.results).collect();
     results.sort_by_key(|r| r.index);
-    if !interrupted && results.len() != prepared.cases {
-        return Err(format!(
-            "the shards hold {} cases, the run has {}",
-            results.len(),
-            prepared.cases
-        ));
+    if !interrupted && results.len() != plan.cases {
+        return Err(MergeError::Incomplete {
+            found: results.len(),
+            expected: plan.cases,
+        });
     }
-    Ok((prepared, results, interrupted))
+    Ok((plan, results, interrupted))
 }
 
 #[cfg(test)]
@@ -172,7 +244,7 @@ mod tests {
     #[test]
     fn partial_results_round_trip_exactly() {
         use crate::robust::envelope::LoopStability;
-        let m = super::super::Metrics {
+        let m = crate::run::Metrics {
             first_contact: 0.1 + 0.2,
             force_rms: f64::NAN,
             force_peak: 1e-300,
@@ -189,11 +261,26 @@ mod tests {
         };
         let r = CaseResult {
             index: 7,
-            params: vec![12345.678901234567, f64::MIN_POSITIVE, -2.5e-17],
+            params: crate::run::CaseParams::from_values([
+                12345.678901234567,
+                f64::MIN_POSITIVE,
+                -2.5e-17,
+                0.0,
+                -0.0,
+                1e300,
+                0.1 + 0.2,
+                -1.0 / 3.0,
+            ]),
             metrics: m,
-            reasons: vec!["force_rms \"quoted\" 1.2 > 1".into()],
-            error: None,
-            theory: super::super::CaseTheory {
+            failures: vec![
+                crate::run::CaseFailure::Invalid("force_rms \"quoted\" 1.2 > 1".into()),
+                crate::run::CaseFailure::Threshold {
+                    metric: crate::run::Metric::SettleTime,
+                    value: f64::INFINITY,
+                    limit: 3.0,
+                },
+            ],
+            theory: crate::run::CaseTheory {
                 inside_set: Some(false),
                 set_ratio: Some(1.0000000000000002),
                 continuous: stab,
@@ -213,7 +300,7 @@ mod tests {
         };
         let back: Partial = ron::from_str(&ron::ser::to_string(&p).unwrap()).unwrap();
         let b = &back.results[0];
-        let bits = |m: &super::super::Metrics| {
+        let bits = |m: &crate::run::Metrics| {
             [
                 m.first_contact,
                 m.force_rms,
@@ -228,10 +315,10 @@ mod tests {
         };
         assert_eq!(bits(&b.metrics), bits(&r.metrics));
         assert_eq!(
-            b.params.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-            r.params.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            b.params.values().map(f64::to_bits),
+            r.params.values().map(f64::to_bits)
         );
-        assert_eq!(b.reasons, r.reasons);
+        assert_eq!(b.failures, r.failures);
         assert_eq!(b.theory.set_ratio, r.theory.set_ratio);
         assert_eq!(back.scenario_text, p.scenario_text);
         assert_eq!(back.seed, u64::MAX);

@@ -1,0 +1,56 @@
+//! `testbench arm`: a URDF's chain, tool pose, Jacobian, mass matrix and bias forces.
+
+use super::{print_report, Failure, Format};
+use clap::Args;
+use std::path::PathBuf;
+use testbench::model::Arm;
+use testbench::report::arm::{arm_json, arm_text};
+
+/// Arguments of `testbench arm`.
+#[derive(Args)]
+pub struct ArmArgs {
+    /// The URDF file.
+    urdf: PathBuf,
+    /// The tool link (default: the last link of the chain).
+    #[arg(long)]
+    tool: Option<String>,
+    /// Joint positions, one per movable joint in URDF order (rad or m); default zeros.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    q: Option<Vec<f64>>,
+    /// Joint velocities, same order; default zeros.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    qd: Option<Vec<f64>>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+/// One value per movable joint, zeros by default.
+fn joint_vector(arm: &Arm, name: &str, v: &Option<Vec<f64>>) -> Result<Vec<f64>, Failure> {
+    let n = arm.dof();
+    match v {
+        None => Ok(vec![0.0; n]),
+        Some(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v.clone()),
+        Some(v) => {
+            let names: Vec<&str> = arm.joints.iter().map(|j| j.name.as_str()).collect();
+            Err(Failure::input(format!(
+                "--{name}: expected {n} finite numbers (one per movable joint: {}), got {}",
+                names.join(", "),
+                v.len()
+            )))
+        }
+    }
+}
+
+/// Runs the command.
+pub fn arm(args: &ArmArgs) -> Result<u8, Failure> {
+    let arm = Arm::from_urdf_file(&args.urdf, args.tool.as_deref())?;
+    let q = joint_vector(&arm, "q", &args.q)?;
+    let qd = joint_vector(&arm, "qd", &args.qd)?;
+    print_report(
+        args.format,
+        || arm_text(&arm, &q, &qd),
+        || arm_json(&arm, &q, &qd),
+    )?;
+    Ok(0)
+}

@@ -1,0 +1,20 @@
+//! `testbench check`: validate a scenario without running it, and print what it resolves
+//! to.
+
+use super::{plan, Failure};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `testbench check`.
+#[derive(Args)]
+pub struct CheckArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
+}
+
+/// Runs the command.
+pub fn check(args: &CheckArgs) -> Result<u8, Failure> {
+    let p = plan(&args.scenario, None)?;
+    print!("{}", testbench::report::describe(&p));
+    Ok(0)
+}

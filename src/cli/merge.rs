@@ -1,0 +1,38 @@
+//! `testbench merge`: combine the partial results of `run --shard K/N` into the files one
+//! run of every case writes.
+
+use super::{outputs, Failure};
+use clap::Args;
+use std::path::PathBuf;
+use testbench::run::output::{merge as merge_shards, RunInfo};
+
+/// Arguments of `testbench merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The shards' output folders (each holds shard.ron, or one subfolder that does).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// No summary table.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Runs the command.
+pub fn merge(args: &MergeArgs) -> Result<u8, Failure> {
+    let (plan, results, interrupted) = merge_shards(&args.dirs)?;
+    let dir = args.out.join(&plan.loaded.scenario.name);
+    let info = RunInfo {
+        command_line: std::env::args().collect(),
+        threads: rayon::current_num_threads(),
+        interrupted,
+    };
+    let table = outputs::write(&plan, &results, &info, &dir)?;
+    if !args.quiet {
+        print!("{table}");
+        println!("merged {} shards into {}", args.dirs.len(), dir.display());
+    }
+    Ok(outputs::exit_code(interrupted, &results))
+}

@@ -1,0 +1,32 @@
+//! What `run` and `merge` both leave behind: the result files, the figures, the summary.
+
+use super::Failure;
+use std::path::Path;
+use testbench::run::output::{summary_table, write_results, RunInfo};
+use testbench::run::{CaseResult, Plan, Robustness};
+
+/// Writes `cases.csv`, `junit.xml`, `summary.json` and `plots/` into `dir`, and returns
+/// the summary table.
+pub fn write(
+    plan: &Plan,
+    results: &[CaseResult],
+    info: &RunInfo,
+    dir: &Path,
+) -> Result<String, Failure> {
+    let robustness = Robustness::new(plan, results);
+    write_results(plan, results, info, &robustness, dir)?;
+    let figures = testbench::plot::run_figures(plan, results);
+    testbench::plot::write_figures(&figures, &dir.join("plots"))?;
+    Ok(summary_table(plan, results, &robustness))
+}
+
+/// The exit code of a run's results: 130 when interrupted, 1 when a case failed.
+pub fn exit_code(interrupted: bool, results: &[CaseResult]) -> u8 {
+    if interrupted {
+        130
+    } else if results.iter().all(CaseResult::passed) {
+        0
+    } else {
+        1
+    }
+}

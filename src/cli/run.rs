@@ -1,0 +1,203 @@
+//! `testbench run`: a scenario's Monte-Carlo cases, each judged against its thresholds.
+
+use super::progress::Progress;
+use super::{outputs, plan, Failure};
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+use testbench::recording::{RecordTarget, Recorder};
+use testbench::run::output::{write_partial, Partial, RunInfo, Shard, TraceWriter};
+use testbench::run::{case_indices, run_cases, CaseObserver, Plan, RunOptions};
+use testbench::scenario::RecordCases;
+
+/// Arguments of `testbench run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
+    /// Number of cases (default: the scenario's).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    cases: Option<u64>,
+    /// Run only case I (reproduces row I of cases.csv); its results go to
+    /// DIR/<scenario name>/case_NNNN/, beside the full run's.
+    #[arg(long, value_name = "I")]
+    case: Option<usize>,
+    /// Run only the cases i with i mod N = K, and leave shard.ron for `testbench merge`.
+    #[arg(long, value_name = "K/N", conflicts_with = "case")]
+    shard: Option<Shard>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    threads: Option<u64>,
+    /// Seed (default: the scenario's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Also write one trace CSV per case (time, x, x_d, f_s, f_d, ...).
+    #[arg(long)]
+    traces: bool,
+    /// No progress bar and no summary table.
+    #[arg(long)]
+    quiet: bool,
+    /// Wall-clock limit per case, in seconds: a case running longer fails as timed out.
+    #[arg(long, value_name = "SECONDS")]
+    case_timeout: Option<f64>,
+    /// Cases in recording.rrd: Worst(N) (the N largest force errors and the nominal
+    /// case), All, Cases([I, J, ...]) or None (default: the scenario's record section).
+    #[arg(long, value_name = "SELECTION")]
+    record: Option<String>,
+    /// Record every K-th physics step (default: the scenario's, or one per control period).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    decimate: Option<u64>,
+    /// Stream the recording live to a running rerun viewer as well (default URL: the
+    /// viewer's own, rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1,
+          default_missing_value = testbench::recording::DEFAULT_CONNECT_URL)]
+    connect: Option<String>,
+    /// Make case I panic inside its simulation (tests of the runner's isolation).
+    #[cfg(feature = "fault-injection")]
+    #[arg(long, value_name = "I", hide = true)]
+    inject_panic: Option<usize>,
+}
+
+/// Ctrl-C: finish cleanly with the cases done so far; a second Ctrl-C quits at once.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: writing the cases finished so far (Ctrl-C again to quit now)");
+    });
+    stop
+}
+
+impl RunArgs {
+    /// The plan with the command line's overrides, checked against them.
+    fn plan(&self) -> Result<Plan, Failure> {
+        let mut p = plan(&self.scenario, self.seed)?;
+        if let Some(n) = self.cases {
+            p.cases = n as usize;
+        }
+        if let Some(i) = self.case.filter(|&i| i >= p.cases) {
+            return Err(Failure::input(format!(
+                "--case {i}: the scenario has cases 0 to {}",
+                p.cases - 1
+            )));
+        }
+        Ok(p)
+    }
+
+    fn case_timeout(&self) -> Result<Option<Duration>, Failure> {
+        match self.case_timeout {
+            None => Ok(None),
+            Some(t) if t.is_finite() && t > 0.0 => Ok(Some(Duration::from_secs_f64(t))),
+            Some(t) => Err(Failure::input(format!(
+                "--case-timeout {t}: expected a positive number of seconds"
+            ))),
+        }
+    }
+
+    /// The recording's cases: `--record`, or the scenario's record section.
+    fn selection(&self, p: &Plan) -> Result<RecordCases, Failure> {
+        match &self.record {
+            None => Ok(p.loaded.scenario.record.cases.clone()),
+            Some(text) => ron::from_str::<RecordCases>(text).map_err(|e| {
+                Failure::input(format!(
+                    "--record \"{text}\": {e}; expected Worst(N), All, Cases([I, ...]) or None"
+                ))
+            }),
+        }
+    }
+
+    /// Where the results go: DIR/<scenario name>/, and a folder of its own for `--case`.
+    fn dir(&self, p: &Plan) -> PathBuf {
+        let dir = self.out.join(&p.loaded.scenario.name);
+        match self.case {
+            Some(i) => dir.join(format!("case_{i:04}")),
+            None => dir,
+        }
+    }
+
+    fn options(&self, stop: &Arc<AtomicBool>) -> Result<RunOptions, Failure> {
+        Ok(RunOptions {
+            threads: self.threads.map(|t| t as usize),
+            stop: Some(stop.clone()),
+            case_timeout: self.case_timeout()?,
+            #[cfg(feature = "fault-injection")]
+            fault_panic_case: self.inject_panic,
+        })
+    }
+}
+
+/// Runs the command.
+pub fn run(args: &RunArgs) -> Result<u8, Failure> {
+    let p = args.plan()?;
+    let options = args.options(&interrupt_flag())?;
+    let selection = args.selection(&p)?;
+    let dir = args.dir(&p);
+    let decimate =
+        args.decimate
+            .map(|d| d as usize)
+            .or(p.loaded.scenario.record.decimate.map(|d| d.0));
+    let target = RecordTarget {
+        file: dir.join("recording.rrd"),
+        connect: args.connect.clone(),
+    };
+    let recorder = Recorder::open(&p, &selection, decimate, &target)?;
+    let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
+    recorder.iter().for_each(warn);
+    let indices = case_indices(&p, args.case, args.shard);
+    let results = {
+        let progress = Progress::new(indices.len(), args.quiet);
+        let traces = args.traces.then(|| TraceWriter {
+            dir: dir.join("traces"),
+            arm: &p.loaded.arm,
+        });
+        let stream = recorder.as_ref().map(|r| r.observer(&p));
+        let mut observers: Vec<&dyn CaseObserver> = vec![&progress];
+        observers.extend(traces.as_ref().map(|t| t as &dyn CaseObserver));
+        observers.extend(stream.as_ref().map(|s| s as &dyn CaseObserver));
+        run_cases(&p, &indices, &options, &observers)?
+    };
+    let stop = options.stop.clone();
+    let interrupted = stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+    let info = RunInfo {
+        command_line: std::env::args().collect(),
+        threads: options.threads.unwrap_or_else(rayon::current_num_threads),
+        interrupted,
+    };
+    let table = outputs::write(&p, &results, &info, &dir)?;
+    if let Some(shard) = args.shard {
+        let partial = Partial {
+            shard,
+            scenario_path: p.loaded.path.clone(),
+            scenario_text: p.loaded.text.clone(),
+            seed: p.loaded.scenario.monte_carlo.seed,
+            cases: p.cases,
+            interrupted,
+            results: results.clone(),
+        };
+        write_partial(&dir, &partial)?;
+    }
+    let recording = match recorder {
+        Some(r) => {
+            let (file, warnings) = r.finish(&p, &results, options.threads, stop)?;
+            warnings.iter().for_each(|w| eprintln!("{w}"));
+            Some(file)
+        }
+        None => None,
+    };
+    if !args.quiet {
+        print!("{table}");
+        println!("results in {}", dir.display());
+        if let Some(file) = recording {
+            println!("recording: rerun {}", file.display());
+        }
+    }
+    Ok(outputs::exit_code(interrupted, &results))
+}

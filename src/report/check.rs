@@ -1,0 +1,77 @@
+//! What `testbench check` prints: the scenario as resolved into a plan.
+
+use crate::run::{CaseParams, Plan};
+use std::fmt::Write;
+
+/// The design line of a synthesised compensator, and its warnings.
+fn design_lines(out: &mut String, p: &Plan) {
+    let Some(d) = &p.design else { return };
+    let c = &d.analysis.conditions;
+    let _ = writeln!(
+        out,
+        "  synthesised: lambda = {:.6}, ||W2 Tff|| = {:.6}, Psi = {:.6}, Gamma = {:.6}, nominal loop {}",
+        d.lambda_opt,
+        c.w2_t_ff.value,
+        c.psi.value,
+        c.gamma.value,
+        if d.analysis.stable { "stable" } else { "UNSTABLE" }
+    );
+    for w in &d.analysis.warnings {
+        let _ = writeln!(out, "  warning: {w}");
+    }
+}
+
+/// The scenario as resolved: arm, nominal environment, loop, rates, cases, parameters.
+pub fn describe(p: &Plan) -> String {
+    let s = &p.loaded.scenario;
+    let a = &p.loaded.arm;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "scenario '{}' ({}): ok",
+        s.name,
+        p.loaded.path.display()
+    );
+    let _ = writeln!(
+        out,
+        "arm '{}': {} joints, tool '{}', q0 = {:?}",
+        a.name,
+        a.dof(),
+        a.tool.link,
+        s.arm.q0
+    );
+    let n = &p.nominal;
+    let _ = writeln!(
+        out,
+        "nominal environment: M_E = {} kg, C_E = {} N s/m, K_E = {} N/m",
+        n.mass, n.damping, n.stiffness
+    );
+    let _ = writeln!(out, "G(s) = s^2 + {} s + {}", p.target.kv, p.target.kp);
+    let _ = writeln!(out, "H(s) = {}", p.compensator);
+    design_lines(&mut out, p);
+    let dt = s.task.dt.0;
+    let _ = writeln!(
+        out,
+        "physics dt = {dt} s, control every {} step(s) ({} Hz), delay {}, {:?}",
+        p.period_steps,
+        1.0 / (dt * p.period_steps as f64),
+        if s.controller.delay {
+            "one period"
+        } else {
+            "none"
+        },
+        p.method
+    );
+    let _ = writeln!(
+        out,
+        "{} s per case, {} cases, seed {}",
+        s.task.duration.0, p.cases, s.monte_carlo.seed
+    );
+    let _ = writeln!(out, "parameters:");
+    for (name, param) in CaseParams::NAMES.iter().zip(&p.params) {
+        let _ = writeln!(out, "  {name:<17} {param:?}");
+    }
+    let _ = writeln!(out, "force profile: {:?}", s.task.force);
+    let _ = writeln!(out, "thresholds: {:?}", s.thresholds);
+    out
+}

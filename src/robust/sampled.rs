@@ -1,0 +1,298 @@
+//! The sampled-data closed loop the controller really runs along the contact normal:
+//! its stability (the eigenvalues of its one-period map) and its force response in time,
+//! the linear prediction each simulated case is compared with.
+//!
+//! With exact model cancellation the tool obeys the commanded target dynamics, `xdd = a`,
+//! with `a = K_v (0 - xd) + K_p (x_d - x) - h * (f_s - f_d)` (eq 4) computed every control
+//! period and held; the environment in contact gives `f_s = M_E xdd + C_E xd + K_E (x - x_0)`
+//! (eq 5-6). This is the sampled-data version of `G x_e = H (f_s - f_d)`; its frequency
+//! response is `T_ff` of the design core when the control period goes to zero.
+
+use super::envelope::{least_damping, LoopStability};
+use super::plant::{Environment, TargetDynamics};
+use crate::lti::{DiscreteTf, Method, StateSpace, Tf};
+use nalgebra::DMatrix;
+
+/// How the controller samples the loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampling {
+    /// Control period, s.
+    pub period: f64,
+    /// Discretisation of `H`.
+    pub method: Method,
+    /// One period of delay between measurement and acceleration.
+    pub delay: bool,
+}
+
+/// The sampled-data loop the controller runs: the tool as a double integrator under a
+/// held acceleration, the environment `f = M xdd + C xd + K x`, the discretised `H`, the
+/// position feedback `K_p`, `K_v`, and the optional delay. Stable when every eigenvalue
+/// of its one-period map is inside the unit circle.
+pub fn sampled_stability(
+    env: &Environment,
+    g: &TargetDynamics,
+    h: &Tf,
+    sampling: &Sampling,
+) -> LoopStability {
+    let t = sampling.period;
+    let sos = DiscreteTf::from_continuous(h, t, sampling.method).to_sos();
+    let StateSpace {
+        a: ah,
+        b: bh,
+        c: ch,
+        d: dh,
+    } = StateSpace::from_sos(&sos);
+    let nh = ah.nrows();
+    // states: x, v, a_applied (the acceleration held over the last period), H's states,
+    // and with a delay the queued command
+    let extra = usize::from(sampling.delay);
+    let n = 3 + nh + extra;
+    let (ix, iv, ia, ih) = (0, 1, 2, 3);
+    // sampled force f = M a_applied + C v + K x, as a row over the states
+    let mut f = DMatrix::<f64>::zeros(1, n);
+    f[(0, ix)] = env.stiffness;
+    f[(0, iv)] = env.damping;
+    f[(0, ia)] = env.mass;
+    // H's output y = C_H w + D_H f; the command a_cmd = -K_v v - K_p x - y
+    let mut a_cmd = DMatrix::<f64>::zeros(1, n);
+    a_cmd[(0, ix)] = -g.kp;
+    a_cmd[(0, iv)] = -g.kv;
+    for k in 0..nh {
+        a_cmd[(0, ih + k)] -= ch[(0, k)];
+    }
+    a_cmd -= &f * dh;
+    // the acceleration applied over the coming period
+    let a_now = if sampling.delay {
+        let mut r = DMatrix::<f64>::zeros(1, n);
+        r[(0, 3 + nh)] = 1.0;
+        r
+    } else {
+        a_cmd.clone()
+    };
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    for k in 0..n {
+        m[(ix, k)] = t * t / 2.0 * a_now[(0, k)];
+        m[(iv, k)] = t * a_now[(0, k)];
+        m[(ia, k)] = a_now[(0, k)];
+    }
+    m[(ix, ix)] += 1.0;
+    m[(ix, iv)] += t;
+    m[(iv, iv)] += 1.0;
+    for r in 0..nh {
+        for k in 0..nh {
+            m[(ih + r, ih + k)] += ah[(r, k)];
+        }
+        for k in 0..n {
+            m[(ih + r, k)] += bh[(r, 0)] * f[(0, k)];
+        }
+    }
+    if sampling.delay {
+        for k in 0..n {
+            m[(3 + nh, k)] = a_cmd[(0, k)];
+        }
+    }
+    let eig = m.complex_eigenvalues();
+    let stable = eig.iter().all(|z| z.norm() < 1.0);
+    let poles = eig.iter().filter(|z| z.norm() > 0.0).map(|z| z.ln() / t);
+    LoopStability {
+        stable,
+        least_damping: least_damping(poles),
+    }
+}
+
+/// The loop to predict.
+#[derive(Clone, Debug)]
+pub struct LinearLoop {
+    /// The environment.
+    pub env: Environment,
+    /// `K_p`.
+    pub kp: f64,
+    /// `K_v`.
+    pub kv: f64,
+    /// The continuous compensator.
+    pub compensator: Tf,
+    /// Its discretisation.
+    pub method: Method,
+    /// Integration step, s (the physics step).
+    pub dt: f64,
+    /// Integration steps per control period.
+    pub period_steps: usize,
+    /// One control period of delay.
+    pub delay: bool,
+}
+
+/// The initial state at first contact, in the controller's depth coordinate.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactStart {
+    /// Depth of the tool when force control starts, m.
+    pub x: f64,
+    /// Its velocity along the inward normal, m/s.
+    pub v: f64,
+    /// The frozen position target, m.
+    pub x_d: f64,
+    /// Depth of the undeformed surface, m.
+    pub x0: f64,
+}
+
+impl LinearLoop {
+    /// The predicted force `f_s(t)` at each of `steps` integration steps after contact,
+    /// for the desired force `f_d(t)` (time since contact).
+    pub fn force_response(
+        &self,
+        start: ContactStart,
+        f_d: impl Fn(f64) -> f64,
+        steps: usize,
+    ) -> Vec<f64> {
+        let control_dt = self.dt * self.period_steps as f64;
+        let mut filter = DiscreteTf::from_continuous(&self.compensator, control_dt, self.method)
+            .to_sos()
+            .filter();
+        let Environment {
+            mass,
+            damping,
+            stiffness,
+        } = self.env;
+        let (mut x, mut v) = (start.x, start.v);
+        let mut a = 0.0;
+        let mut queued: Option<f64> = None;
+        let force = |x: f64, v: f64, a: f64| mass * a + damping * v + stiffness * (x - start.x0);
+        let mut f = force(x, v, a);
+        let mut out = Vec::with_capacity(steps);
+        for n in 0..steps {
+            if n % self.period_steps == 0 {
+                let t = n as f64 * self.dt;
+                let h = filter.step(f - f_d(t));
+                let fresh = self.kv * (0.0 - v) + self.kp * (start.x_d - x) - h;
+                a = if self.delay {
+                    queued.replace(fresh).unwrap_or(a)
+                } else {
+                    fresh
+                };
+            }
+            // the acceleration is held over the step: exact integration
+            x += v * self.dt + 0.5 * a * self.dt * self.dt;
+            v += a * self.dt;
+            f = force(x, v, a);
+            out.push(f);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const AT_REST: ContactStart = ContactStart {
+        x: 0.0,
+        v: 0.0,
+        x_d: 0.0,
+        x0: 0.0,
+    };
+
+    /// The loop on a pure stiffness of 1e5 N/m with the paper's `G`, at 1 kHz control
+    /// and 10 integration steps per period.
+    fn stiffness_loop(compensator: Tf, delay: bool) -> LinearLoop {
+        LinearLoop {
+            env: Environment::stiffness(1e5),
+            kp: 1600.0,
+            kv: 80.0,
+            compensator,
+            method: Method::Tustin { prewarp: None },
+            dt: 1e-4,
+            period_steps: 10,
+            delay,
+        }
+    }
+
+    /// With a small period the sampled loop's step response approaches the continuous
+    /// `T_ff = P H / (1 + P H)` of the design core; checked at the final value.
+    #[test]
+    fn integral_controller_tracks_and_matches_the_static_gain() {
+        let lp = stiffness_loop(Tf::from_real(0.05, &[], &[0.0]), false);
+        let f = lp.force_response(AT_REST, |_| 10.0, 200_000);
+        assert!((f[f.len() - 1] - 10.0).abs() < 1e-6, "{}", f[f.len() - 1]);
+    }
+
+    #[test]
+    fn static_error_equals_s_ff_at_dc() {
+        // H = 0.002 (proportional): S_ff(0) = 1/(1 + K/Kp H(0))
+        let lp = stiffness_loop(Tf::constant(0.002), true);
+        let f = lp.force_response(AT_REST, |_| 10.0, 50_000);
+        let s_ff0 = 1.0 / (1.0 + 1e5 / 1600.0 * 0.002);
+        assert!(
+            (f[f.len() - 1] - 10.0 * (1.0 - s_ff0)).abs() < 1e-9,
+            "{} vs {}",
+            f[f.len() - 1],
+            10.0 * (1.0 - s_ff0)
+        );
+    }
+
+    #[test]
+    fn sampled_loop_of_the_paper_design_loses_stability_when_the_rate_drops() {
+        let h = Tf::from_real(
+            2.79141,
+            &[-40.0, -40.0, -10.0, -1.38506],
+            &[-1527.2, -475.35, -2.28354, 0.01212],
+        );
+        let env = Environment::stiffness(1e5);
+        let at = |period: f64| {
+            sampled_stability(
+                &env,
+                &g(),
+                &h,
+                &Sampling {
+                    period,
+                    method: Method::Tustin { prewarp: None },
+                    delay: false,
+                },
+            )
+        };
+        assert!(at(1e-3).stable && at(8e-3).stable);
+        assert!(!at(1e-2).stable, "{:?}", at(1e-2));
+        assert!(super::super::envelope::continuous_stability(&env, &g(), &h).stable);
+        // independent check: the time-domain sampled loop ([`LinearLoop`]) converges at
+        // 8 ms and grows at 10 ms
+        let response = |period: f64| {
+            let lp = LinearLoop {
+                env,
+                kp: 1600.0,
+                kv: 80.0,
+                compensator: h.clone(),
+                method: Method::Tustin { prewarp: None },
+                dt: period / 10.0,
+                period_steps: 10,
+                delay: false,
+            };
+            let start = ContactStart {
+                x: 0.0,
+                v: 0.0,
+                x_d: 0.0,
+                x0: 0.0,
+            };
+            lp.force_response(start, |_| 10.0, 20_000)
+        };
+        let tail_swing = |f: &[f64]| {
+            let tail = &f[f.len() - 2000..];
+            tail.iter().fold(f64::MIN, |a, b| a.max(*b))
+                - tail.iter().fold(f64::MAX, |a, b| a.min(*b))
+        };
+        assert!(
+            tail_swing(&response(8e-3)) < 0.1,
+            "{}",
+            tail_swing(&response(8e-3))
+        );
+        assert!(
+            tail_swing(&response(1e-2)) > 100.0,
+            "{}",
+            tail_swing(&response(1e-2))
+        );
+    }
+
+    fn g() -> TargetDynamics {
+        TargetDynamics {
+            kp: 1600.0,
+            kv: 80.0,
+        }
+    }
+}

@@ -1,0 +1,133 @@
+//! `summary.json`: what identifies the run, the distribution of every metric, the worst
+//! cases and the robustness section (documented in `docs/scenario.md`).
+
+use super::worst_first;
+use crate::run::metrics::Metric;
+use crate::run::params::CaseParams;
+use crate::run::plan::Plan;
+use crate::run::result::CaseResult;
+use crate::run::robustness::Robustness;
+use serde_json::{json, Value};
+
+/// What identifies a run, for `summary.json`.
+#[derive(Clone, Debug)]
+pub struct RunInfo {
+    /// The command line as typed.
+    pub command_line: Vec<String>,
+    /// Threads used.
+    pub threads: usize,
+    /// Whether the run was stopped (Ctrl-C) before every case ran.
+    pub interrupted: bool,
+}
+
+/// FNV-1a, 64 bits: a stable content hash of the scenario text.
+pub fn content_hash(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[k]
+}
+
+/// Minimum, median, 95th percentile and maximum of a metric over the cases where it
+/// applies (NaN when it applies nowhere).
+pub fn distribution(results: &[CaseResult], metric: Metric) -> [f64; 4] {
+    let mut v: Vec<f64> = results
+        .iter()
+        .map(|r| r.metrics.get(metric))
+        .filter(|x| !x.is_nan())
+        .collect();
+    v.sort_by(f64::total_cmp);
+    [
+        v.first().copied().unwrap_or(f64::NAN),
+        percentile(&v, 0.5),
+        percentile(&v, 0.95),
+        v.last().copied().unwrap_or(f64::NAN),
+    ]
+}
+
+fn json_number(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+fn worst_json(results: &[CaseResult]) -> Vec<Value> {
+    worst_first(results)
+        .iter()
+        .take(8)
+        .map(|r| {
+            let params: serde_json::Map<String, Value> = CaseParams::NAMES
+                .iter()
+                .zip(r.params.values())
+                .map(|(n, v)| (n.to_string(), json!(v)))
+                .collect();
+            let reasons: Vec<String> = r.failures.iter().map(ToString::to_string).collect();
+            json!({"case": r.index, "params": params, "force_rms": json_number(r.metrics.force_rms), "passed": r.passed(), "reasons": reasons})
+        })
+        .collect()
+}
+
+/// The whole document.
+pub fn summary_json(
+    plan: &Plan,
+    results: &[CaseResult],
+    info: &RunInfo,
+    robustness: &Robustness,
+) -> Value {
+    let s = &plan.loaded.scenario;
+    let failed: Vec<usize> = results
+        .iter()
+        .filter(|r| !r.passed())
+        .map(|r| r.index)
+        .collect();
+    let metrics: serde_json::Map<String, Value> = Metric::ALL
+        .iter()
+        .map(|&m| {
+            let [a, b, c, d] = distribution(results, m).map(json_number);
+            (
+                m.name().to_string(),
+                json!({"min": a, "median": b, "p95": c, "max": d}),
+            )
+        })
+        .collect();
+    json!({
+        "scenario": s.name,
+        "file": plan.loaded.path.display().to_string(),
+        "content_hash": content_hash(&plan.loaded.text),
+        "testbench_version": env!("CARGO_PKG_VERSION"),
+        "rapier_version": env!("TESTBENCH_RAPIER_VERSION"),
+        "interrupted": info.interrupted,
+        "command_line": info.command_line,
+        "threads": info.threads,
+        "seed": s.monte_carlo.seed,
+        "cases": results.len(),
+        "passed": results.len() - failed.len(),
+        "failed": failed.len(),
+        "failed_cases": failed,
+        "compensator": plan.compensator,
+        "design": plan.design.as_ref().map(|d| json!({
+            "lambda_opt": d.lambda_opt,
+            "stable": d.analysis.stable,
+            "psi": d.analysis.conditions.psi.value,
+            "gamma": d.analysis.conditions.gamma.value,
+            "w2_t_ff": d.analysis.conditions.w2_t_ff.value,
+        })),
+        "nominal_environment": plan.nominal,
+        "thresholds": s.thresholds,
+        "metrics": metrics,
+        "worst": worst_json(results),
+        "robustness": robustness,
+    })
+}

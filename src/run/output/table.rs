@@ -1,0 +1,75 @@
+//! The summary a run prints: pass and fail counts, the distribution of every metric, the
+//! worst cases and the robustness section.
+
+use super::summary::distribution;
+use super::worst_first;
+use crate::run::metrics::{short, Metric};
+use crate::run::params::CaseParams;
+use crate::run::plan::Plan;
+use crate::run::result::CaseResult;
+use crate::run::robustness::Robustness;
+use std::fmt::Write;
+
+fn metrics_table(out: &mut String, results: &[CaseResult]) {
+    let _ = writeln!(
+        out,
+        "\n  {:<15} {:>11} {:>11} {:>11} {:>11}",
+        "metric", "min", "median", "p95", "max"
+    );
+    for m in Metric::ALL {
+        let [a, b, c, d] = distribution(results, m).map(short);
+        let _ = writeln!(out, "  {:<15} {a:>11} {b:>11} {c:>11} {d:>11}", m.name());
+    }
+}
+
+fn worst_table(out: &mut String, results: &[CaseResult]) {
+    let _ = writeln!(out, "\nworst cases:");
+    let _ = write!(out, "  {:>5}", "case");
+    for n in &CaseParams::NAMES[..3] {
+        let _ = write!(out, " {n:>10}");
+    }
+    let _ = writeln!(out, " {:>10} {:>10}  verdict", "force_rms", "steady");
+    for r in worst_first(results).iter().take(8) {
+        let _ = write!(out, "  {:>5}", r.index);
+        for v in &r.params.values()[..3] {
+            let _ = write!(out, " {:>10}", short(*v));
+        }
+        let verdict = if r.passed() {
+            "pass".to_string()
+        } else {
+            format!("FAIL: {}", r.reasons())
+        };
+        let _ = writeln!(
+            out,
+            " {:>10} {:>10}  {verdict}",
+            short(r.metrics.force_rms),
+            short(r.metrics.steady_state)
+        );
+    }
+}
+
+/// The summary printed after a run.
+pub fn summary_table(plan: &Plan, results: &[CaseResult], robustness: &Robustness) -> String {
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|r| !r.passed())
+        .map(|r| r.index.to_string())
+        .collect();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: {} cases, {} passed, {} failed",
+        plan.loaded.scenario.name,
+        results.len(),
+        results.len() - failed.len(),
+        failed.len()
+    );
+    let _ = writeln!(out, "compensator H = {}", plan.compensator);
+    metrics_table(&mut out, results);
+    worst_table(&mut out, results);
+    out.push_str(&robustness.text(plan, results));
+    if !failed.is_empty() {
+        let _ = writeln!(out, "\nfailed cases: {}", failed.join(", "));
+    }
+    out
+}

@@ -1,0 +1,55 @@
+//! `--traces`: one CSV per case, written as each case finishes.
+
+use crate::io::{create_dir, write_atomic_with, WriteError};
+use crate::model::Arm;
+use crate::run::result::{CaseResult, CaseTrace};
+use crate::run::runner::{CaseObserver, ObserverError};
+use std::path::PathBuf;
+
+/// Writes each case's trace as `case_NNNN.csv` in its folder: time, depth, forces and
+/// deflection, then one column per joint angle (`q_<joint name>`, rad or m).
+pub struct TraceWriter<'a> {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The arm (its joint names head the joint columns).
+    pub arm: &'a Arm,
+}
+
+impl TraceWriter<'_> {
+    /// Writes case `index`'s trace.
+    pub fn write(&self, index: usize, trace: &CaseTrace) -> Result<(), WriteError> {
+        create_dir(&self.dir)?;
+        let path = self.dir.join(format!("case_{index:04}.csv"));
+        write_atomic_with(&path, |out| {
+            let mut w = csv::Writer::from_writer(out);
+            let mut header: Vec<String> = ["t", "x", "x_d", "f_s", "f_sensed", "f_d", "deflection"]
+                .map(String::from)
+                .to_vec();
+            header.extend(self.arm.joints.iter().map(|j| format!("q_{}", j.name)));
+            w.write_record(&header)?;
+            let dof = self.arm.dof().max(1);
+            for (r, q) in trace.rows.iter().zip(trace.joints.chunks_exact(dof)) {
+                let values = [r.t, r.x, r.x_d, r.f_s, r.f_sensed, r.f_d, r.deflection];
+                w.write_record(values.iter().chain(q).map(f64::to_string))?;
+            }
+            w.flush()
+        })
+    }
+}
+
+impl CaseObserver for TraceWriter<'_> {
+    fn wants_trace(&self, _index: usize) -> bool {
+        true
+    }
+
+    fn case_finished(
+        &self,
+        result: &CaseResult,
+        trace: Option<&CaseTrace>,
+    ) -> Result<(), ObserverError> {
+        match trace {
+            Some(t) => Ok(self.write(result.index, t)?),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,237 @@
+//! What a case leaves behind: its parameters, metrics, the theory's verdicts on its
+//! environment, and why it failed, as values code can match on.
+
+use super::metrics::{short, verdict, Metric, Metrics};
+use super::params::CaseParams;
+use super::plan::Plan;
+use crate::robust::envelope::{continuous_stability, set_ratio, LoopStability};
+use crate::robust::sampled::sampled_stability;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Why a case failed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum CaseFailure {
+    /// A metric exceeded the scenario's limit (or could not be computed).
+    Threshold {
+        /// Which metric.
+        metric: Metric,
+        /// Its value (NaN when it does not apply).
+        value: f64,
+        /// The scenario's limit.
+        limit: f64,
+    },
+    /// The simulation left its physical bounds and was stopped.
+    Diverged {
+        /// Simulated time, s.
+        t: f64,
+        /// What went wrong.
+        what: String,
+    },
+    /// The case ran past its wall-clock limit (`--case-timeout`).
+    TimedOut {
+        /// Simulated time reached, s.
+        t: f64,
+        /// The limit, s of wall-clock time.
+        limit: f64,
+    },
+    /// The testbench itself panicked inside the case (a bug, reported, not hidden).
+    Panicked(String),
+    /// The case's parameters give physics that cannot run.
+    Invalid(String),
+    /// The tool never touched the surface.
+    NoContact,
+}
+
+impl fmt::Display for CaseFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Threshold {
+                metric: Metric::ContactLosses,
+                value,
+                limit,
+            } => write!(f, "contact_losses {value} > {limit}"),
+            Self::Threshold {
+                metric,
+                value,
+                limit,
+            } => {
+                let unit = metric.unit();
+                write!(
+                    f,
+                    "{} {} {unit} > {limit} {unit}",
+                    metric.name(),
+                    short(*value)
+                )
+            }
+            Self::Diverged { t, what } => write!(f, "diverged at t = {} s: {what}", short(*t)),
+            Self::TimedOut { t, limit } => write!(
+                f,
+                "timed out at t = {} s: {limit:.1} s of wall-clock time (--case-timeout)",
+                short(*t)
+            ),
+            Self::Panicked(msg) => write!(f, "testbench error (panic): {msg}"),
+            Self::Invalid(msg) => f.write_str(msg),
+            Self::NoContact => f.write_str("no contact"),
+        }
+    }
+}
+
+/// What the theory says of a case's environment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseTheory {
+    /// Whether the environment is in the design's `W2` uncertainty set (eq 12); `None`
+    /// when the compensator was not synthesised (no `W2`).
+    pub inside_set: Option<bool>,
+    /// `max_w |E_k/E - 1| / |W2|`.
+    pub set_ratio: Option<f64>,
+    /// The continuous loop `1 + P_k H`.
+    pub continuous: LoopStability,
+    /// The sampled-data loop at the controller's rate and delay.
+    pub sampled: LoopStability,
+    /// The linear prediction's metrics from the simulated contact state.
+    pub predicted: Option<Metrics>,
+    /// Whether the prediction meets the thresholds (and the sampled loop is stable).
+    pub predicted_pass: Option<bool>,
+}
+
+impl CaseTheory {
+    /// The theory's verdicts on the environment of `params` under `plan`'s design, with
+    /// the linear prediction's metrics when the case made contact.
+    pub fn of(plan: &Plan, params: &CaseParams, predicted: Option<Metrics>) -> Self {
+        let t = &plan.theory;
+        let env = params.environment();
+        let ratio =
+            t.w2.as_ref()
+                .map(|w2| set_ratio(&env, &t.nominal, w2).value);
+        let sampled = sampled_stability(&env, &t.g, &t.h, &t.sampling);
+        let thresholds = plan.loaded.scenario.thresholds;
+        Self {
+            inside_set: ratio.map(|r| r <= 1.0),
+            set_ratio: ratio,
+            continuous: continuous_stability(&env, &t.g, &t.h),
+            sampled,
+            predicted_pass: predicted
+                .map(|m| sampled.stable && verdict(&m, &thresholds).is_empty()),
+            predicted,
+        }
+    }
+}
+
+/// One case's result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// Case index.
+    pub index: usize,
+    /// Sampled parameters.
+    pub params: CaseParams,
+    /// Metrics (NaN where they do not apply).
+    pub metrics: Metrics,
+    /// Why it failed, in the order the checks ran; empty when it passed.
+    pub failures: Vec<CaseFailure>,
+    /// The theory's verdicts for the case's environment.
+    pub theory: CaseTheory,
+}
+
+impl CaseResult {
+    /// Whether the case met every threshold.
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+
+    /// Whether the simulation diverged.
+    pub fn diverged(&self) -> bool {
+        self.failures
+            .iter()
+            .any(|f| matches!(f, CaseFailure::Diverged { .. }))
+    }
+
+    /// The failures as one line, `; ` between them (the `reasons` column).
+    pub fn reasons(&self) -> String {
+        self.failures
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+/// One sample of a case's trace (written by `--traces`, recorded for the viewer).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceRow {
+    /// Time, s.
+    pub t: f64,
+    /// Depth of the tool along the inward normal from its start, m.
+    pub x: f64,
+    /// Desired depth, m.
+    pub x_d: f64,
+    /// True normal force, N.
+    pub f_s: f64,
+    /// Sensed force as the controller reads it, N.
+    pub f_sensed: f64,
+    /// Desired force, N.
+    pub f_d: f64,
+    /// Environment deflection, m.
+    pub deflection: f64,
+    /// Where tool and contact body touch (world, m), while they do.
+    pub contact_point: Option<[f64; 3]>,
+}
+
+/// A case's trace, kept for the trace CSV or the recording.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CaseTrace {
+    /// One row per physics step.
+    pub rows: Vec<TraceRow>,
+    /// The joint angles of every row, row after row (`dof` values each).
+    pub joints: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failures_read_as_the_reasons_column() {
+        let cases = [
+            (
+                CaseFailure::Threshold {
+                    metric: Metric::ForceRms,
+                    value: 1.6321,
+                    limit: 0.5,
+                },
+                "force_rms 1.632 N > 0.5 N",
+            ),
+            (
+                CaseFailure::Threshold {
+                    metric: Metric::ContactLosses,
+                    value: 2.0,
+                    limit: 1.0,
+                },
+                "contact_losses 2 > 1",
+            ),
+            (
+                CaseFailure::Threshold {
+                    metric: Metric::Overshoot,
+                    value: 0.25,
+                    limit: 0.2,
+                },
+                "overshoot 0.2500  > 0.2 ",
+            ),
+            (
+                CaseFailure::Diverged {
+                    t: 0.5125,
+                    what: "non-finite state".into(),
+                },
+                "diverged at t = 0.5125 s: non-finite state",
+            ),
+            (CaseFailure::NoContact, "no contact"),
+            (
+                CaseFailure::Panicked("boom".into()),
+                "testbench error (panic): boom",
+            ),
+        ];
+        for (failure, text) in cases {
+            assert_eq!(failure.to_string(), text);
+        }
+    }
+}

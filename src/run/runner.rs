@@ -1,0 +1,217 @@
+//! The Monte-Carlo runner: every case its own world, in parallel with rayon, each case
+//! depending on `(seed, index)` alone so results never depend on the thread count. A panic
+//! inside a case is that case's failure; Ctrl-C and wall-clock limits stop cases cleanly.
+//! Whatever watches the run (progress bar, trace files, the recording) is a
+//! [`CaseObserver`].
+
+use super::case::{Case, CaseOutcome, Stopped, Watch};
+use super::metrics::{verdict, Metrics};
+use super::output::Shard;
+use super::params::CaseParams;
+use super::plan::Plan;
+use super::result::{CaseFailure, CaseResult, CaseTheory, CaseTrace};
+use rayon::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// An observer's failure; it stops the run (no new case starts).
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Why a run could not complete.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The worker threads could not be started.
+    #[error("thread pool: {0}")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    /// An observer failed (a trace file could not be written, say).
+    #[error(transparent)]
+    Observer(ObserverError),
+}
+
+/// Something that watches a run's cases as they run: called from the worker threads.
+pub trait CaseObserver: Sync {
+    /// Whether this observer needs case `index`'s trace.
+    fn wants_trace(&self, _index: usize) -> bool {
+        false
+    }
+
+    /// Case `index` is about to start.
+    fn case_started(&self, _index: usize) {}
+
+    /// A case finished; `trace` is there when some observer asked for it.
+    fn case_finished(
+        &self,
+        result: &CaseResult,
+        trace: Option<&CaseTrace>,
+    ) -> Result<(), ObserverError>;
+}
+
+/// How a run is carried out (which cases is the caller's choice).
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Set by Ctrl-C: no new case starts, running ones stop.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Wall-clock limit per case.
+    pub case_timeout: Option<Duration>,
+    /// Case whose simulation panics, to test that the runner isolates it.
+    #[cfg(feature = "fault-injection")]
+    pub fault_panic_case: Option<usize>,
+}
+
+impl RunOptions {
+    fn watch(&self, _index: usize) -> Watch {
+        Watch {
+            stop: self.stop.clone(),
+            timeout: self.case_timeout,
+            #[cfg(feature = "fault-injection")]
+            fault_panic: self.fault_panic_case == Some(_index),
+        }
+    }
+
+    fn stopped(&self) -> bool {
+        self.stop
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+}
+
+/// A pool of `threads` workers (default: one per core).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t);
+    }
+    Ok(builder.build()?)
+}
+
+thread_local! {
+    static IN_CASE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether the current thread is running a case (a panic there is the case's failure,
+/// and the binary's panic hook stays quiet).
+pub fn in_case() -> bool {
+    IN_CASE.with(|c| c.get())
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// The cases a run covers: `only` alone, or every case of the plan in `shard`.
+pub fn case_indices(plan: &Plan, only: Option<usize>, shard: Option<Shard>) -> Vec<usize> {
+    match only {
+        Some(i) => vec![i],
+        None => (0..plan.cases)
+            .filter(|&i| shard.is_none_or(|s| s.contains(i)))
+            .collect(),
+    }
+}
+
+/// The result of a simulation (or of its panic), judged against the thresholds.
+fn judge(
+    plan: &Plan,
+    index: usize,
+    params: CaseParams,
+    outcome: std::thread::Result<Result<CaseOutcome, Stopped>>,
+) -> Option<(CaseResult, Option<CaseTrace>)> {
+    let (metrics, failures, trace, predicted) = match outcome {
+        Ok(Ok(o)) => {
+            let mut failures = verdict(&o.metrics, &plan.loaded.scenario.thresholds);
+            if let Some(ended) = o.ended {
+                failures.insert(0, ended);
+            }
+            (o.metrics, failures, o.trace, o.predicted)
+        }
+        Ok(Err(Stopped::Interrupted)) => return None,
+        Ok(Err(Stopped::Invalid(e))) => (
+            Metrics::none(),
+            vec![CaseFailure::Invalid(e.to_string())],
+            None,
+            None,
+        ),
+        Err(p) => (
+            Metrics::none(),
+            vec![CaseFailure::Panicked(panic_message(p))],
+            None,
+            None,
+        ),
+    };
+    let result = CaseResult {
+        index,
+        params,
+        metrics,
+        failures,
+        theory: CaseTheory::of(plan, &params, predicted),
+    };
+    Some((result, trace))
+}
+
+/// Runs one case with parameters `params` and the randomness of case `index`, judged
+/// against the plan's thresholds; never panics (a panic inside is the case's failure).
+/// `None` when the run was interrupted before the case finished.
+pub fn run_case(
+    plan: &Plan,
+    index: usize,
+    params: CaseParams,
+    keep_trace: bool,
+    watch: &Watch,
+) -> Option<(CaseResult, Option<CaseTrace>)> {
+    IN_CASE.with(|c| c.set(true));
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        Case::with_params(plan, index, params).simulate(keep_trace, watch)
+    }));
+    IN_CASE.with(|c| c.set(false));
+    judge(plan, index, params, outcome)
+}
+
+/// Runs the cases `indices` in parallel and returns their results in that order. Each
+/// finished case goes to every observer; the first observer error stops the run.
+pub fn run_cases(
+    plan: &Plan,
+    indices: &[usize],
+    options: &RunOptions,
+    observers: &[&dyn CaseObserver],
+) -> Result<Vec<CaseResult>, RunError> {
+    let pool = thread_pool(options.threads)?;
+    let failed: Mutex<Option<ObserverError>> = Mutex::new(None);
+    let has_failed = || failed.lock().map_or(true, |f| f.is_some());
+    let results = pool.install(|| {
+        indices
+            .par_iter()
+            .filter_map(|&i| {
+                if options.stopped() || has_failed() {
+                    return None;
+                }
+                observers.iter().for_each(|o| o.case_started(i));
+                let keep = observers.iter().any(|o| o.wants_trace(i));
+                let (result, trace) =
+                    run_case(plan, i, plan.case_params(i), keep, &options.watch(i))?;
+                for o in observers {
+                    if let Err(e) = o.case_finished(&result, trace.as_ref()) {
+                        if let Ok(mut f) = failed.lock() {
+                            f.get_or_insert(e);
+                        }
+                    }
+                }
+                Some(result)
+            })
+            .collect::<Vec<_>>()
+    });
+    match failed.into_inner() {
+        Ok(None) => Ok(results),
+        Ok(Some(e)) => Err(RunError::Observer(e)),
+        Err(poisoned) => Err(RunError::Observer(
+            poisoned
+                .into_inner()
+                .unwrap_or_else(|| "an observer panicked".into()),
+        )),
+    }
+}
