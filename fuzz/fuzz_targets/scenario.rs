@@ -7,7 +7,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
         let path = std::path::Path::new("scenarios/fuzz.ron");
         if let Ok(loaded) = testbench::scenario::from_text(text.to_string(), path) {
-            let _ = testbench::run::Prepared::new(loaded);
+            let _ = testbench::run::Plan::new(loaded);
         }
     }
 });
