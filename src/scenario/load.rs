@@ -1,6 +1,7 @@
 //! Reading a scenario: RON parsing with the field path and position of any error, then
 //! the checks that involve several fields or other files.
 
+use super::InvalidValue;
 use super::Scenario;
 use crate::model::{Arm, ModelError};
 use std::fmt;
@@ -202,6 +203,87 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
     Ok(())
 }
 
+/// `Err` with what was expected when `v` is not a finite number `>= 0` (or `> 0` when
+/// `positive`).
+fn expect_number(v: f64, positive: bool) -> Result<(), InvalidValue> {
+    match (v.is_finite(), positive) {
+        (true, true) if v > 0.0 => Ok(()),
+        (true, false) if v >= 0.0 => Ok(()),
+        (_, true) => Err(InvalidValue(format!(
+            "expected a positive number, found {v}"
+        ))),
+        (_, false) => Err(InvalidValue(format!("expected a number >= 0, found {v}"))),
+    }
+}
+
+/// `Err` when `v` is not finite.
+fn expect_finite(v: f64) -> Result<(), InvalidValue> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(InvalidValue(format!("expected a finite number, found {v}")))
+    }
+}
+
+/// The numbers that serde reads as plain floats: the sensor's imperfections (a cut-off
+/// below the physics rate's Nyquist frequency), the pass/fail limits, the approach and
+/// the force profile.
+fn check_numbers(
+    s: &Scenario,
+    at: &dyn Fn(&str, String) -> ScenarioError,
+) -> Result<(), ScenarioError> {
+    let nyquist = 0.5 / s.task.dt.0;
+    let cutoff = |c: f64| {
+        expect_number(c, true)?;
+        if c < nyquist {
+            Ok(())
+        } else {
+            Err(InvalidValue(format!(
+                "{c} Hz is at or above the Nyquist frequency {nyquist} Hz of the physics step"
+            )))
+        }
+    };
+    let th = &s.thresholds;
+    let limits = [
+        ("force_rms", th.force_rms),
+        ("force_peak", th.force_peak),
+        ("overshoot", th.overshoot),
+        ("steady_state", th.steady_state),
+        ("settle_time", th.settle_time),
+        ("penetration", th.penetration),
+    ];
+    let a = &s.task.approach;
+    let mut checks: Vec<(String, Result<(), InvalidValue>)> = vec![
+        ("sensor.bias".into(), expect_finite(s.sensor.bias)),
+        (
+            "sensor.noise_std".into(),
+            expect_number(s.sensor.noise_std, false),
+        ),
+        ("task.approach.speed".into(), expect_number(a.speed, true)),
+        (
+            "task.approach.duration".into(),
+            expect_number(a.duration, false),
+        ),
+        (
+            "task.approach.margin".into(),
+            expect_number(a.margin, false),
+        ),
+    ];
+    if let Some(c) = s.sensor.cutoff_hz {
+        checks.push(("sensor.cutoff_hz".into(), cutoff(c)));
+    }
+    for (name, limit) in limits {
+        if let Some(l) = limit {
+            checks.push((format!("thresholds.{name}"), expect_number(l, false)));
+        }
+    }
+    checks.push(("task.force".into(), s.task.force.check()));
+    match checks.into_iter().find(|(_, r)| r.is_err()) {
+        Some((field, Err(e))) => Err(at(&field, e.0)),
+        _ => Ok(()),
+    }
+}
+
 /// The arm the scenario names, its URDF resolved from the scenario's folder `dir`, with
 /// one start position per movable joint.
 fn load_arm(
@@ -247,6 +329,7 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     let scenario = parse(&text, path)?;
     let at = |field: &str, message: String| error_at(path, locate(&text, field), field, message);
     check(&scenario, &at)?;
+    check_numbers(&scenario, &at)?;
     let arm = load_arm(&scenario, path.parent().unwrap_or(Path::new(".")), &at)?;
     Ok(Loaded {
         scenario,

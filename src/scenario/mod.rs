@@ -387,6 +387,38 @@ pub enum ForceProfile {
 }
 
 impl ForceProfile {
+    /// `Err` with what is wrong when a number is not finite, a time is negative, or the
+    /// points of a piecewise profile are missing or out of order.
+    pub fn check(&self) -> Result<(), InvalidValue> {
+        let (numbers, times): (Vec<f64>, Vec<f64>) = match self {
+            Self::Step { value, at, from } => (vec![*value, *from], vec![*at]),
+            Self::Ramp { from, to, at, .. } => (vec![*from, *to], vec![*at]),
+            Self::Sine {
+                mean, amplitude, ..
+            } => (vec![*mean, *amplitude], vec![]),
+            Self::Piecewise(points) => {
+                if points.is_empty() {
+                    return Err(InvalidValue(
+                        "expected at least one (time, force) point".into(),
+                    ));
+                }
+                if points.windows(2).any(|w| w[1].0 < w[0].0) {
+                    return Err(InvalidValue("the points' times must not decrease".into()));
+                }
+                points.iter().map(|&(t, f)| (f, t)).unzip()
+            }
+        };
+        if let Some(x) = numbers.iter().chain(&times).find(|x| !x.is_finite()) {
+            return Err(InvalidValue(format!("expected finite numbers, found {x}")));
+        }
+        match times.iter().find(|t| **t < 0.0) {
+            Some(t) => Err(InvalidValue(format!(
+                "a time after contact must be >= 0, found {t}"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// `f_d` at `t` seconds after first contact.
     pub fn at(&self, t: f64) -> f64 {
         match self {
