@@ -3,7 +3,14 @@
 
 use std::path::Path;
 use std::process::Command;
-use testbench::run::{case_indices, run_cases, CaseResult, Plan, RunOptions};
+use testbench::lti::{Method, Tf};
+use testbench::robust::requirement::Requirement;
+use testbench::robust::sampled::{ContactStart, LinearLoop};
+use testbench::robust::Environment;
+use testbench::run::{
+    case_indices, run_cases, CaseResult, Metric, Metrics, Plan, RunOptions, Series,
+};
+use testbench::scenario::{ForceProfile, NonNegative, Positive, TaskSpec};
 
 fn plan(path: &str) -> Plan {
     Plan::new(testbench::scenario::load(Path::new(path)).unwrap()).unwrap()
@@ -100,4 +107,80 @@ fn run_reports_the_robustness_section_and_columns() {
         assert!(header.contains(&col), "{col}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn task(duration: f64) -> TaskSpec {
+    TaskSpec {
+        duration: Positive(duration),
+        dt: Positive(1e-4),
+        force: ForceProfile::Step {
+            value: 10.0,
+            at: 0.0,
+            from: 0.0,
+        },
+        approach: Default::default(),
+        contact_threshold: NonNegative(0.1),
+        evaluate_from: NonNegative(0.0),
+        settle_band: Positive(0.02),
+    }
+}
+
+/// The metrics of the linear loop on a pure stiffness of 1e5 N/m, 1 kHz control, for a
+/// 10 N step at contact.
+fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
+    let lp = LinearLoop {
+        env: Environment::stiffness(1e5),
+        kp: 1600.0,
+        kv: 80.0,
+        compensator,
+        method: Method::Tustin { prewarp: None },
+        dt: 1e-4,
+        period_steps: 10,
+        delay: false,
+    };
+    let start = ContactStart {
+        x: 0.0,
+        v: 0.0,
+        x_d: 0.0,
+        x0: 0.0,
+    };
+    let steps = (duration / 1e-4) as usize;
+    let f = lp.force_response(start, |_| 10.0, steps);
+    let mut s = Series::with_capacity(steps);
+    for (k, f) in f.iter().enumerate() {
+        s.push((k + 1) as f64 * 1e-4, *f, 10.0, true, 0.0, Some(0.0));
+    }
+    s.metrics(&task(duration))
+}
+
+/// An integral compensator `ki/s` on a pure stiffness gives `S_ff ~ s/(s + ki K/K_p)`
+/// at low frequency: tuned to `ki K/K_p = w_c` its loop is the first-order reference
+/// (up to `G`'s poles), so its settling time and RMS sit at the derived limits, to 5%.
+#[test]
+fn a_loop_at_the_crossover_sits_at_the_settle_and_rms_limits() {
+    let r = Requirement::from_weight(&Tf::from_real(0.5, &[-1.0], &[-0.01]), 10.0, 0.02).unwrap();
+    let ki = r.crossover * 1600.0 / 1e5;
+    let m = linear_metrics(Tf::from_real(ki, &[], &[0.0]), 12.0);
+    let settle = m.get(Metric::SettleTime);
+    println!("settle {settle} s vs {} s", r.settle_time);
+    assert!((settle / r.settle_time - 1.0).abs() < 0.05);
+    let rms = r.force_rms(0.0, 12.0);
+    println!("force_rms {} N vs {rms} N", m.force_rms);
+    assert!((m.force_rms / rms - 1.0).abs() < 0.05);
+    // half the bandwidth misses both
+    let slow = linear_metrics(Tf::from_real(ki / 2.0, &[], &[0.0]), 12.0);
+    assert!(slow.settle_time > r.settle_time && slow.force_rms > rms);
+}
+
+/// A proportional compensator with `|S_ff(0)| = 1/|W1(0)|` exactly leaves the derived
+/// steady-state error, and a weaker one more.
+#[test]
+fn the_steady_state_limit_is_the_dc_sensitivity_bound() {
+    let r = Requirement::from_weight(&Tf::from_real(0.5, &[-1.0], &[-0.01]), 10.0, 0.02).unwrap();
+    // S_ff(0) = 1/(1 + K h / K_p) = 1/|W1(0)|
+    let h = (r.dc_gain - 1.0) * 1600.0 / 1e5;
+    let at_bound = linear_metrics(Tf::constant(h), 3.0);
+    assert!((at_bound.steady_state - r.steady_state).abs() < 1e-6);
+    let weaker = linear_metrics(Tf::constant(0.5 * h), 3.0);
+    assert!(weaker.steady_state > 1.9 * r.steady_state);
 }

@@ -1,6 +1,6 @@
 //! What `testbench check` prints: the scenario as resolved into a plan.
 
-use crate::run::{CaseParams, Plan};
+use crate::run::{short, CaseParams, Plan};
 use std::fmt::Write;
 
 /// The design line of a synthesised compensator, and its warnings.
@@ -73,5 +73,18 @@ pub fn describe(p: &Plan) -> String {
     }
     let _ = writeln!(out, "force profile: {:?}", s.task.force);
     let _ = writeln!(out, "thresholds: {:?}", s.thresholds);
+    if let Some(r) = &p.limits.requirement {
+        let _ = writeln!(
+            out,
+            "requirement from W1 (|W1(0)| = {}, crossover {} rad/s) on the {} N step: steady_state <= {} N, settle_time <= {} s, force_rms <= that of {} N exp(-{} t) over each case's window",
+            short(r.dc_gain),
+            short(r.crossover),
+            short(r.step),
+            short(r.steady_state),
+            short(r.settle_time),
+            short(r.step),
+            short(r.crossover)
+        );
+    }
     out
 }

@@ -6,6 +6,7 @@ pub mod conditions;
 pub mod envelope;
 pub mod pick;
 pub mod plant;
+pub mod requirement;
 pub mod sampled;
 pub mod sensitivity;
 pub mod synthesis;

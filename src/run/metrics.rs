@@ -1,6 +1,7 @@
 //! Metrics of a case over its evaluation window, and the verdict against thresholds.
 
 use super::result::CaseFailure;
+use crate::robust::requirement::Requirement;
 use crate::scenario::{TaskSpec, Thresholds};
 use serde::{Deserialize, Serialize};
 
@@ -255,16 +256,59 @@ impl Series {
     }
 }
 
-/// Why a case fails its thresholds, in [`Metric::JUDGED`] order (empty: it passes); a
-/// case without contact fails for that alone.
-pub fn verdict(m: &Metrics, th: &Thresholds) -> Vec<CaseFailure> {
+/// What a case is judged against: the scenario's explicit limits and the requirement a
+/// performance weight states, with the evaluation window the requirement's error RMS is
+/// taken over.
+#[derive(Clone, Debug, Default)]
+pub struct Limits {
+    /// The scenario's thresholds as written.
+    pub thresholds: Thresholds,
+    /// The requirement, when the scenario states one.
+    pub requirement: Option<Requirement>,
+    /// Start of the evaluation window after the last force change, s.
+    window_start: f64,
+    /// End of the run after the last force change, less the time of first contact, s.
+    run_end: f64,
+}
+
+impl Limits {
+    /// The limits of `thresholds` and `requirement` for `task`'s window and profile.
+    pub fn new(thresholds: Thresholds, requirement: Option<Requirement>, task: &TaskSpec) -> Self {
+        let change = task.force.last_change();
+        Self {
+            thresholds,
+            requirement,
+            window_start: task.evaluate_from.0 - change,
+            run_end: task.duration.0 - change,
+        }
+    }
+
+    /// The limit on `metric` for a case that made contact at `first_contact`: the
+    /// requirement's error RMS depends on the window the case has.
+    pub fn limit(&self, metric: Metric, first_contact: f64) -> Option<f64> {
+        match (&self.requirement, metric) {
+            (Some(r), Metric::SteadyState) => Some(r.steady_state),
+            (Some(r), Metric::SettleTime) => Some(r.settle_time),
+            (Some(r), Metric::ForceRms) => {
+                Some(r.force_rms(self.window_start, self.run_end - first_contact))
+            }
+            _ => metric.limit(&self.thresholds),
+        }
+    }
+}
+
+/// Why a case fails its limits, in [`Metric::JUDGED`] order (empty: it passes); a case
+/// without contact fails for that alone, and one with a steady-state limit fails when it
+/// never settled.
+pub fn verdict(m: &Metrics, limits: &Limits) -> Vec<CaseFailure> {
     if m.first_contact.is_nan() {
         return vec![CaseFailure::NoContact];
     }
-    Metric::JUDGED
+    let limit = |metric| limits.limit(metric, m.first_contact);
+    let mut failures: Vec<CaseFailure> = Metric::JUDGED
         .iter()
         .filter_map(|&metric| {
-            let limit = metric.limit(th)?;
+            let limit = limit(metric)?;
             let value = m.get(metric);
             (value.is_nan() || value > limit).then_some(CaseFailure::Threshold {
                 metric,
@@ -272,7 +316,12 @@ pub fn verdict(m: &Metrics, th: &Thresholds) -> Vec<CaseFailure> {
                 limit,
             })
         })
-        .collect()
+        .collect();
+    let settle_judged = limit(Metric::SettleTime).is_some();
+    if limit(Metric::SteadyState).is_some() && !settle_judged && m.settle_time.is_infinite() {
+        failures.push(CaseFailure::NeverSettled);
+    }
+    failures
 }
 
 /// Four significant digits.
@@ -385,7 +434,7 @@ mod tests {
         ));
         assert!(m.first_contact.is_nan());
         assert_eq!(
-            verdict(&m, &Thresholds::default()),
+            verdict(&m, &Limits::default()),
             vec![CaseFailure::NoContact]
         );
     }
@@ -405,7 +454,21 @@ mod tests {
             settle_time: Some(10.0),
             ..Thresholds::default()
         };
-        let r = verdict(&m, &th);
+        let r = verdict(
+            &m,
+            &Limits::new(
+                th,
+                None,
+                &task(
+                    ForceProfile::Step {
+                        value: 10.0,
+                        at: 0.0,
+                        from: 0.0,
+                    },
+                    0.0,
+                ),
+            ),
+        );
         assert_eq!(r.len(), 1);
         let text = r[0].to_string();
         assert!(

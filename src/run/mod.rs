@@ -13,7 +13,7 @@ mod robustness;
 mod runner;
 
 pub use case::{Case, CaseOutcome, Stopped, Watch};
-pub use metrics::{short, verdict, Metric, Metrics, Series};
+pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worst_first, Shard};
 pub use params::CaseParams;
 pub use plan::Plan;

@@ -2,13 +2,16 @@
 //! (synthesised here when the scenario asks), its weights, the nominal environment, the
 //! control rate and discretisation, the parameter table and the number of cases.
 
+use super::metrics::Limits;
 use super::params::CaseParams;
 use crate::lti::{parse_tf, Method, Tf};
 use crate::robust::envelope::{SearchRanges, Theory};
+use crate::robust::requirement::Requirement;
 use crate::robust::sampled::Sampling;
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
 use crate::scenario::{
-    case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, ScenarioError,
+    case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, RequirementSpec,
+    ScenarioError,
 };
 use num_complex::Complex64;
 
@@ -38,6 +41,8 @@ pub struct Plan {
     pub grid_sizes: [usize; 8],
     /// The theory each case is judged against.
     pub theory: Theory,
+    /// The limits each case is judged against.
+    pub limits: Limits,
 }
 
 /// An error at a field of the scenario.
@@ -173,6 +178,74 @@ fn method(loaded: &Loaded, period: f64) -> Result<Method, ScenarioError> {
     })
 }
 
+const REQUIREMENT: &str = "thresholds.requirement";
+
+/// The requirement the scenario states, if it does: from the design's `W1` or from a
+/// weight of its own, for the force profile's last step.
+fn requirement(
+    loaded: &Loaded,
+    weights: Option<&(Tf, Tf)>,
+) -> Result<Option<Requirement>, ScenarioError> {
+    let s = &loaded.scenario;
+    let w1 = match &s.thresholds.requirement {
+        None => return Ok(None),
+        Some(RequirementSpec::FromDesign) => match weights {
+            Some((w1, _)) => w1.clone(),
+            None => {
+                return Err(at(
+                    loaded,
+                    REQUIREMENT,
+                    "FromDesign needs a synthesised compensator (its W1); name the weight with W1(\"...\")".into(),
+                ))
+            }
+        },
+        Some(RequirementSpec::W1(text)) => parse_tf(text).map_err(|e| {
+            let message = format!("\"{text}\": {} at column {}", e.message, e.position + 1);
+            at(loaded, REQUIREMENT, message)
+        })?,
+    };
+    let th = &s.thresholds;
+    for (name, given) in [
+        ("steady_state", th.steady_state),
+        ("settle_time", th.settle_time),
+        ("force_rms", th.force_rms),
+    ] {
+        if given.is_some() {
+            return Err(at(
+                loaded,
+                &format!("thresholds.{name}"),
+                "set by thresholds.requirement: give one or the other".into(),
+            ));
+        }
+    }
+    if s.task.evaluate_from.0 < s.task.force.last_change() {
+        return Err(at(
+            loaded,
+            "task.evaluate_from",
+            format!(
+                "the requirement judges the response to the last force change, at {} s after contact: the window must not start before it",
+                s.task.force.last_change()
+            ),
+        ));
+    }
+    let band = s.task.settle_band.0;
+    let r = Requirement::from_weight(&w1, s.task.force.last_step_size(), band)
+        .map_err(|e| at(loaded, REQUIREMENT, e.to_string()))?;
+    let change = s.task.force.last_change();
+    if s.task.duration.0 <= change + r.settle_time {
+        return Err(at(
+            loaded,
+            "task.duration",
+            format!(
+                "the requirement lets the force settle until {} s after the last change, which comes {change} s after contact: a run of {} s ends before a case could settle",
+                crate::run::short(r.settle_time),
+                s.task.duration.0
+            ),
+        ));
+    }
+    Ok(Some(r))
+}
+
 /// The scenario's uncertain parameters in [`CaseParams::NAMES`] order.
 fn param_table(loaded: &Loaded) -> [Param; 8] {
     let s = &loaded.scenario;
@@ -218,6 +291,11 @@ impl Plan {
         let grid_sizes = params.each_ref().map(|p| p.grid().map_or(1, |g| g.len()));
         let cases = s.monte_carlo.cases.unwrap_or(grid_sizes.iter().product());
         let (design, weights) = design.unzip();
+        let limits = Limits::new(
+            s.thresholds.clone(),
+            requirement(&loaded, weights.as_ref())?,
+            &s.task,
+        );
         let theory = Theory {
             nominal,
             g: target,
@@ -241,6 +319,7 @@ impl Plan {
             cases,
             params,
             grid_sizes,
+            limits,
             loaded,
         })
     }

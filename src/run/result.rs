@@ -41,6 +41,10 @@ pub enum CaseFailure {
     Invalid(String),
     /// The tool never touched the surface.
     NoContact,
+    /// The force error never stayed within the settling band, so its steady state was
+    /// never reached (judged when the scenario limits the steady state but not the
+    /// settling time).
+    NeverSettled,
 }
 
 impl fmt::Display for CaseFailure {
@@ -57,6 +61,7 @@ impl fmt::Display for CaseFailure {
                 limit,
             } => {
                 let unit = metric.unit();
+                let limit = round4(*limit);
                 write!(
                     f,
                     "{} {} {unit} > {limit} {unit}",
@@ -73,8 +78,15 @@ impl fmt::Display for CaseFailure {
             Self::Panicked(msg) => write!(f, "testbench error (panic): {msg}"),
             Self::Invalid(msg) => f.write_str(msg),
             Self::NoContact => f.write_str("no contact"),
+            Self::NeverSettled => f.write_str("never settled into the settling band"),
         }
     }
+}
+
+/// `v` to four significant digits, written as short as it reads (a limit of `0.5` stays
+/// `0.5`, a derived `1.940570548` becomes `1.941`).
+fn round4(v: f64) -> f64 {
+    format!("{v:.3e}").parse().unwrap_or(v)
 }
 
 /// What the theory says of a case's environment.
@@ -105,14 +117,13 @@ impl CaseTheory {
             t.w2.as_ref()
                 .map(|w2| set_ratio(&env, &t.nominal, w2).value);
         let sampled = sampled_stability(&env, &t.g, &t.h, &t.sampling);
-        let thresholds = plan.loaded.scenario.thresholds;
         Self {
             inside_set: ratio.map(|r| r <= 1.0),
             set_ratio: ratio,
             continuous: continuous_stability(&env, &t.g, &t.h),
             sampled,
             predicted_pass: predicted
-                .map(|m| sampled.stable && verdict(&m, &thresholds).is_empty()),
+                .map(|m| sampled.stable && verdict(&m, &plan.limits).is_empty()),
             predicted,
         }
     }
@@ -225,6 +236,14 @@ mod tests {
                 "diverged at t = 0.5125 s: non-finite state",
             ),
             (CaseFailure::NoContact, "no contact"),
+            (
+                CaseFailure::Threshold {
+                    metric: Metric::ForceRms,
+                    value: 3.736,
+                    limit: 1.940570548469722,
+                },
+                "force_rms 3.736 N > 1.941 N",
+            ),
             (
                 CaseFailure::Panicked("boom".into()),
                 "testbench error (panic): boom",

@@ -124,7 +124,7 @@ fn judge(
 ) -> Option<(CaseResult, Option<CaseTrace>)> {
     let (metrics, failures, trace, predicted) = match outcome {
         Ok(Ok(o)) => {
-            let mut failures = verdict(&o.metrics, &plan.loaded.scenario.thresholds);
+            let mut failures = verdict(&o.metrics, &plan.limits);
             if let Some(ended) = o.ended {
                 failures.insert(0, ended);
             }

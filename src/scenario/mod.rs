@@ -591,10 +591,24 @@ impl TryFrom<u64> for Count {
     }
 }
 
+/// Where a scenario's force requirement comes from (`thresholds.requirement`): the
+/// limits on steady-state error, settling time and error RMS that a performance weight
+/// `W1` states (`docs/theory.md`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RequirementSpec {
+    /// The design's own `W1` (the compensator must be synthesised).
+    FromDesign,
+    /// This weight, e.g. `W1("(0.5s+0.5)/(s+0.01)")`.
+    W1(String),
+}
+
 /// Pass/fail limits; a case fails when any given limit is exceeded.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Thresholds {
+    /// The requirement a performance weight states: it sets `steady_state`,
+    /// `settle_time` and `force_rms`, which are then not given here.
+    pub requirement: Option<RequirementSpec>,
     /// RMS of `f_d - f_s` over the evaluation window, N.
     pub force_rms: Option<f64>,
     /// Largest `|f_d - f_s|` over the window, N.

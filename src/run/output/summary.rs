@@ -126,6 +126,7 @@ pub fn summary_json(
         })),
         "nominal_environment": plan.nominal,
         "thresholds": s.thresholds,
+        "requirement": plan.limits.requirement,
         "metrics": metrics,
         "worst": worst_json(results),
         "robustness": robustness,
