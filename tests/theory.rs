@@ -184,3 +184,40 @@ fn the_steady_state_limit_is_the_dc_sensitivity_bound() {
     let weaker = linear_metrics(Tf::constant(0.5 * h), 3.0);
     assert!(weaker.steady_state > 1.9 * r.steady_state);
 }
+
+/// The paper's promise: with robust performance (`Psi < 1`), every environment inside the
+/// `W2` set meets the requirement `W1` states. `robust_guarantee.ron` draws its cases from
+/// a box around a nominal with mass and damping; at least half must lie inside the set,
+/// and every one inside must pass in simulation.
+#[test]
+fn every_case_inside_the_uncertainty_set_meets_the_requirement() {
+    let p = plan("scenarios/robust_guarantee.ron");
+    let psi = p.design.as_ref().unwrap().analysis.conditions.psi.value;
+    assert!(psi < 1.0, "robust performance: Psi = {psi}");
+    assert!(p.limits.requirement.is_some(), "judged against W1");
+    let results = run_cases(
+        &p,
+        &case_indices(&p, None, None),
+        &RunOptions::default(),
+        &[],
+    )
+    .unwrap();
+    let inside: Vec<&CaseResult> = results
+        .iter()
+        .filter(|r| r.theory.inside_set == Some(true))
+        .collect();
+    assert!(
+        2 * inside.len() >= results.len(),
+        "{} of {}",
+        inside.len(),
+        results.len()
+    );
+    for r in inside {
+        assert!(
+            r.passed(),
+            "case {} inside the set fails: {}",
+            r.index,
+            r.reasons()
+        );
+    }
+}

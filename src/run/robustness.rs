@@ -6,7 +6,7 @@ use super::metrics::short;
 use super::params::CaseParams;
 use super::plan::Plan;
 use super::result::CaseResult;
-use crate::robust::envelope::{Envelope, Interval};
+use crate::robust::envelope::{Envelope, Interval, SearchRanges};
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -36,6 +36,8 @@ pub struct Robustness {
     pub stiffness: Envelope,
     /// The theory's damping envelope, N s/m.
     pub damping: Envelope,
+    /// The ranges the envelopes were searched over.
+    pub search: SearchRanges,
 }
 
 /// The interval of parameter `param` around `centre` on which every case passed.
@@ -92,6 +94,7 @@ impl Robustness {
             passed_damping: passed_interval(results, |q| q.damping, nominal.damping),
             stiffness: p.theory.stiffness_envelope(search.stiffness),
             damping: p.theory.damping_envelope(search.damping),
+            search,
         }
     }
 
@@ -181,12 +184,20 @@ impl Robustness {
 
     /// Where the simulated cases passed, next to where the theory guarantees it.
     fn envelope_lines(&self, out: &mut String) {
-        let iv = |i: &Option<Interval>| match i {
+        // an end beyond the searched range: 0 where the search starts at 0 (the physical
+        // end), below the search's start otherwise, unbounded above
+        let iv = |i: &Option<Interval>, range: (f64, f64)| match i {
             None => "none".to_string(),
             Some(Interval { lo, hi }) => format!(
                 "[{}, {}]",
-                lo.map_or("-inf".to_string(), short),
-                hi.map_or("inf".to_string(), short)
+                lo.map_or_else(
+                    || match range.0 {
+                        r if r <= 0.0 => "0".to_string(),
+                        r => format!("below {}", short(r)),
+                    },
+                    short
+                ),
+                hi.map_or("unbounded".to_string(), short)
             ),
         };
         // a missing end of a passed interval: no case was sampled on that side
@@ -201,18 +212,36 @@ impl Robustness {
                 hi.map_or("no case above the nominal".to_string(), short)
             ),
         };
-        for (name, passed_on, envelope) in [
-            ("stiffness, N/m", &self.passed_stiffness, &self.stiffness),
-            ("damping, N s/m", &self.passed_damping, &self.damping),
+        for (name, passed_on, envelope, range) in [
+            (
+                "stiffness, N/m",
+                &self.passed_stiffness,
+                &self.stiffness,
+                self.search.stiffness,
+            ),
+            (
+                "damping, N s/m",
+                &self.passed_damping,
+                &self.damping,
+                self.search.damping,
+            ),
         ] {
             let _ = writeln!(
                 out,
                 "  {name}: every simulated case passed on {}; the W2 set guarantees {}; linear stability {}, sampled {}",
                 passed(passed_on),
-                iv(&envelope.guaranteed),
-                iv(&envelope.linear_stable),
-                iv(&envelope.sampled_stable)
+                iv(&envelope.guaranteed, range),
+                iv(&envelope.linear_stable, range),
+                iv(&envelope.sampled_stable, range)
             );
         }
+        let _ = writeln!(
+            out,
+            "  (envelopes searched over stiffness {} to {} N/m, damping {} to {} N s/m, other parameters nominal)",
+            short(self.search.stiffness.0),
+            short(self.search.stiffness.1),
+            short(self.search.damping.0),
+            short(self.search.damping.1)
+        );
     }
 }
