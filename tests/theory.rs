@@ -138,14 +138,8 @@ fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
         period_steps: 10,
         delay: false,
     };
-    let start = ContactStart {
-        x: 0.0,
-        v: 0.0,
-        x_d: 0.0,
-        x0: 0.0,
-    };
     let steps = (duration / 1e-4) as usize;
-    let f = lp.force_response(start, |_| 10.0, steps);
+    let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, steps);
     let mut s = Series::with_capacity(steps);
     for (k, f) in f.iter().enumerate() {
         s.push((k + 1) as f64 * 1e-4, *f, 10.0, true, 0.0, Some(0.0));

@@ -122,7 +122,7 @@ pub struct LinearLoop {
 }
 
 /// The initial state at first contact, in the controller's depth coordinate.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactStart {
     /// Depth of the tool when force control starts, m.
     pub x: f64,
@@ -132,6 +132,16 @@ pub struct ContactStart {
     pub x_d: f64,
     /// Depth of the undeformed surface, m.
     pub x0: f64,
+}
+
+impl ContactStart {
+    /// At rest on the undeformed surface, with the position target there.
+    pub const AT_REST: Self = Self {
+        x: 0.0,
+        v: 0.0,
+        x_d: 0.0,
+        x0: 0.0,
+    };
 }
 
 impl LinearLoop {
@@ -183,13 +193,6 @@ impl LinearLoop {
 mod tests {
     use super::*;
 
-    const AT_REST: ContactStart = ContactStart {
-        x: 0.0,
-        v: 0.0,
-        x_d: 0.0,
-        x0: 0.0,
-    };
-
     /// The loop on a pure stiffness of 1e5 N/m with the paper's `G`, at 1 kHz control
     /// and 10 integration steps per period.
     fn stiffness_loop(compensator: Tf, delay: bool) -> LinearLoop {
@@ -210,7 +213,7 @@ mod tests {
     #[test]
     fn integral_controller_tracks_and_matches_the_static_gain() {
         let lp = stiffness_loop(Tf::from_real(0.05, &[], &[0.0]), false);
-        let f = lp.force_response(AT_REST, |_| 10.0, 200_000);
+        let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, 200_000);
         assert!((f[f.len() - 1] - 10.0).abs() < 1e-6, "{}", f[f.len() - 1]);
     }
 
@@ -218,7 +221,7 @@ mod tests {
     fn static_error_equals_s_ff_at_dc() {
         // H = 0.002 (proportional): S_ff(0) = 1/(1 + K/Kp H(0))
         let lp = stiffness_loop(Tf::constant(0.002), true);
-        let f = lp.force_response(AT_REST, |_| 10.0, 50_000);
+        let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, 50_000);
         let s_ff0 = 1.0 / (1.0 + 1e5 / 1600.0 * 0.002);
         assert!(
             (f[f.len() - 1] - 10.0 * (1.0 - s_ff0)).abs() < 1e-9,
@@ -264,13 +267,7 @@ mod tests {
                 period_steps: 10,
                 delay: false,
             };
-            let start = ContactStart {
-                x: 0.0,
-                v: 0.0,
-                x_d: 0.0,
-                x0: 0.0,
-            };
-            lp.force_response(start, |_| 10.0, 20_000)
+            lp.force_response(ContactStart::AT_REST, |_| 10.0, 20_000)
         };
         let tail_swing = |f: &[f64]| {
             let tail = &f[f.len() - 2000..];
