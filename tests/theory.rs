@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 use testbench::lti::{Method, Tf};
 use testbench::robust::requirement::Requirement;
-use testbench::robust::sampled::{ContactStart, LinearLoop};
+use testbench::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use testbench::robust::Environment;
 use testbench::run::{
     case_indices, run_cases, CaseResult, Metric, Metrics, Plan, RunOptions, Series,
@@ -137,6 +137,7 @@ fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
         dt: 1e-4,
         period_steps: 10,
         delay: false,
+        sensor: SensorModel::IDEAL,
     };
     let steps = (duration / 1e-4) as usize;
     let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, steps);
@@ -212,6 +213,49 @@ fn every_case_inside_the_uncertainty_set_meets_the_requirement() {
             "case {} inside the set fails: {}",
             r.index,
             r.reasons()
+        );
+    }
+}
+
+/// `paper_example.ron` with one change, planned as if read from its file.
+fn paper_example_with(from: &str, to: &str) -> Plan {
+    let path = Path::new("scenarios/paper_example.ron");
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{from}");
+    let loaded = testbench::scenario::from_text(text.replacen(from, to, 1), path).unwrap();
+    Plan::new(loaded).unwrap()
+}
+
+/// The linear prediction models what the simulated loop has: a sensor filter and bias, a
+/// control delay, a body with more mass. Over the evaluation window its force error RMS
+/// agrees with the simulation's to 2% of the step. (A force-gain error is modelled in the
+/// reading only: the sensed wrench then cancels the contact reaction incompletely, which
+/// couples the arm's inertia into the loop, and the prediction misses that.)
+#[test]
+fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
+    let variants = [
+        (
+            "filter 100 Hz, bias 0.05 N",
+            "    thresholds:",
+            "    sensor: (cutoff_hz: 100.0, bias: 0.05),\n    thresholds:",
+        ),
+        (
+            "one period of delay",
+            "        control_rate: 1000.0,",
+            "        control_rate: 1000.0,\n        delay: true,",
+        ),
+        ("body of 0.2 kg", "mass: Fixed(0.05)", "mass: Fixed(0.2)"),
+    ];
+    for (what, from, to) in variants {
+        let p = paper_example_with(from, to);
+        let step = p.loaded.scenario.task.force.last_step_size();
+        let r = first_case(&p);
+        let predicted = r.theory.predicted.unwrap().force_rms;
+        let simulated = r.metrics.force_rms;
+        println!("{what}: force_rms simulated {simulated:.4} N, predicted {predicted:.4} N");
+        assert!(
+            (predicted - simulated).abs() <= 0.02 * step,
+            "{what}: {predicted} vs {simulated}"
         );
     }
 }

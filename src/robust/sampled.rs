@@ -119,6 +119,30 @@ pub struct LinearLoop {
     pub period_steps: usize,
     /// One control period of delay.
     pub delay: bool,
+    /// What the controller reads of the contact force.
+    pub sensor: SensorModel,
+}
+
+/// What the controller reads of the contact force `f`: `gain` times the sensor's reading,
+/// which is `f + bias` through an optional first-order low-pass filter
+/// `s <- s + alpha (f + bias - s)`, updated every integration step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorModel {
+    /// `1 +` the force-gain error.
+    pub gain: f64,
+    /// The sensor's bias, N.
+    pub bias: f64,
+    /// The filter's update factor per integration step (none: no filter).
+    pub alpha: Option<f64>,
+}
+
+impl SensorModel {
+    /// The true force, read exactly.
+    pub const IDEAL: Self = Self {
+        gain: 1.0,
+        bias: 0.0,
+        alpha: None,
+    };
 }
 
 /// The initial state at first contact, in the controller's depth coordinate.
@@ -132,6 +156,8 @@ pub struct ContactStart {
     pub x_d: f64,
     /// Depth of the undeformed surface, m.
     pub x0: f64,
+    /// The sensor's reading then, N: the filter's state, when there is a filter.
+    pub sensed: f64,
 }
 
 impl ContactStart {
@@ -141,12 +167,15 @@ impl ContactStart {
         v: 0.0,
         x_d: 0.0,
         x0: 0.0,
+        sensed: 0.0,
     };
 }
 
 impl LinearLoop {
     /// The predicted force `f_s(t)` at each of `steps` integration steps after contact,
-    /// for the desired force `f_d(t)` (time since contact).
+    /// for the desired force `f_d(t)` (time since contact). The controller reads the force
+    /// through [`SensorModel`]; a filter starts from the reading at contact, a memoryless
+    /// sensor from the loop's own force.
     pub fn force_response(
         &self,
         start: ContactStart,
@@ -166,12 +195,17 @@ impl LinearLoop {
         let mut a = 0.0;
         let mut queued: Option<f64> = None;
         let force = |x: f64, v: f64, a: f64| mass * a + damping * v + stiffness * (x - start.x0);
-        let mut f = force(x, v, a);
+        let sensor = self.sensor;
+        let read = |f: f64| f + sensor.bias;
+        let mut reading = match sensor.alpha {
+            Some(_) => start.sensed,
+            None => read(force(x, v, a)),
+        };
         let mut out = Vec::with_capacity(steps);
         for n in 0..steps {
             if n % self.period_steps == 0 {
                 let t = n as f64 * self.dt;
-                let h = filter.step(f - f_d(t));
+                let h = filter.step(sensor.gain * reading - f_d(t));
                 let fresh = self.kv * (0.0 - v) + self.kp * (start.x_d - x) - h;
                 a = if self.delay {
                     queued.replace(fresh).unwrap_or(a)
@@ -182,7 +216,11 @@ impl LinearLoop {
             // the acceleration is held over the step: exact integration
             x += v * self.dt + 0.5 * a * self.dt * self.dt;
             v += a * self.dt;
-            f = force(x, v, a);
+            let f = force(x, v, a);
+            reading = match sensor.alpha {
+                Some(alpha) => reading + alpha * (read(f) - reading),
+                None => read(f),
+            };
             out.push(f);
         }
         out
@@ -205,6 +243,7 @@ mod tests {
             dt: 1e-4,
             period_steps: 10,
             delay,
+            sensor: SensorModel::IDEAL,
         }
     }
 
@@ -266,6 +305,7 @@ mod tests {
                 dt: period / 10.0,
                 period_steps: 10,
                 delay: false,
+                sensor: SensorModel::IDEAL,
             };
             lp.force_response(ContactStart::AT_REST, |_| 10.0, 20_000)
         };

@@ -7,8 +7,8 @@ use super::params::CaseParams;
 use super::plan::Plan;
 use super::result::{CaseFailure, CaseTrace, TraceRow};
 use crate::control::{Approach, Controller, ControllerConfig, Phase};
-use crate::robust::sampled::{ContactStart, LinearLoop};
-use crate::sim::{ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
+use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
+use crate::sim::{low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -90,6 +90,8 @@ struct ContactState {
     speed: f64,
     /// The frozen position target.
     x_d: f64,
+    /// The sensor's reading the controller switched on.
+    sensed: f64,
 }
 
 /// One case of a plan: its parameters and the seed of its own randomness.
@@ -229,6 +231,18 @@ impl<'a> Case<'a> {
             dt: plan.loaded.scenario.task.dt.0,
             period_steps: plan.period_steps,
             delay: plan.loaded.scenario.controller.delay,
+            sensor: self.sensor_model(),
+        }
+    }
+
+    /// What the controller reads of the force: the scenario's sensor and the case's
+    /// force-gain error.
+    pub fn sensor_model(&self) -> SensorModel {
+        let s = &self.plan.loaded.scenario;
+        SensorModel {
+            gain: 1.0 + self.params.force_gain_error,
+            bias: s.sensor.bias,
+            alpha: s.sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, s.task.dt.0)),
         }
     }
 
@@ -301,6 +315,7 @@ impl<'a> Case<'a> {
             v: c.speed,
             x_d: c.x_d,
             x0: s.environment.surface.gap.0 - self.params.surface_offset,
+            sensed: c.sensed,
         };
         // force control starts at t0 = step dt; output k is the force after k + 1 steps
         let forces =
@@ -335,6 +350,7 @@ impl<'a> Case<'a> {
             v: (trace[k - 1].x - trace[k - 2].x) / dt,
             x_d: trace[k].x_d,
             x0: s.environment.surface.gap.0 - self.params.surface_offset,
+            sensed: trace[k - 1].f_sensed / (1.0 + self.params.force_gain_error),
         };
         let force = s.task.force.clone();
         Some((
@@ -353,6 +369,8 @@ struct Stepping {
     contact: Option<ContactState>,
     /// Depth at the last two steps.
     last_depth: (f64, f64),
+    /// The sensor's reading at the last step.
+    last_sensed: f64,
     start_position: Vector3<f64>,
     inward: Vector3<f64>,
     dt: f64,
@@ -370,6 +388,7 @@ impl Stepping {
             }),
             contact: None,
             last_depth: (0.0, 0.0),
+            last_sensed: 0.0,
             start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
             inward: -case.outward(),
             dt: s.task.dt.0,
@@ -391,8 +410,10 @@ impl Stepping {
                 depth: x,
                 speed: (x - x_prev) / self.dt,
                 x_d: sig.x_d,
+                sensed: self.last_sensed,
             });
         }
+        self.last_sensed = m.sensed_force;
         let depth = (m.world_from_tool.translation.vector - self.start_position).dot(&self.inward);
         self.last_depth = (depth, self.last_depth.0);
         self.series.push(

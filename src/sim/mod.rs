@@ -6,4 +6,4 @@ mod plant;
 mod sensor;
 
 pub use plant::{ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
-pub use sensor::{ForceSensor, SensorSpec};
+pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};

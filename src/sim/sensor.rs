@@ -18,6 +18,12 @@ pub struct SensorSpec {
     pub cutoff_hz: Option<f64>,
 }
 
+/// The update factor per sample of the first-order low-pass filter with cut-off `fc` Hz
+/// sampled every `dt` s: the exact discretisation of `1/(tau s + 1)` for a held input.
+pub fn low_pass_alpha(fc: f64, dt: f64) -> f64 {
+    1.0 - (-2.0 * std::f64::consts::PI * fc * dt).exp()
+}
+
 /// A running sensor.
 #[derive(Clone, Debug)]
 pub struct ForceSensor {
@@ -34,10 +40,7 @@ impl ForceSensor {
         let noise = (spec.noise_std > 0.0)
             .then(|| Normal::new(0.0, spec.noise_std).ok())
             .flatten();
-        // exact discretisation of 1/(tau s + 1) for a held input
-        let alpha = spec
-            .cutoff_hz
-            .map(|fc| 1.0 - (-2.0 * std::f64::consts::PI * fc * dt).exp());
+        let alpha = spec.cutoff_hz.map(|fc| low_pass_alpha(fc, dt));
         Self {
             spec,
             rng: ChaCha8Rng::seed_from_u64(seed),
