@@ -222,3 +222,39 @@ fn a_trace_that_cannot_be_written_is_an_error_not_a_verdict() {
     assert_eq!(left, ["traces"], "no result files and no partial recording");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// A biased, noisy sensor (bias 0.1 N, noise 0.2 N, against a 0.1 N contact threshold)
+/// declares no contact in free motion, and each real contact within three control periods
+/// of the ideal sensor's.
+#[test]
+fn contact_detection_survives_sensor_bias_and_noise() {
+    use testbench::run::{case_indices, run_cases, Plan, RunOptions};
+    let plan = |extra: &str| {
+        let path = Path::new(QUICK);
+        let text = std::fs::read_to_string(path).unwrap().replacen(
+            "    thresholds:",
+            &format!("{extra}    thresholds:"),
+            1,
+        );
+        Plan::new(testbench::scenario::from_text(text, path).unwrap()).unwrap()
+    };
+    let first_contacts = |p: &Plan| -> Vec<f64> {
+        run_cases(p, &case_indices(p, None, None), &RunOptions::default(), &[])
+            .unwrap()
+            .iter()
+            .map(|r| r.metrics.first_contact)
+            .collect()
+    };
+    let ideal = first_contacts(&plan(""));
+    let noisy = plan("    sensor: (bias: 0.1, noise_std: 0.2),\n");
+    assert_eq!(noisy.loaded.scenario.sensor.noise_std, 0.2);
+    let period = 1e-3;
+    for (i, (a, b)) in ideal.iter().zip(first_contacts(&noisy)).enumerate() {
+        assert!(a.is_finite() && b.is_finite(), "case {i}: {a} {b}");
+        assert!(
+            b >= *a,
+            "case {i}: contact declared at {b} s, before the touch at {a} s"
+        );
+        assert!(b - a <= 3.0 * period, "case {i}: detected {} s late", b - a);
+    }
+}

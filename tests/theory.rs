@@ -235,9 +235,9 @@ fn paper_example_with(from: &str, to: &str) -> Plan {
 fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
     let variants = [
         (
-            "filter 100 Hz, bias 0.05 N",
+            "filter 100 Hz, bias 0.2 N, noise 0.05 N",
             "    thresholds:",
-            "    sensor: (cutoff_hz: 100.0, bias: 0.05),\n    thresholds:",
+            "    sensor: (cutoff_hz: 100.0, bias: 0.2, noise_std: 0.05),\n    thresholds:",
         ),
         (
             "one period of delay",

@@ -12,8 +12,10 @@
 //! instants and optionally delayed by one control period.
 
 mod approach;
+mod contact;
 
 pub use approach::Approach;
+pub use contact::ContactDetector;
 
 use crate::lti::{DiscreteTf, Method, SosFilter, Tf};
 use crate::model::Arm;
@@ -90,6 +92,7 @@ pub struct Controller {
     queued: Option<DVector<f64>>,
     signals: ControlSignals,
     force_profile: Box<dyn Fn(f64) -> f64 + Send>,
+    contact: ContactDetector,
 }
 
 /// The rows of the 6 x n Jacobian that the arm can move at `q`: all six for a spatial arm,
@@ -131,6 +134,7 @@ impl Controller {
             queued: None,
             signals: ControlSignals::default(),
             force_profile,
+            contact: ContactDetector::default(),
             cfg,
         }
     }
@@ -138,6 +142,12 @@ impl Controller {
     /// The current phase.
     pub fn phase(&self) -> Phase {
         self.phase
+    }
+
+    /// The sensor's tare: its mean reading in free space, subtracted from every reading
+    /// in force control (N).
+    pub fn tare(&self) -> f64 {
+        self.contact.tare()
     }
 
     /// The signals of the last control instant.
@@ -177,11 +187,14 @@ impl Controller {
         let w = Vector3::new(twist[3], twist[4], twist[5]);
         let depth = (p - self.start.translation.vector).dot(&self.inward);
 
-        let f_s = self.cfg.force_gain * m.sensed_force;
-        if self.phase == Phase::Approach && f_s > self.cfg.contact_threshold {
+        let reading = self.cfg.force_gain * m.sensed_force;
+        if self.phase == Phase::Approach
+            && self.contact.touches(reading, self.cfg.contact_threshold)
+        {
             self.phase = Phase::Force { since: m.time };
             self.frozen_depth = self.cfg.approach.depth(m.time);
         }
+        let f_s = reading - self.contact.tare();
         let (s_d, sd_d, sdd_d, f_d, h_out) = match self.phase {
             Phase::Approach => {
                 let (s, sd, sdd) = self.cfg.approach.profile(m.time);

@@ -124,8 +124,9 @@ pub struct LinearLoop {
 }
 
 /// What the controller reads of the contact force `f`: `gain` times the sensor's reading,
-/// which is `f + bias` through an optional first-order low-pass filter
-/// `s <- s + alpha (f + bias - s)`, updated every integration step.
+/// less the controller's `tare`, where the reading is `f + bias` through an optional
+/// first-order low-pass filter `s <- s + alpha (f + bias - s)`, updated every
+/// integration step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SensorModel {
     /// `1 +` the force-gain error.
@@ -134,6 +135,8 @@ pub struct SensorModel {
     pub bias: f64,
     /// The filter's update factor per integration step (none: no filter).
     pub alpha: Option<f64>,
+    /// What the controller subtracts from `gain` times the reading, N.
+    pub tare: f64,
 }
 
 impl SensorModel {
@@ -142,6 +145,7 @@ impl SensorModel {
         gain: 1.0,
         bias: 0.0,
         alpha: None,
+        tare: 0.0,
     };
 }
 
@@ -205,7 +209,7 @@ impl LinearLoop {
         for n in 0..steps {
             if n % self.period_steps == 0 {
                 let t = n as f64 * self.dt;
-                let h = filter.step(sensor.gain * reading - f_d(t));
+                let h = filter.step(sensor.gain * reading - sensor.tare - f_d(t));
                 let fresh = self.kv * (0.0 - v) + self.kp * (start.x_d - x) - h;
                 a = if self.delay {
                     queued.replace(fresh).unwrap_or(a)

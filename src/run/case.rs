@@ -92,6 +92,8 @@ struct ContactState {
     x_d: f64,
     /// The sensor's reading the controller switched on.
     sensed: f64,
+    /// The controller's tare then.
+    tare: f64,
 }
 
 /// One case of a plan: its parameters and the seed of its own randomness.
@@ -231,18 +233,19 @@ impl<'a> Case<'a> {
             dt: plan.loaded.scenario.task.dt.0,
             period_steps: plan.period_steps,
             delay: plan.loaded.scenario.controller.delay,
-            sensor: self.sensor_model(),
+            sensor: self.sensor_model(0.0),
         }
     }
 
-    /// What the controller reads of the force: the scenario's sensor and the case's
-    /// force-gain error.
-    pub fn sensor_model(&self) -> SensorModel {
+    /// What the controller reads of the force: the scenario's sensor, the case's
+    /// force-gain error, and the controller's tare `tare`.
+    pub fn sensor_model(&self, tare: f64) -> SensorModel {
         let s = &self.plan.loaded.scenario;
         SensorModel {
             gain: 1.0 + self.params.force_gain_error,
             bias: s.sensor.bias,
             alpha: s.sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, s.task.dt.0)),
+            tare,
         }
     }
 
@@ -318,9 +321,11 @@ impl<'a> Case<'a> {
             sensed: c.sensed,
         };
         // force control starts at t0 = step dt; output k is the force after k + 1 steps
-        let forces =
-            self.linear_loop()
-                .force_response(start, |t| s.task.force.at(t), steps - c.step + 1);
+        let linear = LinearLoop {
+            sensor: self.sensor_model(c.tare),
+            ..self.linear_loop()
+        };
+        let forces = linear.force_response(start, |t| s.task.force.at(t), steps - c.step + 1);
         let t0 = c.step as f64 * dt;
         let mut pred = Series::with_capacity(forces.len());
         for (k, f) in forces.iter().enumerate() {
@@ -411,6 +416,7 @@ impl Stepping {
                 speed: (x - x_prev) / self.dt,
                 x_d: sig.x_d,
                 sensed: self.last_sensed,
+                tare: controller.tare(),
             });
         }
         self.last_sensed = m.sensed_force;
