@@ -253,22 +253,9 @@ pub fn envelope_text(
     sampling: &crate::robust::sampled::Sampling,
     ranges: &crate::robust::envelope::SearchRanges,
 ) -> String {
-    use crate::robust::envelope::Interval;
-    // an end beyond the searched range is written as the range's end with < or >, and a
-    // search from 0 (damping) ends at 0
-    let iv = |i: &Option<Interval>, r: (f64, f64)| match i {
+    let iv = |i: &Option<crate::robust::envelope::Interval>, r: (f64, f64)| match i {
         None => "nowhere (not at the nominal)".to_string(),
-        Some(Interval { lo, hi }) => format!(
-            "[{}, {}]",
-            lo.map_or_else(
-                || match r.0 {
-                    lo if lo <= 0.0 => "0".to_string(),
-                    lo => format!("<{}", sig6(lo)),
-                },
-                sig6
-            ),
-            hi.map_or(format!(">{}", sig6(r.1)), sig6)
-        ),
+        Some(i) => i.text(r, sig6),
     };
     let mut out = String::new();
     let _ = writeln!(

@@ -91,6 +91,21 @@ pub struct Interval {
     pub hi: Option<f64>,
 }
 
+impl Interval {
+    /// The interval as a physical range searched over `range`, its numbers written by
+    /// `number`: an end beyond the search reads `0` where the search starts at 0 (the
+    /// physical end), `below X` under the search's start `X`, and `unbounded` above its end.
+    pub fn text(&self, range: (f64, f64), number: impl Fn(f64) -> String) -> String {
+        let lo = match (self.lo, range.0) {
+            (Some(lo), _) => number(lo),
+            (None, start) if start <= 0.0 => "0".to_string(),
+            (None, start) => format!("below {}", number(start)),
+        };
+        let hi = self.hi.map_or_else(|| "unbounded".to_string(), &number);
+        format!("[{lo}, {hi}]")
+    }
+}
+
 impl Serialize for Interval {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         [self.lo, self.hi].serialize(s)
@@ -369,6 +384,19 @@ mod tests {
             "Routh disagrees at {lo}"
         );
         assert!((lo / 1e5 - 0.005).abs() < 0.002, "{lo}");
+    }
+
+    #[test]
+    fn intervals_read_as_physical_ranges() {
+        let f = |v: f64| format!("{v}");
+        let open = Interval { lo: None, hi: None };
+        assert_eq!(open.text((0.0, 1e3), f), "[0, unbounded]");
+        assert_eq!(open.text((100.0, 1e8), f), "[below 100, unbounded]");
+        let closed = Interval {
+            lo: Some(9e4),
+            hi: Some(1.1e5),
+        };
+        assert_eq!(closed.text((100.0, 1e8), f), "[90000, 110000]");
     }
 
     #[test]

@@ -184,21 +184,9 @@ impl Robustness {
 
     /// Where the simulated cases passed, next to where the theory guarantees it.
     fn envelope_lines(&self, out: &mut String) {
-        // an end beyond the searched range: 0 where the search starts at 0 (the physical
-        // end), below the search's start otherwise, unbounded above
         let iv = |i: &Option<Interval>, range: (f64, f64)| match i {
             None => "none".to_string(),
-            Some(Interval { lo, hi }) => format!(
-                "[{}, {}]",
-                lo.map_or_else(
-                    || match range.0 {
-                        r if r <= 0.0 => "0".to_string(),
-                        r => format!("below {}", short(r)),
-                    },
-                    short
-                ),
-                hi.map_or("unbounded".to_string(), short)
-            ),
+            Some(i) => i.text(range, short),
         };
         // a missing end of a passed interval: no case was sampled on that side
         let passed = |i: &Option<Interval>| match i {
