@@ -246,8 +246,8 @@ fn contact_detection_survives_sensor_bias_and_noise() {
             .collect()
     };
     let ideal = first_contacts(&plan(""));
-    let noisy = plan("    sensor: (bias: 0.1, noise_std: 0.2),\n");
-    assert_eq!(noisy.loaded.scenario.sensor.noise_std, 0.2);
+    let noisy = plan("    sensor: (bias: Fixed(0.1), noise_std: Fixed(0.2)),\n");
+    assert_eq!(noisy.case_params(0).sensor_noise_std, 0.2);
     let period = 1e-3;
     for (i, (a, b)) in ideal.iter().zip(first_contacts(&noisy)).enumerate() {
         assert!(a.is_finite() && b.is_finite(), "case {i}: {a} {b}");

@@ -237,7 +237,7 @@ fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
         (
             "filter 100 Hz, bias 0.2 N, noise 0.05 N",
             "    thresholds:",
-            "    sensor: (cutoff_hz: 100.0, bias: 0.2, noise_std: 0.05),\n    thresholds:",
+            "    sensor: (cutoff_hz: Fixed(100.0), bias: Fixed(0.2), noise_std: Fixed(0.05)),\n    thresholds:",
         ),
         (
             "one period of delay",

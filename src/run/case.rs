@@ -181,7 +181,7 @@ impl<'a> Case<'a> {
             &s.arm.q0,
             &self.contact_body(),
             &physics,
-            s.sensor,
+            self.params.sensor(),
             self.seed,
         )
     }
@@ -237,14 +237,15 @@ impl<'a> Case<'a> {
         }
     }
 
-    /// What the controller reads of the force: the scenario's sensor, the case's
-    /// force-gain error, and the controller's tare `tare`.
+    /// What the controller reads of the force: the case's sensor and force-gain error,
+    /// and the controller's tare `tare`.
     pub fn sensor_model(&self, tare: f64) -> SensorModel {
-        let s = &self.plan.loaded.scenario;
+        let sensor = self.params.sensor();
+        let dt = self.plan.loaded.scenario.task.dt.0;
         SensorModel {
             gain: 1.0 + self.params.force_gain_error,
-            bias: s.sensor.bias,
-            alpha: s.sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, s.task.dt.0)),
+            bias: sensor.bias,
+            alpha: sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, dt)),
             tare,
         }
     }

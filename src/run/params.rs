@@ -1,6 +1,7 @@
 //! The uncertain parameters of one case, by name.
 
 use crate::robust::Environment;
+use crate::sim::SensorSpec;
 use serde::{Deserialize, Serialize};
 
 /// What a case varies, each drawn from its scenario field (SI units). The columns of
@@ -23,11 +24,17 @@ pub struct CaseParams {
     pub mass_error: f64,
     /// Relative error of the force the controller reads (`controller.force_gain_error`).
     pub force_gain_error: f64,
+    /// The force sensor's bias, N (`sensor.bias`).
+    pub sensor_bias: f64,
+    /// The standard deviation of its noise, N (`sensor.noise_std`).
+    pub sensor_noise_std: f64,
+    /// The cut-off of its low-pass filter, Hz; infinite without a filter (`sensor.cutoff_hz`).
+    pub sensor_cutoff_hz: f64,
 }
 
 impl CaseParams {
     /// The parameters' names, in the order they are drawn and written.
-    pub const NAMES: [&'static str; 8] = [
+    pub const NAMES: [&'static str; 11] = [
         "stiffness",
         "damping",
         "mass",
@@ -36,10 +43,13 @@ impl CaseParams {
         "surface_tilt",
         "mass_error",
         "force_gain_error",
+        "sensor_bias",
+        "sensor_noise_std",
+        "sensor_cutoff_hz",
     ];
 
     /// The values in [`CaseParams::NAMES`] order.
-    pub fn values(&self) -> [f64; 8] {
+    pub fn values(&self) -> [f64; 11] {
         [
             self.stiffness,
             self.damping,
@@ -49,12 +59,15 @@ impl CaseParams {
             self.surface_tilt,
             self.mass_error,
             self.force_gain_error,
+            self.sensor_bias,
+            self.sensor_noise_std,
+            self.sensor_cutoff_hz,
         ]
     }
 
     /// The parameters from values in [`CaseParams::NAMES`] order.
-    pub fn from_values(v: [f64; 8]) -> Self {
-        let [stiffness, damping, mass, friction, surface_offset, surface_tilt, mass_error, force_gain_error] =
+    pub fn from_values(v: [f64; 11]) -> Self {
+        let [stiffness, damping, mass, friction, surface_offset, surface_tilt, mass_error, force_gain_error, sensor_bias, sensor_noise_std, sensor_cutoff_hz] =
             v;
         Self {
             stiffness,
@@ -65,6 +78,21 @@ impl CaseParams {
             surface_tilt,
             mass_error,
             force_gain_error,
+            sensor_bias,
+            sensor_noise_std,
+            sensor_cutoff_hz,
+        }
+    }
+
+    /// The case's force sensor.
+    pub fn sensor(&self) -> SensorSpec {
+        SensorSpec {
+            bias: self.sensor_bias,
+            noise_std: self.sensor_noise_std,
+            cutoff_hz: self
+                .sensor_cutoff_hz
+                .is_finite()
+                .then_some(self.sensor_cutoff_hz),
         }
     }
 
@@ -84,10 +112,27 @@ mod tests {
 
     #[test]
     fn values_round_trip_in_name_order() {
-        let v = [1e5, 20.0, 0.05, 0.3, -1e-3, 0.01, 0.1, -0.02];
+        let v = [
+            1e5,
+            20.0,
+            0.05,
+            0.3,
+            -1e-3,
+            0.01,
+            0.1,
+            -0.02,
+            0.1,
+            0.2,
+            f64::INFINITY,
+        ];
         let p = CaseParams::from_values(v);
         assert_eq!(p.values(), v);
         assert_eq!((p.stiffness, p.force_gain_error), (1e5, -0.02));
         assert_eq!(CaseParams::NAMES[4], "surface_offset");
+        assert_eq!(
+            p.sensor().cutoff_hz,
+            None,
+            "an infinite cut-off is no filter"
+        );
     }
 }

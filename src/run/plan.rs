@@ -36,9 +36,9 @@ pub struct Plan {
     /// Number of cases.
     pub cases: usize,
     /// The uncertain parameters, in [`CaseParams::NAMES`] order.
-    pub params: [Param; 8],
+    pub params: [Param; 11],
     /// Grid sizes of the parameters (1 for random or fixed ones).
-    pub grid_sizes: [usize; 8],
+    pub grid_sizes: [usize; 11],
     /// The theory each case is judged against.
     pub theory: Theory,
     /// The limits each case is judged against.
@@ -247,9 +247,11 @@ fn requirement(
 }
 
 /// The scenario's uncertain parameters in [`CaseParams::NAMES`] order.
-fn param_table(loaded: &Loaded) -> [Param; 8] {
+/// A sensor without a filter has an infinite cut-off.
+fn param_table(loaded: &Loaded) -> [Param; 11] {
     let s = &loaded.scenario;
     let env = &s.environment;
+    let no_filter = Param::Fixed(f64::INFINITY);
     [
         &env.stiffness.0,
         &env.damping.0,
@@ -259,6 +261,9 @@ fn param_table(loaded: &Loaded) -> [Param; 8] {
         &env.surface.tilt.0,
         &s.arm.mass_error.0,
         &s.controller.force_gain_error.0,
+        &s.sensor.bias.0,
+        &s.sensor.noise_std.0,
+        s.sensor.cutoff_hz.as_ref().map_or(&no_filter, |c| &c.0),
     ]
     .map(Clone::clone)
 }
@@ -330,7 +335,7 @@ impl Plan {
     pub fn case_params(&self, index: usize) -> CaseParams {
         let mut rng = case_rng(self.loaded.scenario.monte_carlo.seed, index);
         let mut rest = index;
-        let mut values = [0.0; 8];
+        let mut values = [0.0; 11];
         for ((v, p), &size) in values.iter_mut().zip(&self.params).zip(&self.grid_sizes) {
             let k = rest % size;
             rest /= size;

@@ -216,25 +216,15 @@ fn expect_number(v: f64, positive: bool) -> Result<(), InvalidValue> {
     }
 }
 
-/// `Err` when `v` is not finite.
-fn expect_finite(v: f64) -> Result<(), InvalidValue> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(InvalidValue(format!("expected a finite number, found {v}")))
-    }
-}
-
-/// The numbers that serde reads as plain floats: the sensor's imperfections (a cut-off
-/// below the physics rate's Nyquist frequency), the pass/fail limits, the approach and
-/// the force profile.
+/// The numbers that serde reads as plain floats (the pass/fail limits, the approach and
+/// the force profile), and the sensor filter's cut-off below the physics rate's Nyquist
+/// frequency.
 fn check_numbers(
     s: &Scenario,
     at: &dyn Fn(&str, String) -> ScenarioError,
 ) -> Result<(), ScenarioError> {
     let nyquist = 0.5 / s.task.dt.0;
     let cutoff = |c: f64| {
-        expect_number(c, true)?;
         if c < nyquist {
             Ok(())
         } else {
@@ -254,11 +244,6 @@ fn check_numbers(
     ];
     let a = &s.task.approach;
     let mut checks: Vec<(String, Result<(), InvalidValue>)> = vec![
-        ("sensor.bias".into(), expect_finite(s.sensor.bias)),
-        (
-            "sensor.noise_std".into(),
-            expect_number(s.sensor.noise_std, false),
-        ),
         ("task.approach.speed".into(), expect_number(a.speed, true)),
         (
             "task.approach.duration".into(),
@@ -269,8 +254,8 @@ fn check_numbers(
             expect_number(a.margin, false),
         ),
     ];
-    if let Some(c) = s.sensor.cutoff_hz {
-        checks.push(("sensor.cutoff_hz".into(), cutoff(c)));
+    if let Some(c) = &s.sensor.cutoff_hz {
+        checks.push(("sensor.cutoff_hz".into(), cutoff(c.0.range().1)));
     }
     for (name, limit) in limits {
         if let Some(l) = limit {

@@ -9,7 +9,6 @@ mod load;
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
 
-use crate::sim::SensorSpec;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -133,12 +132,34 @@ pub struct Scenario {
     pub monte_carlo: MonteCarloSpec,
     /// Pass/fail limits, each optional.
     pub thresholds: Thresholds,
-    /// Force-sensor imperfections.
+    /// Force-sensor imperfections, each a parameter that may vary across cases.
     #[serde(default)]
-    pub sensor: SensorSpec,
+    pub sensor: SensorSection,
     /// Which cases go into the recording for the rerun viewer.
     #[serde(default)]
     pub record: RecordSpec,
+}
+
+/// The force sensor's imperfections along the contact normal.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSection {
+    /// Constant offset added to the reading, N.
+    pub bias: AnyParam,
+    /// Standard deviation of white noise added to each sample, N.
+    pub noise_std: NonNegativeParam,
+    /// Cut-off of a first-order low-pass filter, Hz (none when absent).
+    pub cutoff_hz: Option<PositiveParam>,
+}
+
+impl Default for SensorSection {
+    fn default() -> Self {
+        Self {
+            bias: zero(),
+            noise_std: zero_nn(),
+            cutoff_hz: None,
+        }
+    }
 }
 
 /// The robot.

@@ -270,6 +270,9 @@ mod tests {
                 1e300,
                 0.1 + 0.2,
                 -1.0 / 3.0,
+                0.05,
+                1e-7,
+                f64::INFINITY,
             ]),
             metrics: m,
             failures: vec![
