@@ -15,9 +15,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .simulate(true, &Watch::default())
         .map_err(|e| format!("{e:?}"))?;
     let trace = outcome.trace.ok_or("no trace")?.rows;
-    let (k, predicted) = case
-        .predicted_force(&trace, outcome.metrics.first_contact)
-        .ok_or("no contact")?;
+    let prediction = outcome.predicted_force.ok_or("no contact")?;
+    let (k, predicted) = (prediction.first_row, prediction.force);
     let every = 20;
     let pick = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
         (k..trace.len())

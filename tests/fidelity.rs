@@ -14,7 +14,8 @@ fn paper_example_force_step_matches_the_linear_prediction() {
     assert!(outcome.ended.is_none());
     let trace = outcome.trace.unwrap().rows;
     let tc = outcome.metrics.first_contact;
-    let (k, predicted) = case.predicted_force(&trace, tc).unwrap();
+    let prediction = outcome.predicted_force.unwrap();
+    let (k, predicted) = (prediction.first_row, prediction.force);
     let s = &p.loaded.scenario;
     let step = s.task.force.last_step_size();
     let window_start = tc + s.task.force.last_change();

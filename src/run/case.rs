@@ -48,6 +48,18 @@ pub struct CaseOutcome {
     pub ended: Option<CaseFailure>,
     /// The trace, when asked for.
     pub trace: Option<CaseTrace>,
+    /// The linear prediction's force along the trace, when the trace was asked for and the
+    /// tool made contact.
+    pub predicted_force: Option<PredictedForce>,
+}
+
+/// The linear prediction's contact force, row by row of a case's trace.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PredictedForce {
+    /// The trace row the prediction starts at (its first value is that row's force).
+    pub first_row: usize,
+    /// The predicted force for that row and every later one, N.
+    pub force: Vec<f64>,
 }
 
 /// Limits beyond which a case is declared diverged.
@@ -301,17 +313,27 @@ impl<'a> Case<'a> {
                 break;
             }
         }
-        let predicted = run.contact.map(|c| self.predict(c, steps));
+        let prediction = run.contact.map(|c| (c.step, self.predict(c, steps)));
         Ok(CaseOutcome {
             metrics: run.series.metrics(&s.task),
-            predicted,
+            predicted: prediction.as_ref().map(|(_, (m, _))| *m),
             ended,
+            predicted_force: run
+                .trace
+                .as_ref()
+                .and(prediction)
+                .map(|(step, (_, force))| PredictedForce {
+                    first_row: step,
+                    force,
+                }),
             trace: run.trace,
         })
     }
 
-    /// The metrics of the linear prediction from the contact state `c` on.
-    fn predict(&self, c: ContactState, steps: usize) -> Metrics {
+    /// The metrics and the force of the linear prediction from the contact state `c` on:
+    /// force `k` is the force after physics step `c.step + k`, the trace's row of that
+    /// index.
+    fn predict(&self, c: ContactState, steps: usize) -> (Metrics, Vec<f64>) {
         let s = &self.plan.loaded.scenario;
         let dt = s.task.dt.0;
         let start = ContactStart {
@@ -333,37 +355,7 @@ impl<'a> Case<'a> {
             let t = t0 + (k + 1) as f64 * dt;
             pred.push(t, *f, s.task.force.at(t - t0), true, 0.0, Some(t0));
         }
-        pred.metrics(&s.task)
-    }
-
-    /// The linear prediction of a simulated case's force from the state at first contact
-    /// on: the index of the trace row it starts at, and the predicted force for every row
-    /// from there. `None` without contact.
-    pub fn predicted_force(
-        &self,
-        trace: &[TraceRow],
-        first_contact: f64,
-    ) -> Option<(usize, Vec<f64>)> {
-        let s = &self.plan.loaded.scenario;
-        let dt = s.task.dt.0;
-        let k = trace.iter().position(|r| r.t >= first_contact - 1e-12)?;
-        if k < 2 {
-            return None;
-        }
-        // the controller switched on the measurement after row k - 1
-        let start = ContactStart {
-            x: trace[k - 1].x,
-            v: (trace[k - 1].x - trace[k - 2].x) / dt,
-            x_d: trace[k].x_d,
-            x0: s.environment.surface.gap.0 - self.params.surface_offset,
-            sensed: trace[k - 1].f_sensed / (1.0 + self.params.force_gain_error),
-        };
-        let force = s.task.force.clone();
-        Some((
-            k - 1,
-            self.linear_loop()
-                .force_response(start, |t| force.at(t), trace.len() - (k - 1)),
-        ))
+        (pred.metrics(&s.task), forces)
     }
 }
 

@@ -12,7 +12,7 @@ mod result;
 mod robustness;
 mod runner;
 
-pub use case::{Case, CaseOutcome, Stopped, Watch};
+pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worst_first, Shard};
 pub use params::CaseParams;
