@@ -35,6 +35,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Validate a scenario without running it, and print what it resolves to.
     Check(cli::check::CheckArgs),
+    /// Fit the smallest uncertainty weight W2 that covers a scenario's environment box.
+    Cover(cli::cover::CoverArgs),
     /// Combine the partial results of `run --shard K/N` into one run's results.
     Merge(cli::merge::MergeArgs),
     /// Time a scenario's cases on one thread and on all threads (nothing is written).
@@ -70,6 +72,7 @@ fn main() -> ExitCode {
         Command::Arm(a) => cli::arm::arm(a),
         Command::Run(a) => cli::run::run(a),
         Command::Check(a) => cli::check::check(a),
+        Command::Cover(a) => cli::cover::cover(a),
         Command::Merge(a) => cli::merge::merge(a),
         Command::Bench(a) => cli::bench::bench(a),
     };

@@ -6,6 +6,7 @@ pub mod analyze;
 pub mod arm;
 pub mod bench;
 pub mod check;
+pub mod cover;
 pub mod design;
 pub mod merge;
 mod outputs;

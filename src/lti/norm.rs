@@ -57,7 +57,8 @@ pub fn sup(f: impl Fn(f64) -> f64, corners: &[f64]) -> Peak {
     }
     grid.retain(|w| w.is_finite() && *w > 0.0);
     grid.sort_by(f64::total_cmp);
-    grid.dedup();
+    // corners that agree to rounding would make a bracket of zero width next to a peak
+    grid.dedup_by(|b, a| *b <= *a * (1.0 + 1e-9));
     let values: Vec<f64> = grid.iter().map(|&w| f(w)).collect();
 
     let mut best = Peak {

@@ -16,6 +16,13 @@ fn design_lines(out: &mut String, p: &Plan) {
         c.gamma.value,
         if d.analysis.stable { "stable" } else { "UNSTABLE" }
     );
+    if let Some(c) = &p.cover {
+        let _ = writeln!(
+            out,
+            "  W2 = {} covers the environment box (order {}, margin {}, tightest at {:.6} rad/s; `testbench cover` explains)",
+            c.w2, c.order, c.margin, c.tightest.omega
+        );
+    }
     for w in &d.analysis.warnings {
         let _ = writeln!(out, "  warning: {w}");
     }

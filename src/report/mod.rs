@@ -3,6 +3,7 @@
 
 pub mod arm;
 mod check;
+pub mod cover;
 pub mod design;
 
 pub use check::describe;

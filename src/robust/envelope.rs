@@ -32,8 +32,15 @@ pub fn set_ratio(env: &Environment, nominal: &Environment, w2: &Tf) -> Peak {
     )
 }
 
-fn limit_ratio(env: &Environment, nominal: &Environment) -> f64 {
-    let k = |e: &Environment| {
+/// The limit of `|E_k(jw)/E(jw) - 1|` as `w -> inf`.
+pub(crate) fn limit_ratio(env: &Environment, nominal: &Environment) -> f64 {
+    (leading_ratio(env, nominal) - 1.0).abs()
+}
+
+/// `|E_k(jw)/E(jw)|` as `w -> inf`: the ratio of the leading coefficients when the degrees
+/// agree, infinite or 0 when they do not.
+pub(crate) fn leading_ratio(env: &Environment, nominal: &Environment) -> f64 {
+    let leading = |e: &Environment| {
         if e.mass > 0.0 {
             (2, e.mass)
         } else if e.damping > 0.0 {
@@ -42,11 +49,11 @@ fn limit_ratio(env: &Environment, nominal: &Environment) -> f64 {
             (0, e.stiffness)
         }
     };
-    let ((dk, ck), (dn, cn)) = (k(env), k(nominal));
+    let ((dk, ck), (dn, cn)) = (leading(env), leading(nominal));
     match dk.cmp(&dn) {
         std::cmp::Ordering::Greater => f64::INFINITY,
-        std::cmp::Ordering::Less => 1.0,
-        std::cmp::Ordering::Equal => (ck / cn - 1.0).abs(),
+        std::cmp::Ordering::Less => 0.0,
+        std::cmp::Ordering::Equal => ck / cn,
     }
 }
 

@@ -3,6 +3,7 @@
 
 pub mod analysis;
 pub mod conditions;
+pub mod cover;
 pub mod envelope;
 pub mod pick;
 pub mod plant;

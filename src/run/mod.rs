@@ -16,7 +16,7 @@ pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worst_first, Shard};
 pub use params::CaseParams;
-pub use plan::Plan;
+pub use plan::{uncertainty, CoverRequest, Plan};
 pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TraceRow};
 pub use robustness::Robustness;
 pub use runner::{

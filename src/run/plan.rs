@@ -5,13 +5,14 @@
 use super::metrics::Limits;
 use super::params::CaseParams;
 use crate::lti::{parse_tf, Method, Tf};
+use crate::robust::cover::{cover, Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
 use crate::robust::requirement::Requirement;
 use crate::robust::sampled::Sampling;
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
 use crate::scenario::{
     case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, RequirementSpec,
-    ScenarioError,
+    ScenarioError, WeightSpec,
 };
 use num_complex::Complex64;
 
@@ -25,6 +26,8 @@ pub struct Plan {
     pub design: Option<Design>,
     /// The design's weights `(W1, W2)`, when `H` was synthesised.
     pub weights: Option<(Tf, Tf)>,
+    /// How `W2` covers the scenario's environment box, when the scenario asks for a cover.
+    pub cover: Option<Cover>,
     /// The design's nominal environment.
     pub nominal: Environment,
     /// `G(s)`.
@@ -115,9 +118,122 @@ fn zpk(
     Ok(Tf::new(gain, z, p))
 }
 
-/// What a compensator section resolves to: `H`, and the design with its weights when
-/// `H` is synthesised (paper section 5).
-type Resolved = (Tf, Option<(Design, (Tf, Tf))>);
+/// What a compensator section resolves to: `H`, the design with its weights when `H` is
+/// synthesised (paper section 5), and the cover when `W2` is one.
+type Resolved = (Tf, Option<(Design, (Tf, Tf))>, Option<Cover>);
+
+/// The box of environments the scenario's stiffness, damping and mass ranges span (finite:
+/// the scenario's validation refuses ranges that reach below zero or infinity).
+fn environment_box(loaded: &Loaded) -> EnvironmentBox {
+    let env = &loaded.scenario.environment;
+    EnvironmentBox {
+        stiffness: env.stiffness.0.range(),
+        damping: env.damping.0.range(),
+        mass: env.mass.0.range(),
+    }
+}
+
+/// What `testbench cover` needs from a scenario: its box and nominal, the order and
+/// margin (the command's, else the scenario's `Cover`, else order 2 and margin 1), and the
+/// rest of its synthesis problem when it synthesises `H`.
+pub struct CoverRequest {
+    /// The box the ranges span, around the design's nominal, seen through the controller's
+    /// hold and delay.
+    pub uncertainty: Uncertainty,
+    /// Order of the weight.
+    pub order: usize,
+    /// Margin of the weight over the box's relative error.
+    pub margin: f64,
+    /// The synthesis problem without its `W2`, and its route.
+    pub synthesis: Option<(Problem, Route)>,
+}
+
+impl CoverRequest {
+    /// Reads the request from a scenario.
+    pub fn new(
+        loaded: &Loaded,
+        order: Option<usize>,
+        margin: Option<f64>,
+    ) -> Result<Self, ScenarioError> {
+        let s = &loaded.scenario;
+        let nominal = nominal(loaded);
+        let (mut spec, mut synthesis) = (None, None);
+        if let CompensatorSpec::Synthesize {
+            w1,
+            w2,
+            tau,
+            paper_route,
+        } = &s.controller.compensator
+        {
+            if let WeightSpec::Cover(c) = w2 {
+                spec = Some(*c);
+            }
+            let problem = Problem {
+                w1: parse_field(loaded, "w1", w1)?,
+                w2: Tf::constant(1.0),
+                env: nominal,
+                g: TargetDynamics {
+                    kp: s.controller.kp.0,
+                    kv: s.controller.kv.0,
+                },
+                tau: tau.0,
+            };
+            synthesis = Some((problem, route(*paper_route)));
+        }
+        Ok(Self {
+            uncertainty: uncertainty(loaded),
+            order: order.or(spec.map(|c| c.order)).unwrap_or(2),
+            margin: margin.or(spec.map(|c| c.margin)).unwrap_or(1.0),
+            synthesis,
+        })
+    }
+}
+
+/// The control period: the physics step times the steps per control period.
+fn control_period(loaded: &Loaded) -> (usize, f64) {
+    let s = &loaded.scenario;
+    let dt = s.task.dt.0;
+    let steps = s
+        .controller
+        .control_rate
+        .map_or(1, |r| (1.0 / (r.0 * dt)).round() as usize);
+    (steps, dt * steps as f64)
+}
+
+/// What a cover must cover: the box around the nominal, seen through the hold (half a
+/// control period) and the scenario's one-period delay when it has one.
+pub fn uncertainty(loaded: &Loaded) -> Uncertainty {
+    let (_, period) = control_period(loaded);
+    let delayed = if loaded.scenario.controller.delay {
+        period
+    } else {
+        0.0
+    };
+    Uncertainty {
+        bx: environment_box(loaded),
+        nominal: nominal(loaded),
+        delay: 0.5 * period + delayed,
+    }
+}
+
+fn route(paper: bool) -> Route {
+    if paper {
+        Route::Paper { cancel_tol: 0.02 }
+    } else {
+        Route::Exact
+    }
+}
+
+fn weight(loaded: &Loaded, spec: &WeightSpec) -> Result<(Tf, Option<Cover>), ScenarioError> {
+    match spec {
+        WeightSpec::Text(text) => Ok((parse_field(loaded, "w2", text)?, None)),
+        WeightSpec::Cover(c) => {
+            let fit = cover(&uncertainty(loaded), c.order, c.margin)
+                .map_err(|e| at(loaded, &format!("{COMPENSATOR}.w2"), e.to_string()))?;
+            Ok((fit.w2.clone(), Some(fit)))
+        }
+    }
+}
 
 fn compensator(
     loaded: &Loaded,
@@ -132,21 +248,17 @@ fn compensator(
             tau,
             paper_route,
         } => {
+            let (w2, cover) = weight(loaded, w2)?;
             let problem = Problem {
                 w1: parse_field(loaded, "w1", w1)?,
-                w2: parse_field(loaded, "w2", w2)?,
+                w2,
                 env: nominal,
                 g: target,
                 tau: tau.0,
             };
-            let route = if *paper_route {
-                Route::Paper { cancel_tol: 0.02 }
-            } else {
-                Route::Exact
-            };
-            let d =
-                synthesize(&problem, route).map_err(|e| at(loaded, COMPENSATOR, e.to_string()))?;
-            return Ok((d.h.clone(), Some((d, (problem.w1, problem.w2)))));
+            let d = synthesize(&problem, route(*paper_route))
+                .map_err(|e| at(loaded, COMPENSATOR, e.to_string()))?;
+            return Ok((d.h.clone(), Some((d, (problem.w1, problem.w2))), cover));
         }
         CompensatorSpec::Zpk { gain, zeros, poles } => zpk(loaded, *gain, zeros, poles)?,
         CompensatorSpec::Tf(text) => parse_field(loaded, "Tf", text)?,
@@ -154,7 +266,7 @@ fn compensator(
         CompensatorSpec::Pi { kp, ki } => Tf::constant(*kp).add(&integral(*ki)),
         CompensatorSpec::None => Tf::constant(0.0),
     };
-    Ok((h, None))
+    Ok((h, None, None))
 }
 
 /// The discretisation of `H` at the control period `period`.
@@ -277,7 +389,7 @@ impl Plan {
             kp: s.controller.kp.0,
             kv: s.controller.kv.0,
         };
-        let (compensator, design) = compensator(&loaded, nominal, target)?;
+        let (compensator, design, cover) = compensator(&loaded, nominal, target)?;
         if !compensator.is_proper() {
             return Err(at(
                 &loaded,
@@ -285,12 +397,7 @@ impl Plan {
                 format!("the compensator {compensator} is not proper: it cannot run as a filter"),
             ));
         }
-        let dt = s.task.dt.0;
-        let period_steps = s
-            .controller
-            .control_rate
-            .map_or(1, |r| (1.0 / (r.0 * dt)).round() as usize);
-        let period = dt * period_steps as f64;
+        let (period_steps, period) = control_period(&loaded);
         let method = method(&loaded, period)?;
         let params = param_table(&loaded);
         let grid_sizes = params.each_ref().map(|p| p.grid().map_or(1, |g| g.len()));
@@ -317,6 +424,7 @@ impl Plan {
             compensator,
             design,
             weights,
+            cover,
             nominal,
             target,
             method,

@@ -286,8 +286,9 @@ pub enum CompensatorSpec {
     Synthesize {
         /// `W_1(s)` as text.
         w1: String,
-        /// `W_2(s)` as text.
-        w2: String,
+        /// `W_2(s)` as text, or `Cover(order: n, margin: m)`: the smallest weight of order
+        /// `n` that covers the environment box the scenario's ranges span, times `m`.
+        w2: WeightSpec,
         /// Roll-off time constant, s.
         #[serde(default = "default_tau")]
         tau: Positive,
@@ -317,6 +318,52 @@ pub enum CompensatorSpec {
     },
     /// `H = 0`: pure impedance control.
     None,
+}
+
+/// The uncertainty weight of a synthesis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum WeightSpec {
+    /// A transfer function as text, e.g. `"(1.2s+1)/(s+10)"`.
+    Text(String),
+    /// The cover of the scenario's stiffness, damping and mass ranges (`robust::cover`).
+    Cover(CoverSpec),
+}
+
+/// `Cover(order: n, margin: m)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoverSpec {
+    /// Order of the weight (0 to 6).
+    pub order: usize,
+    /// Factor by which the weight stays above the box's relative error (>= 1).
+    #[serde(default = "one")]
+    pub margin: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl<'de> Deserialize<'de> for WeightSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = WeightSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a transfer function as text or Cover(order: n, margin: m)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<WeightSpec, E> {
+                Ok(WeightSpec::Text(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<WeightSpec, A::Error> {
+                let d = serde::de::value::MapAccessDeserializer::new(a);
+                Ok(WeightSpec::Cover(CoverSpec::deserialize(d)?))
+            }
+        }
+        // RON hands a named struct `Cover(...)` to `visit_map` without its name
+        d.deserialize_any(Visit)
+    }
 }
 
 fn default_tau() -> Positive {

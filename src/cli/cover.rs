@@ -1,0 +1,55 @@
+//! `testbench cover`: the smallest uncertainty weight `W2` of a given order that covers a
+//! scenario's environment box, and whether any compensator can meet robust performance
+//! for it.
+
+use super::Failure;
+use clap::Args;
+use std::path::PathBuf;
+use testbench::report::cover::CoverReport;
+use testbench::robust::cover::{cover as fit, performance_limit};
+use testbench::robust::{synthesize, Problem};
+use testbench::run::CoverRequest;
+
+/// Arguments of `testbench cover`.
+#[derive(Args)]
+pub struct CoverArgs {
+    /// The scenario file (RON): its stiffness, damping and mass ranges make the box.
+    scenario: PathBuf,
+    /// Order of the weight (default: the scenario's Cover, else 2).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=6))]
+    order: Option<u64>,
+    /// Factor by which the weight stays above the box's relative error, >= 1 (default:
+    /// the scenario's Cover, else 1).
+    #[arg(long)]
+    margin: Option<f64>,
+}
+
+/// Runs the command: 0 when the cover's design meets robust performance (or the scenario
+/// does not synthesise), 1 when it does not or cannot.
+pub fn cover(args: &CoverArgs) -> Result<u8, Failure> {
+    let loaded = testbench::scenario::load(&args.scenario)?;
+    let order = args.order.map(|n| n as usize);
+    let request = CoverRequest::new(&loaded, order, args.margin)?;
+    let u = &request.uncertainty;
+    let c = fit(u, request.order, request.margin)
+        .map_err(|e| Failure::input(format!("{}: {e}", args.scenario.display())))?;
+    let performance = request
+        .synthesis
+        .as_ref()
+        .map(|(p, _)| (&p.w1, performance_limit(u, &p.w1)));
+    let design = request.synthesis.as_ref().map(|(p, route)| {
+        let problem = Problem {
+            w2: c.w2.clone(),
+            ..p.clone()
+        };
+        synthesize(&problem, *route)
+    });
+    let report = CoverReport {
+        uncertainty: u,
+        cover: &c,
+        performance,
+        design: design.as_ref(),
+    };
+    print!("{}", report.text());
+    Ok(if report.holds() { 0 } else { 1 })
+}
