@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use testbench::lti::{Method, Tf};
 use testbench::report::{self, Inputs};
 use testbench::robust::envelope::{SearchRanges, Theory};
-use testbench::robust::sampled::Sampling;
+use testbench::robust::sampled::{Sampling, SensorLag};
 use testbench::robust::Analysis;
 
 /// Arguments of `testbench analyze`.
@@ -80,6 +80,7 @@ fn from_flags(args: &AnalyzeArgs) -> Result<Subject, Failure> {
             period: 1.0 / args.control_rate,
             method: Method::Tustin { prewarp: None },
             delay: args.delay,
+            sensor: SensorLag::IDEAL,
         },
     };
     let k = inputs.env.stiffness;

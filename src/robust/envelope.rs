@@ -271,6 +271,7 @@ impl Theory {
 mod tests {
     use super::*;
     use crate::lti::Method;
+    use crate::robust::sampled::SensorLag;
 
     fn paper_w2() -> Tf {
         Tf::from_real(1.2, &[-1.0 / 1.2], &[-10.0])
@@ -311,6 +312,7 @@ mod tests {
                 period: 1e-5,
                 method: Method::Tustin { prewarp: None },
                 delay: false,
+                sensor: SensorLag::IDEAL,
             },
         };
         let e = theory.stiffness_envelope((1e2, 1e8));
@@ -378,6 +380,7 @@ mod tests {
                 period: 1e-3,
                 method: Method::Tustin { prewarp: None },
                 delay: false,
+                sensor: SensorLag::IDEAL,
             },
         };
         let e = theory.stiffness_envelope((1e1, 1e9));

@@ -22,6 +22,28 @@ pub struct Sampling {
     pub method: Method,
     /// One period of delay between measurement and acceleration.
     pub delay: bool,
+    /// What the controller's force reading adds to the loop.
+    pub sensor: SensorLag,
+}
+
+/// The force reading's effect on the loop's dynamics: its gain (`1 +` the force-gain
+/// error) and the sensor's first-order low-pass filter, `s <- s + alpha (f - s)` once
+/// per integration step, `steps` times a control period (bias, tare and noise move no
+/// pole).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorLag {
+    /// `1 +` the force-gain error.
+    pub gain: f64,
+    /// The filter's update factor per integration step and the steps per control period.
+    pub filter: Option<(f64, usize)>,
+}
+
+impl SensorLag {
+    /// The true force, read exactly.
+    pub const IDEAL: Self = Self {
+        gain: 1.0,
+        filter: None,
+    };
 }
 
 /// The sampled-data loop the controller runs: the tool as a double integrator under a
@@ -45,14 +67,23 @@ pub fn sampled_stability(
     let nh = ah.nrows();
     // states: x, v, a_applied (the acceleration held over the last period), H's states,
     // and with a delay the queued command
+    // and the sensor filter's state
     let extra = usize::from(sampling.delay);
-    let n = 3 + nh + extra;
-    let (ix, iv, ia, ih) = (0, 1, 2, 3);
-    // sampled force f = M a_applied + C v + K x, as a row over the states
+    let lag = sampling.sensor;
+    let n = 3 + nh + extra + usize::from(lag.filter.is_some());
+    let (ix, iv, ia, ih, is) = (0, 1, 2, 3, 3 + nh + extra);
+    // the force the controller reads: the gain times the force M a_applied + C v + K x
+    // at the sampling instant, or times the filter's state
     let mut f = DMatrix::<f64>::zeros(1, n);
-    f[(0, ix)] = env.stiffness;
-    f[(0, iv)] = env.damping;
-    f[(0, ia)] = env.mass;
+    match lag.filter {
+        None => {
+            f[(0, ix)] = env.stiffness;
+            f[(0, iv)] = env.damping;
+            f[(0, ia)] = env.mass;
+        }
+        Some(_) => f[(0, is)] = 1.0,
+    }
+    f *= lag.gain;
     // H's output y = C_H w + D_H f; the command a_cmd = -K_v v - K_p x - y
     let mut a_cmd = DMatrix::<f64>::zeros(1, n);
     a_cmd[(0, ix)] = -g.kp;
@@ -91,6 +122,9 @@ pub fn sampled_stability(
             m[(3 + nh, k)] = a_cmd[(0, k)];
         }
     }
+    if let Some((alpha, steps)) = lag.filter {
+        filter_rows(&mut m, env, t, alpha, steps, (ix, iv, is), &a_now);
+    }
     let eig = m.complex_eigenvalues();
     let stable = eig.iter().all(|z| z.norm() < 1.0);
     let poles = eig.iter().filter(|z| z.norm() > 0.0).map(|z| z.ln() / t);
@@ -98,6 +132,35 @@ pub fn sampled_stability(
         stable,
         least_damping: least_damping(poles),
     }
+}
+
+/// The filter's state over one period: `steps` updates `s <- s + alpha (f_j - s)` with
+/// the force `f_j = K x_j + C v_j + M a` after sub-step `j` of the held acceleration `a`
+/// (as [`LinearLoop::force_response`] integrates it), a linear function of `(x, v, a)`.
+fn filter_rows(
+    m: &mut DMatrix<f64>,
+    env: &Environment,
+    t: f64,
+    alpha: f64,
+    steps: usize,
+    (ix, iv, is): (usize, usize, usize),
+    a_now: &DMatrix<f64>,
+) {
+    let h = t / steps as f64;
+    let (mut cx, mut cv, mut ca) = (0.0, 0.0, 0.0);
+    for j in 1..=steps {
+        let w = alpha * (1.0 - alpha).powi((steps - j) as i32);
+        let tj = j as f64 * h;
+        cx += w * env.stiffness;
+        cv += w * (env.stiffness * tj + env.damping);
+        ca += w * (env.stiffness * tj * tj / 2.0 + env.damping * tj + env.mass);
+    }
+    for k in 0..m.ncols() {
+        m[(is, k)] = ca * a_now[(0, k)];
+    }
+    m[(is, ix)] += cx;
+    m[(is, iv)] += cv;
+    m[(is, is)] += (1.0 - alpha).powi(steps as i32);
 }
 
 /// The loop to predict.
@@ -291,6 +354,7 @@ mod tests {
                     period,
                     method: Method::Tustin { prewarp: None },
                     delay: false,
+                    sensor: SensorLag::IDEAL,
                 },
             )
         };
@@ -328,6 +392,68 @@ mod tests {
             "{}",
             tail_swing(&response(1e-2))
         );
+    }
+
+    /// The sensor's filter and gain move the loop's poles: `H = 0.8/s` on `1e5 N/m` is
+    /// stable with a 20 Hz filter, loses stability when the force-gain error adds 50%
+    /// (Routh on the continuous loop: `c_1 = 201120 - 205.7 * 1.5e7 / 10678 < 0`), and is
+    /// stable with that gain and no filter (`ki K = 1.2e5 < K_v K_p`). The one-period map
+    /// and the time-domain loop ([`LinearLoop`], stepped at the integration rate) agree.
+    #[test]
+    fn the_sensor_filter_and_gain_enter_the_sampled_loop() {
+        let h = Tf::new(0.8, vec![], vec![num_complex::Complex64::new(0.0, 0.0)]);
+        let env = Environment {
+            mass: 0.05,
+            damping: 0.0,
+            stiffness: 1e5,
+        };
+        let alpha = crate::sim::low_pass_alpha(20.0, 1e-4);
+        let check = |gain: f64, filter: Option<f64>, stable: bool| {
+            let sampling = Sampling {
+                period: 1e-3,
+                method: Method::Tustin { prewarp: None },
+                delay: false,
+                sensor: SensorLag {
+                    gain,
+                    filter: filter.map(|a| (a, 10)),
+                },
+            };
+            let map = sampled_stability(&env, &g(), &h, &sampling);
+            assert_eq!(
+                map.stable, stable,
+                "gain {gain}, filter {filter:?}: {map:?}"
+            );
+            let lp = LinearLoop {
+                env,
+                kp: 1600.0,
+                kv: 80.0,
+                compensator: h.clone(),
+                method: Method::Tustin { prewarp: None },
+                dt: 1e-4,
+                period_steps: 10,
+                delay: false,
+                sensor: SensorModel {
+                    gain,
+                    bias: 0.0,
+                    alpha: filter,
+                    tare: 0.0,
+                },
+            };
+            let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, 300_000);
+            let swing = |w: &[f64]| {
+                w.iter().fold(f64::MIN, |a, b| a.max(*b))
+                    - w.iter().fold(f64::MAX, |a, b| a.min(*b))
+            };
+            let (early, late) = (swing(&f[100_000..150_000]), swing(&f[250_000..]));
+            assert_eq!(
+                late < early,
+                stable,
+                "gain {gain}, filter {filter:?}: {early} then {late}"
+            );
+        };
+        check(1.0, Some(alpha), true);
+        check(1.5, Some(alpha), false);
+        check(1.5, None, true);
     }
 
     fn g() -> TargetDynamics {

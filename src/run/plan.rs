@@ -8,12 +8,13 @@ use crate::lti::{parse_tf, Method, Tf};
 use crate::robust::cover::{cover, Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
 use crate::robust::requirement::Requirement;
-use crate::robust::sampled::Sampling;
+use crate::robust::sampled::{Sampling, SensorLag};
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
 use crate::scenario::{
     case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, RequirementSpec,
     ScenarioError, WeightSpec,
 };
+use crate::sim::low_pass_alpha;
 use num_complex::Complex64;
 
 /// A scenario ready to run.
@@ -186,6 +187,18 @@ impl CoverRequest {
             margin: margin.or(spec.map(|c| c.margin)).unwrap_or(1.0),
             synthesis,
         })
+    }
+}
+
+/// The loop dynamics of a case's force reading: its gain, and its filter updated every
+/// physics step `dt`, `steps` times a control period.
+fn sensor_lag(params: &CaseParams, dt: f64, steps: usize) -> SensorLag {
+    SensorLag {
+        gain: 1.0 + params.force_gain_error,
+        filter: params
+            .sensor()
+            .cutoff_hz
+            .map(|fc| (low_pass_alpha(fc, dt), steps)),
     }
 }
 
@@ -398,6 +411,7 @@ impl Plan {
             ));
         }
         let (period_steps, period) = control_period(&loaded);
+        let dt = s.task.dt.0;
         let method = method(&loaded, period)?;
         let params = param_table(&loaded);
         let grid_sizes = params.each_ref().map(|p| p.grid().map_or(1, |g| g.len()));
@@ -408,6 +422,7 @@ impl Plan {
             requirement(&loaded, weights.as_ref())?,
             &s.task,
         );
+        let centre = CaseParams::from_values(params.each_ref().map(Param::centre));
         let theory = Theory {
             nominal,
             g: target,
@@ -417,6 +432,7 @@ impl Plan {
                 period,
                 method,
                 delay: s.controller.delay,
+                sensor: sensor_lag(&centre, dt, period_steps),
             },
         };
         Ok(Self {
@@ -450,6 +466,16 @@ impl Plan {
             *v = p.sample(&mut rng, k);
         }
         CaseParams::from_values(values)
+    }
+
+    /// How the controller samples case `params`' loop: the plan's rate, discretisation and
+    /// delay, with the case's own force-gain error and sensor filter.
+    pub fn sampling(&self, params: &CaseParams) -> Sampling {
+        let dt = self.loaded.scenario.task.dt.0;
+        Sampling {
+            sensor: sensor_lag(params, dt, self.period_steps),
+            ..self.theory.sampling
+        }
     }
 
     /// The nominal case: every parameter at the centre of its range.

@@ -116,7 +116,7 @@ impl CaseTheory {
         let ratio =
             t.w2.as_ref()
                 .map(|w2| set_ratio(&env, &t.nominal, w2).value);
-        let sampled = sampled_stability(&env, &t.g, &t.h, &t.sampling);
+        let sampled = sampled_stability(&env, &t.g, &t.h, &plan.sampling(params));
         Self {
             inside_set: ratio.map(|r| r <= 1.0),
             set_ratio: ratio,
