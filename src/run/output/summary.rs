@@ -124,6 +124,7 @@ pub fn summary_json(
             "gamma": d.analysis.conditions.gamma.value,
             "w2_t_ff": d.analysis.conditions.w2_t_ff.value,
         })),
+        "cover": plan.cover,
         "nominal_environment": plan.nominal,
         "thresholds": s.thresholds,
         "requirement": plan.limits.requirement,
