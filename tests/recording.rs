@@ -156,8 +156,11 @@ fn worst_cases_and_the_nominal_case_by_default() {
         "run",
         QUICK,
         "--quiet",
+        "--traces",
         "--record",
         "Worst(2)",
+        "--decimate",
+        "7",
         "--out",
         d.to_str().unwrap(),
     ]);
@@ -191,10 +194,59 @@ fn worst_cases_and_the_nominal_case_by_default() {
     expected.push("nominal".into());
     expected.sort();
     assert_eq!(recorded, expected);
-    // the re-simulated worst case logs what the run measured
-    let worst = format!("/cases/{:04}/force/error", rms[0].1);
-    let e = &rec.scalars[&worst];
-    assert!(!e.is_empty());
+    // the worst case, kept from the run itself, logs what the run measured, bit for bit
+    let worst = format!("/cases/{:04}/force/f_s", rms[0].1);
+    let f_s = &rec.scalars[&worst];
+    let csv = std::fs::read_to_string(d.join(format!("quick/traces/case_{:04}.csv", rms[0].1)));
+    let rows: Vec<Vec<f64>> = csv
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(f_s.len(), rows.len().div_ceil(7));
+    for (k, (_, f)) in f_s.iter().enumerate() {
+        assert_eq!(*f, rows[7 * k][3], "f_s at row {}", 7 * k);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// `Worst(n)` keeps the worst cases' traces from the run: the recorder simulates the
+/// nominal case (not one of the run's) and nothing else.
+#[test]
+fn worst_cases_are_not_simulated_twice() {
+    use testbench::recording::{CaseLabel, RecordTarget, Recorder};
+    use testbench::run::{case_indices, run_cases, CaseObserver, Plan, RunOptions};
+    use testbench::scenario::RecordCases;
+    let d = scratch("rec-once");
+    let p = Plan::new(testbench::scenario::load(Path::new(QUICK)).unwrap()).unwrap();
+    let target = RecordTarget {
+        file: d.join("recording.rrd"),
+        connect: None,
+    };
+    let recorder = Recorder::open(&p, &RecordCases::Worst(2), None, &target)
+        .unwrap()
+        .unwrap();
+    let stream = recorder.observer(&p);
+    let observers: Vec<&dyn CaseObserver> = vec![&stream];
+    let results = run_cases(
+        &p,
+        &case_indices(&p, None, None),
+        &RunOptions::default(),
+        &observers,
+    );
+    let finished = recorder.finish(&p, &results.unwrap(), None).unwrap();
+    assert_eq!(finished.simulated, vec![CaseLabel::Nominal]);
+    let rec = decode(&finished.file);
+    assert_eq!(
+        rec.entities
+            .iter()
+            .filter(|e| e.ends_with("/force/f_s"))
+            .count(),
+        3,
+        "two worst cases and the nominal: {:?}",
+        rec.entities
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }
 

@@ -186,9 +186,9 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     }
     let recording = match recorder {
         Some(r) => {
-            let (file, warnings) = r.finish(&p, &results, options.threads, stop)?;
-            warnings.iter().for_each(|w| eprintln!("{w}"));
-            Some(file)
+            let finished = r.finish(&p, &results, stop)?;
+            finished.warnings.iter().for_each(|w| eprintln!("{w}"));
+            Some(finished.file)
         }
         None => None,
     };

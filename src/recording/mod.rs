@@ -10,11 +10,10 @@ mod summary;
 use crate::io::WriteError;
 use crate::palette::Rgb;
 use crate::run::{
-    run_case, thread_pool, worst_first, CaseObserver, CaseResult, CaseTrace, ObserverError, Plan,
+    run_case, worse_first, worst_first, CaseObserver, CaseResult, CaseTrace, ObserverError, Plan,
     RunError, Watch,
 };
 use crate::scenario::RecordCases;
-use rayon::prelude::*;
 use rerun::RecordingStream;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -93,6 +92,9 @@ struct Inner {
     partial: PathBuf,
     file: PathBuf,
     recorded: Mutex<BTreeSet<CaseLabel>>,
+    /// With `Worst(n)`: the `n` worst cases so far with their decimated traces, worst
+    /// first, recorded when the run ends (so no case is simulated twice).
+    worst: Mutex<Vec<(CaseResult, CaseTrace)>>,
     /// What went wrong without stopping the run, for the caller to report.
     warnings: Mutex<Vec<String>>,
     /// Arrow length per newton of contact force, m/N.
@@ -230,6 +232,7 @@ impl Recorder {
             partial,
             file: target.file.clone(),
             recorded: Mutex::new(BTreeSet::new()),
+            worst: Mutex::new(Vec::new()),
             warnings: Mutex::new(warnings),
             force_scale: 0.1 / peak_force,
         }));
@@ -252,14 +255,14 @@ impl Recorder {
         self.0.stream_all || self.0.streamed.contains(&index)
     }
 
-    /// Logs one case: its traces, its 3D scene and its verdict. A failure to log is a
-    /// warning and does not stop the run.
-    pub fn log_case(
+    /// Logs one case: its traces (every `decimate`-th row), its 3D scene and its verdict.
+    /// A failure to log is a warning and does not stop the run.
+    fn log_case(
         &self,
         p: &Plan,
         label: &CaseLabel,
         result: &CaseResult,
-        trace: Option<&CaseTrace>,
+        (trace, decimate): (Option<&CaseTrace>, usize),
     ) {
         let inner = &self.0;
         let logged = case::log_case(
@@ -268,7 +271,7 @@ impl Recorder {
             label,
             result,
             trace,
-            inner.decimate,
+            decimate,
             inner.force_scale,
         );
         match logged {
@@ -285,52 +288,63 @@ impl Recorder {
         }
     }
 
-    /// Records the `Worst(n)` cases and the nominal case, simulated again (a case
-    /// depends on `(seed, index)` alone).
+    /// With `Worst(n)`, whether `result` is among the `n` worst so far: then it keeps the
+    /// case with its trace decimated as the recording decimates it, and drops the case it
+    /// displaces. Memory: `n` decimated traces.
+    fn offer_worst(&self, result: &CaseResult, trace: &CaseTrace) {
+        let RecordCases::Worst(n) = self.0.cases else {
+            return;
+        };
+        let Ok(mut kept) = self.0.worst.lock() else {
+            return;
+        };
+        let at = kept.partition_point(|(r, _)| worse_first(r, result).is_lt());
+        if at < n {
+            kept.insert(at, (result.clone(), trace.decimated(self.0.decimate)));
+            kept.truncate(n);
+        }
+    }
+
+    /// Records the `Worst(n)` cases kept during the run, and the nominal case, which is
+    /// not one of the run's cases and is simulated here. Returns the labels it simulated.
     fn record_worst(
         &self,
         p: &Plan,
-        results: &[CaseResult],
-        n: usize,
-        threads: Option<usize>,
         stop: Option<Arc<std::sync::atomic::AtomicBool>>,
-    ) -> Result<(), RunError> {
-        let mut labels: Vec<CaseLabel> = worst(results, n)
-            .into_iter()
-            .map(CaseLabel::Index)
-            .collect();
-        labels.push(CaseLabel::Nominal);
+    ) -> Vec<CaseLabel> {
+        let kept = self
+            .0
+            .worst
+            .lock()
+            .map(|mut k| std::mem::take(&mut *k))
+            .unwrap_or_default();
+        for (result, trace) in &kept {
+            let label = CaseLabel::Index(result.index);
+            self.log_case(p, &label, result, (Some(trace), 1));
+        }
         let watch = Watch {
             stop,
             ..Watch::default()
         };
-        thread_pool(threads)?.install(|| {
-            labels.par_iter().for_each(|label| {
-                let (index, params) = match label {
-                    CaseLabel::Index(i) => (*i, p.case_params(*i)),
-                    CaseLabel::Nominal => (usize::MAX, p.nominal_params()),
-                };
-                if let Some((result, trace)) = run_case(p, index, params, true, &watch) {
-                    self.log_case(p, label, &result, trace.as_ref());
-                }
-            })
-        });
-        Ok(())
+        let label = CaseLabel::Nominal;
+        if let Some((result, trace)) = run_case(p, usize::MAX, p.nominal_params(), true, &watch) {
+            self.log_case(p, &label, &result, (trace.as_ref(), self.0.decimate));
+        }
+        vec![label]
     }
 
     /// After the run: records the `Worst(n)` cases and the nominal case, the per-case
-    /// metrics and the default view, then completes the file. Returns its path and the
-    /// warnings not yet taken.
+    /// metrics and the default view, then completes the file.
     pub fn finish(
         self,
         p: &Plan,
         results: &[CaseResult],
-        threads: Option<usize>,
         stop: Option<Arc<std::sync::atomic::AtomicBool>>,
-    ) -> Result<(PathBuf, Vec<String>), RecordingError> {
-        if let RecordCases::Worst(n) = self.0.cases {
-            self.record_worst(p, results, n, threads, stop)?;
-        }
+    ) -> Result<Finished, RecordingError> {
+        let simulated = match self.0.cases {
+            RecordCases::Worst(_) => self.record_worst(p, stop),
+            _ => Vec::new(),
+        };
         let inner = &self.0;
         summary::log_metrics(&inner.rec, results)?;
         let recorded: Vec<CaseLabel> = inner
@@ -343,8 +357,24 @@ impl Recorder {
         inner.rec.flush_with_timeout(Duration::from_secs(30))?;
         inner.rec.disconnect();
         std::fs::rename(&inner.partial, &inner.file).map_err(|e| WriteError::at(&inner.file, e))?;
-        Ok((inner.file.clone(), self.take_warnings()))
+        Ok(Finished {
+            file: inner.file.clone(),
+            warnings: self.take_warnings(),
+            simulated,
+        })
     }
+}
+
+/// A completed recording.
+#[derive(Debug)]
+pub struct Finished {
+    /// The `.rrd` file.
+    pub file: PathBuf,
+    /// The warnings not yet taken.
+    pub warnings: Vec<String>,
+    /// The cases the recorder simulated itself (only the nominal case, which is not one
+    /// of the run's): every other recorded case is the run's own simulation.
+    pub simulated: Vec<CaseLabel>,
 }
 
 impl Recorder {
@@ -365,7 +395,7 @@ pub struct CaseStream<'a> {
 
 impl CaseObserver for CaseStream<'_> {
     fn wants_trace(&self, index: usize) -> bool {
-        self.recorder.streams(index)
+        self.recorder.streams(index) || matches!(self.recorder.0.cases, RecordCases::Worst(_))
     }
 
     fn case_finished(
@@ -373,9 +403,12 @@ impl CaseObserver for CaseStream<'_> {
         result: &CaseResult,
         trace: Option<&CaseTrace>,
     ) -> Result<(), ObserverError> {
-        if self.recorder.streams(result.index) {
+        let recorder = self.recorder;
+        if recorder.streams(result.index) {
             let label = CaseLabel::Index(result.index);
-            self.recorder.log_case(self.plan, &label, result, trace);
+            recorder.log_case(self.plan, &label, result, (trace, recorder.0.decimate));
+        } else if let Some(trace) = trace {
+            recorder.offer_worst(result, trace);
         }
         Ok(())
     }

@@ -14,7 +14,7 @@ mod runner;
 
 pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
-pub use output::{worst_first, Shard};
+pub use output::{worse_first, worst_first, Shard};
 pub use params::CaseParams;
 pub use plan::{uncertainty, CoverRequest, Plan};
 pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TraceRow};

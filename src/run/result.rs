@@ -197,6 +197,24 @@ pub struct CaseTrace {
     pub joints: Vec<f64>,
 }
 
+impl CaseTrace {
+    /// Every `every`-th row (the first included) and its joint angles.
+    pub fn decimated(&self, every: usize) -> Self {
+        let every = every.max(1);
+        let dof = self.joints.len() / self.rows.len().max(1);
+        Self {
+            rows: self.rows.iter().step_by(every).copied().collect(),
+            joints: self
+                .joints
+                .chunks(dof.max(1))
+                .step_by(every)
+                .flatten()
+                .copied()
+                .collect(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

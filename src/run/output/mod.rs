@@ -21,10 +21,16 @@ use super::robustness::Robustness;
 use crate::io::{create_dir, write_atomic, write_atomic_with, WriteError};
 use std::path::Path;
 
-/// Cases ordered from worst to best: the failed ones first, then by force error RMS,
-/// largest first (NaN: no contact or no run, first of all), ties by index.
+/// Cases ordered from worst to best ([`worse_first`]).
 pub fn worst_first(results: &[CaseResult]) -> Vec<&CaseResult> {
     let mut v: Vec<&CaseResult> = results.iter().collect();
+    v.sort_by(|a, b| worse_first(a, b));
+    v
+}
+
+/// The order of [`worst_first`]: the failed cases first, then by force error RMS, largest
+/// first (NaN: no contact or no run, first of all), ties by index. A total order.
+pub fn worse_first(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
     let key = |r: &CaseResult| {
         if r.metrics.force_rms.is_nan() {
             f64::INFINITY
@@ -32,13 +38,10 @@ pub fn worst_first(results: &[CaseResult]) -> Vec<&CaseResult> {
             r.metrics.force_rms
         }
     };
-    v.sort_by(|a, b| {
-        a.passed()
-            .cmp(&b.passed())
-            .then(key(b).total_cmp(&key(a)))
-            .then(a.index.cmp(&b.index))
-    });
-    v
+    a.passed()
+        .cmp(&b.passed())
+        .then(key(b).total_cmp(&key(a)))
+        .then(a.index.cmp(&b.index))
 }
 
 /// Writes `summary.json`, `cases.csv` and `junit.xml` into `dir` (created if needed).
