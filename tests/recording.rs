@@ -102,6 +102,10 @@ fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
         "/design/sensitivity/S_ff",
         "/design/complementary_sensitivity/inv_W2",
         "/summary/force_rms/pass",
+        "/plots/force_rms_vs_stiffness",
+        "/plots/force_rms_vs_damping",
+        "/plots/force_rms_vs_surface_offset",
+        "/plots/stiffness_damping",
     ] {
         assert!(
             rec.entities.iter().any(|x| x == e),
@@ -235,7 +239,7 @@ fn worst_cases_are_not_simulated_twice() {
         &RunOptions::default(),
         &observers,
     );
-    let finished = recorder.finish(&p, &results.unwrap(), None).unwrap();
+    let finished = recorder.finish(&p, &results.unwrap(), &[], None).unwrap();
     assert_eq!(finished.simulated, vec![CaseLabel::Nominal]);
     let rec = decode(&finished.file);
     assert_eq!(

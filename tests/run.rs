@@ -51,6 +51,21 @@ fn run_writes_results_and_is_independent_of_the_thread_count() {
     let junit = std::fs::read_to_string(one.join("quick/junit.xml")).unwrap();
     assert_eq!(junit.matches("<testcase ").count(), 6);
     assert!(junit.contains("failures=\"0\""));
+    // each judged metric against each varied parameter, with its limit and the W2 set's
+    // interval; no figure for the fixed mass
+    let plots = one.join("quick/plots");
+    for name in ["stiffness", "damping", "surface_offset"] {
+        let svg = std::fs::read_to_string(plots.join(format!("force_rms_vs_{name}.svg")));
+        let svg = svg.unwrap_or_else(|e| panic!("force_rms_vs_{name}.svg: {e}"));
+        let legend = |label: &str| svg.lines().any(|l| l.trim() == label);
+        assert!(legend("limit"), "force_rms_vs_{name}: no limit");
+    }
+    let svg = std::fs::read_to_string(plots.join("force_rms_vs_stiffness.svg")).unwrap();
+    assert!(
+        svg.contains("W2 set guarantees (others nominal)"),
+        "no guaranteed band"
+    );
+    assert!(!plots.join("force_rms_vs_mass.png").exists());
     // no temporary files left behind
     for e in std::fs::read_dir(one.join("quick")).unwrap() {
         let name = e.unwrap().file_name().into_string().unwrap();

@@ -29,7 +29,7 @@ pub fn merge(args: &MergeArgs) -> Result<u8, Failure> {
         threads: rayon::current_num_threads(),
         interrupted,
     };
-    let table = outputs::write(&plan, &results, &info, &dir)?;
+    let (table, _) = outputs::write(&plan, &results, &info, &dir)?;
     if !args.quiet {
         print!("{table}");
         println!("merged {} shards into {}", args.dirs.len(), dir.display());

@@ -171,7 +171,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         threads: options.threads.unwrap_or_else(rayon::current_num_threads),
         interrupted,
     };
-    let table = outputs::write(&p, &results, &info, &dir)?;
+    let (table, figures) = outputs::write(&p, &results, &info, &dir)?;
     if let Some(shard) = args.shard {
         let partial = Partial {
             shard,
@@ -186,7 +186,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     }
     let recording = match recorder {
         Some(r) => {
-            let finished = r.finish(&p, &results, stop)?;
+            let finished = r.finish(&p, &results, &figures, stop)?;
             finished.warnings.iter().for_each(|w| eprintln!("{w}"));
             Some(finished.file)
         }

@@ -113,7 +113,11 @@ impl Frame {
                 y1 = y0 * 4.0;
             }
         } else {
-            let pad = ((y1 - y0) * 0.08).max(1.0);
+            let pad = if y1 > y0 {
+                (y1 - y0) * 0.08
+            } else {
+                y0.abs().max(1.0) * 0.1
+            };
             y0 -= pad;
             y1 += pad;
         }
@@ -223,10 +227,49 @@ fn draw_chart<'a, 'b: 'a, X: Axis, Y: Axis>(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 16))
-        .position(SeriesLabelPosition::LowerRight)
+        .position(legend_corner(fig, frame))
         .draw()
         .map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// The corner for the legend: the first of lower right, upper right, upper left and lower
+/// left whose legend-sized region (45% of the width, 35% of the height) covers the fewest
+/// markers of the figure's point curves.
+fn legend_corner(fig: &Figure, frame: Frame) -> SeriesLabelPosition {
+    let unit = |v: f64, (a, b): (f64, f64), log: bool| {
+        if log {
+            (v.ln() - a.ln()) / (b.ln() - a.ln())
+        } else {
+            (v - a) / (b - a)
+        }
+    };
+    let points: Vec<(f64, f64)> = fig
+        .curves
+        .iter()
+        .filter(|c| c.style == Style::Points)
+        .flat_map(|c| c.points.iter().copied())
+        .filter(|&p| drawable(fig, p))
+        .map(|(x, y)| (unit(x, frame.x, fig.log_x), unit(y, frame.y, fig.log_y)))
+        .collect();
+    let covered = |right: bool, upper: bool| {
+        points
+            .iter()
+            .filter(|(u, v)| {
+                (if right { *u > 0.55 } else { *u < 0.45 })
+                    && (if upper { *v > 0.65 } else { *v < 0.35 })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ]
+    .into_iter()
+    .min_by_key(|&(_, right, upper)| covered(right, upper))
+    .map_or(SeriesLabelPosition::LowerRight, |(p, _, _)| p)
 }
 
 /// The figure as SVG text, 800 x 520 pixels.

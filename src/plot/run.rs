@@ -1,15 +1,17 @@
-//! The run's figures (`plots/` of its output folder): the cases in the stiffness-damping plane
-//! coloured by verdict, with the uncertainty set's and the loops' stability boundaries;
-//! simulated against predicted force error RMS, one point per case.
+//! The run's figures (`plots/` of its output folder): each judged metric against each
+//! varied parameter, with its limit and the ranges the theory guarantees; the cases in the
+//! stiffness-damping plane coloured by verdict, with the uncertainty set's and the loops'
+//! stability boundaries (when both vary); simulated against predicted force error RMS.
 
 use super::{Curve, Figure, Style};
 use crate::lti::norm::log_grid;
 use crate::lti::Tf;
-use crate::palette::{BLUE, GREEN, GREY, ORANGE, RED};
+use crate::palette::{Rgb, BLUE, GREEN, GREY, ORANGE, RED};
 use crate::robust::envelope::{continuous_stability, set_ratio, Theory};
+use crate::robust::envelope::{Envelope, Interval};
 use crate::robust::sampled::sampled_stability;
 use crate::robust::Environment;
-use crate::run::{CaseResult, Plan};
+use crate::run::{CaseParams, CaseResult, Metric, Plan, Robustness};
 
 /// Points `(K, C)` where `inside(K, C)` changes along C, on a grid over the plane.
 fn boundary(k: &[f64], c_max: f64, inside: &dyn Fn(f64, f64) -> bool) -> Vec<(f64, f64)> {
@@ -182,9 +184,166 @@ fn simulated_vs_predicted(p: &Plan, results: &[CaseResult]) -> Option<Figure> {
     })
 }
 
-/// The figures of a run.
-pub fn run_figures(p: &Plan, results: &[CaseResult]) -> Vec<Figure> {
-    let mut figs = vec![stiffness_damping(p, results)];
+/// An interval's outline over a figure: up its lower end, across, down its upper end
+/// (an unbounded end at the edge of `xs`), from `y.0` to `y.1`.
+fn band(i: &Interval, xs: (f64, f64), y: (f64, f64), label: String, color: Rgb) -> Curve {
+    let (lo, hi) = (
+        i.lo.unwrap_or(xs.0).max(xs.0),
+        i.hi.unwrap_or(xs.1).min(xs.1),
+    );
+    Curve {
+        label,
+        points: vec![(lo, y.0), (lo, y.1), (hi, y.1), (hi, y.0)],
+        color,
+        style: Style::Dashed,
+    }
+}
+
+/// The theory's intervals along one parameter, when it has them: the `W2` set's and the
+/// sampled-data loop's stability, other parameters nominal.
+fn envelope_of(param: usize, r: &Robustness) -> Option<&Envelope> {
+    match CaseParams::NAMES[param] {
+        "stiffness" => Some(&r.stiffness),
+        "damping" => Some(&r.damping),
+        _ => None,
+    }
+}
+
+/// Metric `m` against parameter `param` for every case: passed and failed cases, the
+/// limit each case was judged against, and the theory's intervals along the parameter.
+fn metric_vs_parameter(
+    p: &Plan,
+    results: &[CaseResult],
+    r: &Robustness,
+    (m, param): (Metric, usize),
+) -> Figure {
+    let x = |c: &CaseResult| c.params.values()[param];
+    let name = CaseParams::NAMES[param];
+    let (lo, hi) = p.params[param].range();
+    let log_x = lo > 0.0 && hi / lo > 10.0;
+    let points = |passed: bool| -> Vec<(f64, f64)> {
+        results
+            .iter()
+            .filter(|c| c.passed() == passed && c.metrics.get(m).is_finite())
+            .map(|c| (x(c), c.metrics.get(m)))
+            .collect()
+    };
+    let mut limit: Vec<(f64, f64)> = results
+        .iter()
+        .filter_map(|c| Some((x(c), p.limits.limit(m, c.metrics.first_contact)?)))
+        .filter(|(_, l)| l.is_finite())
+        .collect();
+    limit.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let not_drawn = results
+        .iter()
+        .filter(|c| !c.metrics.get(m).is_finite())
+        .count();
+    let (passed, failed) = (points(true), points(false));
+    let ys = passed.iter().chain(&failed).chain(&limit).map(|q| q.1);
+    let y = ys.fold((0.0f64, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    let y = (y.0, if y.1 > y.0 { y.1 * 1.05 } else { y.0 + 1.0 });
+    let failed_label = match not_drawn {
+        0 => "failed".to_string(),
+        n => format!("failed ({n} without a finite {} not drawn)", m.name()),
+    };
+    let mut curves = vec![
+        Curve {
+            label: "passed".into(),
+            points: passed,
+            color: GREEN,
+            style: Style::Points,
+        },
+        Curve {
+            label: failed_label,
+            points: failed,
+            color: RED,
+            style: Style::Points,
+        },
+    ];
+    if !limit.is_empty() {
+        let source = if p.limits.requirement.is_some() {
+            "limit (W1 requirement)"
+        } else {
+            "limit"
+        };
+        curves.push(Curve {
+            label: source.into(),
+            points: limit,
+            color: GREY,
+            style: Style::Dashed,
+        });
+    }
+    let xs = (lo, hi);
+    if let Some(e) = envelope_of(param, r) {
+        if let Some(g) = &e.guaranteed {
+            curves.push(band(
+                g,
+                xs,
+                y,
+                "W2 set guarantees (others nominal)".into(),
+                BLUE,
+            ));
+        }
+        if let Some(s) = &e.sampled_stable {
+            curves.push(band(s, xs, y, "sampled-data loop stable".into(), ORANGE));
+        }
+    }
+    Figure {
+        name: format!("{}_vs_{name}", m.name()),
+        title: format!("{}: {} against {name}", p.loaded.scenario.name, m.name()),
+        x_label: format!("{name}{}", unit_of(name)),
+        y_label: format!("{}, {}", m.name(), m.unit()),
+        log_x,
+        log_y: false,
+        x_range: Some(xs),
+        curves,
+    }
+}
+
+/// The unit of a case parameter, as `, unit` (empty for a ratio).
+fn unit_of(name: &str) -> &'static str {
+    match name {
+        "stiffness" => ", N/m",
+        "damping" => ", N s/m",
+        "mass" => ", kg",
+        "surface_offset" => ", m",
+        "surface_tilt" => ", rad",
+        "sensor_bias" | "sensor_noise_std" => ", N",
+        "sensor_cutoff_hz" => ", Hz",
+        _ => "",
+    }
+}
+
+/// The figures of a run: each metric the scenario judges (force error RMS when it
+/// judges none) against each parameter that varies.
+pub fn run_figures(p: &Plan, results: &[CaseResult], r: &Robustness) -> Vec<Figure> {
+    let varied: Vec<usize> = (0..CaseParams::NAMES.len())
+        .filter(|&j| {
+            let (lo, hi) = p.params[j].range();
+            lo < hi
+        })
+        .collect();
+    let judged: Vec<Metric> = Metric::JUDGED
+        .into_iter()
+        .filter(|&m| {
+            results
+                .iter()
+                .any(|c| p.limits.limit(m, c.metrics.first_contact).is_some())
+        })
+        .collect();
+    let judged = if judged.is_empty() {
+        vec![Metric::ForceRms]
+    } else {
+        judged
+    };
+    let mut figs: Vec<Figure> = judged
+        .iter()
+        .flat_map(|&m| varied.iter().map(move |&j| (m, j)))
+        .map(|mj| metric_vs_parameter(p, results, r, mj))
+        .collect();
+    if varied.contains(&0) && varied.contains(&1) {
+        figs.push(stiffness_damping(p, results));
+    }
     figs.extend(simulated_vs_predicted(p, results));
     figs
 }

@@ -7,7 +7,8 @@ use super::{CaseLabel, SIM_TIME};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
-    SelectionPanel, Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+    SelectionPanel, Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel,
+    TimeSeriesView, Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamResult};
 
@@ -69,6 +70,7 @@ pub fn send(
     rec: &RecordingStream,
     recorded: &[CaseLabel],
     first: Option<&CaseLabel>,
+    figures: &[&str],
 ) -> RecordingStreamResult<()> {
     let mut order: Vec<&CaseLabel> = first.filter(|f| recorded.contains(f)).into_iter().collect();
     order.extend(recorded.iter().filter(|l| Some(*l) != first));
@@ -96,6 +98,17 @@ pub fn send(
         .with_name(format!("metrics (timeline {LOG10_STIFFNESS})"))
         .into(),
     );
+    if !figures.is_empty() {
+        tabs.push(
+            Grid::new(figures.iter().map(|name| {
+                Spatial2DView::new(*name)
+                    .with_origin(format!("/plots/{name}"))
+                    .into()
+            }))
+            .with_name("where the design holds (plots/)")
+            .into(),
+        );
+    }
     Blueprint::new(Tabs::new(tabs))
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))

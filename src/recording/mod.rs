@@ -334,11 +334,13 @@ impl Recorder {
     }
 
     /// After the run: records the `Worst(n)` cases and the nominal case, the per-case
-    /// metrics and the default view, then completes the file.
+    /// metrics, the run's figures (PNG files) and the default view, then completes the
+    /// file.
     pub fn finish(
         self,
         p: &Plan,
         results: &[CaseResult],
+        figures: &[PathBuf],
         stop: Option<Arc<std::sync::atomic::AtomicBool>>,
     ) -> Result<Finished, RecordingError> {
         let simulated = match self.0.cases {
@@ -347,13 +349,18 @@ impl Recorder {
         };
         let inner = &self.0;
         summary::log_metrics(&inner.rec, results)?;
+        summary::log_figures(&inner.rec, figures)?;
         let recorded: Vec<CaseLabel> = inner
             .recorded
             .lock()
             .map(|r| r.iter().cloned().collect())
             .unwrap_or_default();
         let first = worst(results, 1).first().copied().map(CaseLabel::Index);
-        blueprint::send(&inner.rec, &recorded, first.as_ref())?;
+        let names: Vec<&str> = figures
+            .iter()
+            .filter_map(|f| f.file_stem().and_then(|s| s.to_str()))
+            .collect();
+        blueprint::send(&inner.rec, &recorded, first.as_ref(), &names)?;
         inner.rec.flush_with_timeout(Duration::from_secs(30))?;
         inner.rec.disconnect();
         std::fs::rename(&inner.partial, &inner.file).map_err(|e| WriteError::at(&inner.file, e))?;

@@ -2,7 +2,8 @@
 //! the per-case metrics against stiffness and against the case index.
 
 use super::case::{send_series, series_style};
-use super::color;
+use super::{color, RecordingError};
+use crate::io::WriteError;
 use crate::palette::{GREEN, RED, SERIES};
 use crate::plot::Figure;
 use crate::run::{CaseResult, Plan};
@@ -69,6 +70,26 @@ pub fn log_design(rec: &RecordingStream, p: &Plan) -> RecordingStreamResult<()> 
 
 /// Logs each case's force error RMS and steady-state error against `log10(K_E)`
 /// (`summary/<metric>/pass` and `.../fail`, as points) and against the case index.
+/// Logs the run's figures (`plots/*.png`) as images at `/plots/<name>`: each metric against
+/// each varied parameter with its limit and the theory's intervals, which the viewer's
+/// time series cannot draw.
+pub fn log_figures(
+    rec: &RecordingStream,
+    pngs: &[std::path::PathBuf],
+) -> Result<(), RecordingError> {
+    for path in pngs {
+        let Some(name) = path.file_stem().and_then(|s| s.to_str()) else {
+            continue;
+        };
+        let bytes = std::fs::read(path).map_err(|e| WriteError::at(path, e))?;
+        rec.log_static(
+            format!("plots/{name}"),
+            &rerun::EncodedImage::new(bytes).with_media_type(rerun::components::MediaType::png()),
+        )?;
+    }
+    Ok(())
+}
+
 pub fn log_metrics(rec: &RecordingStream, results: &[CaseResult]) -> RecordingStreamResult<()> {
     for (metric, value) in [
         (
