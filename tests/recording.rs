@@ -336,3 +336,65 @@ fn design_leaves_a_recording_of_its_frequency_responses() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// The contact force is the whole force: its part along the surface normal is the normal
+/// force `f_s`, and on a tilted surface with friction it has a tangential part, inside the
+/// friction cone and in the direction friction must act (the contact pair's total impulse
+/// is normal only; the plant adds the contacts' friction impulses).
+#[test]
+fn the_contact_force_has_its_tangential_part() {
+    use testbench::run::{run_case, Case, Plan, Watch};
+    let text = std::fs::read_to_string(QUICK).unwrap();
+    let from = "surface: (normal: [0.0, 0.0, 1.0], gap: 0.01, offset: Uniform(-0.002, 0.002)),";
+    assert!(text.contains(from));
+    let text = text.replacen(
+        from,
+        "friction: Fixed(0.3),\n        surface: (normal: [0.0, 0.0, 1.0], gap: 0.01, tilt: Fixed(0.1), tilt_axis: [0.0, 1.0, 0.0]),",
+        1,
+    );
+    let p = Plan::new(testbench::scenario::from_text(text, Path::new(QUICK)).unwrap()).unwrap();
+    let (result, trace) = run_case(&p, 0, p.case_params(0), true, &Watch::default()).unwrap();
+    assert!(result.passed(), "{}", result.reasons());
+    let rows = trace.unwrap().rows;
+    // the tilted surface's inward normal (0.1 rad about y, in the arm's plane)
+    let body = Case::with_params(&p, 0, p.case_params(0)).contact_body();
+    let inward = -nalgebra::Vector3::from(body.normal).normalize();
+    let mut largest: f64 = 0.0;
+    for r in rows
+        .iter()
+        .filter(|r| r.contact_point.is_some() && r.f_s > 0.1)
+    {
+        let f = nalgebra::Vector3::from(r.contact_force);
+        let normal = f.dot(&inward);
+        let t = f - inward * normal;
+        // friction is tangent to the contact manifold's normal, which leans from the
+        // face's by rounding only
+        let off = (normal - r.f_s).abs();
+        assert!(
+            off <= 1e-4 * t.norm() + 1e-9 * r.f_s,
+            "{normal} vs {} at {}",
+            r.f_s,
+            r.t
+        );
+        // (the one solver iteration clamps against its own pass's normal impulse: 1e-4)
+        assert!(
+            t.norm() <= 0.3 * normal * (1.0 + 1e-4),
+            "outside the friction cone at {}: {} of {normal}",
+            r.t,
+            t.norm()
+        );
+        largest = largest.max(t.norm() / normal);
+    }
+    // at impact the tool slides and friction reaches the cone's edge
+    assert!(largest > 0.25, "largest tangential/normal {largest}");
+    // at rest the pressed tool would slide the way the outward normal leans (+x here)
+    // without friction; friction holds it, and so drags the body that way
+    let last = rows
+        .iter()
+        .rev()
+        .find(|r| r.contact_point.is_some())
+        .unwrap();
+    let f = nalgebra::Vector3::from(last.contact_force);
+    let t = f - inward * f.dot(&inward);
+    assert!(t.x > 0.0, "tangential part at rest {:?}", t.as_slice());
+}

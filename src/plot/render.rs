@@ -93,7 +93,7 @@ impl Frame {
         let (mut x0, mut x1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
             (a.min(*x), b.max(*x))
         });
-        if let Some(r) = fig.x_range {
+        if let Some(r) = fig.x_range.filter(|r| r.0.is_finite() && r.1.is_finite()) {
             (x0, x1) = r;
         }
         if x1 <= x0 {

@@ -219,7 +219,14 @@ fn metric_vs_parameter(
 ) -> Figure {
     let x = |c: &CaseResult| c.params.values()[param];
     let name = CaseParams::NAMES[param];
-    let (lo, hi) = p.params[param].range();
+    // the cases' own range: a normal's support is unbounded
+    let (lo, hi) = results
+        .iter()
+        .map(x)
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     let log_x = lo > 0.0 && hi / lo > 10.0;
     let points = |passed: bool| -> Vec<(f64, f64)> {
         results
@@ -288,6 +295,12 @@ fn metric_vs_parameter(
             curves.push(band(s, xs, y, "sampled-data loop stable".into(), ORANGE));
         }
     }
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let xs = if log_x {
+        (lo, hi)
+    } else {
+        (lo - 0.02 * span, hi + 0.02 * span)
+    };
     Figure {
         name: format!("{}_vs_{name}", m.name()),
         title: format!("{}: {} against {name}", p.loaded.scenario.name, m.name()),

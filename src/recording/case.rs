@@ -214,13 +214,23 @@ fn log_contact(
         .iter()
         .filter_map(|&i| Some((&r[i], Vector3::from(r[i].contact_point?))))
         .collect();
+    // the whole force, normal and tangential, ending at the contact point
     let arrows: Vec<(Vector3<f64>, Vector3<f64>)> = touching
         .iter()
         .map(|(row, c)| {
-            let v = -outward * (row.f_s * force_scale);
+            let v = Vector3::from(row.contact_force) * force_scale;
             (c - v, v)
         })
         .collect();
+    let label = |row: &TraceRow| {
+        let f = Vector3::from(row.contact_force);
+        let tangential = (f - outward * f.dot(&outward)).norm();
+        if tangential < 1e-3 * f.norm().max(1e-9) {
+            format!("{:.2} N", row.f_s)
+        } else {
+            format!("{:.2} N normal, {:.2} N tangential", row.f_s, tangential)
+        }
+    };
     rec.send_columns(
         format!("{base}/world/contact"),
         [s.times.clone()],
@@ -234,7 +244,7 @@ fn log_contact(
         rerun::Arrows3D::update_fields()
             .with_origins(arrows.iter().map(|(o, _)| f32x3(o)))
             .with_vectors(arrows.iter().map(|(_, v)| f32x3(v)))
-            .with_labels(touching.iter().map(|(row, _)| format!("{:.2} N", row.f_s)))
+            .with_labels(touching.iter().map(|(row, _)| label(row)))
             .columns(lengths.iter().copied())?,
     )?;
     Ok(())

@@ -437,6 +437,7 @@ impl Stepping {
                     .then_some(m.contact_point)
                     .flatten()
                     .map(|p| p.coords.into()),
+                contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
             });
             trace.joints.extend_from_slice(&m.q);
         }

@@ -186,6 +186,9 @@ pub struct TraceRow {
     pub deflection: f64,
     /// Where tool and contact body touch (world, m), while they do.
     pub contact_point: Option<[f64; 3]>,
+    /// The whole contact force the tool applies to the environment, world axes, N: the
+    /// normal part `f_s` and the tangential part friction makes.
+    pub contact_force: [f64; 3],
 }
 
 /// A case's trace, kept for the trace CSV or the recording.

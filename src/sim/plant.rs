@@ -90,8 +90,12 @@ pub struct Measurement {
     /// Twist of the tool frame: linear velocity of its origin, then angular velocity, world.
     pub tool_twist: Vector6<f64>,
     /// The contact wrench the robot applies to the environment, world axes, moment about
-    /// the tool origin: force then moment (true values).
+    /// the tool origin: force then moment (true values), from the contacts' normal
+    /// impulses (the wrench the controller cancels; see [`Self::friction_force`]).
     pub wrench_in_world: Vector6<f64>,
+    /// The friction force the robot applies to the environment, world axes, N: tangential
+    /// to the surface, and not part of [`Self::wrench_in_world`].
+    pub friction_force: Vector3<f64>,
     /// The same wrench in tool axes.
     pub wrench_in_tool: Vector6<f64>,
     /// The force sensor's reading of the force along the inward normal (what the
@@ -568,6 +572,7 @@ impl Plant {
         };
         let dt = self.dt();
         let mut force_on_body = Vector3::zeros();
+        let mut friction_on_body = Vector3::zeros();
         let mut contact_point = None;
         let mut in_contact_candidate = false;
         for &tc in &self.tool_colliders {
@@ -577,10 +582,11 @@ impl Plant {
                 }
                 in_contact_candidate = true;
                 // the impulse pushes the colliders apart along the manifold normal, which
-                // points from collider1 to collider2
+                // points from collider1 to collider2; friction acts in the tangent plane
                 let impulse = vec_from_rapier(pair.total_impulse());
                 let sign = if pair.collider1 == tc { 1.0 } else { -1.0 };
                 force_on_body += impulse * sign / dt;
+                friction_on_body -= friction_on_first(pair) * sign / dt;
                 if let Some(m) = pair.manifolds().iter().find(|m| !m.points.is_empty()) {
                     let c1 = &self.world.colliders[pair.collider1];
                     let p = pose_from_rapier(c1.position())
@@ -614,6 +620,7 @@ impl Plant {
             world_from_tool,
             tool_twist,
             wrench_in_world,
+            friction_force: friction_on_body,
             wrench_in_tool: Vector6::new(f_t.x, f_t.y, f_t.z, m_t.x, m_t.y, m_t.z),
             sensed_force: self.sensor.read(normal_force),
             normal_force,
@@ -680,4 +687,22 @@ fn validate(arm: &Arm, q0: &[f64], c: &ContactBodySpec, p: &PhysicsSpec) -> Resu
         ));
     }
     Ok(())
+}
+
+/// The friction impulse the pair's contacts applied to its first collider over the last
+/// step. `ContactPair::total_impulse` holds the normal impulses only; each contact's
+/// `tangent_impulse` is along the basis the solver builds from the force direction on the
+/// first collider, `-normal` (`t1 = d.orthonormal_vector()`, `t2 = d x t1`).
+fn friction_on_first(pair: &ContactPair) -> Vector3<f64> {
+    use rapier3d_f64::utils::OrthonormalBasis;
+    let mut total = Vector3::zeros();
+    for m in pair.solver_manifolds() {
+        let d = -m.data.normal;
+        let (t1, t2) = (d.orthonormal_vector(), d.cross(d.orthonormal_vector()));
+        for p in &m.points {
+            let t = p.data.tangent_impulse;
+            total += vec_from_rapier(t1 * t[0] + t2 * t[1]);
+        }
+    }
+    total
 }
