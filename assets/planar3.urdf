@@ -28,9 +28,18 @@
       <mass value="3"/>
       <inertia ixx="0.0013254545454545455" ixy="0" ixz="0" iyy="0.04921181818181819" iyz="0" izz="0.04921181818181819"/>
     </inertial>
+    <!-- a capsule of radius 0.03 and cylinder length 0.4, in standard URDF -->
     <collision>
       <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><capsule radius="0.03" length="0.4"/></geometry>
+      <geometry><cylinder radius="0.03" length="0.4"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.03"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.4 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.03"/></geometry>
     </collision>
   </link>
 
@@ -47,9 +56,18 @@
       <mass value="2"/>
       <inertia ixx="0.0006153846153846154" ixy="0" ixz="0" iyy="0.03167307692307692" iyz="0" izz="0.03167307692307692"/>
     </inertial>
+    <!-- a capsule of radius 0.025 and cylinder length 0.4, in standard URDF -->
     <collision>
       <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><capsule radius="0.025" length="0.4"/></geometry>
+      <geometry><cylinder radius="0.025" length="0.4"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.4 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
     </collision>
   </link>
 
@@ -66,9 +84,18 @@
       <mass value="1"/>
       <inertia ixx="0.00011045454545454546" ixy="0" ixz="0" iyy="0.004100984848484849" iyz="0" izz="0.004100984848484849"/>
     </inertial>
+    <!-- a capsule of radius 0.015 and cylinder length 0.2, in standard URDF -->
     <collision>
       <origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><capsule radius="0.015" length="0.2"/></geometry>
+      <geometry><cylinder radius="0.015" length="0.2"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.015"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.2 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.015"/></geometry>
     </collision>
   </link>
 

@@ -47,9 +47,18 @@
       <mass value="8.058"/>
       <inertia ixx="0.0121877" ixy="0" ixz="0" iyy="0.127384" iyz="0" izz="0.127384"/>
     </inertial>
+    <!-- a capsule of radius 0.055 and cylinder length 0.425, in standard URDF -->
     <collision>
       <origin xyz="-0.2125 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><capsule radius="0.055" length="0.425"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.425"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.425 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.055"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.055"/></geometry>
     </collision>
   </link>
   <joint name="elbow_joint" type="revolute">
@@ -65,9 +74,18 @@
       <mass value="2.846"/>
       <inertia ixx="0.00288157" ixy="0" ixz="0" iyy="0.0378848" iyz="0" izz="0.0378848"/>
     </inertial>
+    <!-- a capsule of radius 0.045 and cylinder length 0.392, in standard URDF -->
     <collision>
       <origin xyz="-0.1961 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><capsule radius="0.045" length="0.392"/></geometry>
+      <geometry><cylinder radius="0.045" length="0.392"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.3921 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.0001 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
     </collision>
   </link>
   <joint name="wrist_1_joint" type="revolute">

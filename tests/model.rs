@@ -298,3 +298,38 @@ fn fixed_frames_and_sensor_links_are_folded_into_their_body() {
     let want = Vector3::new(0.5 + 0.4 + 0.05 * 1f64.cos(), 0.05 * 1f64.sin(), 0.0);
     assert!((p - want).norm() < 1e-12);
 }
+
+/// The bundled arms use only standard URDF elements, so ROS, urdfdom and Pinocchio open
+/// them: each capsule is a cylinder with a sphere at either end.
+#[test]
+fn bundled_urdfs_are_standard_and_capsules_still_load() {
+    for path in ["assets/planar3.urdf", "assets/ur5e_like.urdf"] {
+        let text = std::fs::read_to_string(path).unwrap();
+        assert!(!text.contains("<capsule"), "{path} uses <capsule>");
+    }
+    let arm = planar3();
+    let link1 = &arm.joints[0];
+    let kinds: Vec<&str> = link1
+        .shapes
+        .iter()
+        .map(|s| match s.shape {
+            testbench::model::Shape::Cylinder { .. } => "cylinder",
+            testbench::model::Shape::Sphere { .. } => "sphere",
+            _ => "other",
+        })
+        .collect();
+    assert_eq!(kinds, ["cylinder", "sphere", "sphere"]);
+    // a description that still uses <capsule> (an extension urdf-rs reads) loads
+    let text = std::fs::read_to_string("assets/planar3.urdf")
+        .unwrap()
+        .replacen(
+            r#"<geometry><cylinder radius="0.03" length="0.4"/></geometry>"#,
+            r#"<geometry><capsule radius="0.03" length="0.4"/></geometry>"#,
+            1,
+        );
+    let arm = Arm::from_urdf_str(&text, None, "capsule test").unwrap();
+    assert!(matches!(
+        arm.joints[0].shapes[0].shape,
+        testbench::model::Shape::Capsule { radius, length } if radius == 0.03 && length == 0.4
+    ));
+}
