@@ -253,11 +253,6 @@ fn unsupported_urdfs_are_named_errors() {
         r#"name="a" type="floating""#,
     );
     assert!(err(&floating, None).contains("joint 'a'"));
-    let mimic = TWO_LINK.replace(
-        r#"<axis xyz="0 0 1"/><limit"#,
-        r#"<axis xyz="0 0 1"/><mimic joint="a"/><limit"#,
-    );
-    assert!(err(&mimic, None).contains("mimic"));
     let massless = TWO_LINK.replace(r#"<mass value="1.5"/>"#, r#"<mass value="0"/>"#);
     assert!(
         err(&massless, None).contains("joint 'b'"),
@@ -276,7 +271,13 @@ fn unsupported_urdfs_are_named_errors() {
            <joint name="d" type="revolute"><parent link="l1"/><child link="l3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
     );
     assert!(err(&branch, None).contains("several children"));
-    assert!(err(&branch, Some("l2")).contains("joint 'd'"));
+    // a mimic joint on the chain to the tool is an error
+    let on_path = branch.replace(
+        r#"<axis xyz="0 0 1"/><limit lower="-3""#,
+        r#"<axis xyz="0 0 1"/><mimic joint="a"/><limit lower="-3""#,
+    );
+    let e = err(&on_path, Some("l2"));
+    assert!(e.contains("joint 'b' is a mimic joint on the chain"), "{e}");
     assert!(err("<robot", None).contains("not a valid URDF"));
 }
 
@@ -332,4 +333,43 @@ fn bundled_urdfs_are_standard_and_capsules_still_load() {
         arm.joints[0].shapes[0].shape,
         testbench::model::Shape::Capsule { radius, length } if radius == 0.03 && length == 0.4
     ));
+}
+
+/// Grippers and fingers off the chain to the tool are locked at 0 and folded into the body
+/// they hang from, mimic joints among them: the arm's mass matrix, bias and Jacobian are
+/// those of the same URDF with those joints written as fixed.
+#[test]
+fn joints_off_the_tool_chain_are_locked_and_folded() {
+    let finger = |name: &str, y: f64, mimic: &str| {
+        format!(
+            r#"<joint name="{name}" type="prismatic"><parent link="l2"/><child link="{name}_link"/>
+                 <origin xyz="0.3 {y} 0"/><axis xyz="0 1 0"/>{mimic}<limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+               <link name="{name}_link"><inertial><origin xyz="0.02 0 0"/><mass value="0.1"/>
+                 <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>"#
+        )
+    };
+    let hand = format!(
+        r#"<joint name="tcp" type="fixed"><parent link="l2"/><child link="tcp"/><origin xyz="0.35 0 0"/></joint>
+           <link name="tcp"/>{}{}</robot>"#,
+        finger("finger1", 0.02, ""),
+        finger("finger2", -0.02, r#"<mimic joint="finger1"/>"#)
+    );
+    let gripper = TWO_LINK.replace("</robot>", &hand);
+    let arm = Arm::from_urdf_str(&gripper, Some("tcp"), "gripper.urdf").unwrap();
+    assert_eq!(arm.dof(), 2);
+    assert_eq!(arm.locked, ["finger1", "finger2"]);
+    let fixed = gripper.replace(r#"type="prismatic""#, r#"type="fixed""#);
+    let reference = Arm::from_urdf_str(&fixed, Some("tcp"), "fixed.urdf").unwrap();
+    assert!(reference.locked.is_empty());
+    assert!(
+        (arm.moving_mass() - 3.7).abs() < 1e-12,
+        "{}",
+        arm.moving_mass()
+    );
+    let (q, qd) = ([0.4, -0.7], [0.3, 0.9]);
+    let (a, b) = (arm.frames(&q), reference.frames(&q));
+    assert_eq!(a.world_from_tool, b.world_from_tool);
+    assert_eq!(arm.mass_matrix(&q), reference.mass_matrix(&q));
+    assert_eq!(arm.bias(&q, &qd), reference.bias(&q, &qd));
+    assert_eq!(arm.jacobian(&q), reference.jacobian(&q));
 }

@@ -137,8 +137,8 @@ fn shapes_of(
     Ok(out)
 }
 
-/// A URDF's links and joints as a tree, checked: supported joint types, no mimic joints,
-/// known links, one parent per link, one root.
+/// A URDF's links and joints as a tree, checked: supported joint types, known links, one
+/// parent per link, one root.
 struct Tree<'a> {
     robot: &'a Robot,
     links: HashMap<&'a str, &'a urdf_rs::Link>,
@@ -154,9 +154,6 @@ fn check_joint(j: &urdf_rs::Joint, links: &HashMap<&str, &urdf_rs::Link>) -> Res
             j.name, j.joint_type
         )
         .into());
-    }
-    if j.mimic.is_some() {
-        return Err(format!("joint '{}' is a mimic joint: not supported", j.name).into());
     }
     for l in [&j.parent.link, &j.child.link] {
         if !links.contains_key(l.as_str()) {
@@ -240,8 +237,10 @@ impl<'a> Tree<'a> {
         }
     }
 
-    /// The movable joints from the base to `tool_link`; every other joint must be fixed.
-    fn chain(&self, tool_link: &str) -> Result<Vec<&'a urdf_rs::Joint>, Fault> {
+    /// The movable joints from the base to `tool_link`, and the movable joints off that
+    /// path (grippers, fingers, sensor mounts), which are locked at 0 and folded into
+    /// their parent body like fixed joints. A mimic joint may be off the path only.
+    fn chain(&self, tool_link: &str) -> Result<(Vec<&'a urdf_rs::Joint>, Vec<String>), Fault> {
         let mut path: Vec<&urdf_rs::Joint> = Vec::new();
         let mut at = tool_link;
         while let Some(j) = self.parent_joint.get(at) {
@@ -249,23 +248,26 @@ impl<'a> Tree<'a> {
             at = j.parent.link.as_str();
         }
         path.reverse();
-        let on_path: HashSet<&str> = path.iter().map(|j| j.name.as_str()).collect();
-        if let Some(j) = self
-            .robot
-            .joints
-            .iter()
-            .find(|j| j.joint_type != JointType::Fixed && !on_path.contains(j.name.as_str()))
-        {
+        let movable: Vec<&urdf_rs::Joint> = path
+            .into_iter()
+            .filter(|j| j.joint_type != JointType::Fixed)
+            .collect();
+        if let Some(j) = movable.iter().find(|j| j.mimic.is_some()) {
             return Err(format!(
-                "joint '{}' moves link '{}', which is not on the chain from '{}' to the tool '{tool_link}'",
-                j.name, j.child.link, self.base
+                "joint '{}' is a mimic joint on the chain from '{}' to the tool '{tool_link}': not supported",
+                j.name, self.base
             )
             .into());
         }
-        Ok(path
-            .into_iter()
-            .filter(|j| j.joint_type != JointType::Fixed)
-            .collect())
+        let on_path: HashSet<&str> = movable.iter().map(|j| j.name.as_str()).collect();
+        let locked = self
+            .robot
+            .joints
+            .iter()
+            .filter(|j| j.joint_type != JointType::Fixed && !on_path.contains(j.name.as_str()))
+            .map(|j| j.name.clone())
+            .collect();
+        Ok((movable, locked))
     }
 
     /// Which body every link belongs to (`None`: the base, `Some(i)`: the body moved by
@@ -357,7 +359,7 @@ fn limits(j: &urdf_rs::Joint) -> Result<Option<(f64, f64)>, Fault> {
 fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, Fault> {
     let tree = Tree::new(robot)?;
     let tool_link = tree.tool_link(tool)?;
-    let movable = tree.chain(&tool_link)?;
+    let (movable, locked) = tree.chain(&tool_link)?;
     let (placement, joint_frames) = tree.placement(&movable);
     let Bodies {
         inertias,
@@ -405,6 +407,7 @@ fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, Fault> {
             body_from_tool,
         },
         gravity: Vector3::new(0.0, 0.0, -9.81),
+        locked,
         links: robot
             .links
             .iter()

@@ -51,6 +51,7 @@ pub fn arm_json(arm: &Arm, q: &[f64], qd: &[f64]) -> Value {
             "limits": j.limits.map(|(a, b)| [a, b]), "damping": j.damping,
             "body_mass": j.inertia.mass,
         })).collect::<Vec<_>>(),
+        "locked": arm.locked,
         "links": arm.links.iter().map(|(n, m)| json!({"name": n, "mass": m})).collect::<Vec<_>>(),
         "total_mass": arm.total_mass(),
         "moving_mass": arm.moving_mass(),
@@ -82,6 +83,13 @@ pub fn arm_text(arm: &Arm, q: &[f64], qd: &[f64]) -> String {
         arm.base_link,
         arm.dof()
     );
+    if !arm.locked.is_empty() {
+        let _ = writeln!(
+            out,
+            "locked at 0 (off the chain to the tool, folded into their parent body): {}",
+            arm.locked.join(", ")
+        );
+    }
     let _ = writeln!(out, "joints (q order):");
     for j in &arm.joints {
         let limits = j.limits.map_or("continuous".to_string(), |(a, b)| {
