@@ -357,7 +357,9 @@ fn joints_off_the_tool_chain_are_locked_and_folded() {
     let gripper = TWO_LINK.replace("</robot>", &hand);
     let arm = Arm::from_urdf_str(&gripper, Some("tcp"), "gripper.urdf").unwrap();
     assert_eq!(arm.dof(), 2);
-    assert_eq!(arm.locked, ["finger1", "finger2"]);
+    let names: Vec<&String> = arm.locked.keys().collect();
+    assert_eq!(names, ["finger1", "finger2"]);
+    assert!(arm.locked.values().all(|&v| v == 0.0));
     let fixed = gripper.replace(r#"type="prismatic""#, r#"type="fixed""#);
     let reference = Arm::from_urdf_str(&fixed, Some("tcp"), "fixed.urdf").unwrap();
     assert!(reference.locked.is_empty());
@@ -372,4 +374,65 @@ fn joints_off_the_tool_chain_are_locked_and_folded() {
     assert_eq!(arm.mass_matrix(&q), reference.mass_matrix(&q));
     assert_eq!(arm.bias(&q, &qd), reference.bias(&q, &qd));
     assert_eq!(arm.jacobian(&q), reference.jacobian(&q));
+}
+
+/// A locked joint can be given a position: the fingers opened by 0.03 m (finger2 follows
+/// finger1 by its mimic) are the same arm as fixed fingers 0.03 m further out along y.
+#[test]
+fn locked_joints_take_the_positions_given() {
+    let finger = |name: &str, y: f64, kind: &str, mimic: &str| {
+        format!(
+            r#"<joint name="{name}" type="{kind}"><parent link="l2"/><child link="{name}_link"/>
+                 <origin xyz="0.3 {y} 0"/><axis xyz="0 1 0"/>{mimic}<limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+               <link name="{name}_link"><inertial><origin xyz="0.02 0 0"/><mass value="0.1"/>
+                 <inertia ixx="1e-4" ixy="0" ixz="0" iyy="2e-4" iyz="0" izz="3e-4"/></inertial></link>"#
+        )
+    };
+    let hand = |f1: String, f2: String| {
+        TWO_LINK.replace(
+            "</robot>",
+            &format!(
+                r#"<joint name="tcp" type="fixed"><parent link="l2"/><child link="tcp"/><origin xyz="0.35 0 0"/></joint>
+                   <link name="tcp"/>{f1}{f2}</robot>"#
+            ),
+        )
+    };
+    let mimic = r#"<mimic joint="finger1"/>"#;
+    let gripper = hand(
+        finger("finger1", 0.02, "prismatic", ""),
+        finger("finger2", -0.02, "prismatic", mimic),
+    );
+    let open: std::collections::BTreeMap<String, f64> = [("finger1".to_string(), 0.03)].into();
+    let arm = Arm::from_urdf_str_locked(&gripper, Some("tcp"), &open, "gripper.urdf").unwrap();
+    assert_eq!(arm.locked["finger2"], 0.03, "the mimic follows its master");
+    let fixed = hand(
+        finger("finger1", 0.05, "fixed", ""),
+        finger("finger2", 0.01, "fixed", ""),
+    );
+    let reference = Arm::from_urdf_str(&fixed, Some("tcp"), "fixed.urdf").unwrap();
+    let (q, qd) = ([0.4, -0.7], [0.3, 0.9]);
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+    assert!(close(
+        arm.mass_matrix(&q).as_slice(),
+        reference.mass_matrix(&q).as_slice()
+    ));
+    assert!(close(
+        arm.bias(&q, &qd).as_slice(),
+        reference.bias(&q, &qd).as_slice()
+    ));
+    // without the position the fingers are closed, and the arm differs
+    let closed = Arm::from_urdf_str(&gripper, Some("tcp"), "gripper.urdf").unwrap();
+    assert!(!close(
+        closed.mass_matrix(&q).as_slice(),
+        reference.mass_matrix(&q).as_slice()
+    ));
+    // a position outside the limits, or for a joint that is not locked, is an error
+    for (joint, v, says) in [
+        ("finger1", 0.05, "outside its limits"),
+        ("b", 0.1, "not a movable joint off the chain"),
+    ] {
+        let bad: std::collections::BTreeMap<String, f64> = [(joint.to_string(), v)].into();
+        let e = Arm::from_urdf_str_locked(&gripper, Some("tcp"), &bad, "g.urdf").unwrap_err();
+        assert!(e.to_string().contains(says), "{e}");
+    }
 }

@@ -20,9 +20,28 @@ pub struct ArmArgs {
     /// Joint velocities, same order; default zeros.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     qd: Option<Vec<f64>>,
+    /// Lock a movable joint off the chain to the tool at a position (rad or m), e.g.
+    /// `--lock finger_joint1=0.02`; repeatable. The others are locked at 0, and mimic
+    /// joints follow their master.
+    #[arg(long, value_parser = lock_arg)]
+    lock: Vec<(String, f64)>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
+}
+
+/// `JOINT=VALUE`.
+fn lock_arg(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected JOINT=VALUE, got '{s}'"))?;
+    let v: f64 = value
+        .parse()
+        .map_err(|_| format!("'{value}' is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("'{value}' is not a finite number"));
+    }
+    Ok((name.to_string(), v))
 }
 
 /// One value per movable joint, zeros by default.
@@ -44,7 +63,8 @@ fn joint_vector(arm: &Arm, name: &str, v: &Option<Vec<f64>>) -> Result<Vec<f64>,
 
 /// Runs the command.
 pub fn arm(args: &ArmArgs) -> Result<u8, Failure> {
-    let arm = Arm::from_urdf_file(&args.urdf, args.tool.as_deref())?;
+    let locked = args.lock.iter().cloned().collect();
+    let arm = Arm::from_urdf_file_locked(&args.urdf, args.tool.as_deref(), &locked)?;
     let q = joint_vector(&arm, "q", &args.q)?;
     let qd = joint_vector(&arm, "qd", &args.qd)?;
     print_report(

@@ -169,9 +169,10 @@ pub struct Arm {
     pub tool: ToolFrame,
     /// Gravity in world coordinates, m/s^2 (default `(0, 0, -9.81)`).
     pub gravity: Vector3<f64>,
-    /// The movable joints off the base-to-tool chain (grippers, fingers), locked at 0:
-    /// their links are folded into the body they hang from, as fixed joints are.
-    pub locked: Vec<String>,
+    /// The movable joints off the base-to-tool chain (grippers, fingers) and the positions
+    /// they are locked at: their links are folded into the body they hang from, as fixed
+    /// joints are.
+    pub locked: std::collections::BTreeMap<String, f64>,
     /// Every link of the URDF in file order with its mass, for reports.
     pub links: Vec<(String, f64)>,
 }

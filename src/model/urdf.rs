@@ -3,7 +3,7 @@
 
 use super::{Arm, Inertia, Joint, JointKind, PlacedShape, Shape, ToolFrame};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::Path;
 use urdf_rs::{JointType, Robot};
 
@@ -86,20 +86,40 @@ impl Arm {
     /// Reads a URDF file. `tool` names the tool link; by default the last link of the
     /// chain (the URDF must then be a single chain).
     pub fn from_urdf_file(path: &Path, tool: Option<&str>) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Read {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, tool, &path.display().to_string())
+        Self::from_urdf_file_locked(path, tool, &BTreeMap::new())
     }
 
     /// Reads URDF text; `origin` names it in errors.
     pub fn from_urdf_str(text: &str, tool: Option<&str>, origin: &str) -> Result<Self, ModelError> {
+        Self::from_urdf_str_locked(text, tool, &BTreeMap::new(), origin)
+    }
+
+    /// Reads a URDF file, locking the joints off the tool chain at the positions `locked`
+    /// gives (rad or m; 0 for the others; a mimic joint follows its locked master).
+    pub fn from_urdf_file_locked(
+        path: &Path,
+        tool: Option<&str>,
+        locked: &BTreeMap<String, f64>,
+    ) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_urdf_str_locked(&text, tool, locked, &path.display().to_string())
+    }
+
+    /// [`Self::from_urdf_file_locked`] for URDF text; `origin` names it in errors.
+    pub fn from_urdf_str_locked(
+        text: &str,
+        tool: Option<&str>,
+        locked: &BTreeMap<String, f64>,
+        origin: &str,
+    ) -> Result<Self, ModelError> {
         let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Read {
             path: origin.to_string(),
             message: format!("not a valid URDF: {e}"),
         })?;
-        build(&robot, tool).map_err(|f| f.at(origin))
+        build(&robot, tool, locked).map_err(|f| f.at(origin))
     }
 }
 
@@ -238,9 +258,15 @@ impl<'a> Tree<'a> {
     }
 
     /// The movable joints from the base to `tool_link`, and the movable joints off that
-    /// path (grippers, fingers, sensor mounts), which are locked at 0 and folded into
-    /// their parent body like fixed joints. A mimic joint may be off the path only.
-    fn chain(&self, tool_link: &str) -> Result<(Vec<&'a urdf_rs::Joint>, Vec<String>), Fault> {
+    /// path (grippers, fingers, sensor mounts) with the positions they are locked at: the
+    /// one `positions` gives, a mimic joint's from its master, 0 for the rest. Locked
+    /// joints fold into their parent body like fixed joints. A mimic joint may be off the
+    /// path only.
+    fn chain(
+        &self,
+        tool_link: &str,
+        positions: &BTreeMap<String, f64>,
+    ) -> Result<(Vec<&'a urdf_rs::Joint>, Locked), Fault> {
         let mut path: Vec<&urdf_rs::Joint> = Vec::new();
         let mut at = tool_link;
         while let Some(j) = self.parent_joint.get(at) {
@@ -260,20 +286,54 @@ impl<'a> Tree<'a> {
             .into());
         }
         let on_path: HashSet<&str> = movable.iter().map(|j| j.name.as_str()).collect();
-        let locked = self
+        let off: Vec<&urdf_rs::Joint> = self
             .robot
             .joints
             .iter()
             .filter(|j| j.joint_type != JointType::Fixed && !on_path.contains(j.name.as_str()))
-            .map(|j| j.name.clone())
             .collect();
+        if let Some(name) = positions
+            .keys()
+            .find(|n| !off.iter().any(|j| &j.name == *n))
+        {
+            return Err(format!(
+                "locked names joint '{name}', which is not a movable joint off the chain to the tool '{tool_link}' (those are: {})",
+                off.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+            )
+            .into());
+        }
+        let mut locked = Locked::new();
+        for j in &off {
+            let value = match (&j.mimic, positions.get(&j.name)) {
+                (_, Some(&v)) => v,
+                (Some(m), None) => {
+                    let master = positions.get(&m.joint).copied().unwrap_or(0.0);
+                    master * m.multiplier.unwrap_or(1.0) + m.offset.unwrap_or(0.0)
+                }
+                (None, None) => 0.0,
+            };
+            if let Some((lo, hi)) = limits(j)? {
+                if !(lo..=hi).contains(&value) {
+                    return Err(format!(
+                        "joint '{}' locked at {value}, outside its limits [{lo}, {hi}]",
+                        j.name
+                    )
+                    .into());
+                }
+            }
+            locked.insert(j.name.clone(), value);
+        }
         Ok((movable, locked))
     }
 
     /// Which body every link belongs to (`None`: the base, `Some(i)`: the body moved by
     /// the `i`-th movable joint) and where in its frame; and each movable joint's frame in
     /// its parent body.
-    fn placement(&self, movable: &[&urdf_rs::Joint]) -> (Placement<'a>, Vec<Isometry3<f64>>) {
+    fn placement(
+        &self,
+        movable: &[&urdf_rs::Joint],
+        locked: &Locked,
+    ) -> (Placement<'a>, Vec<Isometry3<f64>>) {
         let body_of_joint: HashMap<&str, usize> = movable
             .iter()
             .enumerate()
@@ -290,11 +350,28 @@ impl<'a> Tree<'a> {
                     joint_frames[i] = body_from_joint;
                     stack.push((j.child.link.as_str(), Some(i), Isometry3::identity()));
                 } else {
-                    stack.push((j.child.link.as_str(), body, body_from_joint));
+                    let at = locked
+                        .get(&j.name)
+                        .map_or_else(Isometry3::identity, |&v| joint_motion(j, v));
+                    stack.push((j.child.link.as_str(), body, body_from_joint * at));
                 }
             }
         }
         (placement, joint_frames)
+    }
+}
+
+/// The locked joints and their positions.
+type Locked = BTreeMap<String, f64>;
+
+/// The motion of a revolute or prismatic joint at position `v` about or along its axis.
+fn joint_motion(j: &urdf_rs::Joint, v: f64) -> Isometry3<f64> {
+    let axis = Vector3::from(j.axis.xyz.0);
+    let axis = axis.try_normalize(1e-12).unwrap_or(Vector3::z());
+    if j.joint_type == JointType::Prismatic {
+        Isometry3::translation(axis.x * v, axis.y * v, axis.z * v)
+    } else {
+        Isometry3::rotation(axis * v)
     }
 }
 
@@ -356,11 +433,11 @@ fn limits(j: &urdf_rs::Joint) -> Result<Option<(f64, f64)>, Fault> {
     }
 }
 
-fn build(robot: &Robot, tool: Option<&str>) -> Result<Arm, Fault> {
+fn build(robot: &Robot, tool: Option<&str>, positions: &Locked) -> Result<Arm, Fault> {
     let tree = Tree::new(robot)?;
     let tool_link = tree.tool_link(tool)?;
-    let (movable, locked) = tree.chain(&tool_link)?;
-    let (placement, joint_frames) = tree.placement(&movable);
+    let (movable, locked) = tree.chain(&tool_link, positions)?;
+    let (placement, joint_frames) = tree.placement(&movable, &locked);
     let Bodies {
         inertias,
         mut shapes,

@@ -86,8 +86,12 @@ pub fn arm_text(arm: &Arm, q: &[f64], qd: &[f64]) -> String {
     if !arm.locked.is_empty() {
         let _ = writeln!(
             out,
-            "locked at 0 (off the chain to the tool, folded into their parent body): {}",
-            arm.locked.join(", ")
+            "locked (off the chain to the tool, folded into their parent body): {}",
+            arm.locked
+                .iter()
+                .map(|(j, v)| format!("{j} = {}", sig6(*v)))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
     }
     let _ = writeln!(out, "joints (q order):");

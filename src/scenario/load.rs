@@ -286,9 +286,11 @@ fn load_arm(
             ),
         ));
     }
-    let arm = Arm::from_urdf_file(&urdf, s.arm.end_effector.as_deref()).map_err(|e| {
-        let field = match e {
+    let tool = s.arm.end_effector.as_deref();
+    let arm = Arm::from_urdf_file_locked(&urdf, tool, &s.arm.locked).map_err(|e| {
+        let field = match &e {
             ModelError::UnknownTool { .. } => "arm.end_effector",
+            ModelError::Unsupported { message, .. } if message.contains("locked") => "arm.locked",
             _ => "arm.urdf",
         };
         at(field, e.to_string())

@@ -171,6 +171,11 @@ pub struct ArmSpec {
     /// The tool link (default: the last link of the chain).
     #[serde(default)]
     pub end_effector: Option<String>,
+    /// Positions of movable joints off the chain to the tool (a gripper's fingers), rad
+    /// or m, e.g. `{"finger_joint1": 0.02}`; the others are locked at 0 and mimic joints
+    /// follow their master.
+    #[serde(default)]
+    pub locked: std::collections::BTreeMap<String, f64>,
     /// Start configuration, one value per movable joint (rad or m), at rest.
     pub q0: Vec<f64>,
     /// Relative error of the controller's model masses and inertias: `M_hat`, `v_hat` use
