@@ -296,9 +296,14 @@ impl<'a> Tree<'a> {
             .keys()
             .find(|n| !off.iter().any(|j| &j.name == *n))
         {
+            let names: Vec<&str> = off.iter().map(|j| j.name.as_str()).collect();
+            let those = if names.is_empty() {
+                "there are none".to_string()
+            } else {
+                format!("those are: {}", names.join(", "))
+            };
             return Err(format!(
-                "locked names joint '{name}', which is not a movable joint off the chain to the tool '{tool_link}' (those are: {})",
-                off.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                "locked names joint '{name}', which is not a movable joint off the chain to the tool '{tool_link}' ({those})"
             )
             .into());
         }
