@@ -7,7 +7,7 @@ use clap::Args;
 use std::path::PathBuf;
 use testbench::report::cover::CoverReport;
 use testbench::robust::cover::{cover as fit, performance_limit};
-use testbench::robust::{synthesize, Problem};
+use testbench::robust::synthesize;
 use testbench::run::CoverRequest;
 
 /// Arguments of `testbench cover`.
@@ -36,13 +36,10 @@ pub fn cover(args: &CoverArgs) -> Result<u8, Failure> {
     let performance = request
         .synthesis
         .as_ref()
-        .map(|(p, _)| (&p.w1, performance_limit(u, &p.w1)));
-    let design = request.synthesis.as_ref().map(|(p, route)| {
-        let problem = Problem {
-            w2: c.w2.clone(),
-            ..p.clone()
-        };
-        synthesize(&problem, *route)
+        .map(|syn| (&syn.w1, performance_limit(u, &syn.w1)));
+    let design = request.synthesis.as_ref().map(|syn| {
+        let problem = syn.problem(c.w2.clone(), u.nominal, request.target);
+        synthesize(&problem, syn.route)
     });
     let report = CoverReport {
         uncertainty: u,

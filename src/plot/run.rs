@@ -296,7 +296,7 @@ fn metric_vs_parameter(
         }
     }
     let span = if hi > lo { hi - lo } else { 1.0 };
-    let xs = if log_x {
+    let x_range = if log_x {
         (lo, hi)
     } else {
         (lo - 0.02 * span, hi + 0.02 * span)
@@ -308,7 +308,7 @@ fn metric_vs_parameter(
         y_label: format!("{}, {}", m.name(), m.unit()),
         log_x,
         log_y: false,
-        x_range: Some(xs),
+        x_range: Some(x_range),
         curves,
     }
 }

@@ -50,7 +50,7 @@ impl CoverReport<'_> {
     pub fn holds(&self) -> bool {
         match self.design {
             None => true,
-            Some(Ok(d)) => d.analysis.conditions.psi.value < 1.0 && d.analysis.stable,
+            Some(Ok(d)) => robust_performance(d),
             Some(Err(_)) => false,
         }
     }
@@ -125,11 +125,16 @@ impl CoverReport<'_> {
     }
 }
 
+/// Whether a design meets robust performance (eq 17) with a stable nominal loop.
+fn robust_performance(d: &Design) -> bool {
+    d.analysis.conditions.psi.value < 1.0 && d.analysis.stable
+}
+
 fn design_lines(out: &mut String, design: &Result<Design, SynthesisError>) {
     match design {
         Ok(d) => {
             let c = &d.analysis.conditions;
-            let holds = c.psi.value < 1.0 && d.analysis.stable;
+            let holds = robust_performance(d);
             let _ = writeln!(out, "H         {}", d.h);
             let _ = writeln!(
                 out,

@@ -425,19 +425,13 @@ mod tests {
             );
             let lp = LinearLoop {
                 env,
-                kp: 1600.0,
-                kv: 80.0,
-                compensator: h.clone(),
-                method: Method::Tustin { prewarp: None },
-                dt: 1e-4,
-                period_steps: 10,
-                delay: false,
                 sensor: SensorModel {
                     gain,
                     bias: 0.0,
                     alpha: filter,
                     tare: 0.0,
                 },
+                ..stiffness_loop(h.clone(), false)
             };
             let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, 300_000);
             let swing = |w: &[f64]| {

@@ -16,7 +16,7 @@ pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worse_first, worst_first, Shard};
 pub use params::CaseParams;
-pub use plan::{uncertainty, CoverRequest, Plan};
+pub use plan::{uncertainty, CoverRequest, Plan, Synthesis};
 pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TraceRow};
 pub use robustness::Robustness;
 pub use runner::{

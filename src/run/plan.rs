@@ -11,7 +11,7 @@ use crate::robust::requirement::Requirement;
 use crate::robust::sampled::{Sampling, SensorLag};
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
 use crate::scenario::{
-    case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, RequirementSpec,
+    case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, Positive, RequirementSpec,
     ScenarioError, WeightSpec,
 };
 use crate::sim::low_pass_alpha;
@@ -77,6 +77,55 @@ fn nominal(loaded: &Loaded) -> Environment {
 }
 
 const COMPENSATOR: &str = "controller.compensator";
+
+/// `G(s) = s^2 + K_v s + K_p` of the scenario's controller.
+fn target(loaded: &Loaded) -> TargetDynamics {
+    let c = &loaded.scenario.controller;
+    TargetDynamics {
+        kp: c.kp.0,
+        kv: c.kv.0,
+    }
+}
+
+/// A synthesis without its `W2`: the performance weight, the roll-off and the route.
+pub struct Synthesis {
+    /// `W1`.
+    pub w1: Tf,
+    /// Roll-off time constant, s.
+    pub tau: f64,
+    /// Exact or the paper's.
+    pub route: Route,
+}
+
+impl Synthesis {
+    fn of(
+        loaded: &Loaded,
+        w1: &str,
+        tau: Positive,
+        paper_route: bool,
+    ) -> Result<Self, ScenarioError> {
+        Ok(Self {
+            w1: parse_field(loaded, "w1", w1)?,
+            tau: tau.0,
+            route: if paper_route {
+                Route::Paper { cancel_tol: 0.02 }
+            } else {
+                Route::Exact
+            },
+        })
+    }
+
+    /// The design problem with `w2` for `env` and `g`.
+    pub fn problem(&self, w2: Tf, env: Environment, g: TargetDynamics) -> Problem {
+        Problem {
+            w1: self.w1.clone(),
+            w2,
+            env,
+            g,
+            tau: self.tau,
+        }
+    }
+}
 
 fn parse_field(loaded: &Loaded, name: &str, text: &str) -> Result<Tf, ScenarioError> {
     parse_tf(text).map_err(|e| {
@@ -145,8 +194,10 @@ pub struct CoverRequest {
     pub order: usize,
     /// Margin of the weight over the box's relative error.
     pub margin: f64,
-    /// The synthesis problem without its `W2`, and its route.
-    pub synthesis: Option<(Problem, Route)>,
+    /// `G(s)`.
+    pub target: TargetDynamics,
+    /// The scenario's synthesis, when it synthesises `H`.
+    pub synthesis: Option<Synthesis>,
 }
 
 impl CoverRequest {
@@ -156,33 +207,22 @@ impl CoverRequest {
         order: Option<usize>,
         margin: Option<f64>,
     ) -> Result<Self, ScenarioError> {
-        let s = &loaded.scenario;
-        let nominal = nominal(loaded);
         let (mut spec, mut synthesis) = (None, None);
         if let CompensatorSpec::Synthesize {
             w1,
             w2,
             tau,
             paper_route,
-        } = &s.controller.compensator
+        } = &loaded.scenario.controller.compensator
         {
             if let WeightSpec::Cover(c) = w2 {
                 spec = Some(*c);
             }
-            let problem = Problem {
-                w1: parse_field(loaded, "w1", w1)?,
-                w2: Tf::constant(1.0),
-                env: nominal,
-                g: TargetDynamics {
-                    kp: s.controller.kp.0,
-                    kv: s.controller.kv.0,
-                },
-                tau: tau.0,
-            };
-            synthesis = Some((problem, route(*paper_route)));
+            synthesis = Some(Synthesis::of(loaded, w1, *tau, *paper_route)?);
         }
         Ok(Self {
             uncertainty: uncertainty(loaded),
+            target: target(loaded),
             order: order.or(spec.map(|c| c.order)).unwrap_or(2),
             margin: margin.or(spec.map(|c| c.margin)).unwrap_or(1.0),
             synthesis,
@@ -229,14 +269,6 @@ pub fn uncertainty(loaded: &Loaded) -> Uncertainty {
     }
 }
 
-fn route(paper: bool) -> Route {
-    if paper {
-        Route::Paper { cancel_tol: 0.02 }
-    } else {
-        Route::Exact
-    }
-}
-
 fn weight(loaded: &Loaded, spec: &WeightSpec) -> Result<(Tf, Option<Cover>), ScenarioError> {
     match spec {
         WeightSpec::Text(text) => Ok((parse_field(loaded, "w2", text)?, None)),
@@ -262,14 +294,9 @@ fn compensator(
             paper_route,
         } => {
             let (w2, cover) = weight(loaded, w2)?;
-            let problem = Problem {
-                w1: parse_field(loaded, "w1", w1)?,
-                w2,
-                env: nominal,
-                g: target,
-                tau: tau.0,
-            };
-            let d = synthesize(&problem, route(*paper_route))
+            let synthesis = Synthesis::of(loaded, w1, *tau, *paper_route)?;
+            let problem = synthesis.problem(w2, nominal, target);
+            let d = synthesize(&problem, synthesis.route)
                 .map_err(|e| at(loaded, COMPENSATOR, e.to_string()))?;
             return Ok((d.h.clone(), Some((d, (problem.w1, problem.w2))), cover));
         }
@@ -398,10 +425,7 @@ impl Plan {
     pub fn new(loaded: Loaded) -> Result<Self, ScenarioError> {
         let s = &loaded.scenario;
         let nominal = nominal(&loaded);
-        let target = TargetDynamics {
-            kp: s.controller.kp.0,
-            kv: s.controller.kv.0,
-        };
+        let target = target(&loaded);
         let (compensator, design, cover) = compensator(&loaded, nominal, target)?;
         if !compensator.is_proper() {
             return Err(at(

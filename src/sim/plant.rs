@@ -698,7 +698,8 @@ fn friction_on_first(pair: &ContactPair) -> Vector3<f64> {
     let mut total = Vector3::zeros();
     for m in pair.solver_manifolds() {
         let d = -m.data.normal;
-        let (t1, t2) = (d.orthonormal_vector(), d.cross(d.orthonormal_vector()));
+        let t1 = d.orthonormal_vector();
+        let t2 = d.cross(t1);
         for p in &m.points {
             let t = p.data.tangent_impulse;
             total += vec_from_rapier(t1 * t[0] + t2 * t[1]);
