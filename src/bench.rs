@@ -96,7 +96,7 @@ fn median(v: &[f64]) -> f64 {
 /// Times `reps` runs of `p`'s cases at each thread count in `threads`.
 pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunError> {
     let s = &p.loaded.scenario;
-    let steps_per_case = (s.task.duration.0 / s.task.dt.0).round() as usize;
+    let steps_per_case = (s.task.duration.0 / s.dt()).round() as usize;
     let mut timings = Vec::new();
     for &t in threads {
         let options = RunOptions {

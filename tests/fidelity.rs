@@ -31,7 +31,8 @@ fn paper_example_force_step_matches_the_linear_prediction() {
         "simulated vs predicted force after the {step} N step: RMS difference {rms:.4} N = {:.3}% of the step over {n} samples",
         100.0 * rms / step
     );
-    assert!(n > 10_000, "the window covers the response");
+    // the response settles within the 6.78 s the requirement allows
+    assert!(n as f64 * s.dt() > 6.78, "the window covers the response");
     assert!(rms <= 0.02 * step, "{rms} N");
     // the response moves by the whole step, so agreement is not trivial
     let f_end = predicted[predicted.len() - 1];

@@ -5,7 +5,7 @@
 use nalgebra::{DVector, Vector3};
 use std::path::Path;
 use testbench::model::Arm;
-use testbench::sim::{ContactBodySpec, PhysicsSpec, Plant, SensorSpec};
+use testbench::sim::{ContactBodySpec, Integrator, PhysicsSpec, Plant, SensorSpec};
 
 fn planar3() -> Arm {
     Arm::from_urdf_file(Path::new("assets/planar3.urdf"), None).unwrap()
@@ -127,11 +127,23 @@ fn free_decay(
     normal: [f64; 3],
     steps: usize,
 ) -> Vec<f64> {
+    free_decay_by(arm, (k, c, mass, dt), normal, steps, Integrator::Explicit)
+}
+
+/// [`free_decay`] with the contact body integrated by `integrator`.
+fn free_decay_by(
+    arm: &Arm,
+    (k, c, mass, dt): (f64, f64, f64, f64),
+    normal: [f64; 3],
+    steps: usize,
+    integrator: Integrator,
+) -> Vec<f64> {
     let mut spec = body_below_tool(arm, &Q0, k, c, 0.2);
     spec.mass = mass;
     spec.normal = normal;
     let physics = PhysicsSpec {
         dt,
+        integrator,
         ..PhysicsSpec::default()
     };
     let mut plant = Plant::new(arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
@@ -161,6 +173,63 @@ fn contact_body_oscillates_at_its_natural_frequency_and_damping() {
         let (ew, ez) = (w_fit / wd - 1.0, z_fit / zeta - 1.0);
         println!("K {k:e} C {c} M {mass} dt {dt:e} (wn dt {:.3}): omega_d {w_fit:.3} vs {wd:.3} ({ew:+.2e}), zeta {z_fit:.5} vs {zeta:.5} ({ez:+.2e})", wn * dt);
         assert!(ew.abs() < 0.02 && ez.abs() < 0.02);
+    }
+}
+
+/// The recurrence `x+ = a x - b x-` that a free decay obeys, by least squares.
+fn recurrence(x: &[f64]) -> (f64, f64) {
+    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for w in x.windows(3) {
+        let (p, q, y) = (w[1], -w[0], w[2]);
+        s11 += p * p;
+        s12 += p * q;
+        s22 += q * q;
+        r1 += p * y;
+        r2 += q * y;
+    }
+    let det = s11 * s22 - s12 * s12;
+    ((s22 * r1 - s12 * r2) / det, (s11 * r2 - s12 * r1) / det)
+}
+
+/// Rapier steps the contact body exactly as each integrator's recurrence says: the
+/// trapezoidal rule is the bilinear transform of `M s^2 + C s + K` (stable and, without
+/// damping, energy-preserving at any step, its frequency that of
+/// `Integrator::frequency_error`), the explicit one symplectic Euler.
+#[test]
+fn contact_body_steps_by_its_integrator_recurrence() {
+    let arm = planar3();
+    // omega_n dt from 0.14 to 3.16 (the stiffest body of stiffness_sweep at 1 ms)
+    for (k, c, mass, dt) in [
+        (1e6_f64, 0.0, 0.1, 1e-3),
+        (1e6, 200.0, 0.1, 1e-3),
+        (1e5, 50.0, 0.5, 1e-3),
+        (1e4, 10.0, 0.5, 1e-3),
+        (1e6, 0.0, 0.1, 1e-4),
+    ] {
+        let (m, h) = (mass / (dt * dt), c / (2.0 * dt));
+        let d = m + h + k / 4.0;
+        let trapezoidal = ((2.0 * m - k / 2.0) / d, (m - h + k / 4.0) / d);
+        let explicit = (2.0 - (k * dt + c) * dt / mass, 1.0 - c * dt / mass);
+        let wn_dt = (k / mass).sqrt() * dt;
+        for (integrator, (a, b)) in [
+            (Integrator::Trapezoidal, trapezoidal),
+            (Integrator::Explicit, explicit),
+        ] {
+            if integrator == Integrator::Explicit && (b + 1.0).abs() <= a.abs() {
+                continue; // unstable
+            }
+            let x = free_decay_by(&arm, (k, c, mass, dt), [0.0, 0.0, 1.0], 400, integrator);
+            let (fa, fb) = recurrence(&x);
+            println!("{integrator:?} K {k:e} C {c} M {mass} dt {dt:e} (wn dt {wn_dt:.3}): a {fa:.12} vs {a:.12}, b {fb:.12} vs {b:.12}");
+            assert!((fa - a).abs() < 1e-9 && (fb - b).abs() < 1e-9);
+            if c == 0.0 {
+                // |z| = 1, arg z = omega h
+                let error = (fa / 2.0).acos() / wn_dt - 1.0;
+                let expected = integrator.frequency_error(wn_dt).unwrap();
+                assert!((error - expected).abs() < 1e-6, "{error} vs {expected}");
+                assert!((fb - 1.0).abs() < 1e-9, "no numerical damping: b = {fb}");
+            }
+        }
     }
 }
 
@@ -395,17 +464,17 @@ fn bad_plant_parameters_are_errors() {
         1
     )
     .is_err());
+    // 1e7 N/m at 1 ms: the explicit step is unstable, the trapezoidal one is not
     let stiff = body_below_tool(&arm, &Q0, 1e7, 50.0, 0.001);
-    let e = Plant::new(
-        &arm,
-        &Q0,
-        &stiff,
-        &PhysicsSpec::default(),
-        SensorSpec::default(),
-        1,
-    )
-    .err()
-    .unwrap();
+    let build = |integrator| {
+        let physics = PhysicsSpec {
+            integrator,
+            ..PhysicsSpec::default()
+        };
+        Plant::new(&arm, &Q0, &stiff, &physics, SensorSpec::default(), 1)
+    };
+    assert!(build(Integrator::Trapezoidal).is_ok());
+    let e = build(Integrator::Explicit).err().unwrap();
     assert!(
         e.to_string().contains("too large for the contact body"),
         "{e}"

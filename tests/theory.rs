@@ -112,7 +112,8 @@ fn run_reports_the_robustness_section_and_columns() {
 fn task(duration: f64) -> TaskSpec {
     TaskSpec {
         duration: Positive(duration),
-        dt: Positive(1e-4),
+        dt: Some(Positive(1e-4)),
+        integrator: Default::default(),
         force: ForceProfile::Step {
             value: 10.0,
             at: 0.0,

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Duration;
 use testbench::recording::{RecordTarget, Recorder};
 use testbench::run::output::{write_partial, Partial, RunInfo, Shard, TraceWriter};
-use testbench::run::{case_indices, run_cases, CaseObserver, Plan, RunOptions};
+use testbench::run::{case_indices, run_cases, CaseObserver, Plan, Resolution, RunOptions};
 use testbench::scenario::RecordCases;
 
 /// Arguments of `testbench run`.
@@ -137,6 +137,9 @@ impl RunArgs {
 /// Runs the command.
 pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let p = args.plan()?;
+    if let Some(w) = Resolution::of(&p.loaded).warning(&p.loaded) {
+        eprintln!("{w}");
+    }
     let options = args.options(&interrupt_flag())?;
     let selection = args.selection(&p)?;
     let dir = args.dir(&p);

@@ -1,6 +1,6 @@
 //! What `testbench check` prints: the scenario as resolved into a plan.
 
-use crate::run::{short, CaseParams, Plan};
+use crate::run::{short, CaseParams, Plan, Resolution};
 use std::fmt::Write;
 
 /// The design line of a synthesised compensator, and its warnings.
@@ -56,7 +56,7 @@ pub fn describe(p: &Plan) -> String {
     let _ = writeln!(out, "G(s) = s^2 + {} s + {}", p.target.kv, p.target.kp);
     let _ = writeln!(out, "H(s) = {}", p.compensator);
     design_lines(&mut out, p);
-    let dt = s.task.dt.0;
+    let dt = s.dt();
     let _ = writeln!(
         out,
         "physics dt = {dt} s, control every {} step(s) ({} Hz), delay {}, {:?}",
@@ -69,6 +69,18 @@ pub fn describe(p: &Plan) -> String {
         },
         p.method
     );
+    let r = Resolution::of(&p.loaded);
+    let _ = writeln!(
+        out,
+        "contact body: {:?} integration, omega_n dt = {} for the stiffest, lightest body (its resonance {}); soft contact 2 pi f dt = {}",
+        r.integrator,
+        short(r.omega_dt),
+        r.describe_error(),
+        short(r.contact_omega_dt)
+    );
+    if let Some(w) = r.warning(&p.loaded) {
+        let _ = writeln!(out, "{w}");
+    }
     let _ = writeln!(
         out,
         "{} s per case, {} cases, seed {}",

@@ -185,7 +185,8 @@ impl<'a> Case<'a> {
     pub fn plant(&self) -> Result<Plant, SimError> {
         let s = &self.plan.loaded.scenario;
         let physics = PhysicsSpec {
-            dt: s.task.dt.0,
+            dt: s.dt(),
+            integrator: s.task.integrator,
             ..PhysicsSpec::default()
         };
         Plant::new(
@@ -215,7 +216,7 @@ impl<'a> Case<'a> {
             compensator: plan.compensator.clone(),
             method: plan.method,
             period_steps: plan.period_steps,
-            dt: s.task.dt.0,
+            dt: s.dt(),
             delay: s.controller.delay,
             posture: s.controller.posture,
             force_gain: 1.0 + self.params.force_gain_error,
@@ -242,7 +243,7 @@ impl<'a> Case<'a> {
             kv: plan.target.kv,
             compensator: plan.compensator.clone(),
             method: plan.method,
-            dt: plan.loaded.scenario.task.dt.0,
+            dt: plan.loaded.scenario.dt(),
             period_steps: plan.period_steps,
             delay: plan.loaded.scenario.controller.delay,
             sensor: self.sensor_model(0.0),
@@ -253,7 +254,7 @@ impl<'a> Case<'a> {
     /// and the controller's tare `tare`.
     pub fn sensor_model(&self, tare: f64) -> SensorModel {
         let sensor = self.params.sensor();
-        let dt = self.plan.loaded.scenario.task.dt.0;
+        let dt = self.plan.loaded.scenario.dt();
         SensorModel {
             gain: 1.0 + self.params.force_gain_error,
             bias: sensor.bias,
@@ -290,7 +291,7 @@ impl<'a> Case<'a> {
     /// past its wall-clock deadline.
     pub fn simulate(&self, trace: bool, watch: &Watch) -> Result<CaseOutcome, Stopped> {
         let s = &self.plan.loaded.scenario;
-        let dt = s.task.dt.0;
+        let dt = s.dt();
         let mut plant = self.plant().map_err(Stopped::Invalid)?;
         let mut controller = self.controller();
         let steps = (s.task.duration.0 / dt).round() as usize;
@@ -335,7 +336,7 @@ impl<'a> Case<'a> {
     /// index.
     fn predict(&self, c: ContactState, steps: usize) -> (Metrics, Vec<f64>) {
         let s = &self.plan.loaded.scenario;
-        let dt = s.task.dt.0;
+        let dt = s.dt();
         let start = ContactStart {
             x: c.depth,
             v: c.speed,
@@ -389,7 +390,7 @@ impl Stepping {
             last_sensed: 0.0,
             start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
             inward: -case.outward(),
-            dt: s.task.dt.0,
+            dt: s.dt(),
         }
     }
 

@@ -348,7 +348,8 @@ mod tests {
     fn task(force: ForceProfile, evaluate_from: f64) -> TaskSpec {
         TaskSpec {
             duration: Positive(10.0),
-            dt: Positive(0.01),
+            dt: Some(Positive(0.01)),
+            integrator: Default::default(),
             force,
             approach: Default::default(),
             contact_threshold: NonNegative(0.1),

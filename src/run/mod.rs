@@ -8,6 +8,7 @@ mod metrics;
 pub mod output;
 mod params;
 mod plan;
+mod resolution;
 mod result;
 mod robustness;
 mod runner;
@@ -17,6 +18,7 @@ pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worse_first, worst_first, Shard};
 pub use params::CaseParams;
 pub use plan::{uncertainty, CoverRequest, Plan, Synthesis};
+pub use resolution::Resolution;
 pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TraceRow};
 pub use robustness::Robustness;
 pub use runner::{

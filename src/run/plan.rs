@@ -174,7 +174,7 @@ type Resolved = (Tf, Option<(Design, (Tf, Tf))>, Option<Cover>);
 
 /// The box of environments the scenario's stiffness, damping and mass ranges span (finite:
 /// the scenario's validation refuses ranges that reach below zero or infinity).
-fn environment_box(loaded: &Loaded) -> EnvironmentBox {
+pub(super) fn environment_box(loaded: &Loaded) -> EnvironmentBox {
     let env = &loaded.scenario.environment;
     EnvironmentBox {
         stiffness: env.stiffness.0.range(),
@@ -245,7 +245,7 @@ fn sensor_lag(params: &CaseParams, dt: f64, steps: usize) -> SensorLag {
 /// The control period: the physics step times the steps per control period.
 fn control_period(loaded: &Loaded) -> (usize, f64) {
     let s = &loaded.scenario;
-    let dt = s.task.dt.0;
+    let dt = s.dt();
     let steps = s
         .controller
         .control_rate
@@ -435,7 +435,7 @@ impl Plan {
             ));
         }
         let (period_steps, period) = control_period(&loaded);
-        let dt = s.task.dt.0;
+        let dt = s.dt();
         let method = method(&loaded, period)?;
         let params = param_table(&loaded);
         let grid_sizes = params.each_ref().map(|p| p.grid().map_or(1, |g| g.len()));
@@ -495,7 +495,7 @@ impl Plan {
     /// How the controller samples case `params`' loop: the plan's rate, discretisation and
     /// delay, with the case's own force-gain error and sensor filter.
     pub fn sampling(&self, params: &CaseParams) -> Sampling {
-        let dt = self.loaded.scenario.task.dt.0;
+        let dt = self.loaded.scenario.dt();
         Sampling {
             sensor: sensor_lag(params, dt, self.period_steps),
             ..self.theory.sampling

@@ -92,7 +92,8 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
             let before = rest[..i].chars().next_back();
             let after = rest[i + key.len()..].trim_start().chars().next();
             let boundary = before.is_none_or(|c| !c.is_alphanumeric() && c != '_');
-            if boundary && matches!(after, Some(':') | Some('(')) {
+            let line = &rest[rest[..i].rfind('\n').map_or(0, |n| n + 1)..i];
+            if boundary && !line.contains("//") && matches!(after, Some(':') | Some('(')) {
                 found = Some(i);
                 break;
             }
@@ -163,7 +164,14 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             ),
         ));
     }
-    let (dt, duration) = (s.task.dt.0, s.task.duration.0);
+    if s.task.dt.is_none() && s.controller.control_rate.is_none() {
+        return Err(at(
+            "task",
+            "no dt: give the physics step, or controller.control_rate (the step is then its period)"
+                .into(),
+        ));
+    }
+    let (dt, duration) = (s.dt(), s.task.duration.0);
     if duration < dt {
         return Err(at(
             "task.duration",
@@ -223,7 +231,7 @@ fn check_numbers(
     s: &Scenario,
     at: &dyn Fn(&str, String) -> ScenarioError,
 ) -> Result<(), ScenarioError> {
-    let nyquist = 0.5 / s.task.dt.0;
+    let nyquist = 0.5 / s.dt();
     let cutoff = |c: f64| {
         if c < nyquist {
             Ok(())
@@ -336,6 +344,8 @@ mod tests {
         assert_eq!(locate(text, "task.duration"), Some((4, 5)));
         assert_eq!(locate(text, "arm.urdf"), Some((2, 9)));
         assert_eq!(locate(text, "nope"), None);
+        let commented = "S(\n  // task: (dt: 1)\n  task: (dt: 2),\n)";
+        assert_eq!(locate(commented, "task.dt"), Some((3, 10)));
     }
 
     #[test]

@@ -6,6 +6,7 @@
 mod dist;
 mod load;
 
+pub use crate::sim::Integrator;
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
 
@@ -138,6 +139,18 @@ pub struct Scenario {
     /// Which cases go into the recording for the rerun viewer.
     #[serde(default)]
     pub record: RecordSpec,
+}
+
+impl Scenario {
+    /// The physics time step, s: `task.dt`, or else the control period. A scenario
+    /// without either does not load.
+    pub fn dt(&self) -> f64 {
+        match (self.task.dt, self.controller.control_rate) {
+            (Some(dt), _) => dt.0,
+            (None, Some(rate)) => 1.0 / rate.0,
+            (None, None) => unreachable!("the loader refuses a scenario with neither"),
+        }
+    }
 }
 
 /// The force sensor's imperfections along the contact normal.
@@ -393,8 +406,12 @@ pub enum Discretization {
 pub struct TaskSpec {
     /// Simulated time, s.
     pub duration: Positive,
-    /// Physics time step, s.
-    pub dt: Positive,
+    /// Physics time step, s. Default: the control period (`controller.control_rate`).
+    #[serde(default)]
+    pub dt: Option<Positive>,
+    /// How the contact body's spring-damper is integrated (docs/plant.md).
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Desired force after first contact.
     pub force: ForceProfile,
     /// The guarded approach from free space.

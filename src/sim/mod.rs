@@ -5,5 +5,5 @@ mod convert;
 mod plant;
 mod sensor;
 
-pub use plant::{ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
+pub use plant::{ContactBodySpec, Integrator, Measurement, PhysicsSpec, Plant, SimError};
 pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};

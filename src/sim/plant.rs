@@ -33,6 +33,44 @@ pub struct ContactBodySpec {
     pub friction: f64,
 }
 
+/// How the contact body's spring-damper `M_E xdd + C_E xd + K_E x = f` advances over a
+/// physics step `h`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Integrator {
+    /// The trapezoidal rule (Newmark's average acceleration, `beta = 1/4`): stable at any
+    /// step, no numerical damping, and the body's inertia `M_E` unchanged at high
+    /// frequency. The plant applies `-K_E x - C_E xd` from the start of the step to a body
+    /// of mass `M_E + K_E h^2/4 + C_E h/2`, which gives exactly the trapezoidal position
+    /// sequence `M_E d2x + C_E (x+ - x-)/(2h) + K_E (x+ + 2x + x-)/4 = f` (docs/plant.md).
+    #[default]
+    Trapezoidal,
+    /// Symplectic Euler: the force from the start of the step on the body's own mass.
+    /// Stable only while `K_E h^2/M_E < 4 - 2 C_E h/M_E`.
+    Explicit,
+}
+
+impl Integrator {
+    /// The mass the plant gives the contact body so that its step is this integrator's.
+    pub fn body_mass(self, c: &ContactBodySpec, h: f64) -> f64 {
+        match self {
+            Self::Trapezoidal => c.mass + c.stiffness * h * h / 4.0 + c.damping * h / 2.0,
+            Self::Explicit => c.mass,
+        }
+    }
+
+    /// The relative error of the natural frequency of an undamped body on a spring that
+    /// this integrator gives at `omega_n h = omega_dt`: the step's eigenvalues are
+    /// `exp(+-i w h)` with `tan(w h/2) = omega_n h/2` (trapezoidal) or `sin(w h/2) = omega_n
+    /// h/2` (explicit; `None` from `omega_n h >= 2` on, where it is unstable).
+    pub fn frequency_error(self, omega_dt: f64) -> Option<f64> {
+        let half = omega_dt / 2.0;
+        match self {
+            Self::Trapezoidal => Some(half.atan() / half - 1.0),
+            Self::Explicit => (half < 1.0).then(|| half.asin() / half - 1.0),
+        }
+    }
+}
+
 /// Settings of the physics.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -46,11 +84,14 @@ pub struct PhysicsSpec {
     /// Natural frequency of Rapier's contact constraint softness, Hz (Rapier's default,
     /// 30 Hz, is softer than stiff environments).
     pub contact_frequency: f64,
+    /// The contact body's integration.
+    pub integrator: Integrator,
 }
 
 impl Default for PhysicsSpec {
     fn default() -> Self {
         Self {
+            integrator: Integrator::default(),
             dt: 1e-3,
             solver_iterations: 1,
             contact_frequency: 1000.0,
@@ -306,6 +347,7 @@ fn pose_arm(
 fn insert_contact_body(
     world: &mut PhysicsWorld,
     contact: &ContactBodySpec,
+    mass: f64,
 ) -> (RigidBodyHandle, ColliderHandle, Vector3<f64>) {
     let normal = Vector3::from(contact.normal).normalize();
     let rotation = rotation_between(&Vector3::z(), &normal);
@@ -328,7 +370,7 @@ fn insert_contact_body(
         .pose(pose_to_rapier(&body_pose))
         .additional_mass_properties(MassProperties::new(
             Vector::ZERO,
-            contact.mass,
+            mass,
             vec_to_rapier(&box_inertia),
         ))
         .gravity_scale(0.0)
@@ -378,7 +420,8 @@ impl Plant {
         world.integration_parameters = physics.integration_parameters();
         let (links, tool_colliders) = insert_arm(&mut world, arm, contact.friction)?;
         pose_arm(&mut world, links[0], arm, q0)?;
-        let (body, body_collider, rest) = insert_contact_body(&mut world, contact);
+        let mass = physics.integrator.body_mass(contact, physics.dt);
+        let (body, body_collider, rest) = insert_contact_body(&mut world, contact, mass);
         let mut plant = Self {
             world,
             arm: arm.clone(),
@@ -663,16 +706,17 @@ fn validate(arm: &Arm, q0: &[f64], c: &ContactBodySpec, p: &PhysicsSpec) -> Resu
     if Vector3::from(c.normal).norm() < 1e-9 {
         return bad("the contact normal must be a nonzero vector".into());
     }
-    // the spring-damper is explicit (symplectic Euler): its update x+ = x + h v+,
+    // the explicit spring-damper (symplectic Euler): its update x+ = x + h v+,
     // v+ = v - h (K x + C v)/M is stable only when K h^2/M < 4 - 2 C h/M
     let (kh, ch) = (
         c.stiffness * p.dt * p.dt / c.mass,
         c.damping * p.dt / c.mass,
     );
-    if ch >= 2.0 || kh >= 4.0 - 2.0 * ch {
+    if p.integrator == Integrator::Explicit && (ch >= 2.0 || kh >= 4.0 - 2.0 * ch) {
         return bad(format!(
             "the physics time step {} s is too large for the contact body (K = {} N/m, C = {} N s/m, M = {} kg): \
-             its spring-damper would be unstable; use dt below {:.3e} s (omega_n dt <= 0.15 keeps it within 1%)",
+             its explicit spring-damper would be unstable; use dt below {:.3e} s (omega_n dt <= 0.15 keeps it within 1%), \
+             or the trapezoidal integrator",
             p.dt,
             c.stiffness,
             c.damping,

@@ -1,0 +1,135 @@
+//! Whether the physics step resolves an impact's transient (the contact body's ringing
+//! and the contact's softness), and the warning when a judged metric depends on it.
+
+use super::plan::environment_box;
+use crate::scenario::Loaded;
+use crate::sim::{Integrator, PhysicsSpec};
+
+/// The contact body's resonance `omega_n = sqrt(K_E / M_E)` at the physics step, for the
+/// stiffest and lightest body the scenario's ranges allow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolution {
+    /// `omega_n dt`.
+    pub omega_dt: f64,
+    /// The integrator's relative error of that frequency ([`Integrator::frequency_error`];
+    /// `None`: the step is unstable).
+    pub frequency_error: Option<f64>,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// `2 pi f dt` for the natural frequency `f` of Rapier's soft contact constraint.
+    pub contact_omega_dt: f64,
+}
+
+/// The largest error of the body's frequency that counts as resolved.
+const RESOLVED: f64 = 0.01;
+
+impl Resolution {
+    /// The resolution of `loaded`'s stiffest, lightest body at its physics step.
+    pub fn of(loaded: &Loaded) -> Self {
+        let b = environment_box(loaded);
+        let omega_dt = (b.stiffness.1 / b.mass.0).sqrt() * loaded.scenario.dt();
+        let integrator = loaded.scenario.task.integrator;
+        Self {
+            omega_dt,
+            frequency_error: integrator.frequency_error(omega_dt),
+            integrator,
+            contact_omega_dt: std::f64::consts::TAU
+                * PhysicsSpec::default().contact_frequency
+                * loaded.scenario.dt(),
+        }
+    }
+
+    /// Whether the body's frequency is within 1%.
+    pub fn resolved(&self) -> bool {
+        self.frequency_error.is_some_and(|e| e.abs() <= RESOLVED)
+    }
+
+    /// Whether the step also resolves Rapier's soft contact constraint: `2 pi f dt <= 1`
+    /// with `f` its natural frequency, six steps or more to its period.
+    pub fn resolves_contact(&self) -> bool {
+        self.contact_omega_dt <= 1.0
+    }
+
+    /// A warning when the scenario judges a metric that an impact's transient makes
+    /// (`force_peak`, `overshoot`, `contact_losses`) and the step resolves neither the
+    /// body's ringing nor the contact's softness. The force error's RMS, steady state and
+    /// settling time depend on the loop's far slower dynamics: at the control period they
+    /// stay within 1% of the force step of a ten times finer explicit step
+    /// (docs/performance.md).
+    pub fn warning(&self, loaded: &Loaded) -> Option<String> {
+        let th = &loaded.scenario.thresholds;
+        let judged = [
+            ("force_peak", th.force_peak.is_some()),
+            ("overshoot", th.overshoot.is_some()),
+            ("contact_losses", th.contact_losses.is_some()),
+        ];
+        let transient: Vec<&str> = judged.iter().filter(|j| j.1).map(|j| j.0).collect();
+        if transient.is_empty() || (self.resolved() && self.resolves_contact()) {
+            return None;
+        }
+        Some(format!(
+            "warning: {}: {} {} from the impact's transient, which task.dt = {} s does not resolve: \
+             the stiffest, lightest contact body has omega_n dt = {:.3} ({:?} integration: its resonance {}) \
+             and the soft contact 2 pi f dt = {:.3}; omega_n dt <= {:.2} and 2 pi f dt <= 1 resolve both",
+            loaded.path.display(),
+            transient.join(", "),
+            if transient.len() == 1 { "comes" } else { "come" },
+            loaded.scenario.dt(),
+            self.omega_dt,
+            self.integrator,
+            self.describe_error(),
+            self.contact_omega_dt,
+            self.largest_resolved_omega_dt(),
+        ))
+    }
+
+    /// The frequency error in words: `-36.3%` or `unstable`.
+    pub fn describe_error(&self) -> String {
+        self.frequency_error
+            .map_or("unstable".to_string(), |e| format!("{:+.1}%", 100.0 * e))
+    }
+
+    /// The largest `omega_n dt` whose frequency error is 1%, by bisection.
+    fn largest_resolved_omega_dt(&self) -> f64 {
+        let (mut lo, mut hi) = (0.0, 2.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let ok = self
+                .integrator
+                .frequency_error(mid)
+                .is_some_and(|e| e.abs() <= RESOLVED);
+            if ok {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_one_percent_frequency_error_is_at_the_series_estimate() {
+        // trapezoidal: -(omega h)^2/12, explicit: +(omega h)^2/24, to leading order
+        for (integrator, estimate) in [
+            (Integrator::Trapezoidal, (12.0 * RESOLVED).sqrt()),
+            (Integrator::Explicit, (24.0 * RESOLVED).sqrt()),
+        ] {
+            let r = Resolution {
+                omega_dt: 1.0,
+                frequency_error: None,
+                integrator,
+                contact_omega_dt: 0.0,
+            };
+            let found = r.largest_resolved_omega_dt();
+            assert!(
+                (found / estimate - 1.0).abs() < 0.02,
+                "{integrator:?}: {found}"
+            );
+        }
+    }
+}
