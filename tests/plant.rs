@@ -4,7 +4,7 @@
 
 use nalgebra::{DVector, Vector3};
 use std::path::Path;
-use testbench::model::Arm;
+use testbench::model::{Arm, Shape};
 use testbench::sim::{ContactBodySpec, Integrator, PhysicsSpec, Plant, SensorSpec};
 
 fn planar3() -> Arm {
@@ -35,7 +35,24 @@ fn body_below_tool(arm: &Arm, q0: &[f64], k: f64, c: f64, gap: f64) -> ContactBo
 fn press(k: f64, force: f64, seconds: f64, dt: f64) -> testbench::sim::Measurement {
     let arm = planar3();
     let c = 2.0 * 0.7 * (k * 0.5f64).sqrt();
-    let spec = body_below_tool(&arm, &Q0, k, c, 0.001);
+    press_on(
+        &arm,
+        &body_below_tool(&arm, &Q0, k, c, 0.001),
+        force,
+        seconds,
+        dt,
+    )
+}
+
+/// [`press`] with `arm` on the contact body `spec`.
+fn press_on(
+    arm: &Arm,
+    spec: &ContactBodySpec,
+    force: f64,
+    seconds: f64,
+    dt: f64,
+) -> testbench::sim::Measurement {
+    let (arm, spec) = (arm.clone(), *spec);
     let physics = PhysicsSpec {
         dt,
         ..PhysicsSpec::default()
@@ -509,4 +526,163 @@ fn bad_plant_parameters_are_errors() {
     .err()
     .unwrap();
     assert!(e.to_string().contains("no collision shape"), "{e}");
+}
+
+/// A cube of side `side` centred on the origin: 8 vertices, 12 outward triangles.
+fn cube(side: f64) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+    let h = side / 2.0;
+    let v = (0..8)
+        .map(|i| {
+            let c = |bit: usize| if i & bit != 0 { h } else { -h };
+            [c(1), c(2), c(4)]
+        })
+        .collect();
+    let t = vec![
+        [0, 2, 1],
+        [1, 2, 3], // z-
+        [4, 5, 6],
+        [5, 7, 6], // z+
+        [0, 1, 4],
+        [1, 5, 4], // y-
+        [2, 6, 3],
+        [3, 6, 7], // y+
+        [0, 4, 2],
+        [2, 4, 6], // x-
+        [1, 3, 5],
+        [3, 7, 5], // x+
+    ];
+    (v, t)
+}
+
+/// The cube as a binary STL, an OBJ and a COLLADA file in `dir`.
+fn write_meshes(dir: &Path, side: f64) -> [std::path::PathBuf; 3] {
+    let (v, t) = cube(side);
+    let mut stl = vec![0u8; 80];
+    stl.extend((t.len() as u32).to_le_bytes());
+    for tri in &t {
+        stl.extend([0f32; 3].iter().flat_map(|x| x.to_le_bytes()));
+        for &i in tri {
+            stl.extend(v[i].iter().flat_map(|&x| (x as f32).to_le_bytes()));
+        }
+        stl.extend(0u16.to_le_bytes());
+    }
+    let mut obj = String::new();
+    v.iter()
+        .for_each(|p| obj += &format!("v {} {} {}\n", p[0], p[1], p[2]));
+    t.iter()
+        .for_each(|f| obj += &format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1));
+    let floats: Vec<String> = v.iter().flatten().map(|x| x.to_string()).collect();
+    let indices: Vec<String> = t.iter().flatten().map(|i| i.to_string()).collect();
+    let dae = format!(
+        r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="cube" name="cube"><mesh>
+      <source id="cube-positions">
+        <float_array id="cube-positions-array" count="{n}">{floats}</float_array>
+        <technique_common><accessor source="#cube-positions-array" count="8" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common>
+      </source>
+      <vertices id="cube-vertices"><input semantic="POSITION" source="#cube-positions"/></vertices>
+      <triangles count="12"><input semantic="VERTEX" source="#cube-vertices" offset="0"/><p>{indices}</p></triangles>
+    </mesh></geometry>
+  </library_geometries>
+  <library_visual_scenes><visual_scene id="scene"><node id="cube-node">
+    <instance_geometry url="#cube"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+"##,
+        n = floats.len(),
+        floats = floats.join(" "),
+        indices = indices.join(" ")
+    );
+    let files = [
+        dir.join("tool.stl"),
+        dir.join("tool.obj"),
+        dir.join("tool.dae"),
+    ];
+    std::fs::write(&files[0], stl).unwrap();
+    std::fs::write(&files[1], obj).unwrap();
+    std::fs::write(&files[2], dae).unwrap();
+    files
+}
+
+/// The planar arm with its tool sphere replaced by the mesh at `uri`, scaled by 1/2.
+fn planar3_with_tool_mesh(dir: &Path, uri: &str, packages: &[std::path::PathBuf]) -> Arm {
+    let text = std::fs::read_to_string("assets/planar3.urdf").unwrap();
+    let sphere = r#"<link name="ee">
+    <collision>
+      <geometry><sphere radius="0.02"/></geometry>"#;
+    assert!(text.contains(sphere));
+    let mesh = format!(
+        "<link name=\"ee\">\n    <collision>\n      <geometry><mesh filename=\"{uri}\" scale=\"0.5 0.5 0.5\"/></geometry>"
+    );
+    let urdf = dir.join("arm.urdf");
+    std::fs::write(&urdf, text.replace(sphere, &mesh)).unwrap();
+    Arm::from_urdf_file_with(&urdf, None, &Default::default(), packages).unwrap()
+}
+
+/// A tool whose collision shape is an STL, OBJ or COLLADA mesh (relative path, or
+/// `package://` through a package folder), scaled: its extents are the scaled mesh's, and
+/// pressing with it on the contact body gives the static force and deflection of
+/// primitives, with the contact on the mesh's face.
+#[test]
+fn mesh_tools_load_scaled_and_press_like_primitives() {
+    let dir = tempfile::tempdir().unwrap();
+    let pkg = dir.path().join("share").join("my_robot").join("meshes");
+    std::fs::create_dir_all(&pkg).unwrap();
+    let files = write_meshes(&pkg, 0.04);
+    let packages = [dir.path().join("share")];
+    let uris = [
+        "package://my_robot/meshes/tool.stl".to_string(),
+        "share/my_robot/meshes/tool.obj".to_string(),
+        format!("file://{}", files[2].display()),
+    ];
+    let (k, force) = (1e5, 10.0);
+    for uri in &uris {
+        let arm = planar3_with_tool_mesh(dir.path(), uri, &packages);
+        let tool = arm.tool.body.unwrap();
+        let shape = &arm.joints[tool].shapes.last().unwrap();
+        assert!(matches!(shape.shape, Shape::Mesh(_)), "{uri}");
+        // extents: the 0.04 m cube at half scale, about the tool frame
+        let tool_origin = arm.tool.body_from_tool.translation.vector;
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            for d in [axis, -axis] {
+                let reach = (shape.support(&d).coords - tool_origin).dot(&d);
+                assert!(
+                    (reach - 0.01).abs() < 1e-9,
+                    "{uri}: reach {reach} along {d:?}"
+                );
+            }
+        }
+        // the surface 1 mm below the cube's lowest face
+        let world_from_body = arm.frames(&Q0).world_from_body[tool];
+        let down = world_from_body.rotation.inverse() * -Vector3::z();
+        let lowest = world_from_body * shape.support(&down);
+        let mut spec = body_below_tool(&arm, &Q0, k, 2.0 * 0.7 * (k * 0.5f64).sqrt(), 0.0);
+        spec.surface_point[2] = lowest.z - 0.001;
+        let m = press_on(&arm, &spec, force, 3.0, 1e-3);
+        let deflection_err = (m.body_displacement - force / k) / (force / k);
+        let force_err = (m.normal_force - force) / force;
+        println!(
+            "{uri}: deflection {:+.2e}, force {:+.2e} relative",
+            deflection_err, force_err
+        );
+        assert!(m.in_contact, "{uri}");
+        assert!(
+            deflection_err.abs() < 5e-3 && force_err.abs() < 5e-3,
+            "{uri}"
+        );
+        // the contact is on the cube's bottom face, on the deflected surface
+        let p = m.contact_point.expect("a contact point");
+        let centre = (world_from_body * arm.tool.body_from_tool)
+            .translation
+            .vector;
+        let surface_z = spec.surface_point[2] - m.body_displacement;
+        println!("{uri}: contact at {p:?}, surface z {surface_z:.6}, tool centre {centre:?}");
+        assert!((p.z - surface_z).abs() < 1e-4, "{uri}: contact z {}", p.z);
+        assert!((p.x - centre.x).abs() <= 0.01 + 1e-6 && (p.y - centre.y).abs() <= 0.01 + 1e-6);
+    }
 }

@@ -25,6 +25,10 @@ pub struct ArmArgs {
     /// joints follow their master.
     #[arg(long, value_parser = lock_arg)]
     lock: Vec<(String, f64)>,
+    /// A folder searched for `package://NAME/...` meshes (holding NAME/, or NAME itself);
+    /// repeatable, searched before `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`'s `share/`
+    #[arg(long = "package-path")]
+    package_paths: Vec<std::path::PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
@@ -64,7 +68,12 @@ fn joint_vector(arm: &Arm, name: &str, v: &Option<Vec<f64>>) -> Result<Vec<f64>,
 /// Runs the command.
 pub fn arm(args: &ArmArgs) -> Result<u8, Failure> {
     let locked = args.lock.iter().cloned().collect();
-    let arm = Arm::from_urdf_file_locked(&args.urdf, args.tool.as_deref(), &locked)?;
+    let arm = Arm::from_urdf_file_with(
+        &args.urdf,
+        args.tool.as_deref(),
+        &locked,
+        &args.package_paths,
+    )?;
     let q = joint_vector(&arm, "q", &args.q)?;
     let qd = joint_vector(&arm, "qd", &args.qd)?;
     print_report(

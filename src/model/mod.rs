@@ -9,11 +9,13 @@
 mod crba;
 mod jacobian;
 mod kinematics;
+mod mesh;
 mod rnea;
 mod spatial;
 mod urdf;
 
 pub use kinematics::Frames;
+pub use mesh::{MeshPaths, TriangleMesh};
 pub use urdf::ModelError;
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
@@ -55,6 +57,9 @@ pub enum Shape {
         /// Radius, m.
         radius: f64,
     },
+    /// A triangle mesh (`<mesh>`), scaled: the plant collides with its convex hull when
+    /// the hull keeps its volume within 1%, with the triangles themselves otherwise.
+    Mesh(std::sync::Arc<TriangleMesh>),
 }
 
 /// A shape placed in a body frame, with the URDF link it came from.
@@ -229,6 +234,7 @@ impl PlacedShape {
                 };
                 radial + Vector3::z() * (length / 2.0 * local_d.z.signum())
             }
+            Shape::Mesh(ref mesh) => mesh.support(&local_d).coords,
         };
         self.body_from_shape * Point3::from(local)
     }

@@ -1,10 +1,12 @@
 //! Reading a URDF into an [`Arm`]: the chain from the root link to the tool link, fixed
 //! joints folded into the bodies they attach to, anything unsupported a clear error.
 
+use super::mesh::{MeshPaths, TriangleMesh};
 use super::{Arm, Inertia, Joint, JointKind, PlacedShape, Shape, ToolFrame};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{BTreeMap, HashMap, HashSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use urdf_rs::{JointType, Robot};
 
 /// Why a URDF cannot be used.
@@ -101,31 +103,59 @@ impl Arm {
         tool: Option<&str>,
         locked: &BTreeMap<String, f64>,
     ) -> Result<Self, ModelError> {
+        Self::from_urdf_file_with(path, tool, locked, &[])
+    }
+
+    /// [`Self::from_urdf_file_locked`], with `package_paths` searched first for
+    /// `package://` meshes (before `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`); relative
+    /// mesh paths are from the URDF's folder.
+    pub fn from_urdf_file_with(
+        path: &Path,
+        tool: Option<&str>,
+        locked: &BTreeMap<String, f64>,
+        package_paths: &[PathBuf],
+    ) -> Result<Self, ModelError> {
         let text = std::fs::read_to_string(path).map_err(|e| ModelError::Read {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::from_urdf_str_locked(&text, tool, locked, &path.display().to_string())
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let meshes = MeshPaths::new(dir, package_paths);
+        Self::from_urdf_str_in(&text, tool, locked, &path.display().to_string(), &meshes)
     }
 
-    /// [`Self::from_urdf_file_locked`] for URDF text; `origin` names it in errors.
+    /// [`Self::from_urdf_file_locked`] for URDF text; `origin` names it in errors, and
+    /// relative mesh paths are from the working folder.
     pub fn from_urdf_str_locked(
         text: &str,
         tool: Option<&str>,
         locked: &BTreeMap<String, f64>,
         origin: &str,
     ) -> Result<Self, ModelError> {
+        let meshes = MeshPaths::new(Path::new("."), &[]);
+        Self::from_urdf_str_in(text, tool, locked, origin, &meshes)
+    }
+
+    /// URDF text whose meshes are found through `meshes`.
+    pub fn from_urdf_str_in(
+        text: &str,
+        tool: Option<&str>,
+        locked: &BTreeMap<String, f64>,
+        origin: &str,
+        meshes: &MeshPaths,
+    ) -> Result<Self, ModelError> {
         let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Read {
             path: origin.to_string(),
             message: format!("not a valid URDF: {e}"),
         })?;
-        build(&robot, tool, locked).map_err(|f| f.at(origin))
+        build(&robot, tool, locked, meshes).map_err(|f| f.at(origin))
     }
 }
 
 fn shapes_of(
     l: &urdf_rs::Link,
     body_from_link: &Isometry3<f64>,
+    meshes: &MeshPaths,
 ) -> Result<Vec<PlacedShape>, Fault> {
     let mut out = Vec::new();
     for c in &l.collision {
@@ -140,12 +170,14 @@ fn shapes_of(
                 length: *length,
             },
             urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-            urdf_rs::Geometry::Mesh { filename, .. } => {
-                return Err(format!(
-                    "link '{}': mesh collision geometry ('{filename}') is not supported; use boxes, cylinders, capsules or spheres",
-                    l.name
-                )
-                .into())
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let file = meshes
+                    .resolve(filename)
+                    .map_err(|e| format!("link '{}': mesh '{filename}': {e}", l.name))?;
+                let scale = scale.as_ref().map_or(Vector3::repeat(1.0), |s| s.0.into());
+                let mesh = TriangleMesh::read(&file, filename, scale)
+                    .map_err(|e| format!("link '{}': mesh '{filename}': {e}", l.name))?;
+                Shape::Mesh(Arc::new(mesh))
             }
         };
         out.push(PlacedShape {
@@ -391,13 +423,18 @@ struct Bodies {
 }
 
 /// Every link folded into the body it is fixed to.
-fn bodies(robot: &Robot, placement: &Placement, n: usize) -> Result<Bodies, Fault> {
+fn bodies(
+    robot: &Robot,
+    placement: &Placement,
+    n: usize,
+    meshes: &MeshPaths,
+) -> Result<Bodies, Fault> {
     let mut inertias = vec![Inertia::zero(); n];
     let mut shapes: Vec<Vec<PlacedShape>> = vec![Vec::new(); n];
     let mut base_shapes = Vec::new();
     for l in &robot.links {
         let (body, body_from_link) = placement[l.name.as_str()];
-        let placed = shapes_of(l, &body_from_link)?;
+        let placed = shapes_of(l, &body_from_link, meshes)?;
         match body {
             Some(i) => {
                 inertias[i] = inertias[i].combine(&link_inertia(l).transformed(&body_from_link));
@@ -438,7 +475,12 @@ fn limits(j: &urdf_rs::Joint) -> Result<Option<(f64, f64)>, Fault> {
     }
 }
 
-fn build(robot: &Robot, tool: Option<&str>, positions: &Locked) -> Result<Arm, Fault> {
+fn build(
+    robot: &Robot,
+    tool: Option<&str>,
+    positions: &Locked,
+    meshes: &MeshPaths,
+) -> Result<Arm, Fault> {
     let tree = Tree::new(robot)?;
     let tool_link = tree.tool_link(tool)?;
     let (movable, locked) = tree.chain(&tool_link, positions)?;
@@ -447,7 +489,7 @@ fn build(robot: &Robot, tool: Option<&str>, positions: &Locked) -> Result<Arm, F
         inertias,
         mut shapes,
         base_shapes,
-    } = bodies(robot, &placement, movable.len())?;
+    } = bodies(robot, &placement, movable.len(), meshes)?;
     let mut joints = Vec::with_capacity(movable.len());
     for (i, j) in movable.iter().enumerate() {
         // mass anywhere below this joint?

@@ -47,32 +47,42 @@ pub fn send_poses(
 fn log_shape(rec: &RecordingStream, path: &str, s: &PlacedShape) -> RecordingStreamResult<()> {
     log_pose(rec, path, &s.body_from_shape)?;
     let fill = rerun::components::FillMode::Solid;
-    match s.shape {
-        Shape::Box { size } => rec.log_static(
+    match &s.shape {
+        &Shape::Box { size } => rec.log_static(
             path,
             &rerun::Boxes3D::from_sizes([[size[0] as f32, size[1] as f32, size[2] as f32]])
                 .with_colors([color(LINK)])
                 .with_fill_mode(fill),
         ),
-        Shape::Cylinder { radius, length } => rec.log_static(
+        &Shape::Cylinder { radius, length } => rec.log_static(
             path,
             &rerun::Cylinders3D::from_lengths_and_radii([length as f32], [radius as f32])
                 .with_colors([color(LINK)])
                 .with_fill_mode(fill),
         ),
         // rerun's capsule starts at the origin; the URDF's is centred
-        Shape::Capsule { radius, length } => rec.log_static(
+        &Shape::Capsule { radius, length } => rec.log_static(
             path,
             &rerun::Capsules3D::from_lengths_and_radii([length as f32], [radius as f32])
                 .with_translations([[0.0, 0.0, -0.5 * length as f32]])
                 .with_colors([color(LINK)])
                 .with_fill_mode(fill),
         ),
-        Shape::Sphere { radius } => rec.log_static(
+        &Shape::Sphere { radius } => rec.log_static(
             path,
             &rerun::Ellipsoids3D::from_radii([radius as f32])
                 .with_colors([color(LINK)])
                 .with_fill_mode(fill),
+        ),
+        Shape::Mesh(mesh) => rec.log_static(
+            path,
+            &rerun::Mesh3D::new(
+                mesh.vertices
+                    .iter()
+                    .map(|v| [v.x as f32, v.y as f32, v.z as f32]),
+            )
+            .with_triangle_indices(mesh.triangles.iter().copied())
+            .with_albedo_factor(color(LINK).0),
         ),
     }
 }

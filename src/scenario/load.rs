@@ -295,7 +295,8 @@ fn load_arm(
         ));
     }
     let tool = s.arm.end_effector.as_deref();
-    let arm = Arm::from_urdf_file_locked(&urdf, tool, &s.arm.locked).map_err(|e| {
+    let packages: Vec<PathBuf> = s.arm.package_paths.iter().map(|p| dir.join(p)).collect();
+    let arm = Arm::from_urdf_file_with(&urdf, tool, &s.arm.locked, &packages).map_err(|e| {
         let field = match &e {
             ModelError::UnknownTool { .. } => "arm.end_effector",
             ModelError::Unsupported { message, .. } if message.contains("locked") => "arm.locked",

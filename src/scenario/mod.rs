@@ -189,6 +189,10 @@ pub struct ArmSpec {
     /// follow their master.
     #[serde(default)]
     pub locked: std::collections::BTreeMap<String, f64>,
+    /// Folders searched for `package://` meshes, relative to the scenario's folder (before
+    /// `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`).
+    #[serde(default)]
+    pub package_paths: Vec<PathBuf>,
     /// Start configuration, one value per movable joint (rad or m), at rest.
     pub q0: Vec<f64>,
     /// Relative error of the controller's model masses and inertias: `M_hat`, `v_hat` use

@@ -5,7 +5,7 @@ use super::convert::{
     point_to_rapier, pose_from_rapier, pose_to_rapier, vec_from_rapier, vec_to_rapier,
 };
 use super::sensor::{ForceSensor, SensorSpec};
-use crate::model::{Arm, JointKind, Shape};
+use crate::model::{Arm, JointKind, Shape, TriangleMesh};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3, Vector6};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -184,12 +184,16 @@ pub struct Plant {
 
 /// A collider for `shape` placed at `body_from_shape` (parry's cylinders run along y,
 /// URDF's along z: they are turned).
-fn collider_for(shape: &Shape, body_from_shape: &Isometry3<f64>) -> ColliderBuilder {
+fn collider_for(
+    shape: &Shape,
+    body_from_shape: &Isometry3<f64>,
+) -> Result<ColliderBuilder, SimError> {
     let turn = |builder: ColliderBuilder, inner: Isometry3<f64>| {
         builder.position(pose_to_rapier(&(body_from_shape * inner)))
     };
     let none = Isometry3::identity();
-    match *shape {
+    Ok(match *shape {
+        Shape::Mesh(ref mesh) => turn(mesh_collider(mesh)?, none),
         Shape::Box { size } => turn(
             ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
             none,
@@ -205,7 +209,23 @@ fn collider_for(shape: &Shape, body_from_shape: &Isometry3<f64>) -> ColliderBuil
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
             ),
         ),
+    })
+}
+
+/// A mesh's collider: its convex hull when the hull keeps the mesh's volume within 1% (a
+/// convex part), else the triangles themselves (parry's `TriMesh`, which collides as a
+/// surface).
+fn mesh_collider(mesh: &TriangleMesh) -> Result<ColliderBuilder, SimError> {
+    let points: Vec<Vector> = mesh.vertices.iter().map(point_to_rapier).collect();
+    let volume = mesh.volume();
+    if let Some(hull) = ColliderBuilder::convex_hull(&points) {
+        let hull_volume = hull.shape.mass_properties(1.0).mass();
+        if volume > 0.99 * hull_volume {
+            return Ok(hull);
+        }
     }
+    ColliderBuilder::trimesh(points, mesh.triangles.clone())
+        .map_err(|e| SimError::Invalid(format!("mesh '{}': {e}", mesh.uri)))
 }
 
 /// A rotation taking `from` onto `to` (both unit).
@@ -291,7 +311,7 @@ fn insert_arm(
         let handle = world.insert_body(rb);
         if arm.tool.body == Some(i) {
             for s in j.shapes.iter().filter(|s| s.link == arm.tool.link) {
-                let c = collider_for(&s.shape, &s.body_from_shape)
+                let c = collider_for(&s.shape, &s.body_from_shape)?
                     .density(0.0)
                     .friction(friction)
                     .collision_groups(InteractionGroups::new(
@@ -626,7 +646,7 @@ impl Plant {
                 in_contact_candidate = true;
                 // the impulse pushes the colliders apart along the manifold normal, which
                 // points from collider1 to collider2; friction acts in the tangent plane
-                let impulse = vec_from_rapier(pair.total_impulse());
+                let impulse = normal_on_first(pair);
                 let sign = if pair.collider1 == tc { 1.0 } else { -1.0 };
                 force_on_body += impulse * sign / dt;
                 friction_on_body -= friction_on_first(pair) * sign / dt;
@@ -733,10 +753,35 @@ fn validate(arm: &Arm, q0: &[f64], c: &ContactBodySpec, p: &PhysicsSpec) -> Resu
     Ok(())
 }
 
+/// The manifold points the solver solved over the last step: those of its first
+/// `MAX_MANIFOLD_POINTS` solver contacts. Rapier solves no more per manifold (a mesh's
+/// face on the box can give five), and the others keep a stale impulse that
+/// `ContactPair::total_impulse` still adds (25% too much force on a cube tool).
+fn solved_points(m: &ContactManifold) -> impl Iterator<Item = &TrackedContact<ContactData>> {
+    m.data
+        .solver_contacts
+        .iter()
+        .take(rapier3d_f64::math::MAX_MANIFOLD_POINTS)
+        .filter_map(|c| m.points.get(c.contact_indices()[0] as usize))
+}
+
+/// The normal impulse the pair's contacts applied over the last step, along the manifold
+/// normal (from collider1 to collider2).
+fn normal_on_first(pair: &ContactPair) -> Vector3<f64> {
+    let mut total = Vector3::zeros();
+    for m in pair.solver_manifolds() {
+        let n = vec_from_rapier(m.data.normal);
+        total += solved_points(m)
+            .map(|p| n * p.data.impulse)
+            .sum::<Vector3<f64>>();
+    }
+    total
+}
+
 /// The friction impulse the pair's contacts applied to its first collider over the last
-/// step. `ContactPair::total_impulse` holds the normal impulses only; each contact's
-/// `tangent_impulse` is along the basis the solver builds from the force direction on the
-/// first collider, `-normal` (`t1 = d.orthonormal_vector()`, `t2 = d x t1`).
+/// step. Each contact's `tangent_impulse` is along the basis the solver builds from the
+/// force direction on the first collider, `-normal` (`t1 = d.orthonormal_vector()`,
+/// `t2 = d x t1`).
 fn friction_on_first(pair: &ContactPair) -> Vector3<f64> {
     use rapier3d_f64::utils::OrthonormalBasis;
     let mut total = Vector3::zeros();
@@ -744,7 +789,7 @@ fn friction_on_first(pair: &ContactPair) -> Vector3<f64> {
         let d = -m.data.normal;
         let t1 = d.orthonormal_vector();
         let t2 = d.cross(t1);
-        for p in &m.points {
+        for p in solved_points(m) {
             let t = p.data.tangent_impulse;
             total += vec_from_rapier(t1 * t[0] + t2 * t[1]);
         }

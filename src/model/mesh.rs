@@ -1,0 +1,147 @@
+//! Mesh geometry from a URDF: resolving `package://`, `file://` and relative URIs to files,
+//! and reading STL, OBJ and COLLADA triangle meshes (with `mesh-loader`), scaled.
+
+use nalgebra::{Point3, Vector3};
+use serde::{Serialize, Serializer};
+use std::path::{Path, PathBuf};
+
+/// A triangle mesh in its shape frame, m.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriangleMesh {
+    /// The URI the URDF gave.
+    pub uri: String,
+    /// Vertices, scaled.
+    pub vertices: Vec<Point3<f64>>,
+    /// Triangles, as indices into `vertices`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Serialize for TriangleMesh {
+    /// The URI and the sizes, not every vertex.
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut m = s.serialize_struct("TriangleMesh", 3)?;
+        m.serialize_field("uri", &self.uri)?;
+        m.serialize_field("vertices", &self.vertices.len())?;
+        m.serialize_field("triangles", &self.triangles.len())?;
+        m.end()
+    }
+}
+
+impl TriangleMesh {
+    /// Reads the mesh file `path` (STL, OBJ or COLLADA, by extension), every part merged,
+    /// with each vertex scaled by `scale`.
+    pub fn read(path: &Path, uri: &str, scale: Vector3<f64>) -> Result<Self, String> {
+        let scene = mesh_loader::Loader::default()
+            .merge_meshes(true)
+            .load(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mesh = scene.meshes.into_iter().next().unwrap_or_default();
+        if mesh.faces.is_empty() {
+            return Err(format!("{}: no triangles", path.display()));
+        }
+        let vertices = mesh
+            .vertices
+            .iter()
+            .map(|v| {
+                let p = Vector3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
+                Point3::from(p.component_mul(&scale))
+            })
+            .collect();
+        Ok(Self {
+            uri: uri.to_string(),
+            vertices,
+            triangles: mesh.faces,
+        })
+    }
+
+    /// The vertex farthest along `d`.
+    pub fn support(&self, d: &Vector3<f64>) -> Point3<f64> {
+        self.vertices
+            .iter()
+            .copied()
+            .max_by(|a, b| a.coords.dot(d).total_cmp(&b.coords.dot(d)))
+            .unwrap_or_else(Point3::origin)
+    }
+
+    /// The enclosed volume by the divergence theorem (for a closed, consistently oriented
+    /// surface; its magnitude otherwise means little), m^3.
+    pub fn volume(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i as usize].coords);
+                a.dot(&b.cross(&c)) / 6.0
+            })
+            .sum::<f64>()
+            .abs()
+    }
+}
+
+/// Where a URDF's mesh URIs are looked for.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshPaths {
+    /// The URDF's folder, for relative paths.
+    pub dir: PathBuf,
+    /// Folders for `package://NAME/...`: each holds package folders (`ROOT/NAME`), or is
+    /// the package itself (its name is `NAME`); an install prefix's `share/` holds them too.
+    pub packages: Vec<PathBuf>,
+}
+
+impl MeshPaths {
+    /// Relative paths from `dir`; packages from `extra`, then `ROS_PACKAGE_PATH`, then the
+    /// `share` folders of `AMENT_PREFIX_PATH`.
+    pub fn new(dir: &Path, extra: &[PathBuf]) -> Self {
+        let mut packages = extra.to_vec();
+        let split = |var: &str| -> Vec<PathBuf> {
+            std::env::var_os(var)
+                .map(|v| std::env::split_paths(&v).collect())
+                .unwrap_or_default()
+        };
+        packages.extend(split("ROS_PACKAGE_PATH"));
+        packages.extend(
+            split("AMENT_PREFIX_PATH")
+                .into_iter()
+                .map(|p| p.join("share")),
+        );
+        Self {
+            dir: dir.to_path_buf(),
+            packages,
+        }
+    }
+
+    /// The file a URI names, or what was searched.
+    pub fn resolve(&self, uri: &str) -> Result<PathBuf, String> {
+        if let Some(rest) = uri.strip_prefix("package://") {
+            let (name, path) = rest.split_once('/').unwrap_or((rest, ""));
+            let mut tried = Vec::new();
+            for root in &self.packages {
+                let mut candidates = vec![root.join(name).join(path)];
+                if root.file_name().is_some_and(|n| n == name) {
+                    candidates.push(root.join(path));
+                }
+                for c in candidates {
+                    if c.is_file() {
+                        return Ok(c);
+                    }
+                    tried.push(c.display().to_string());
+                }
+            }
+            return Err(if self.packages.is_empty() {
+                format!(
+                    "package '{name}' cannot be found: no package folders (give arm.package_paths or \
+                     --package-path, or set ROS_PACKAGE_PATH or AMENT_PREFIX_PATH)"
+                )
+            } else {
+                format!("not found; tried {}", tried.join(", "))
+            });
+        }
+        let path = uri.strip_prefix("file://").unwrap_or(uri);
+        let file = self.dir.join(path);
+        if file.is_file() {
+            Ok(file)
+        } else {
+            Err(format!("not found at {}", file.display()))
+        }
+    }
+}
