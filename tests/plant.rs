@@ -506,18 +506,26 @@ fn bad_plant_parameters_are_errors() {
         1
     )
     .is_err());
+    // a tool body with no collision shape at all (neither the tool link nor its body's)
     let no_tool_shape = Arm::from_urdf_str(
-        &std::fs::read_to_string("assets/planar3.urdf").unwrap().replace("<sphere radius=\"0.02\"/>", "<box size=\"0 0 0\"/>").replace(
-            "<link name=\"ee\">\n    <collision>\n      <geometry><box size=\"0 0 0\"/></geometry>\n    </collision>\n  </link>",
-            "<link name=\"ee\"/>",
-        ),
+        r#"<robot name="bare">
+  <link name="base"/>
+  <joint name="j" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+</robot>"#,
         None,
-        "x.urdf",
+        "bare.urdf",
     )
     .unwrap();
     let e = Plant::new(
         &no_tool_shape,
-        &Q0,
+        &[0.0],
         &spec,
         &PhysicsSpec::default(),
         SensorSpec::default(),
@@ -525,7 +533,7 @@ fn bad_plant_parameters_are_errors() {
     )
     .err()
     .unwrap();
-    assert!(e.to_string().contains("no collision shape"), "{e}");
+    assert!(e.to_string().contains("has a collision shape"), "{e}");
 }
 
 /// A cube of side `side` centred on the origin: 8 vertices, 12 outward triangles.

@@ -102,3 +102,51 @@ fn panda_and_ur5_as_shipped_match_pinocchio() {
         }
     }
 }
+
+/// The bundled 7-DoF scenario: the Panda-like arm with its generated mesh tool presses on
+/// its uncertain surface and meets the design's requirement, its posture held in the
+/// null space.
+#[test]
+fn the_redundant_arm_with_a_mesh_tool_meets_its_requirement() {
+    use testbench::run::{run_case, Plan, Watch};
+    let loaded =
+        testbench::scenario::load(std::path::Path::new("scenarios/panda_press.ron")).unwrap();
+    let p = Plan::new(loaded).unwrap();
+    let arm = &p.loaded.arm;
+    assert_eq!(arm.dof(), 7);
+    let shapes = arm.contact_shapes();
+    assert!(shapes
+        .iter()
+        .any(|s| matches!(s.shape, testbench::model::Shape::Mesh(_))));
+    for i in 0..4 {
+        let (r, trace) = run_case(&p, i, p.case_params(i), true, &Watch::default()).unwrap();
+        println!(
+            "case {i}: {}",
+            if r.passed() {
+                "pass".into()
+            } else {
+                r.reasons()
+            }
+        );
+        assert!(r.passed(), "case {i}: {}", r.reasons());
+        // the joints' motion from q0 lies in the task's row space: its null-space part,
+        // (I - J+ J) (q - q0) with J+ = J^T (J J^T)^-1, is what the posture holds
+        let joints = trace.unwrap().joints;
+        let q_end = &joints[joints.len() - 7..];
+        let q0 = &p.loaded.scenario.arm.q0;
+        let dq = nalgebra::DVector::from_iterator(7, q_end.iter().zip(q0).map(|(a, b)| a - b));
+        let j = DMatrix::from_column_slice(6, 7, arm.jacobian(q_end).as_slice());
+        let jjt_inv = (&j * j.transpose()).try_inverse().unwrap();
+        let null = DMatrix::identity(7, 7) - j.transpose() * jjt_inv * &j;
+        let (moved, drift) = (dq.amax(), (&null * &dq).amax());
+        println!(
+            "case {i}: joints moved up to {moved:.4} rad, {drift:.2e} rad of it in the null space"
+        );
+        // without the posture's stiffness (posture: (0, 20)) 81% of the motion is in the
+        // null space; with it, 2%
+        assert!(
+            moved > 0.01 && drift < 0.05 * moved,
+            "the posture drifted by {drift} rad"
+        );
+    }
+}

@@ -198,6 +198,21 @@ impl Arm {
         self.links.iter().map(|(_, m)| m).sum()
     }
 
+    /// The shapes that touch the contact body: the tool link's own, or, when the tool is a
+    /// frame without geometry (a TCP link), every shape of the body that carries it.
+    pub fn contact_shapes(&self) -> Vec<&PlacedShape> {
+        let Some(body) = self.tool.body else {
+            return Vec::new();
+        };
+        let shapes = &self.joints[body].shapes;
+        let own: Vec<&PlacedShape> = shapes.iter().filter(|s| s.link == self.tool.link).collect();
+        if own.is_empty() {
+            shapes.iter().collect()
+        } else {
+            own
+        }
+    }
+
     /// A copy whose link masses and inertias are scaled by `1 + error[i]` (a model error
     /// under test: the controller's `M_hat`, `v_hat` against the true plant).
     pub fn with_mass_errors(&self, errors: &[f64]) -> Self {

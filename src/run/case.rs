@@ -148,12 +148,8 @@ impl<'a> Case<'a> {
             .tool
             .body
             .map_or(Isometry3::identity(), |b| frames.world_from_body[b]);
-        arm.tool
-            .body
-            .map(|b| &arm.joints[b].shapes)
+        arm.contact_shapes()
             .into_iter()
-            .flatten()
-            .filter(|sh| sh.link == arm.tool.link)
             .map(|sh| carrier * sh.support(&(carrier.rotation.inverse() * inward)))
             .max_by(|a, b| a.coords.dot(&inward).total_cmp(&b.coords.dot(&inward)))
             .unwrap_or_else(|| frames.world_from_tool.translation.vector.into())

@@ -310,7 +310,7 @@ fn insert_arm(
             .can_sleep(false);
         let handle = world.insert_body(rb);
         if arm.tool.body == Some(i) {
-            for s in j.shapes.iter().filter(|s| s.link == arm.tool.link) {
+            for s in arm.contact_shapes() {
                 let c = collider_for(&s.shape, &s.body_from_shape)?
                     .density(0.0)
                     .friction(friction)
@@ -331,7 +331,7 @@ fn insert_arm(
     }
     if tool_colliders.is_empty() {
         return Err(SimError::Invalid(format!(
-            "the tool link '{}' has no collision shape: the contact needs one",
+            "neither the tool link '{}' nor the body that carries it has a collision shape: the contact needs one",
             arm.tool.link
         )));
     }
