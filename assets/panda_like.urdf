@@ -69,7 +69,7 @@
     <child link="panda_link5"/>
     <origin xyz="-0.0825 0.384 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>
+    <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>
   </joint>
   <link name="panda_link5">
     <inertial>
@@ -84,7 +84,7 @@
     <child link="panda_link6"/>
     <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.0175" upper="3.7525" effort="87" velocity="2.175"/>
+    <limit lower="-0.0175" upper="3.7525" effort="12" velocity="2.61"/>
   </joint>
   <link name="panda_link6">
     <inertial>
@@ -99,7 +99,7 @@
     <child link="panda_link7"/>
     <origin xyz="0.088 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>
+    <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>
   </joint>
   <link name="panda_link7">
     <inertial>

@@ -6,7 +6,8 @@ parameters (d1 = 0.333, d3 = 0.316, a4 = 0.0825, a5 = -0.0825, d5 = 0.384, a7 = 
 flange 0.107 m), its joint limits, and the identified link masses, centres of mass and
 inertias that the BSD-licensed panda.urdf of example-robot-data carries. Collision
 shapes for the links are spheres of our own (only the tool touches the environment);
-the hand is replaced by a press tool: a 0.5 kg cylinder of radius 2 cm with a faceted
+the torque and speed limits are Franka's (87 N m and 2.175 rad/s for joints 1-4,
+12 N m and 2.61 rad/s for 5-7); the hand is replaced by a press tool: a 0.5 kg cylinder of radius 2 cm with a faceted
 hemispherical tip, generated here as a convex mesh.
 
     python3 scripts/make_panda_like.py
@@ -84,7 +85,7 @@ def urdf():
     <child link="{link}"/>
     <origin xyz="{fmt(xyz)}" rpy="{fmt(rpy)}"/>
     <axis xyz="0 0 1"/>
-    <limit lower="{lo}" upper="{hi}" effort="87" velocity="2.175"/>
+    <limit lower="{lo}" upper="{hi}" effort="{87 if int(name) <= 4 else 12}" velocity="{2.175 if int(name) <= 4 else 2.61}"/>
   </joint>
   <link name="{link}">
     <inertial>

@@ -5,7 +5,7 @@
 use nalgebra::{DVector, Vector3};
 use std::path::Path;
 use testbench::model::{Arm, Shape};
-use testbench::sim::{ContactBodySpec, Integrator, PhysicsSpec, Plant, SensorSpec};
+use testbench::sim::{Actuators, ContactBodySpec, Integrator, PhysicsSpec, Plant, SensorSpec};
 
 fn planar3() -> Arm {
     Arm::from_urdf_file(Path::new("assets/planar3.urdf"), None).unwrap()
@@ -693,4 +693,115 @@ fn mesh_tools_load_scaled_and_press_like_primitives() {
         assert!((p.z - surface_z).abs() < 1e-4, "{uri}: contact z {}", p.z);
         assert!((p.x - centre.x).abs() <= 0.01 + 1e-6 && (p.y - centre.y).abs() <= 0.01 + 1e-6);
     }
+}
+
+/// planar3 with `edit` applied to its URDF text.
+fn planar3_edited(edit: impl Fn(String) -> String) -> Arm {
+    let text = edit(std::fs::read_to_string("assets/planar3.urdf").unwrap());
+    Arm::from_urdf_str(&text, None, "planar3-edited.urdf").unwrap()
+}
+
+/// One step from rest at `Q0` with the joint torques `command`, with the actuators as
+/// `actuators` says: the measurement and the joint accelerations.
+fn one_step(
+    arm: &Arm,
+    command: &[f64],
+    actuators: Actuators,
+) -> (testbench::sim::Measurement, Vec<f64>) {
+    let physics = PhysicsSpec {
+        actuators,
+        ..PhysicsSpec::default()
+    };
+    let mut plant = Plant::new(arm, &Q0, &far_body(), &physics, SensorSpec::default(), 1).unwrap();
+    let m = plant.step(command);
+    let qdd = m.qd.iter().map(|v| v / plant.dt()).collect();
+    (m, qdd)
+}
+
+/// The motor saturates at `<limit effort>`, the command does not: the model's gravity
+/// compensation asks joint 1 for more than its 5 N m, the plant applies 5 N m, and the
+/// arm accelerates as `M^-1 (tau_applied - g)` says, not as the command would have it.
+#[test]
+fn the_plant_cuts_torques_at_the_effort_limit_and_the_command_is_not_cut() {
+    let arm = planar3_edited(|t| t.replacen(r#"effort="1000""#, r#"effort="5""#, 1));
+    assert_eq!(arm.joints[0].effort, Some(5.0));
+    let command = arm.gravity_torques(&Q0);
+    assert!(
+        command[0].abs() > 5.0,
+        "gravity asks {} N m of joint 1",
+        command[0]
+    );
+    let (m, qdd) = one_step(&arm, command.as_slice(), Actuators::default());
+    assert!(m.saturated);
+    assert_eq!(m.applied_torque[0], 5.0 * command[0].signum());
+    assert_eq!(&m.applied_torque[1..], &command.as_slice()[1..]);
+    let g = arm.gravity_torques(&Q0);
+    let expected = arm
+        .mass_matrix(&Q0)
+        .lu()
+        .solve(&(DVector::from_vec(m.applied_torque.clone()) - &g))
+        .unwrap();
+    let worst = qdd
+        .iter()
+        .zip(expected.iter())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("qdd {qdd:?} against M^-1 (tau_applied - g) {expected:?}: {worst:.2e} rad/s^2");
+    assert!(worst < 0.01 * expected.amax(), "{worst}");
+    // switched off, the plant applies the command and gravity is compensated
+    let off = Actuators {
+        effort: false,
+        ..Actuators::default()
+    };
+    let (m, qdd) = one_step(&arm, command.as_slice(), off);
+    assert!(!m.saturated && m.applied_torque == command.as_slice());
+    assert!(
+        qdd.iter().all(|a| a.abs() < 1e-3 * expected.amax()),
+        "{qdd:?}"
+    );
+}
+
+/// `<dynamics friction>` holds a joint against torques within it and gives way beyond.
+#[test]
+fn coulomb_friction_holds_the_joint_within_its_bound_and_slips_beyond() {
+    let arm = planar3_edited(|t| {
+        t.replace(
+            "<joint name=\"j3\" type=\"revolute\">",
+            "<joint name=\"j3\" type=\"revolute\">\n    <dynamics friction=\"3.0\"/>",
+        )
+    });
+    assert_eq!(arm.joints[2].friction, 3.0);
+    let speed_after = |extra: f64, actuators: Actuators| {
+        let physics = PhysicsSpec {
+            actuators,
+            ..PhysicsSpec::default()
+        };
+        let mut plant =
+            Plant::new(&arm, &Q0, &far_body(), &physics, SensorSpec::default(), 1).unwrap();
+        let mut m = plant.measure();
+        for _ in 0..200 {
+            let mut tau = arm.gravity_torques(&m.q);
+            tau[2] += extra;
+            m = plant.step(tau.as_slice());
+        }
+        m.qd[2]
+    };
+    let on = Actuators::default();
+    let off = Actuators {
+        friction: false,
+        ..on
+    };
+    let (held, slipped, free) = (
+        speed_after(2.0, on),
+        speed_after(5.0, on),
+        speed_after(2.0, off),
+    );
+    println!("joint 3 after 0.2 s: {held:.2e} rad/s (2 N m), {slipped:.3} rad/s (5 N m), {free:.3} rad/s (2 N m, no friction)");
+    assert!(
+        held.abs() < 1e-6,
+        "2 N m within the 3 N m of friction moved it: {held}"
+    );
+    assert!(slipped > 0.1 && free > 0.1);
+    // beyond the bound, the net 2 N m accelerates it as the free joint's 2 N m does
+    assert!((slipped / free - 1.0).abs() < 0.05, "{slipped} vs {free}");
 }

@@ -140,6 +140,13 @@ pub struct Joint {
     pub limits: Option<(f64, f64)>,
     /// Viscous damping from the URDF `<dynamics damping>`, N m s/rad or N s/m.
     pub damping: f64,
+    /// The actuator's torque (or force) bound, `<limit effort>`: the plant's motor saturates
+    /// there; the controller does not know it.
+    pub effort: Option<f64>,
+    /// The joint's speed bound, `<limit velocity>`, rad/s or m/s: reported when exceeded.
+    pub velocity: Option<f64>,
+    /// Coulomb friction, `<dynamics friction>`, N m or N: in the plant only.
+    pub friction: f64,
     /// The URDF link this joint moves (its frame is the body frame).
     pub child_link: String,
     /// Mass properties of the body, every link fixed to it included.

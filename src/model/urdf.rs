@@ -457,6 +457,11 @@ fn bodies(
     })
 }
 
+/// A URDF bound that means something: positive and finite (0, the default, is none).
+fn positive(v: f64) -> Option<f64> {
+    (v.is_finite() && v > 0.0).then_some(v)
+}
+
 /// A joint's limits: none for continuous joints or infinite bounds.
 fn limits(j: &urdf_rs::Joint) -> Result<Option<(f64, f64)>, Fault> {
     match j.joint_type {
@@ -514,6 +519,9 @@ fn build(
             axis,
             limits: limits(j)?,
             damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
+            effort: positive(j.limit.effort),
+            velocity: positive(j.limit.velocity),
+            friction: j.dynamics.as_ref().map_or(0.0, |d| d.friction.max(0.0)),
             child_link: j.child.link.clone(),
             inertia: inertias[i],
             shapes: std::mem::take(&mut shapes[i]),

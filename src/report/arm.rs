@@ -49,6 +49,7 @@ pub fn arm_json(arm: &Arm, q: &[f64], qd: &[f64]) -> Value {
             "name": j.name, "kind": j.kind, "child_link": j.child_link,
             "axis": [j.axis.x, j.axis.y, j.axis.z],
             "limits": j.limits.map(|(a, b)| [a, b]), "damping": j.damping,
+            "effort": j.effort, "velocity": j.velocity, "friction": j.friction,
             "body_mass": j.inertia.mass,
         })).collect::<Vec<_>>(),
         "locked": arm.locked,
@@ -101,13 +102,16 @@ pub fn arm_text(arm: &Arm, q: &[f64], qd: &[f64]) -> String {
         });
         let _ = writeln!(
             out,
-            "  {:<22} {:<9} axis ({}, {}, {}) limits {limits} damping {}  moves '{}' ({} kg with fixed links)",
+            "  {:<22} {:<9} axis ({}, {}, {}) limits {limits} effort {} velocity {} damping {} friction {}  moves '{}' ({} kg with fixed links)",
             j.name,
             format!("{:?}", j.kind).to_lowercase(),
             sig6(j.axis.x),
             sig6(j.axis.y),
             sig6(j.axis.z),
+            j.effort.map_or("none".to_string(), sig6),
+            j.velocity.map_or("none".to_string(), sig6),
             sig6(j.damping),
+            sig6(j.friction),
             j.child_link,
             sig6(j.inertia.mass)
         );

@@ -183,6 +183,7 @@ impl<'a> Case<'a> {
         let physics = PhysicsSpec {
             dt: s.dt(),
             integrator: s.task.integrator,
+            actuators: s.arm.actuators,
             ..PhysicsSpec::default()
         };
         Plant::new(
@@ -420,6 +421,7 @@ impl Stepping {
             m.body_displacement,
             since,
         );
+        self.series.actuators(m.saturated, m.too_fast);
         if let Some(trace) = self.trace.as_mut() {
             trace.rows.push(TraceRow {
                 t: m.time,

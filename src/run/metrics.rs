@@ -27,11 +27,15 @@ pub enum Metric {
     Penetration,
     /// [`Metrics::final_force`].
     FinalForce,
+    /// [`Metrics::saturated`].
+    Saturated,
+    /// [`Metrics::velocity_exceeded`].
+    VelocityExceeded,
 }
 
 impl Metric {
     /// Every metric, in column order.
-    pub const ALL: [Metric; 9] = [
+    pub const ALL: [Metric; 11] = [
         Metric::FirstContact,
         Metric::ForceRms,
         Metric::ForcePeak,
@@ -41,10 +45,12 @@ impl Metric {
         Metric::ContactLosses,
         Metric::Penetration,
         Metric::FinalForce,
+        Metric::Saturated,
+        Metric::VelocityExceeded,
     ];
 
     /// The metrics a scenario can set a limit on, in the order a verdict checks them.
-    pub const JUDGED: [Metric; 7] = [
+    pub const JUDGED: [Metric; 9] = [
         Metric::ForceRms,
         Metric::ForcePeak,
         Metric::Overshoot,
@@ -52,6 +58,8 @@ impl Metric {
         Metric::SettleTime,
         Metric::Penetration,
         Metric::ContactLosses,
+        Metric::Saturated,
+        Metric::VelocityExceeded,
     ];
 
     /// The column name.
@@ -66,6 +74,8 @@ impl Metric {
             Metric::ContactLosses => "contact_losses",
             Metric::Penetration => "penetration",
             Metric::FinalForce => "final_force",
+            Metric::Saturated => "saturated",
+            Metric::VelocityExceeded => "velocity_exceeded",
         }
     }
 
@@ -75,7 +85,10 @@ impl Metric {
             Metric::FirstContact | Metric::SettleTime => "s",
             Metric::ForceRms | Metric::ForcePeak | Metric::SteadyState | Metric::FinalForce => "N",
             Metric::Penetration => "m",
-            Metric::Overshoot | Metric::ContactLosses => "",
+            Metric::Overshoot
+            | Metric::ContactLosses
+            | Metric::Saturated
+            | Metric::VelocityExceeded => "",
         }
     }
 
@@ -89,6 +102,8 @@ impl Metric {
             Metric::SettleTime => th.settle_time,
             Metric::Penetration => th.penetration,
             Metric::ContactLosses => th.contact_losses.map(|l| l as f64),
+            Metric::Saturated => th.saturated,
+            Metric::VelocityExceeded => th.velocity_exceeded,
             Metric::FirstContact | Metric::FinalForce => None,
         }
     }
@@ -117,6 +132,12 @@ pub struct Metrics {
     pub penetration: f64,
     /// `f_s` at the end.
     pub final_force: f64,
+    /// Fraction of the physics steps (each within one held control period) in which a
+    /// joint's torque was cut to its `<limit effort>`.
+    pub saturated: f64,
+    /// Fraction of the physics steps that ended with a joint faster than its
+    /// `<limit velocity>`.
+    pub velocity_exceeded: f64,
 }
 
 impl Metrics {
@@ -133,6 +154,8 @@ impl Metrics {
             contact_losses: 0,
             penetration: f64::NAN,
             final_force: f64::NAN,
+            saturated: f64::NAN,
+            velocity_exceeded: f64::NAN,
         }
     }
 
@@ -148,6 +171,8 @@ impl Metrics {
             Metric::ContactLosses => self.contact_losses as f64,
             Metric::Penetration => self.penetration,
             Metric::FinalForce => self.final_force,
+            Metric::Saturated => self.saturated,
+            Metric::VelocityExceeded => self.velocity_exceeded,
         }
     }
 }
@@ -160,6 +185,8 @@ pub struct Series {
     contact: Vec<bool>,
     deflection: f64,
     since: Option<f64>,
+    saturated_steps: usize,
+    fast_steps: usize,
 }
 
 impl Series {
@@ -172,7 +199,16 @@ impl Series {
             contact: Vec::with_capacity(n),
             deflection: 0.0,
             since: None,
+            saturated_steps: 0,
+            fast_steps: 0,
         }
+    }
+
+    /// Counts a step in which a joint's torque was cut to its limit (`saturated`) or which
+    /// ended with a joint over its velocity limit (`too_fast`).
+    pub fn actuators(&mut self, saturated: bool, too_fast: bool) {
+        self.saturated_steps += usize::from(saturated);
+        self.fast_steps += usize::from(too_fast);
     }
 
     /// Adds one physics step's sample.
@@ -198,6 +234,11 @@ impl Series {
     /// The metrics for `task`'s evaluation window and force profile.
     pub fn metrics(&self, task: &TaskSpec) -> Metrics {
         let nan = f64::NAN;
+        let steps = self.t.len().max(1) as f64;
+        let (saturated, velocity_exceeded) = (
+            self.saturated_steps as f64 / steps,
+            self.fast_steps as f64 / steps,
+        );
         let Some(tc) = self.since else {
             return Metrics {
                 first_contact: nan,
@@ -209,6 +250,8 @@ impl Series {
                 contact_losses: 0,
                 penetration: self.deflection,
                 final_force: self.f.last().copied().unwrap_or(0.0),
+                saturated,
+                velocity_exceeded,
             };
         };
         let window: Vec<usize> = (0..self.t.len())
@@ -252,6 +295,8 @@ impl Series {
             contact_losses,
             penetration: self.deflection,
             final_force: self.f.last().copied().unwrap_or(0.0),
+            saturated,
+            velocity_exceeded,
         }
     }
 }

@@ -249,6 +249,8 @@ fn check_numbers(
         ("steady_state", th.steady_state),
         ("settle_time", th.settle_time),
         ("penetration", th.penetration),
+        ("saturated", th.saturated),
+        ("velocity_exceeded", th.velocity_exceeded),
     ];
     let a = &s.task.approach;
     let mut checks: Vec<(String, Result<(), InvalidValue>)> = vec![

@@ -193,6 +193,10 @@ pub struct ArmSpec {
     /// `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`).
     #[serde(default)]
     pub package_paths: Vec<PathBuf>,
+    /// Which of the URDF's actuator properties the plant models: torques cut to `<limit
+    /// effort>`, speeds over `<limit velocity>` reported, `<dynamics friction>`.
+    #[serde(default)]
+    pub actuators: crate::sim::Actuators,
     /// Start configuration, one value per movable joint (rad or m), at rest.
     pub q0: Vec<f64>,
     /// Relative error of the controller's model masses and inertias: `M_hat`, `v_hat` use
@@ -717,4 +721,8 @@ pub struct Thresholds {
     pub contact_losses: Option<usize>,
     /// Deepest deflection of the environment, m.
     pub penetration: Option<f64>,
+    /// Fraction of the time a joint's torque is cut to its `<limit effort>`.
+    pub saturated: Option<f64>,
+    /// Fraction of the time a joint is faster than its `<limit velocity>`.
+    pub velocity_exceeded: Option<f64>,
 }

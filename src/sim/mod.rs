@@ -5,5 +5,7 @@ mod convert;
 mod plant;
 mod sensor;
 
-pub use plant::{ContactBodySpec, Integrator, Measurement, PhysicsSpec, Plant, SimError};
+pub use plant::{
+    Actuators, ContactBodySpec, Integrator, Measurement, PhysicsSpec, Plant, SimError,
+};
 pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};

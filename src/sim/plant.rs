@@ -86,12 +86,37 @@ pub struct PhysicsSpec {
     pub contact_frequency: f64,
     /// The contact body's integration.
     pub integrator: Integrator,
+    /// The URDF's actuator limits and joint friction, each on or off.
+    pub actuators: Actuators,
+}
+
+/// Which of the URDF's actuator properties the plant models (the controller knows none).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Actuators {
+    /// Joint torques cut to `<limit effort>`.
+    pub effort: bool,
+    /// Joint speeds over `<limit velocity>` reported (they are not stopped).
+    pub velocity: bool,
+    /// Coulomb friction `<dynamics friction>` at each joint.
+    pub friction: bool,
+}
+
+impl Default for Actuators {
+    fn default() -> Self {
+        Self {
+            effort: true,
+            velocity: true,
+            friction: true,
+        }
+    }
 }
 
 impl Default for PhysicsSpec {
     fn default() -> Self {
         Self {
             integrator: Integrator::default(),
+            actuators: Actuators::default(),
             dt: 1e-3,
             solver_iterations: 1,
             contact_frequency: 1000.0,
@@ -152,6 +177,13 @@ pub struct Measurement {
     pub body_displacement: f64,
     /// Its velocity along the inward normal, m/s.
     pub body_velocity: f64,
+    /// The joint torques (N m, or N) the motors applied over the last step: the command,
+    /// cut to each joint's `<limit effort>`.
+    pub applied_torque: Vec<f64>,
+    /// Whether a torque was cut over the last step.
+    pub saturated: bool,
+    /// Whether a joint ended the step faster than its `<limit velocity>`.
+    pub too_fast: bool,
 }
 
 /// Why a world cannot be built.
@@ -180,6 +212,8 @@ pub struct Plant {
     limit_on: Vec<bool>,
     /// Whether the limits are switched at all (off: Rapier builds them every step).
     switching: bool,
+    /// The actuator properties modelled.
+    actuators: Actuators,
 }
 
 /// A collider for `shape` placed at `body_from_shape` (parry's cylinders run along y,
@@ -338,12 +372,14 @@ fn insert_arm(
     Ok((links, tool_colliders))
 }
 
-/// Puts the arm's multibody at rest at `q0`, with the URDF's joint damping.
+/// Puts the arm's multibody at rest at `q0`, with the URDF's joint damping and, when
+/// `friction`, its Coulomb friction.
 fn pose_arm(
     world: &mut PhysicsWorld,
     root: RigidBodyHandle,
     arm: &Arm,
     q0: &[f64],
+    friction: bool,
 ) -> Result<(), SimError> {
     let (mb, _) = world
         .multibody_joints
@@ -358,7 +394,29 @@ fn pose_arm(
     for (d, j) in mb.damping_mut().iter_mut().zip(&arm.joints) {
         *d = j.damping;
     }
+    if friction {
+        for (k, j) in arm
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.friction > 0.0)
+        {
+            let link = mb.link_mut(k + 1).expect("one multibody link per joint");
+            coulomb_friction(&mut link.joint.data, free_axis(j.kind), j.friction);
+        }
+    }
     Ok(())
+}
+
+/// Coulomb friction `f` on `axis`: a velocity motor towards rest whose force is bounded
+/// by `f`. It holds the joint while the other torques stay within `f` (stiction), and
+/// opposes the motion with `f` when they do not; the motor's constraint is solved with the
+/// contacts, implicitly, so it is stable at any step.
+fn coulomb_friction(joint: &mut GenericJoint, axis: JointAxis, f: f64) {
+    joint.set_motor_model(axis, MotorModel::AccelerationBased);
+    // no stiffness and a damping so large that the velocity constraint is rigid
+    joint.set_motor_velocity(axis, 0.0, 1e12);
+    joint.set_motor_max_force(axis, f);
 }
 
 /// The contact body in `world`: a box with local z along the outward normal, at rest with
@@ -439,7 +497,7 @@ impl Plant {
         world.gravity = vec_to_rapier(&arm.gravity);
         world.integration_parameters = physics.integration_parameters();
         let (links, tool_colliders) = insert_arm(&mut world, arm, contact.friction)?;
-        pose_arm(&mut world, links[0], arm, q0)?;
+        pose_arm(&mut world, links[0], arm, q0, physics.actuators.friction)?;
         let mass = physics.integrator.body_mass(contact, physics.dt);
         let (body, body_collider, rest) = insert_contact_body(&mut world, contact, mass);
         let mut plant = Self {
@@ -457,6 +515,7 @@ impl Plant {
             last: None,
             limit_on: arm.joints.iter().map(|j| j.limits.is_some()).collect(),
             switching: true,
+            actuators: physics.actuators,
         };
         plant.switch_limits();
         Ok(plant)
@@ -492,8 +551,17 @@ impl Plant {
 
     /// Advances the world by one time step with joint torques `tau` (N m, or N for
     /// prismatic joints) and returns the measurement after it.
-    pub fn step(&mut self, tau: &[f64]) -> Measurement {
-        assert_eq!(tau.len(), self.arm.dof(), "one torque per joint");
+    pub fn step(&mut self, command: &[f64]) -> Measurement {
+        assert_eq!(command.len(), self.arm.dof(), "one torque per joint");
+        let tau: Vec<f64> = command
+            .iter()
+            .zip(&self.arm.joints)
+            .map(|(&t, j)| match j.effort {
+                Some(e) if self.actuators.effort => t.clamp(-e, e),
+                _ => t,
+            })
+            .collect();
+        let saturated = tau.iter().zip(command).any(|(a, c)| a != c);
         for (i, j) in self.arm.joints.iter().enumerate() {
             // the joint frame's axis in world coordinates, from the parent body's pose (the
             // base is fixed at the world origin)
@@ -536,7 +604,14 @@ impl Plant {
             rb.reset_forces(true);
         }
         self.time += self.dt();
-        let m = self.read();
+        let mut m = self.read();
+        m.too_fast = self.actuators.velocity
+            && m.qd
+                .iter()
+                .zip(&self.arm.joints)
+                .any(|(v, j)| j.velocity.is_some_and(|limit| v.abs() > limit));
+        m.saturated = saturated;
+        m.applied_torque = tau;
         self.last = Some(m.clone());
         m
     }
@@ -691,6 +766,9 @@ impl Plant {
             contact_point,
             body_displacement: d,
             body_velocity: v,
+            applied_torque: vec![0.0; self.arm.dof()],
+            saturated: false,
+            too_fast: false,
         }
     }
 }

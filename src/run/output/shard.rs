@@ -254,6 +254,8 @@ mod tests {
             contact_losses: 3,
             penetration: 1.0 / 3.0,
             final_force: 9.999_999_999_999_998,
+            saturated: 0.125,
+            velocity_exceeded: 0.0,
         };
         let stab = LoopStability {
             stable: true,

@@ -13,12 +13,12 @@ use std::fmt::Write;
 fn metrics_table(out: &mut String, results: &[CaseResult]) {
     let _ = writeln!(
         out,
-        "\n  {:<15} {:>11} {:>11} {:>11} {:>11}",
+        "\n  {:<17} {:>11} {:>11} {:>11} {:>11}",
         "metric", "min", "median", "p95", "max"
     );
     for m in Metric::ALL {
         let [a, b, c, d] = distribution(results, m).map(short);
-        let _ = writeln!(out, "  {:<15} {a:>11} {b:>11} {c:>11} {d:>11}", m.name());
+        let _ = writeln!(out, "  {:<17} {a:>11} {b:>11} {c:>11} {d:>11}", m.name());
     }
 }
 
