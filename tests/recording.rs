@@ -398,3 +398,56 @@ fn the_contact_force_has_its_tangential_part() {
     let t = f - inward * f.dot(&inward);
     assert!(t.x > 0.0, "tangential part at rest {:?}", t.as_slice());
 }
+
+/// A URDF with visual elements is drawn with them (a mesh in its material's colour, the
+/// primitives as they are), not with its collision shapes.
+#[test]
+fn the_arm_is_drawn_with_its_visual_meshes() {
+    let d = scratch("rec-visuals");
+    std::fs::create_dir_all(&d).unwrap();
+    // a tetrahedron as the first link's visual mesh, an orange material
+    std::fs::write(
+        d.join("link1.obj"),
+        "v 0 0 0\nv 0.4 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    let urdf = std::fs::read_to_string("assets/planar3.urdf").unwrap().replacen(
+        "  <link name=\"link1\">",
+        "  <link name=\"link1\">\n    <visual><geometry><mesh filename=\"link1.obj\"/></geometry>\n      <material name=\"orange\"><color rgba=\"1 0.5 0 1\"/></material></visual>\n    <visual><origin xyz=\"0.4 0 0\"/><geometry><sphere radius=\"0.03\"/></geometry></visual>",
+        1,
+    );
+    std::fs::write(d.join("arm.urdf"), urdf).unwrap();
+    let scenario = std::fs::read_to_string(QUICK).unwrap().replace(
+        "../../assets/planar3.urdf",
+        d.join("arm.urdf").to_str().unwrap(),
+    );
+    let file = d.join("visual.ron");
+    std::fs::write(&file, scenario).unwrap();
+    let out = d.join("out");
+    let (code, stdout, err) = testbench(&[
+        "run",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--record",
+        "Cases([0])",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(code <= 1, "{stdout}{err}");
+    let rec = decode(&out.join("quick/recording.rrd"));
+    for e in [
+        "/cases/0000/world/arm/link1/visual_0",
+        "/cases/0000/world/arm/link1/visual_1",
+    ] {
+        assert!(
+            rec.entities.iter().any(|x| x == e),
+            "{e} in {:?}",
+            rec.entities
+        );
+    }
+    assert!(
+        !rec.entities.iter().any(|x| x.contains("/shape_")),
+        "collision shapes drawn as well: {:?}",
+        rec.entities
+    );
+}

@@ -73,6 +73,34 @@ pub struct PlacedShape {
     pub link: String,
 }
 
+/// What a `<visual>` element draws: a primitive, or a mesh file read when the recording
+/// draws it (visual meshes can be large, and the simulation never needs them).
+#[derive(Clone, Debug, PartialEq)]
+pub enum VisualGeometry {
+    /// A box, cylinder, capsule or sphere.
+    Primitive(Shape),
+    /// A mesh file (STL, OBJ or COLLADA) and its scale.
+    Mesh {
+        /// The resolved file.
+        file: std::path::PathBuf,
+        /// The URDF's `scale`.
+        scale: [f64; 3],
+    },
+}
+
+/// A `<visual>` element of a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedVisual {
+    /// What it draws.
+    pub geometry: VisualGeometry,
+    /// Its pose in the body frame.
+    pub body_from_visual: Isometry3<f64>,
+    /// The URDF material's colour, RGBA in 0..1, when it gives one.
+    pub color: Option<[f64; 4]>,
+    /// The URDF link it belongs to.
+    pub link: String,
+}
+
 /// Mass properties of a rigid body in its own frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia {
@@ -153,6 +181,8 @@ pub struct Joint {
     pub inertia: Inertia,
     /// Collision shapes of the body.
     pub shapes: Vec<PlacedShape>,
+    /// Visual elements of the body.
+    pub visuals: Vec<PlacedVisual>,
 }
 
 /// The tool frame: a link fixed to one body of the chain.
@@ -175,6 +205,8 @@ pub struct Arm {
     pub base_link: String,
     /// Collision shapes fixed to the base.
     pub base_shapes: Vec<PlacedShape>,
+    /// Visual elements fixed to the base.
+    pub base_visuals: Vec<PlacedVisual>,
     /// Movable joints from base to tool.
     pub joints: Vec<Joint>,
     /// The tool frame.

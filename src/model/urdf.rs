@@ -2,7 +2,9 @@
 //! joints folded into the bodies they attach to, anything unsupported a clear error.
 
 use super::mesh::{MeshPaths, TriangleMesh};
-use super::{Arm, Inertia, Joint, JointKind, PlacedShape, Shape, ToolFrame};
+use super::{
+    Arm, Inertia, Joint, JointKind, PlacedShape, PlacedVisual, Shape, ToolFrame, VisualGeometry,
+};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -183,6 +185,64 @@ fn shapes_of(
         out.push(PlacedShape {
             shape,
             body_from_shape: body_from_link * pose(&c.origin),
+            link: l.name.clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// The visual elements of link `l`, placed in its body: primitives as they are, meshes
+/// resolved to their files (read only when a recording draws them), colours from the
+/// material, or from the robot's material of that name.
+fn visuals_of(
+    l: &urdf_rs::Link,
+    body_from_link: &Isometry3<f64>,
+    meshes: &MeshPaths,
+    materials: &[urdf_rs::Material],
+) -> Result<Vec<PlacedVisual>, Fault> {
+    let mut out = Vec::new();
+    for v in &l.visual {
+        let geometry = match &v.geometry {
+            urdf_rs::Geometry::Box { size } => {
+                VisualGeometry::Primitive(Shape::Box { size: size.0 })
+            }
+            urdf_rs::Geometry::Cylinder { radius, length } => {
+                VisualGeometry::Primitive(Shape::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                })
+            }
+            urdf_rs::Geometry::Capsule { radius, length } => {
+                VisualGeometry::Primitive(Shape::Capsule {
+                    radius: *radius,
+                    length: *length,
+                })
+            }
+            urdf_rs::Geometry::Sphere { radius } => {
+                VisualGeometry::Primitive(Shape::Sphere { radius: *radius })
+            }
+            urdf_rs::Geometry::Mesh { filename, scale } => VisualGeometry::Mesh {
+                file: meshes
+                    .resolve(filename)
+                    .map_err(|e| format!("link '{}': visual mesh '{filename}': {e}", l.name))?,
+                scale: scale.as_ref().map_or([1.0; 3], |s| s.0),
+            },
+        };
+        let color = v.material.as_ref().and_then(|m| {
+            m.color
+                .as_ref()
+                .or_else(|| {
+                    materials
+                        .iter()
+                        .find(|r| r.name == m.name)
+                        .and_then(|r| r.color.as_ref())
+                })
+                .map(|c| c.rgba.0)
+        });
+        out.push(PlacedVisual {
+            geometry,
+            body_from_visual: body_from_link * pose(&v.origin),
+            color,
             link: l.name.clone(),
         });
     }
@@ -420,6 +480,8 @@ struct Bodies {
     inertias: Vec<Inertia>,
     shapes: Vec<Vec<PlacedShape>>,
     base_shapes: Vec<PlacedShape>,
+    visuals: Vec<Vec<PlacedVisual>>,
+    base_visuals: Vec<PlacedVisual>,
 }
 
 /// Every link folded into the body it is fixed to.
@@ -432,15 +494,22 @@ fn bodies(
     let mut inertias = vec![Inertia::zero(); n];
     let mut shapes: Vec<Vec<PlacedShape>> = vec![Vec::new(); n];
     let mut base_shapes = Vec::new();
+    let mut visuals: Vec<Vec<PlacedVisual>> = vec![Vec::new(); n];
+    let mut base_visuals = Vec::new();
     for l in &robot.links {
         let (body, body_from_link) = placement[l.name.as_str()];
         let placed = shapes_of(l, &body_from_link, meshes)?;
+        let drawn = visuals_of(l, &body_from_link, meshes, &robot.materials)?;
         match body {
             Some(i) => {
                 inertias[i] = inertias[i].combine(&link_inertia(l).transformed(&body_from_link));
                 shapes[i].extend(placed);
+                visuals[i].extend(drawn);
             }
-            None => base_shapes.extend(placed),
+            None => {
+                base_shapes.extend(placed);
+                base_visuals.extend(drawn);
+            }
         }
         if l.inertial.mass.value < 0.0 || !l.inertial.mass.value.is_finite() {
             return Err(format!(
@@ -454,6 +523,8 @@ fn bodies(
         inertias,
         shapes,
         base_shapes,
+        visuals,
+        base_visuals,
     })
 }
 
@@ -494,6 +565,8 @@ fn build(
         inertias,
         mut shapes,
         base_shapes,
+        mut visuals,
+        base_visuals,
     } = bodies(robot, &placement, movable.len(), meshes)?;
     let mut joints = Vec::with_capacity(movable.len());
     for (i, j) in movable.iter().enumerate() {
@@ -525,6 +598,7 @@ fn build(
             child_link: j.child.link.clone(),
             inertia: inertias[i],
             shapes: std::mem::take(&mut shapes[i]),
+            visuals: std::mem::take(&mut visuals[i]),
         });
     }
     let (tool_body, body_from_tool) = placement[tool_link.as_str()];
@@ -532,6 +606,7 @@ fn build(
         name: robot.name.clone(),
         base_link: tree.base.to_string(),
         base_shapes,
+        base_visuals,
         joints,
         tool: ToolFrame {
             link: tool_link,

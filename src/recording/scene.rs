@@ -2,7 +2,7 @@
 //! body with its spring axis, and the style of the contact point and force arrow.
 
 use super::color;
-use crate::model::{Arm, PlacedShape, Shape};
+use crate::model::{Arm, PlacedShape, PlacedVisual, Shape, VisualGeometry};
 use crate::palette::{Rgb, BODY, GREEN, LINK, RED};
 use crate::sim::ContactBodySpec;
 use nalgebra::{Isometry3, Vector3};
@@ -45,19 +45,29 @@ pub fn send_poses(
 
 /// Logs one collision shape at `path` (its pose in the link frame, then the primitive).
 fn log_shape(rec: &RecordingStream, path: &str, s: &PlacedShape) -> RecordingStreamResult<()> {
+    log_shape_colored(rec, path, s, color(LINK))
+}
+
+/// [`log_shape`] in colour `rgba`.
+fn log_shape_colored(
+    rec: &RecordingStream,
+    path: &str,
+    s: &PlacedShape,
+    rgba: rerun::Color,
+) -> RecordingStreamResult<()> {
     log_pose(rec, path, &s.body_from_shape)?;
     let fill = rerun::components::FillMode::Solid;
     match &s.shape {
         &Shape::Box { size } => rec.log_static(
             path,
             &rerun::Boxes3D::from_sizes([[size[0] as f32, size[1] as f32, size[2] as f32]])
-                .with_colors([color(LINK)])
+                .with_colors([rgba])
                 .with_fill_mode(fill),
         ),
         &Shape::Cylinder { radius, length } => rec.log_static(
             path,
             &rerun::Cylinders3D::from_lengths_and_radii([length as f32], [radius as f32])
-                .with_colors([color(LINK)])
+                .with_colors([rgba])
                 .with_fill_mode(fill),
         ),
         // rerun's capsule starts at the origin; the URDF's is centred
@@ -65,13 +75,13 @@ fn log_shape(rec: &RecordingStream, path: &str, s: &PlacedShape) -> RecordingStr
             path,
             &rerun::Capsules3D::from_lengths_and_radii([length as f32], [radius as f32])
                 .with_translations([[0.0, 0.0, -0.5 * length as f32]])
-                .with_colors([color(LINK)])
+                .with_colors([rgba])
                 .with_fill_mode(fill),
         ),
         &Shape::Sphere { radius } => rec.log_static(
             path,
             &rerun::Ellipsoids3D::from_radii([radius as f32])
-                .with_colors([color(LINK)])
+                .with_colors([rgba])
                 .with_fill_mode(fill),
         ),
         Shape::Mesh(mesh) => rec.log_static(
@@ -82,31 +92,80 @@ fn log_shape(rec: &RecordingStream, path: &str, s: &PlacedShape) -> RecordingStr
                     .map(|v| [v.x as f32, v.y as f32, v.z as f32]),
             )
             .with_triangle_indices(mesh.triangles.iter().copied())
-            .with_albedo_factor(color(LINK).0),
+            .with_albedo_factor(rgba.0),
         ),
     }
 }
 
-/// Logs the arm's collision shapes under their link frames.
+/// Logs one visual element at `path`: its pose in the link frame, then the primitive or
+/// the mesh in the URDF's colour (a mesh that cannot be read leaves a warning there).
+fn log_visual(rec: &RecordingStream, path: &str, v: &PlacedVisual) -> RecordingStreamResult<()> {
+    let rgba = v.color.map_or(color(LINK), |c| {
+        let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        rerun::Color::from_unmultiplied_rgba(byte(c[0]), byte(c[1]), byte(c[2]), byte(c[3]))
+    });
+    let (file, scale) = match &v.geometry {
+        VisualGeometry::Primitive(shape) => {
+            let placed = PlacedShape {
+                shape: shape.clone(),
+                body_from_shape: v.body_from_visual,
+                link: v.link.clone(),
+            };
+            return log_shape_colored(rec, path, &placed, rgba);
+        }
+        VisualGeometry::Mesh { file, scale } => (file, scale),
+    };
+    log_pose(rec, path, &v.body_from_visual)?;
+    let scene = match mesh_loader::Loader::default().merge_meshes(true).load(file) {
+        Ok(scene) => scene,
+        Err(e) => {
+            let text = format!("visual mesh {}: {e}", file.display());
+            return rec.log_static(
+                path,
+                &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::WARN),
+            );
+        }
+    };
+    let mesh = scene.meshes.into_iter().next().unwrap_or_default();
+    let scaled = |p: &[f32; 3]| {
+        [
+            p[0] * scale[0] as f32,
+            p[1] * scale[1] as f32,
+            p[2] * scale[2] as f32,
+        ]
+    };
+    let mut drawn = rerun::Mesh3D::new(mesh.vertices.iter().map(scaled))
+        .with_triangle_indices(mesh.faces.iter().copied())
+        .with_albedo_factor(rgba.0);
+    if mesh.normals.len() == mesh.vertices.len() {
+        drawn = drawn.with_vertex_normals(mesh.normals.iter().copied());
+    }
+    rec.log_static(path, &drawn)
+}
+
+/// Logs the arm under its link frames: the URDF's visual elements when it has any, its
+/// collision shapes otherwise.
 fn log_arm(rec: &RecordingStream, base: &str, arm: &Arm) -> RecordingStreamResult<()> {
     rec.log_static(
         format!("{base}/world"),
         &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
     )?;
-    for (k, s) in arm.base_shapes.iter().enumerate() {
-        log_shape(
-            rec,
-            &format!("{base}/world/arm/{}/shape_{k}", arm.base_link),
-            s,
-        )?;
-    }
-    for joint in &arm.joints {
-        for (k, s) in joint.shapes.iter().enumerate() {
-            log_shape(
-                rec,
-                &format!("{base}/world/arm/{}/shape_{k}", joint.child_link),
-                s,
-            )?;
+    let bodies = std::iter::once((&arm.base_link, &arm.base_shapes, &arm.base_visuals)).chain(
+        arm.joints
+            .iter()
+            .map(|j| (&j.child_link, &j.shapes, &j.visuals)),
+    );
+    let visual = !arm.base_visuals.is_empty() || arm.joints.iter().any(|j| !j.visuals.is_empty());
+    for (link, shapes, visuals) in bodies {
+        let at = |kind: &str, k: usize| format!("{base}/world/arm/{link}/{kind}_{k}");
+        if visual {
+            for (k, v) in visuals.iter().enumerate() {
+                log_visual(rec, &at("visual", k), v)?;
+            }
+        } else {
+            for (k, s) in shapes.iter().enumerate() {
+                log_shape(rec, &at("shape", k), s)?;
+            }
         }
     }
     Ok(())
