@@ -671,6 +671,20 @@ fn mesh_tools_load_scaled_and_press_like_primitives() {
         let lowest = world_from_body * shape.support(&down);
         let mut spec = body_below_tool(&arm, &Q0, k, 2.0 * 0.7 * (k * 0.5f64).sqrt(), 0.0);
         spec.surface_point[2] = lowest.z - 0.001;
+        // the parry shape the plant built spans the same 0.02 m cube around the tool
+        let physics = PhysicsSpec::default();
+        let plant = Plant::new(&arm, &Q0, &spec, &physics, SensorSpec::default(), 1).unwrap();
+        let (lo, hi) = plant.tool_extents();
+        let centre = (world_from_body * arm.tool.body_from_tool)
+            .translation
+            .vector;
+        for k in 0..3 {
+            let (a, b) = (lo[k] - centre[k], hi[k] - centre[k]);
+            assert!(
+                (a + 0.01).abs() < 1e-6 && (b - 0.01).abs() < 1e-6,
+                "{uri}: axis {k}: [{a}, {b}]"
+            );
+        }
         let m = press_on(&arm, &spec, force, 3.0, 1e-3);
         let deflection_err = (m.body_displacement - force / k) / (force / k);
         let force_err = (m.normal_force - force) / force;

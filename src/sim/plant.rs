@@ -534,6 +534,26 @@ impl Plant {
         self
     }
 
+    /// The world-axis bounding box of the tool's colliders, as parry computes it from the
+    /// shapes the plant built: `(min, max)`.
+    pub fn tool_extents(&self) -> (Point3<f64>, Point3<f64>) {
+        let mut lo = Point3::from(Vector3::repeat(f64::INFINITY));
+        let mut hi = Point3::from(Vector3::repeat(f64::NEG_INFINITY));
+        for &c in &self.tool_colliders {
+            // from the carrying body's pose: a collider's own is only updated by a step
+            let col = &self.world.colliders[c];
+            let pose = match (col.parent(), col.position_wrt_parent()) {
+                (Some(body), Some(rel)) => *self.world.bodies[body].position() * *rel,
+                _ => *col.position(),
+            };
+            let aabb = col.shape().compute_aabb(&pose);
+            let (a, b) = (vec_from_rapier(aabb.mins), vec_from_rapier(aabb.maxs));
+            lo = Point3::from(lo.coords.inf(&a));
+            hi = Point3::from(hi.coords.sup(&b));
+        }
+        (lo, hi)
+    }
+
     /// The physics time step.
     pub fn dt(&self) -> f64 {
         self.world.integration_parameters.dt
