@@ -894,3 +894,51 @@ fn friction_on_first(pair: &ContactPair) -> Vector3<f64> {
     }
     total
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two unit cubes, the second moved by `dx` along x: one closed mesh of 24 triangles.
+    fn cubes(dx: &[f64]) -> TriangleMesh {
+        let mut vertices = Vec::new();
+        let mut triangles = Vec::new();
+        let faces: [[u32; 3]; 12] = [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ];
+        for &x in dx {
+            let base = vertices.len() as u32;
+            for i in 0..8u32 {
+                let c = |bit: u32| if i & bit != 0 { 0.5 } else { -0.5 };
+                vertices.push(Point3::new(c(1) + x, c(2), c(4)));
+            }
+            triangles.extend(faces.iter().map(|f| f.map(|k| k + base)));
+        }
+        TriangleMesh {
+            uri: "cubes".into(),
+            vertices,
+            triangles,
+        }
+    }
+
+    #[test]
+    fn a_convex_mesh_collides_as_its_hull_and_a_concave_one_as_its_triangles() {
+        let one = mesh_collider(&cubes(&[0.0])).unwrap().build();
+        assert!(one.shape().as_convex_polyhedron().is_some());
+        // two cubes 3 apart: the hull would fill the gap between them
+        let two = mesh_collider(&cubes(&[0.0, 3.0])).unwrap().build();
+        assert!(two.shape().as_trimesh().is_some());
+        assert!((cubes(&[0.0, 3.0]).volume() - 2.0).abs() < 1e-12);
+    }
+}
