@@ -116,7 +116,7 @@
   </joint>
   <link name="press_tool">
     <inertial>
-      <origin xyz="0 0 0.03" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.03" rpy="0 0 0"/>
       <mass value="0.5"/>
       <inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0002" iyz="0" izz="0.0001"/>
     </inertial>

@@ -42,6 +42,16 @@ def fmt(v):
     return " ".join(repr(float(x)) for x in v)
 
 
+def inertial(com, mass, inertia):
+    """A URDF <inertial> element: centre of mass, mass, (ixx, ixy, ixz, iyy, iyz, izz)."""
+    ixx, ixy, ixz, iyy, iyz, izz = inertia
+    return f'''    <inertial>
+      <origin xyz="{fmt(com)}" rpy="0 0 0"/>
+      <mass value="{mass}"/>
+      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/>
+    </inertial>'''
+
+
 def tool_mesh():
     """A convex cylinder along +z from 0 to LENGTH with a faceted hemispherical tip."""
     rings = [(RADIUS, 0.0), (RADIUS, LENGTH)]
@@ -78,7 +88,7 @@ def urdf():
     links = ['  <link name="panda_link0">\n    <collision><geometry><cylinder radius="0.08" length="0.1"/></geometry>'
              '<origin xyz="0 0 0.05" rpy="0 0 0"/></collision>\n  </link>']
     parent = "panda_link0"
-    for name, xyz, rpy, (lo, hi), mass, com, (ixx, ixy, ixz, iyy, iyz, izz) in JOINTS:
+    for name, xyz, rpy, (lo, hi), mass, com, inertia in JOINTS:
         link = f"panda_link{name}"
         links.append(f'''  <joint name="panda_joint{name}" type="revolute">
     <parent link="{parent}"/>
@@ -88,11 +98,7 @@ def urdf():
     <limit lower="{lo}" upper="{hi}" effort="{87 if int(name) <= 4 else 12}" velocity="{2.175 if int(name) <= 4 else 2.61}"/>
   </joint>
   <link name="{link}">
-    <inertial>
-      <origin xyz="{fmt(com)}" rpy="0 0 0"/>
-      <mass value="{mass}"/>
-      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/>
-    </inertial>
+{inertial(com, mass, inertia)}
     <collision><geometry><sphere radius="0.06"/></geometry></collision>
   </link>''')
         parent = link
@@ -104,11 +110,7 @@ def urdf():
     <origin xyz="0 0 0.107" rpy="0 0 0"/>
   </joint>
   <link name="press_tool">
-    <inertial>
-      <origin xyz="0 0 {LENGTH / 2}" rpy="0 0 0"/>
-      <mass value="{TOOL_MASS}"/>
-      <inertia ixx="{i_radial}" ixy="0" ixz="0" iyy="{i_radial}" iyz="0" izz="{i_axial}"/>
-    </inertial>
+{inertial((0, 0, LENGTH / 2), TOOL_MASS, (i_radial, 0, 0, i_radial, 0, i_axial))}
     <collision><geometry><mesh filename="meshes/press_tool.stl"/></geometry></collision>
   </link>
   <joint name="press_tool_tip" type="fixed">
