@@ -178,7 +178,7 @@ pub struct Measurement {
     /// Its velocity along the inward normal, m/s.
     pub body_velocity: f64,
     /// The joint torques (N m, or N) the motors applied over the last step: the command,
-    /// cut to each joint's `<limit effort>`.
+    /// cut to each joint's `<limit effort>` (empty before the first step).
     pub applied_torque: Vec<f64>,
     /// Whether a torque was cut over the last step.
     pub saturated: bool,
@@ -786,7 +786,7 @@ impl Plant {
             contact_point,
             body_displacement: d,
             body_velocity: v,
-            applied_torque: vec![0.0; self.arm.dof()],
+            applied_torque: Vec::new(),
             saturated: false,
             too_fast: false,
         }
