@@ -51,8 +51,8 @@ impl Resolution {
     }
 
     /// A warning when the scenario judges a metric that an impact's transient makes
-    /// (`force_peak`, `overshoot`, `contact_losses`) and the step resolves neither the
-    /// body's ringing nor the contact's softness. The force error's RMS, steady state and
+    /// (`force_peak`, `overshoot`, `contact_losses`) and the step does not resolve both the
+    /// body's ringing (within 1%) and the contact's softness. The force error's RMS, steady state and
     /// settling time depend on the loop's far slower dynamics: at the control period they
     /// stay within 1% of the force step of a ten times finer explicit step
     /// (docs/performance.md).
