@@ -93,7 +93,7 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
             let after = rest[i + key.len()..].trim_start().chars().next();
             let boundary = before.is_none_or(|c| !c.is_alphanumeric() && c != '_');
             let line = &rest[rest[..i].rfind('\n').map_or(0, |n| n + 1)..i];
-            if boundary && !line.contains("//") && matches!(after, Some(':') | Some('(')) {
+            if boundary && !in_comment(line) && matches!(after, Some(':') | Some('(')) {
                 found = Some(i);
                 break;
             }
@@ -103,6 +103,24 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     let line = text[..from].matches('\n').count() + 1;
     let col = from - text[..from].rfind('\n').map_or(0, |i| i + 1) + 1;
     Some((line, col))
+}
+
+/// Whether the end of `line` (the text before a key on its line) is inside a `//`
+/// comment: a `//` outside a string (`"package://..."` is not one).
+fn in_comment(line: &str) -> bool {
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if quoted => {
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            '/' if !quoted && chars.peek() == Some(&'/') => return true,
+            _ => {}
+        }
+    }
+    false
 }
 
 /// Reads, parses and checks a scenario file, and loads the URDF it names. Nothing is
@@ -349,6 +367,8 @@ mod tests {
         assert_eq!(locate(text, "nope"), None);
         let commented = "S(\n  // task: (dt: 1)\n  task: (dt: 2),\n)";
         assert_eq!(locate(commented, "task.dt"), Some((3, 10)));
+        let url = "S(\n  arm: (urdf: \"file://a.urdf\", tool: \"t\"),\n)";
+        assert_eq!(locate(url, "arm.tool"), Some((2, 32)));
     }
 
     #[test]
