@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plan = Plan::new(loaded)?;
     let case = Case::new(&plan, 0);
     let outcome = case
-        .simulate(true, &Watch::default())
+        .simulate(true, &Watch::default(), None)
         .map_err(|e| format!("{e:?}"))?;
     let trace = outcome.trace.ok_or("no trace")?.rows;
     let prediction = outcome.predicted_force.ok_or("no contact")?;

@@ -10,7 +10,7 @@ fn paper_example_force_step_matches_the_linear_prediction() {
     let loaded = testbench::scenario::load(Path::new("scenarios/paper_example.ron")).unwrap();
     let p = Plan::new(loaded).unwrap();
     let case = Case::new(&p, 0);
-    let outcome = case.simulate(true, &Watch::default()).unwrap();
+    let outcome = case.simulate(true, &Watch::default(), None).unwrap();
     assert!(outcome.ended.is_none());
     let trace = outcome.trace.unwrap().rows;
     let tc = outcome.metrics.first_contact;

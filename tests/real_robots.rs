@@ -119,7 +119,7 @@ fn the_redundant_arm_with_a_mesh_tool_meets_its_requirement() {
         .iter()
         .any(|s| matches!(s.shape, testbench::model::Shape::Mesh(_))));
     for i in 0..4 {
-        let (r, trace) = run_case(&p, i, p.case_params(i), true, &Watch::default()).unwrap();
+        let (r, trace) = run_case(&p, i, p.case_params(i), true, &Watch::default(), None).unwrap();
         println!(
             "case {i}: {}",
             if r.passed() {

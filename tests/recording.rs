@@ -2,69 +2,13 @@
 //! paths, samples per series after decimation, values equal to the trace CSV, the choice
 //! of cases, and a run that asked to stream to a viewer that is not there.
 
-use rerun::external::re_log_encoding::DecoderApp;
-use rerun::log::{Chunk, LogMsg};
-use rerun::StoreKind;
-use std::collections::BTreeMap;
 use std::path::Path;
 
 mod common;
+use common::rrd::decode;
 use common::{scratch, testbench};
 
 const QUICK: &str = "tests/scenarios/quick.ron";
-
-/// The recording's scalar series: entity path -> (sim_time or other time, value), sorted;
-/// and every entity path with any data; and whether a blueprint came with it.
-struct Decoded {
-    scalars: BTreeMap<String, Vec<(i64, f64)>>,
-    entities: Vec<String>,
-    blueprint: bool,
-}
-
-fn decode(path: &Path) -> Decoded {
-    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
-    let scalar = rerun::Scalars::descriptor_scalars().component;
-    let mut out = Decoded {
-        scalars: BTreeMap::new(),
-        entities: Vec::new(),
-        blueprint: false,
-    };
-    for msg in DecoderApp::decode_eager(file).unwrap() {
-        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
-            continue;
-        };
-        if store.kind() == StoreKind::Blueprint {
-            out.blueprint = true;
-            continue;
-        }
-        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
-        let entity = chunk.entity_path().to_string();
-        if !out.entities.contains(&entity) {
-            out.entities.push(entity.clone());
-        }
-        let Some(time) = chunk
-            .timelines()
-            .get(&"sim_time".into())
-            .or_else(|| chunk.timelines().values().next())
-        else {
-            continue;
-        };
-        let times: Vec<i64> = time.times_raw().to_vec();
-        let values: Vec<&[f64]> = chunk.iter_slices::<f64>(scalar).collect();
-        if values.is_empty() {
-            continue;
-        }
-        let series = out.scalars.entry(entity).or_default();
-        for (t, v) in times.iter().zip(values) {
-            assert_eq!(v.len(), 1, "one scalar per row");
-            series.push((*t, v[0]));
-        }
-    }
-    for s in out.scalars.values_mut() {
-        s.sort_by_key(|p| p.0);
-    }
-    out
-}
 
 #[test]
 fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
@@ -228,18 +172,16 @@ fn worst_cases_are_not_simulated_twice() {
         file: d.join("recording.rrd"),
         connect: None,
     };
-    let recorder = Recorder::open(&p, &RecordCases::Worst(2), None, &target)
+    let indices = case_indices(&p, None, None);
+    let recorder = Recorder::open(&p, (&RecordCases::Worst(2), &indices), None, &target)
         .unwrap()
         .unwrap();
     let stream = recorder.observer(&p);
     let observers: Vec<&dyn CaseObserver> = vec![&stream];
-    let results = run_cases(
-        &p,
-        &case_indices(&p, None, None),
-        &RunOptions::default(),
-        &observers,
-    );
-    let finished = recorder.finish(&p, &results.unwrap(), &[], None).unwrap();
+    let results = run_cases(&p, &indices, &RunOptions::default(), &observers);
+    let finished = recorder
+        .finish(&p, &results.unwrap(), &[], &RunOptions::default())
+        .unwrap();
     assert_eq!(finished.simulated, vec![CaseLabel::Nominal]);
     let rec = decode(&finished.file);
     assert_eq!(
@@ -353,7 +295,7 @@ fn the_contact_force_has_its_tangential_part() {
         1,
     );
     let p = Plan::new(testbench::scenario::from_text(text, Path::new(QUICK)).unwrap()).unwrap();
-    let (result, trace) = run_case(&p, 0, p.case_params(0), true, &Watch::default()).unwrap();
+    let (result, trace) = run_case(&p, 0, p.case_params(0), true, &Watch::default(), None).unwrap();
     assert!(result.passed(), "{}", result.reasons());
     let rows = trace.unwrap().rows;
     // the tilted surface's inward normal (0.1 rad about y, in the arm's plane)
@@ -450,4 +392,37 @@ fn the_arm_is_drawn_with_its_visual_meshes() {
         "collision shapes drawn as well: {:?}",
         rec.entities
     );
+}
+
+#[test]
+fn a_tapped_case_hands_over_its_trace_in_pieces_and_keeps_none() {
+    use std::sync::Mutex;
+    use testbench::run::{run_case, Plan, Tap, TracePiece, Watch};
+    let p = Plan::new(testbench::scenario::load(Path::new(QUICK)).unwrap()).unwrap();
+    let (_, whole) = run_case(&p, 3, p.case_params(3), true, &Watch::default(), None).unwrap();
+    let whole = whole.unwrap();
+    let pieces = Mutex::new(Vec::new());
+    let sink = |piece: TracePiece<'_>| {
+        let mut got = pieces.lock().unwrap();
+        got.push((piece.first_row, piece.rows.to_vec(), piece.joints.to_vec()));
+    };
+    let tap = Tap {
+        piece: 700,
+        sink: &sink,
+    };
+    let (_, kept) = run_case(&p, 3, p.case_params(3), false, &Watch::default(), Some(tap)).unwrap();
+    assert!(kept.is_none(), "the trace was not asked to be kept");
+    let pieces = pieces.into_inner().unwrap();
+    let steps = whole.rows.len();
+    assert_eq!(pieces.len(), steps.div_ceil(700));
+    let mut next = 0;
+    for (first, rows, joints) in &pieces {
+        assert_eq!(*first, next, "pieces follow one another");
+        assert!(rows.len() <= 700);
+        assert_eq!(rows[..], whole.rows[next..next + rows.len()]);
+        assert_eq!(joints.len(), rows.len() * 3);
+        assert_eq!(joints[..], whole.joints[next * 3..(next + rows.len()) * 3]);
+        next += rows.len();
+    }
+    assert_eq!(next, steps);
 }

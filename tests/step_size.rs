@@ -27,7 +27,7 @@ fn with_physics(name: &str, physics: &str) -> Plan {
 fn results(p: &Plan, cases: usize) -> Vec<CaseResult> {
     (0..cases)
         .map(|i| {
-            let (r, _) = run_case(p, i, p.case_params(i), false, &Watch::default()).unwrap();
+            let (r, _) = run_case(p, i, p.case_params(i), false, &Watch::default(), None).unwrap();
             r
         })
         .collect()

@@ -151,10 +151,10 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         file: dir.join("recording.rrd"),
         connect: args.connect.clone(),
     };
-    let recorder = Recorder::open(&p, &selection, decimate, &target)?;
+    let indices = case_indices(&p, args.case, args.shard);
+    let recorder = Recorder::open(&p, (&selection, &indices), decimate, &target)?;
     let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
     recorder.iter().for_each(warn);
-    let indices = case_indices(&p, args.case, args.shard);
     let results = {
         let progress = Progress::new(indices.len(), args.quiet);
         let traces = args.traces.then(|| TraceWriter {
@@ -189,7 +189,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     }
     let recording = match recorder {
         Some(r) => {
-            let finished = r.finish(&p, &results, &figures, stop)?;
+            let finished = r.finish(&p, &results, &figures, &options)?;
             finished.warnings.iter().for_each(|w| eprintln!("{w}"));
             Some(finished.file)
         }

@@ -14,6 +14,8 @@ use rerun::{RecordingStream, RecordingStreamResult};
 
 /// Case tabs beyond this many are left to the entity tree.
 const MAX_CASE_TABS: usize = 12;
+/// The live view overlays the forces of this many cases.
+pub const MAX_OVERLAID: usize = 64;
 
 fn case_tab(label: &CaseLabel) -> ContainerLike {
     let base = format!("/cases/{label}");
@@ -64,39 +66,65 @@ fn design_tab(name: &str) -> ContainerLike {
     .into()
 }
 
+/// The forces of `cases` overlaid.
+fn forces(title: &str, cases: &[CaseLabel]) -> ContainerLike {
+    TimeSeriesView::new(title)
+        .with_origin("/cases")
+        .with_contents(cases.iter().map(|l| format!("/cases/{l}/force/f_s")))
+        .into()
+}
+
+/// The per-case metrics against stiffness.
+fn metrics() -> Horizontal {
+    Horizontal::new([
+        TimeSeriesView::new("force error RMS (N) vs log10 K_E")
+            .with_origin("/summary/force_rms")
+            .into(),
+        TimeSeriesView::new("steady-state error (N) vs log10 K_E")
+            .with_origin("/summary/steady_state")
+            .into(),
+    ])
+}
+
+/// The live run: its status, the forces of its first cases, and the metrics as the cases
+/// finish.
+fn run_tab(cases: &[CaseLabel]) -> ContainerLike {
+    Horizontal::new([
+        TextDocumentView::new("run")
+            .with_origin("/run/status")
+            .into(),
+        Vertical::new([
+            forces("f_s of the cases (N)", cases),
+            metrics()
+                .with_name(format!("metrics (timeline {LOG10_STIFFNESS})"))
+                .into(),
+        ])
+        .into(),
+    ])
+    .with_column_shares([1.0, 3.0])
+    .with_name("run")
+    .into()
+}
+
 /// Sends the default view of a run's recording; `first` is the case shown first (the
-/// worst one).
+/// worst one). The live stream's view (`live`) starts with the run's status.
 pub fn send(
     rec: &RecordingStream,
     recorded: &[CaseLabel],
     first: Option<&CaseLabel>,
     figures: &[&str],
+    live: bool,
 ) -> RecordingStreamResult<()> {
     let mut order: Vec<&CaseLabel> = first.filter(|f| recorded.contains(f)).into_iter().collect();
     order.extend(recorded.iter().filter(|l| Some(*l) != first));
-    let mut tabs: Vec<ContainerLike> = order
-        .iter()
-        .take(MAX_CASE_TABS)
-        .map(|l| case_tab(l))
-        .collect();
-    tabs.push(
-        TimeSeriesView::new("f_s of every recorded case (N)")
-            .with_origin("/cases")
-            .with_contents(recorded.iter().map(|l| format!("/cases/{l}/force/f_s")))
-            .into(),
-    );
+    let mut tabs: Vec<ContainerLike> = live.then(|| run_tab(recorded)).into_iter().collect();
+    tabs.extend(order.iter().take(MAX_CASE_TABS).map(|l| case_tab(l)));
+    tabs.push(forces("f_s of every recorded case (N)", recorded));
     tabs.push(design_tab(&format!("design (timeline {LOG10_OMEGA})")));
     tabs.push(
-        Horizontal::new([
-            TimeSeriesView::new("force error RMS (N) vs log10 K_E")
-                .with_origin("/summary/force_rms")
-                .into(),
-            TimeSeriesView::new("steady-state error (N) vs log10 K_E")
-                .with_origin("/summary/steady_state")
-                .into(),
-        ])
-        .with_name(format!("metrics (timeline {LOG10_STIFFNESS})"))
-        .into(),
+        metrics()
+            .with_name(format!("metrics (timeline {LOG10_STIFFNESS})"))
+            .into(),
     );
     if !figures.is_empty() {
         tabs.push(
@@ -109,6 +137,24 @@ pub fn send(
             .into(),
         );
     }
+    Blueprint::new(Tabs::new(tabs))
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(TimePanel::new().with_timeline(SIM_TIME))
+        .send(rec, BlueprintActivation::default())
+}
+
+/// The live stream's view while the run goes on: the run's status beside the forces and
+/// metrics, then a tab for each of the first cases to run, and the design.
+pub fn send_live(rec: &RecordingStream, indices: &[usize]) -> RecordingStreamResult<()> {
+    let cases: Vec<CaseLabel> = indices
+        .iter()
+        .take(MAX_OVERLAID)
+        .map(|&i| CaseLabel::Index(i))
+        .collect();
+    let mut tabs = vec![run_tab(&cases)];
+    tabs.extend(cases.iter().take(MAX_CASE_TABS).map(case_tab));
+    tabs.push(design_tab(&format!("design (timeline {LOG10_OMEGA})")));
     Blueprint::new(Tabs::new(tabs))
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))

@@ -3,7 +3,7 @@
 
 use super::{color, scene, CaseLabel, SIM_TIME};
 use crate::palette::{Rgb, BLUE, GREEN, GREY, ORANGE, RED, SERIES};
-use crate::run::{short, Case, CaseParams, CaseResult, CaseTrace, Plan, TraceRow};
+use crate::run::{short, Case, CaseParams, CaseResult, Plan, TracePiece, TraceRow};
 use crate::sim::ContactBodySpec;
 use nalgebra::Vector3;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
@@ -104,17 +104,66 @@ fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
     md
 }
 
-/// The rows of a trace that are recorded, and their time column.
+/// The rows of a piece of trace that are recorded (every `decimate`-th row of the whole
+/// trace, from its first), and their time column.
 struct Samples<'a> {
     rows: Vec<usize>,
     times: TimeColumn,
-    trace: &'a CaseTrace,
+    piece: TracePiece<'a>,
 }
 
-impl Samples<'_> {
-    fn column(&self, f: impl Fn(&TraceRow) -> f64) -> Vec<f64> {
-        self.rows.iter().map(|&i| f(&self.trace.rows[i])).collect()
+impl<'a> Samples<'a> {
+    fn of(piece: TracePiece<'a>, decimate: usize) -> Self {
+        let d = decimate.max(1);
+        let first = piece.first_row.next_multiple_of(d) - piece.first_row;
+        let rows: Vec<usize> = (first..piece.rows.len()).step_by(d).collect();
+        let times = TimeColumn::new_duration_secs(SIM_TIME, rows.iter().map(|&i| piece.rows[i].t));
+        Self { rows, times, piece }
     }
+
+    fn column(&self, f: impl Fn(&TraceRow) -> f64) -> Vec<f64> {
+        self.rows.iter().map(|&i| f(&self.piece.rows[i])).collect()
+    }
+
+    fn joints(&self, i: usize) -> &[f64] {
+        let dof = self.piece.dof();
+        &self.piece.joints[i * dof..(i + 1) * dof]
+    }
+}
+
+/// The force and position series with their units and colours.
+const SERIES_STYLE: [(&str, &str, Rgb); 8] = [
+    ("force/f_s", "N", BLUE),
+    ("force/f_sensed", "N", GREY),
+    ("force/f_d", "N", ORANGE),
+    ("force/error", "N", RED),
+    ("position/x", "m", BLUE),
+    ("position/x_d", "m", ORANGE),
+    ("position/x_0", "m", GREEN),
+    ("position/deflection", "m", GREY),
+];
+
+/// The static style of the force, position and joint series.
+fn log_series_style(rec: &RecordingStream, base: &str, p: &Plan) -> RecordingStreamResult<()> {
+    for (name, unit, color) in SERIES_STYLE {
+        let short_name = name.rsplit('/').next().unwrap_or(name);
+        series_style(
+            rec,
+            &format!("{base}/{name}"),
+            &format!("{short_name} ({unit})"),
+            color,
+        )?;
+    }
+    for (j, joint) in p.loaded.arm.joints.iter().enumerate() {
+        let unit = match joint.kind {
+            crate::model::JointKind::Revolute => "rad",
+            crate::model::JointKind::Prismatic => "m",
+        };
+        let path = format!("{base}/joints/{}", joint.name);
+        let name = format!("{} ({unit})", joint.name);
+        series_style(rec, &path, &name, SERIES[j % SERIES.len()])?;
+    }
+    Ok(())
 }
 
 /// The force and position series, and each joint's angle.
@@ -125,32 +174,21 @@ fn log_series(
     x0: f64,
     s: &Samples,
 ) -> RecordingStreamResult<()> {
-    for (name, unit, color, values) in [
-        ("force/f_s", "N", BLUE, s.column(|r| r.f_s)),
-        ("force/f_sensed", "N", GREY, s.column(|r| r.f_sensed)),
-        ("force/f_d", "N", ORANGE, s.column(|r| r.f_d)),
-        ("force/error", "N", RED, s.column(|r| r.f_d - r.f_s)),
-        ("position/x", "m", BLUE, s.column(|r| r.x)),
-        ("position/x_d", "m", ORANGE, s.column(|r| r.x_d)),
-        ("position/x_0", "m", GREEN, s.column(|_| x0)),
-        ("position/deflection", "m", GREY, s.column(|r| r.deflection)),
-    ] {
-        let path = format!("{base}/{name}");
-        let short_name = name.rsplit('/').next().unwrap_or(name);
-        series_style(rec, &path, &format!("{short_name} ({unit})"), color)?;
-        send_series(rec, &path, &s.times, values)?;
+    for ((name, _, _), values) in SERIES_STYLE.iter().zip([
+        s.column(|r| r.f_s),
+        s.column(|r| r.f_sensed),
+        s.column(|r| r.f_d),
+        s.column(|r| r.f_d - r.f_s),
+        s.column(|r| r.x),
+        s.column(|r| r.x_d),
+        s.column(|_| x0),
+        s.column(|r| r.deflection),
+    ]) {
+        send_series(rec, &format!("{base}/{name}"), &s.times, values)?;
     }
-    let arm = &p.loaded.arm;
-    let dof = arm.dof();
-    for (j, joint) in arm.joints.iter().enumerate() {
+    for (j, joint) in p.loaded.arm.joints.iter().enumerate() {
         let path = format!("{base}/joints/{}", joint.name);
-        let unit = match joint.kind {
-            crate::model::JointKind::Revolute => "rad",
-            crate::model::JointKind::Prismatic => "m",
-        };
-        let color = SERIES[j % SERIES.len()];
-        series_style(rec, &path, &format!("{} ({unit})", joint.name), color)?;
-        let angles = s.rows.iter().map(|&i| s.trace.joints[i * dof + j]);
+        let angles = s.rows.iter().map(|&i| s.joints(i)[j]);
         send_series(rec, &path, &s.times, angles)?;
     }
     Ok(())
@@ -165,12 +203,7 @@ fn log_motion(
     s: &Samples,
 ) -> RecordingStreamResult<()> {
     let arm = &p.loaded.arm;
-    let dof = arm.dof();
-    let frames: Vec<_> = s
-        .rows
-        .iter()
-        .map(|&i| arm.frames(&s.trace.joints[i * dof..(i + 1) * dof]))
-        .collect();
+    let frames: Vec<_> = s.rows.iter().map(|&i| arm.frames(s.joints(i))).collect();
     for (b, joint) in arm.joints.iter().enumerate() {
         let poses = frames.iter().map(|f| f.world_from_body[b]);
         let path = format!("{base}/world/arm/{}", joint.child_link);
@@ -202,7 +235,7 @@ fn log_contact(
     s: &Samples,
     force_scale: f64,
 ) -> RecordingStreamResult<()> {
-    let r = &s.trace.rows;
+    let r = s.piece.rows;
     let outward = Vector3::from(body.normal).normalize();
     let lengths: Vec<usize> = s
         .rows
@@ -250,29 +283,54 @@ fn log_contact(
     Ok(())
 }
 
-/// Logs case `label`: its text, then the decimated trace as columns with the 3D scene.
-pub fn log_case(
+/// The base entity path of case `label`.
+pub fn base(label: &CaseLabel) -> String {
+    format!("cases/{label}")
+}
+
+/// Logs the static part of case `label`: its series' style and its 3D scene.
+pub fn log_start(
+    rec: &RecordingStream,
+    p: &Plan,
+    label: &CaseLabel,
+    case: &Case,
+) -> RecordingStreamResult<()> {
+    let base = base(label);
+    log_series_style(rec, &base, p)?;
+    scene::log_static(rec, &base, &p.loaded.arm, &case.contact_body())
+}
+
+/// Logs a piece of case `label`'s trace, every `decimate`-th row of the whole trace, as
+/// columns: its series and its 3D scene.
+pub fn log_piece(
+    rec: &RecordingStream,
+    p: &Plan,
+    label: &CaseLabel,
+    case: &Case,
+    (piece, decimate): (TracePiece, usize),
+    force_scale: f64,
+) -> RecordingStreamResult<()> {
+    let base = base(label);
+    let samples = Samples::of(piece, decimate);
+    if samples.rows.is_empty() {
+        return Ok(());
+    }
+    let x0 = p.loaded.scenario.environment.surface.gap.0 - case.params.surface_offset;
+    let body = case.contact_body();
+    log_series(rec, &base, p, x0, &samples)?;
+    log_motion(rec, &base, p, &body, &samples)?;
+    log_contact(rec, &base, &body, &samples, force_scale)
+}
+
+/// Logs case `label`'s parameters, metrics, theory and verdict (`/cases/<label>/info`).
+pub fn log_info(
     rec: &RecordingStream,
     p: &Plan,
     label: &CaseLabel,
     result: &CaseResult,
-    trace: Option<&CaseTrace>,
-    decimate: usize,
-    force_scale: f64,
 ) -> RecordingStreamResult<()> {
-    let base = format!("cases/{label}");
     rec.log_static(
-        format!("{base}/info"),
+        format!("{}/info", base(label)),
         &rerun::TextDocument::from_markdown(info_markdown(p, label, result)),
-    )?;
-    let Some(trace) = trace else { return Ok(()) };
-    let rows: Vec<usize> = (0..trace.rows.len()).step_by(decimate).collect();
-    let times = TimeColumn::new_duration_secs(SIM_TIME, rows.iter().map(|&i| trace.rows[i].t));
-    let samples = Samples { rows, times, trace };
-    let x0 = p.loaded.scenario.environment.surface.gap.0 - result.params.surface_offset;
-    let body = Case::with_params(p, result.index, result.params).contact_body();
-    log_series(rec, &base, p, x0, &samples)?;
-    scene::log_static(rec, &base, &p.loaded.arm, &body)?;
-    log_motion(rec, &base, p, &body, &samples)?;
-    log_contact(rec, &base, &body, &samples, force_scale)
+    )
 }

@@ -4,16 +4,19 @@
 
 mod blueprint;
 mod case;
+mod live;
 mod scene;
 mod summary;
 
 use crate::io::WriteError;
 use crate::palette::Rgb;
 use crate::run::{
-    run_case, worse_first, worst_first, CaseObserver, CaseResult, CaseTrace, ObserverError, Plan,
-    RunError, Watch,
+    on_threads, run_case, worse_first, worst_first, Case, CaseObserver, CaseResult, CaseTrace,
+    ObserverError, Plan, RunError, RunOptions, TracePiece, Watch,
 };
 use crate::scenario::RecordCases;
+use live::Live;
+use rayon::prelude::*;
 use rerun::RecordingStream;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -79,12 +82,15 @@ impl std::fmt::Display for CaseLabel {
 pub struct RecordTarget {
     /// The `.rrd` file, written under a temporary name and renamed when complete.
     pub file: PathBuf,
-    /// A running viewer's gRPC proxy URL to stream to as well.
+    /// A running viewer's gRPC proxy URL to stream every case to, live.
     pub connect: Option<String>,
 }
 
 struct Inner {
+    /// The file's stream.
     rec: RecordingStream,
+    /// The viewer's stream, when one was reached.
+    live: Option<Live>,
     cases: RecordCases,
     decimate: usize,
     streamed: BTreeSet<usize>,
@@ -145,12 +151,12 @@ fn viewer_at(url: &str) -> Result<rerun::external::re_uri::ProxyUri, Unreachable
 }
 
 /// The recording of a run of `p`: application `testbench_<scenario>`, and a recording id
-/// of the scenario's content hash, seed and number of cases.
-fn stream_builder(p: &Plan) -> rerun::RecordingStreamBuilder {
+/// of the scenario's content hash, seed and number of cases, then `suffix`.
+fn stream_builder(p: &Plan, suffix: &str) -> rerun::RecordingStreamBuilder {
     let s = &p.loaded.scenario;
     let app = format!("testbench_{}", s.name);
     let id = format!(
-        "{}-{}-seed{}-n{}",
+        "{}-{}-seed{}-n{}{suffix}",
         s.name,
         crate::run::output::content_hash(&p.loaded.text),
         s.monte_carlo.seed,
@@ -159,8 +165,11 @@ fn stream_builder(p: &Plan) -> rerun::RecordingStreamBuilder {
     rerun::RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(app))
         .recording_id(id)
         .recording_name(format!(
-            "{} (seed {}, {} cases)",
-            s.name, s.monte_carlo.seed, p.cases
+            "{} (seed {}, {} cases){}",
+            s.name,
+            s.monte_carlo.seed,
+            p.cases,
+            if suffix.is_empty() { "" } else { " live" }
         ))
 }
 
@@ -172,10 +181,11 @@ impl Recorder {
     /// ([`Recorder::take_warnings`]) and the run records to the file alone.
     pub fn open(
         p: &Plan,
-        cases: &RecordCases,
+        (cases, indices): (&RecordCases, &[usize]),
         decimate: Option<usize>,
         target: &RecordTarget,
     ) -> Result<Option<Self>, RecordingError> {
+        let total = indices.len();
         if *cases == RecordCases::None {
             return Ok(None);
         }
@@ -199,34 +209,36 @@ impl Recorder {
         };
         let file_sink = rerun::sink::FileSink::with_options(&partial, options)
             .map_err(|e| WriteError::at(&partial, std::io::Error::other(e)))?;
-        let builder = stream_builder(p);
+        let rec = stream_builder(p, "").set_sinks((file_sink,))?;
+        let decimate = decimate.unwrap_or(p.period_steps).max(1);
+        let force_scale = 0.1 / s.task.force.peak().abs().max(1.0);
         let mut warnings = Vec::new();
-        let grpc = target
-            .connect
-            .as_deref()
-            .and_then(|url| match viewer_at(url) {
-                Ok(uri) => Some(rerun::sink::GrpcSink::new(uri)),
-                Err(e) => {
-                    warnings.push(format!(
-                        "streaming to the viewer not possible ({e}): recording to the file only"
-                    ));
-                    None
-                }
-            });
-        let rec = match grpc {
-            Some(g) => builder.set_sinks((file_sink, g)),
-            None => builder.set_sinks((file_sink,)),
-        }?;
+        let live = match target.connect.as_deref().map(|url| (url, viewer_at(url))) {
+            None => None,
+            Some((url, Ok(uri))) => Some(Live::open(
+                stream_builder(p, "-live"),
+                (uri, url),
+                p,
+                total,
+                (decimate, force_scale),
+            )?),
+            Some((_, Err(e))) => {
+                warnings.push(format!(
+                    "streaming to the viewer not possible ({e}): recording to the file only"
+                ));
+                None
+            }
+        };
         let (streamed, stream_all) = match cases {
             RecordCases::All => (BTreeSet::new(), true),
             RecordCases::Cases(list) => (list.iter().copied().collect(), false),
             _ => (BTreeSet::new(), false),
         };
-        let peak_force = s.task.force.peak().abs().max(1.0);
         let recorder = Self(Arc::new(Inner {
             rec,
+            live,
             cases: cases.clone(),
-            decimate: decimate.unwrap_or(p.period_steps).max(1),
+            decimate,
             streamed,
             stream_all,
             partial,
@@ -234,9 +246,14 @@ impl Recorder {
             recorded: Mutex::new(BTreeSet::new()),
             worst: Mutex::new(Vec::new()),
             warnings: Mutex::new(warnings),
-            force_scale: 0.1 / peak_force,
+            force_scale,
         }));
-        summary::log_design(&recorder.0.rec, p)?;
+        for rec in recorder.all_streams() {
+            summary::log_design(rec, p)?;
+        }
+        if let Some(live) = &recorder.0.live {
+            blueprint::send_live(live.rec(), indices)?;
+        }
         Ok(Some(recorder))
     }
 
@@ -255,36 +272,45 @@ impl Recorder {
         self.0.stream_all || self.0.streamed.contains(&index)
     }
 
-    /// Logs one case: its traces (every `decimate`-th row), its 3D scene and its verdict.
-    /// A failure to log is a warning and does not stop the run.
+    /// The file's stream, and the viewer's while it is connected.
+    fn all_streams(&self) -> impl Iterator<Item = &RecordingStream> {
+        let live = self.0.live.iter().filter(|l| l.connected());
+        std::iter::once(&self.0.rec).chain(live.map(Live::rec))
+    }
+
+    /// A warning for the caller to report.
+    fn warn(&self, warning: String) {
+        if let Ok(mut w) = self.0.warnings.lock() {
+            w.push(warning);
+        }
+    }
+
+    /// Logs one case to `rec`: its traces (every `decimate`-th row), its 3D scene and its
+    /// verdict. A failure to log is a warning and does not stop the run.
     fn log_case(
         &self,
+        rec: &RecordingStream,
         p: &Plan,
-        label: &CaseLabel,
-        result: &CaseResult,
+        (label, result): (&CaseLabel, &CaseResult),
         (trace, decimate): (Option<&CaseTrace>, usize),
     ) {
-        let inner = &self.0;
-        let logged = case::log_case(
-            &inner.rec,
-            p,
-            label,
-            result,
-            trace,
-            decimate,
-            inner.force_scale,
-        );
+        let case = Case::with_params(p, result.index, result.params);
+        let force_scale = self.0.force_scale;
+        let logged = case::log_start(rec, p, label, &case)
+            .and_then(|()| match trace {
+                Some(t) => {
+                    case::log_piece(rec, p, label, &case, (t.piece(), decimate), force_scale)
+                }
+                None => Ok(()),
+            })
+            .and_then(|()| case::log_info(rec, p, label, result));
         match logged {
             Ok(()) => {
-                if let Ok(mut r) = inner.recorded.lock() {
+                if let Ok(mut r) = self.0.recorded.lock() {
                     r.insert(label.clone());
                 }
             }
-            Err(e) => {
-                if let Ok(mut w) = inner.warnings.lock() {
-                    w.push(format!("recording case {label}: {e}"));
-                }
-            }
+            Err(e) => self.warn(format!("recording case {label}: {e}")),
         }
     }
 
@@ -306,31 +332,39 @@ impl Recorder {
     }
 
     /// Records the `Worst(n)` cases kept during the run, and the nominal case, which is
-    /// not one of the run's cases and is simulated here. Returns the labels it simulated.
-    fn record_worst(
-        &self,
-        p: &Plan,
-        stop: Option<Arc<std::sync::atomic::AtomicBool>>,
-    ) -> Vec<CaseLabel> {
+    /// not one of the run's cases and is simulated here while the kept cases are logged,
+    /// on the run's threads. Returns the labels it simulated.
+    fn record_worst(&self, p: &Plan, options: &RunOptions) -> Result<Vec<CaseLabel>, RunError> {
         let kept = self
             .0
             .worst
             .lock()
             .map(|mut k| std::mem::take(&mut *k))
             .unwrap_or_default();
-        for (result, trace) in &kept {
-            let label = CaseLabel::Index(result.index);
-            self.log_case(p, &label, result, (Some(trace), 1));
-        }
-        let watch = Watch {
-            stop,
-            ..Watch::default()
+        let log_kept = || {
+            kept.par_iter().for_each(|(result, trace)| {
+                let label = CaseLabel::Index(result.index);
+                self.log_case(&self.0.rec, p, (&label, result), (Some(trace), 1));
+            })
         };
         let label = CaseLabel::Nominal;
-        if let Some((result, trace)) = run_case(p, usize::MAX, p.nominal_params(), true, &watch) {
-            self.log_case(p, &label, &result, (trace.as_ref(), self.0.decimate));
-        }
-        vec![label]
+        let nominal = || {
+            let watch = Watch {
+                stop: options.stop.clone(),
+                ..Watch::default()
+            };
+            let Some((result, trace)) =
+                run_case(p, usize::MAX, p.nominal_params(), true, &watch, None)
+            else {
+                return;
+            };
+            for rec in self.all_streams() {
+                let decimated = (trace.as_ref(), self.0.decimate);
+                self.log_case(rec, p, (&label, &result), decimated);
+            }
+        };
+        on_threads(options.threads, || rayon::join(nominal, log_kept))?;
+        Ok(vec![label])
     }
 
     /// After the run: records the `Worst(n)` cases and the nominal case, the per-case
@@ -341,15 +375,17 @@ impl Recorder {
         p: &Plan,
         results: &[CaseResult],
         figures: &[PathBuf],
-        stop: Option<Arc<std::sync::atomic::AtomicBool>>,
+        options: &RunOptions,
     ) -> Result<Finished, RecordingError> {
         let simulated = match self.0.cases {
-            RecordCases::Worst(_) => self.record_worst(p, stop),
+            RecordCases::Worst(_) => self.record_worst(p, options)?,
             _ => Vec::new(),
         };
         let inner = &self.0;
         summary::log_metrics(&inner.rec, results)?;
-        summary::log_figures(&inner.rec, figures)?;
+        for rec in self.all_streams() {
+            summary::log_figures(rec, figures)?;
+        }
         let recorded: Vec<CaseLabel> = inner
             .recorded
             .lock()
@@ -360,7 +396,22 @@ impl Recorder {
             .iter()
             .filter_map(|f| f.file_stem().and_then(|s| s.to_str()))
             .collect();
-        blueprint::send(&inner.rec, &recorded, first.as_ref(), &names)?;
+        blueprint::send(&inner.rec, &recorded, first.as_ref(), &names, false)?;
+        if let Some(live) = inner.live.as_ref().filter(|l| l.connected()) {
+            let mut shown: Vec<CaseLabel> = worst(results, blueprint::MAX_OVERLAID)
+                .into_iter()
+                .map(CaseLabel::Index)
+                .collect();
+            shown.push(CaseLabel::Nominal);
+            blueprint::send(live.rec(), &shown, first.as_ref(), &names, true)?;
+        }
+        if let Some(w) = inner
+            .live
+            .as_ref()
+            .and_then(|l| l.finish(Duration::from_secs(30)))
+        {
+            self.warn(w);
+        }
         inner.rec.flush_with_timeout(Duration::from_secs(30))?;
         inner.rec.disconnect();
         std::fs::rename(&inner.partial, &inner.file).map_err(|e| WriteError::at(&inner.file, e))?;
@@ -405,6 +456,28 @@ impl CaseObserver for CaseStream<'_> {
         self.recorder.streams(index) || matches!(self.recorder.0.cases, RecordCases::Worst(_))
     }
 
+    fn follows(&self, _index: usize) -> bool {
+        self.live().is_some()
+    }
+
+    fn case_started(&self, index: usize) {
+        if let Some(live) = self.live() {
+            if let Err(e) = live.case_started(self.plan, index) {
+                self.recorder
+                    .warn(format!("streaming case {index:04}: {e}"));
+            }
+        }
+    }
+
+    fn case_progress(&self, index: usize, piece: TracePiece<'_>) {
+        if let Some(live) = self.live() {
+            if let Err(e) = live.case_progress(self.plan, index, piece) {
+                self.recorder
+                    .warn(format!("streaming case {index:04}: {e}"));
+            }
+        }
+    }
+
     fn case_finished(
         &self,
         result: &CaseResult,
@@ -413,11 +486,25 @@ impl CaseObserver for CaseStream<'_> {
         let recorder = self.recorder;
         if recorder.streams(result.index) {
             let label = CaseLabel::Index(result.index);
-            recorder.log_case(self.plan, &label, result, (trace, recorder.0.decimate));
+            let decimated = (trace, recorder.0.decimate);
+            recorder.log_case(&recorder.0.rec, self.plan, (&label, result), decimated);
         } else if let Some(trace) = trace {
             recorder.offer_worst(result, trace);
         }
+        if let Some(live) = self.live() {
+            match live.case_finished(self.plan, result) {
+                Ok(gone) => gone.into_iter().for_each(|w| recorder.warn(w)),
+                Err(e) => recorder.warn(format!("streaming case {:04}: {e}", result.index)),
+            }
+        }
         Ok(())
+    }
+}
+
+impl CaseStream<'_> {
+    /// The live stream, while its viewer is there.
+    fn live(&self) -> Option<&Live> {
+        self.recorder.0.live.as_ref().filter(|l| l.connected())
     }
 }
 

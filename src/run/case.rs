@@ -5,7 +5,7 @@
 use super::metrics::{Metrics, Series};
 use super::params::CaseParams;
 use super::plan::Plan;
-use super::result::{CaseFailure, CaseTrace, TraceRow};
+use super::result::{CaseFailure, CaseTrace, TracePiece, TraceRow};
 use crate::control::{Approach, Controller, ControllerConfig, Phase};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::sim::{low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
@@ -24,6 +24,15 @@ pub struct Watch {
     /// Panic inside the case, to test that the runner isolates it.
     #[cfg(feature = "fault-injection")]
     pub fault_panic: bool,
+}
+
+/// Hands a case's trace to a live observer a piece at a time while the case simulates.
+#[derive(Clone, Copy)]
+pub struct Tap<'a> {
+    /// Physics steps per piece (the last piece may be shorter).
+    pub piece: usize,
+    /// Receives each piece as soon as it is simulated.
+    pub sink: &'a (dyn Fn(TracePiece<'_>) + Sync),
 }
 
 /// Why a simulation did not produce an outcome.
@@ -285,14 +294,21 @@ impl<'a> Case<'a> {
 
     /// Simulates the case (keeping every sample when `trace` is set) under `watch`: stops
     /// when the run is interrupted, and ends the case as failed when it diverges or runs
-    /// past its wall-clock deadline.
-    pub fn simulate(&self, trace: bool, watch: &Watch) -> Result<CaseOutcome, Stopped> {
+    /// past its wall-clock deadline. With a `tap`, the trace goes to it piece by piece as
+    /// it is simulated; a trace that is not kept is then dropped piece by piece, so the
+    /// case holds one piece of it at a time.
+    pub fn simulate(
+        &self,
+        trace: bool,
+        watch: &Watch,
+        tap: Option<Tap<'_>>,
+    ) -> Result<CaseOutcome, Stopped> {
         let s = &self.plan.loaded.scenario;
         let dt = s.dt();
         let mut plant = self.plant().map_err(Stopped::Invalid)?;
         let mut controller = self.controller();
         let steps = (s.task.duration.0 / dt).round() as usize;
-        let mut run = Stepping::new(self, steps, trace);
+        let mut run = Stepping::new(self, steps, trace, tap);
         let started = Instant::now();
         let mut m = plant.measure();
         let mut ended = None;
@@ -311,20 +327,24 @@ impl<'a> Case<'a> {
                 break;
             }
         }
+        run.send_piece();
+        let (trace, piece) = match run.trace {
+            Some(t) if !run.keep => (None, Some(t)),
+            t => (t, None),
+        };
+        piece.into_iter().for_each(CaseTrace::recycle);
         let prediction = run.contact.map(|c| (c.step, self.predict(c, steps)));
         Ok(CaseOutcome {
             metrics: run.series.metrics(&s.task),
             predicted: prediction.as_ref().map(|(_, (m, _))| *m),
             ended,
-            predicted_force: run
-                .trace
-                .as_ref()
-                .and(prediction)
-                .map(|(step, (_, force))| PredictedForce {
+            predicted_force: trace.as_ref().and(prediction).map(|(step, (_, force))| {
+                PredictedForce {
                     first_row: step,
                     force,
-                }),
-            trace: run.trace,
+                }
+            }),
+            trace,
         })
     }
 
@@ -357,11 +377,18 @@ impl<'a> Case<'a> {
     }
 }
 
-/// What a simulation collects step by step: the metric series, the trace when kept, and
-/// the state at first contact.
-struct Stepping {
+/// What a simulation collects step by step: the metric series, the trace when kept or
+/// tapped, and the state at first contact.
+struct Stepping<'a> {
     series: Series,
     trace: Option<CaseTrace>,
+    /// Whether the whole trace is kept (otherwise only the tap's current piece).
+    keep: bool,
+    tap: Option<Tap<'a>>,
+    /// Rows of `trace` already given to the tap.
+    sent: usize,
+    /// Rows dropped from the front of `trace` after the tap had them.
+    dropped: usize,
     contact: Option<ContactState>,
     /// Depth at the last two steps.
     last_depth: (f64, f64),
@@ -372,16 +399,21 @@ struct Stepping {
     dt: f64,
 }
 
-impl Stepping {
-    fn new(case: &Case, steps: usize, trace: bool) -> Self {
+impl<'a> Stepping<'a> {
+    fn new(case: &Case, steps: usize, keep: bool, tap: Option<Tap<'a>>) -> Self {
         let s = &case.plan.loaded.scenario;
         let arm = &case.plan.loaded.arm;
+        let rows = match tap {
+            Some(t) if !keep => t.piece.min(steps),
+            _ => steps,
+        };
         Self {
             series: Series::with_capacity(steps),
-            trace: trace.then(|| CaseTrace {
-                rows: Vec::with_capacity(steps),
-                joints: Vec::with_capacity(steps * arm.dof()),
-            }),
+            trace: (keep || tap.is_some()).then(|| CaseTrace::with_capacity(rows, arm.dof())),
+            keep,
+            tap,
+            sent: 0,
+            dropped: 0,
             contact: None,
             last_depth: (0.0, 0.0),
             last_sensed: 0.0,
@@ -439,6 +471,35 @@ impl Stepping {
                 contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
             });
             trace.joints.extend_from_slice(&m.q);
+            if self
+                .tap
+                .is_some_and(|t| trace.rows.len() - self.sent >= t.piece)
+            {
+                self.send_piece();
+            }
+        }
+    }
+
+    /// Gives the tap the rows it has not had yet; drops them when the trace is not kept.
+    fn send_piece(&mut self) {
+        let (Some(tap), Some(trace)) = (self.tap, self.trace.as_mut()) else {
+            return;
+        };
+        if trace.rows.len() == self.sent {
+            return;
+        }
+        let dof = trace.joints.len() / trace.rows.len();
+        (tap.sink)(TracePiece {
+            first_row: self.dropped + self.sent,
+            rows: &trace.rows[self.sent..],
+            joints: &trace.joints[self.sent * dof..],
+        });
+        if self.keep {
+            self.sent = trace.rows.len();
+        } else {
+            self.dropped += trace.rows.len();
+            trace.rows.clear();
+            trace.joints.clear();
         }
     }
 }

@@ -13,15 +13,15 @@ mod result;
 mod robustness;
 mod runner;
 
-pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Watch};
+pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Tap, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worse_first, worst_first, Shard};
 pub use params::CaseParams;
 pub use plan::{uncertainty, CoverRequest, Plan, Synthesis};
 pub use resolution::Resolution;
-pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TraceRow};
+pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TracePiece, TraceRow};
 pub use robustness::Robustness;
 pub use runner::{
-    case_indices, in_case, run_case, run_cases, thread_pool, CaseObserver, ObserverError, RunError,
+    case_indices, in_case, on_threads, run_case, run_cases, CaseObserver, ObserverError, RunError,
     RunOptions,
 };

@@ -200,7 +200,56 @@ pub struct CaseTrace {
     pub joints: Vec<f64>,
 }
 
+/// A run of consecutive rows of a case's trace, as it reaches a live observer.
+#[derive(Clone, Copy, Debug)]
+pub struct TracePiece<'a> {
+    /// The index in the whole trace of the piece's first row.
+    pub first_row: usize,
+    /// The rows.
+    pub rows: &'a [TraceRow],
+    /// Their joint angles, row after row (`dof` values each).
+    pub joints: &'a [f64],
+}
+
+impl TracePiece<'_> {
+    /// The number of joint angles per row.
+    pub fn dof(&self) -> usize {
+        self.joints.len() / self.rows.len().max(1)
+    }
+}
+
+thread_local! {
+    /// The buffers of the last trace given back on this thread, for the next case: on a
+    /// long run, fresh pages for every case's trace cost more than the copying they hold.
+    static SPARE: std::cell::RefCell<CaseTrace> = std::cell::RefCell::default();
+}
+
 impl CaseTrace {
+    /// An empty trace with room for `rows` rows of `dof` joint angles, in the buffers this
+    /// thread was last given back ([`CaseTrace::recycle`]) when there are any.
+    pub fn with_capacity(rows: usize, dof: usize) -> Self {
+        let mut t = SPARE.take();
+        t.rows.clear();
+        t.joints.clear();
+        t.rows.reserve(rows);
+        t.joints.reserve(rows * dof);
+        t
+    }
+
+    /// Gives the trace's buffers back for the next case on this thread.
+    pub fn recycle(self) {
+        SPARE.set(self);
+    }
+
+    /// The whole trace as one piece.
+    pub fn piece(&self) -> TracePiece<'_> {
+        TracePiece {
+            first_row: 0,
+            rows: &self.rows,
+            joints: &self.joints,
+        }
+    }
+
     /// Every `every`-th row (the first included) and its joint angles.
     pub fn decimated(&self, every: usize) -> Self {
         let every = every.max(1);

@@ -4,12 +4,12 @@
 //! Whatever watches the run (progress bar, trace files, the recording) is a
 //! [`CaseObserver`].
 
-use super::case::{Case, CaseOutcome, Stopped, Watch};
+use super::case::{Case, CaseOutcome, Stopped, Tap, Watch};
 use super::metrics::{verdict, Metrics};
 use super::output::Shard;
 use super::params::CaseParams;
 use super::plan::Plan;
-use super::result::{CaseFailure, CaseResult, CaseTheory, CaseTrace};
+use super::result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TracePiece};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -37,8 +37,17 @@ pub trait CaseObserver: Sync {
         false
     }
 
+    /// Whether this observer follows case `index` while it simulates
+    /// ([`CaseObserver::case_progress`]).
+    fn follows(&self, _index: usize) -> bool {
+        false
+    }
+
     /// Case `index` is about to start.
     fn case_started(&self, _index: usize) {}
+
+    /// Case `index`, which this observer follows, has simulated the rows of `piece`.
+    fn case_progress(&self, _index: usize, _piece: TracePiece<'_>) {}
 
     /// A case finished; `trace` is there when some observer asked for it.
     fn case_finished(
@@ -79,13 +88,19 @@ impl RunOptions {
     }
 }
 
-/// A pool of `threads` workers (default: one per core).
-pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        builder = builder.num_threads(t);
+/// Runs `work` on `threads` workers, or on rayon's global pool of one worker per core (kept
+/// warm from one call to the next) when `threads` is `None`.
+pub fn on_threads<R: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> R + Send,
+) -> Result<R, RunError> {
+    match threads {
+        None => Ok(work()),
+        Some(t) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()?
+            .install(work)),
     }
-    Ok(builder.build()?)
 }
 
 thread_local! {
@@ -156,21 +171,26 @@ fn judge(
 
 /// Runs one case with parameters `params` and the randomness of case `index`, judged
 /// against the plan's thresholds; never panics (a panic inside is the case's failure).
-/// `None` when the run was interrupted before the case finished.
+/// The trace goes to `tap` while it is simulated ([`Case::simulate`]). `None` when the run
+/// was interrupted before the case finished.
 pub fn run_case(
     plan: &Plan,
     index: usize,
     params: CaseParams,
     keep_trace: bool,
     watch: &Watch,
+    tap: Option<Tap<'_>>,
 ) -> Option<(CaseResult, Option<CaseTrace>)> {
     IN_CASE.with(|c| c.set(true));
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        Case::with_params(plan, index, params).simulate(keep_trace, watch)
+        Case::with_params(plan, index, params).simulate(keep_trace, watch, tap)
     }));
     IN_CASE.with(|c| c.set(false));
     judge(plan, index, params, outcome)
 }
+
+/// Control periods per piece of a followed case's trace (0.25 s at 1 kHz).
+const LIVE_PIECE_PERIODS: usize = 250;
 
 /// Runs the cases `indices` in parallel and returns their results in that order. Each
 /// finished case goes to every observer; the first observer error stops the run.
@@ -180,10 +200,9 @@ pub fn run_cases(
     options: &RunOptions,
     observers: &[&dyn CaseObserver],
 ) -> Result<Vec<CaseResult>, RunError> {
-    let pool = thread_pool(options.threads)?;
     let failed: Mutex<Option<ObserverError>> = Mutex::new(None);
     let has_failed = || failed.lock().map_or(true, |f| f.is_some());
-    let results = pool.install(|| {
+    let results = on_threads(options.threads, || {
         indices
             .par_iter()
             .filter_map(|&i| {
@@ -192,8 +211,16 @@ pub fn run_cases(
                 }
                 observers.iter().for_each(|o| o.case_started(i));
                 let keep = observers.iter().any(|o| o.wants_trace(i));
-                let (result, trace) =
-                    run_case(plan, i, plan.case_params(i), keep, &options.watch(i))?;
+                let following: Vec<_> = observers.iter().filter(|o| o.follows(i)).collect();
+                let sink = |piece: TracePiece<'_>| {
+                    following.iter().for_each(|o| o.case_progress(i, piece));
+                };
+                let tap = (!following.is_empty()).then_some(Tap {
+                    piece: LIVE_PIECE_PERIODS * plan.period_steps,
+                    sink: &sink,
+                });
+                let params = plan.case_params(i);
+                let (result, trace) = run_case(plan, i, params, keep, &options.watch(i), tap)?;
                 for o in observers {
                     if let Err(e) = o.case_finished(&result, trace.as_ref()) {
                         if let Ok(mut f) = failed.lock() {
@@ -201,10 +228,11 @@ pub fn run_cases(
                         }
                     }
                 }
+                trace.into_iter().for_each(CaseTrace::recycle);
                 Some(result)
             })
             .collect::<Vec<_>>()
-    });
+    })?;
     match failed.into_inner() {
         Ok(None) => Ok(results),
         Ok(Some(e)) => Err(RunError::Observer(e)),

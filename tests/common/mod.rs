@@ -2,7 +2,11 @@
 
 use std::process::Command;
 
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub mod rrd;
+
 /// Runs `testbench` with `args`: exit code, stdout, stderr.
+#[allow(dead_code)] // not every test binary that includes this module needs it
 pub fn testbench(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
         .args(args)

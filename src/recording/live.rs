@@ -1,0 +1,216 @@
+//! The live stream to a running viewer (`testbench run --connect`): every case's traces
+//! and 3D scene while it simulates, its verdict and metrics as it finishes, and the run's
+//! status. A viewer that goes away ends the stream, not the run.
+
+use super::{case, summary, CaseLabel};
+use crate::run::{Case, CaseResult, Plan, TracePiece};
+use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
+use rerun::RecordingStream;
+use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// The gRPC sink, shared with the stream so its connection can be watched.
+struct Viewer(Arc<GrpcSink>);
+
+impl LogSink for Viewer {
+    fn send(&self, msg: rerun::log::LogMsg) {
+        self.0.send(msg);
+    }
+
+    fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        self.0.flush_blocking(timeout)
+    }
+
+    fn default_batcher_config(&self) -> rerun::log::ChunkBatcherConfig {
+        self.0.default_batcher_config()
+    }
+}
+
+/// Failures shown in the status, the latest last.
+const SHOWN_FAILURES: usize = 12;
+/// The status is logged at most this often, and when the run ends.
+const STATUS_EVERY: Duration = Duration::from_millis(100);
+
+/// What the status document shows.
+struct Status {
+    total: usize,
+    running: BTreeSet<usize>,
+    done: usize,
+    failed: usize,
+    failures: Vec<String>,
+    logged: Option<Instant>,
+}
+
+impl Status {
+    fn markdown(&self, scenario: &str, finished: bool) -> String {
+        use std::fmt::Write;
+        let state = if finished { "finished" } else { "running" };
+        let mut md = format!("# {scenario}: {state}\n\n");
+        let _ = writeln!(
+            md,
+            "{} of {} cases done: {} pass, {} fail\n",
+            self.done,
+            self.total,
+            self.done - self.failed,
+            self.failed
+        );
+        if !self.running.is_empty() {
+            let running: Vec<String> = self.running.iter().map(|i| format!("{i:04}")).collect();
+            let _ = writeln!(md, "running: {}\n", running.join(", "));
+        }
+        if !self.failures.is_empty() {
+            let _ = writeln!(md, "## failures (latest {SHOWN_FAILURES})\n");
+            for f in &self.failures {
+                let _ = writeln!(md, "- {f}");
+            }
+        }
+        md
+    }
+}
+
+/// The live stream of a run.
+pub struct Live {
+    rec: RecordingStream,
+    sink: Arc<GrpcSink>,
+    url: String,
+    gone: AtomicBool,
+    status: Mutex<Status>,
+    scenario: String,
+    decimate: usize,
+    force_scale: f64,
+}
+
+impl Live {
+    /// The stream `builder` to the viewer at `uri`, for a run of `total` cases.
+    pub fn open(
+        builder: rerun::RecordingStreamBuilder,
+        (uri, url): (rerun::external::re_uri::ProxyUri, &str),
+        p: &Plan,
+        total: usize,
+        (decimate, force_scale): (usize, f64),
+    ) -> rerun::RecordingStreamResult<Self> {
+        let sink = Arc::new(GrpcSink::new(uri));
+        let rec = builder.set_sinks(vec![Box::new(Viewer(sink.clone())) as Box<dyn LogSink>])?;
+        let live = Self {
+            rec,
+            sink,
+            url: url.to_owned(),
+            gone: AtomicBool::new(false),
+            status: Mutex::new(Status {
+                total,
+                running: BTreeSet::new(),
+                done: 0,
+                failed: 0,
+                failures: Vec::new(),
+                logged: None,
+            }),
+            scenario: p.loaded.scenario.name.clone(),
+            decimate,
+            force_scale,
+        };
+        live.log_status(false);
+        Ok(live)
+    }
+
+    /// The stream.
+    pub fn rec(&self) -> &RecordingStream {
+        &self.rec
+    }
+
+    /// Whether the viewer is still there (as far as the stream knows).
+    pub fn connected(&self) -> bool {
+        !self.gone.load(Ordering::Relaxed)
+    }
+
+    /// Logs the status document, at most every [`STATUS_EVERY`] unless `finished`.
+    fn log_status(&self, finished: bool) {
+        let Ok(mut s) = self.status.lock() else {
+            return;
+        };
+        if !finished && s.logged.is_some_and(|t| t.elapsed() < STATUS_EVERY) {
+            return;
+        }
+        s.logged = Some(Instant::now());
+        let doc = rerun::TextDocument::from_markdown(s.markdown(&self.scenario, finished));
+        let _ = self.rec.log_static("run/status", &doc);
+    }
+
+    /// Case `index` starts: its static scene, and the status.
+    pub fn case_started(&self, p: &Plan, index: usize) -> rerun::RecordingStreamResult<()> {
+        if let Ok(mut s) = self.status.lock() {
+            s.running.insert(index);
+        }
+        self.log_status(false);
+        let case = Case::new(p, index);
+        case::log_start(&self.rec, p, &CaseLabel::Index(index), &case)
+    }
+
+    /// Case `index` has simulated `piece`.
+    pub fn case_progress(
+        &self,
+        p: &Plan,
+        index: usize,
+        piece: TracePiece,
+    ) -> rerun::RecordingStreamResult<()> {
+        let case = Case::new(p, index);
+        let label = CaseLabel::Index(index);
+        let decimated = (piece, self.decimate);
+        case::log_piece(&self.rec, p, &label, &case, decimated, self.force_scale)
+    }
+
+    /// Case `result` finished: its verdict, its metrics in the scatter, and the status.
+    /// Returns the warning, once, when the viewer has gone away.
+    pub fn case_finished(
+        &self,
+        p: &Plan,
+        result: &CaseResult,
+    ) -> rerun::RecordingStreamResult<Option<String>> {
+        if let Ok(mut s) = self.status.lock() {
+            s.running.remove(&result.index);
+            s.done += 1;
+            if !result.passed() {
+                s.failed += 1;
+                s.failures
+                    .push(format!("case {:04}: {}", result.index, result.reasons()));
+                let excess = s.failures.len().saturating_sub(SHOWN_FAILURES);
+                s.failures.drain(..excess);
+            }
+        }
+        self.log_status(false);
+        case::log_info(&self.rec, p, &CaseLabel::Index(result.index), result)?;
+        summary::log_metrics(&self.rec, std::slice::from_ref(result))?;
+        Ok(self.went_away())
+    }
+
+    /// The warning, the first time the stream finds its viewer gone.
+    fn went_away(&self) -> Option<String> {
+        let gone = matches!(self.sink.status(), GrpcSinkConnectionState::Disconnected(_));
+        (gone && !self.gone.swap(true, Ordering::Relaxed)).then(|| {
+            let done = self.status.lock().map_or(0, |s| s.done);
+            format!(
+                "the viewer at {} went away after {done} cases: the run went on, recording to \
+                 the file only",
+                self.url
+            )
+        })
+    }
+
+    /// The run ended: the final status, then everything sent within `timeout`. Returns the
+    /// warning when the viewer did not take it all.
+    pub fn finish(&self, timeout: Duration) -> Option<String> {
+        self.log_status(true);
+        let flushed = self.rec.flush_with_timeout(timeout);
+        self.rec.disconnect();
+        let gone = self.went_away();
+        match flushed {
+            Ok(()) => gone,
+            Err(e) if self.connected() => Some(format!(
+                "the viewer at {} did not take the whole stream: {e}",
+                self.url
+            )),
+            Err(_) => gone,
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! A `.rrd` file decoded with the rerun crate's own reader.
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::StoreKind;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The recording's scalar series: entity path -> (sim_time or other time, value), sorted;
+/// and every entity path with any data; and whether a blueprint came with it.
+pub struct Decoded {
+    pub scalars: BTreeMap<String, Vec<(i64, f64)>>,
+    pub entities: Vec<String>,
+    pub blueprint: bool,
+    /// Every data chunk: its entity and when its first and last rows were logged (ns since
+    /// the epoch, from the row ids), in the order the chunks were written.
+    pub chunks: Vec<(String, u64, u64)>,
+}
+
+pub fn decode(path: &Path) -> Decoded {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let scalar = rerun::Scalars::descriptor_scalars().component;
+    let mut out = Decoded {
+        scalars: BTreeMap::new(),
+        entities: Vec::new(),
+        blueprint: false,
+        chunks: Vec::new(),
+    };
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
+            continue;
+        };
+        if store.kind() == StoreKind::Blueprint {
+            out.blueprint = true;
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        let entity = chunk.entity_path().to_string();
+        let logged: Vec<u64> = chunk
+            .row_ids()
+            .map(|r| r.as_tuid().nanos_since_epoch())
+            .collect();
+        let (first, last) = (logged.iter().min(), logged.iter().max());
+        if let (Some(&first), Some(&last)) = (first, last) {
+            out.chunks.push((entity.clone(), first, last));
+        }
+        if !out.entities.contains(&entity) {
+            out.entities.push(entity.clone());
+        }
+        let Some(time) = chunk
+            .timelines()
+            .get(&"sim_time".into())
+            .or_else(|| chunk.timelines().values().next())
+        else {
+            continue;
+        };
+        let times: Vec<i64> = time.times_raw().to_vec();
+        let values: Vec<&[f64]> = chunk.iter_slices::<f64>(scalar).collect();
+        if values.is_empty() {
+            continue;
+        }
+        let series = out.scalars.entry(entity).or_default();
+        for (t, v) in times.iter().zip(values) {
+            assert_eq!(v.len(), 1, "one scalar per row");
+            series.push((*t, v[0]));
+        }
+    }
+    for s in out.scalars.values_mut() {
+        s.sort_by_key(|p| p.0);
+    }
+    out
+}

@@ -1,0 +1,194 @@
+//! `run --connect` into a real viewer on loopback that saves what it receives
+//! (`rerun --port P --save FILE`): cases arrive piece by piece while they simulate, two at
+//! a time on two threads, with the same samples as the file recording; a viewer that goes
+//! away mid-run leaves the run to finish.
+//!
+//! `RERUN_VIEWER` names the viewer (`rerun` of rerun-sdk 0.36.3); `.ci/run` installs it.
+//! Without it the tests say they were skipped, and fail under CI.
+
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+use common::rrd::decode;
+use common::scratch;
+
+const QUICK: &str = "tests/scenarios/quick.ron";
+
+fn viewer_command() -> Option<PathBuf> {
+    let viewer = std::env::var_os("RERUN_VIEWER").map(PathBuf::from);
+    if viewer.is_none() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must set RERUN_VIEWER (.ci/run installs rerun-sdk)"
+        );
+        println!("skipped: RERUN_VIEWER is not set (pip install rerun-sdk==0.36.3; see .ci/run)");
+    }
+    viewer
+}
+
+/// A viewer saving what it receives to `file`, listening on a free port, in a process
+/// group of its own (the `rerun` of rerun-sdk is a Python script that starts the viewer).
+struct SavingViewer {
+    child: Child,
+    url: String,
+}
+
+impl SavingViewer {
+    fn start(command: &Path, file: &Path) -> Self {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let child = Command::new(command)
+            .args(["--port", &port.to_string(), "--save"])
+            .arg(file)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .expect("start the viewer");
+        let started = Instant::now();
+        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+            assert!(
+                started.elapsed() < Duration::from_secs(60),
+                "viewer did not listen"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        Self {
+            child,
+            url: format!("rerun+http://127.0.0.1:{port}/proxy"),
+        }
+    }
+
+    /// Sends `signal` to the viewer's process group and waits for it.
+    fn signal(mut self, signal: i32) {
+        unsafe { libc::kill(-(self.child.id() as i32), signal) };
+        self.child.wait().unwrap();
+    }
+}
+
+fn run(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_testbench"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run testbench")
+}
+
+#[test]
+fn cases_stream_while_they_run_with_the_file_recordings_samples() {
+    let Some(command) = viewer_command() else {
+        return;
+    };
+    let d = scratch("live");
+    let saved = d.join("live.rrd");
+    let viewer = SavingViewer::start(&command, &saved);
+    let out = d.to_str().unwrap();
+    let args = ["run", QUICK, "--cases", "12", "--threads", "2", "--quiet"];
+    let child = run(&[
+        &args[..],
+        &["--record", "All", "--out", out, "--connect", &viewer.url],
+    ]
+    .concat());
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("viewer"), "{stderr}");
+    // Ctrl-C: the viewer completes its file and quits
+    viewer.signal(libc::SIGINT);
+
+    let live = decode(&saved);
+    let file = decode(&d.join("quick/recording.rrd"));
+    // each case's force is logged in pieces while it runs, all of them before its verdict
+    // (times from the row ids: when each row was logged)
+    let logged = |entity: &str| -> Vec<(u64, u64)> {
+        (live.chunks.iter())
+            .filter(|(e, _, _)| e == entity)
+            .map(|&(_, first, last)| (first, last))
+            .collect()
+    };
+    let mut spans = Vec::new();
+    for i in 0..12 {
+        let mut pieces = logged(&format!("/cases/{i:04}/force/f_s"));
+        pieces.sort();
+        let info = logged(&format!("/cases/{i:04}/info"));
+        assert_eq!(info.len(), 1, "case {i}");
+        let finished = info[0].0;
+        assert!(pieces.iter().all(|p| p.1 < finished), "case {i}");
+        // the series' style when the case starts, then its samples
+        let distinct: std::collections::BTreeSet<_> = pieces.iter().map(|p| p.0).collect();
+        assert!(
+            distinct.len() >= 4,
+            "case {i}: logged at {} times",
+            distinct.len()
+        );
+        spans.push((pieces[0].0, finished));
+    }
+    // the first case's samples come before the last case has finished, and two cases
+    // stream at once
+    let last_finish = spans.iter().map(|s| s.1).max().unwrap();
+    assert!(spans[0].0 < last_finish);
+    let overlapping =
+        (0..12).any(|a| (0..a).any(|b| spans[a].0 < spans[b].1 && spans[b].0 < spans[a].1));
+    assert!(
+        overlapping,
+        "no two cases streamed at the same time: {spans:?}"
+    );
+    // the samples: every series of every case as in the file
+    let cases = |d: &common::rrd::Decoded| -> Vec<(String, Vec<(i64, f64)>)> {
+        (d.scalars.iter())
+            .filter(|(e, _)| e.starts_with("/cases/"))
+            .map(|(e, v)| (e.clone(), v.clone()))
+            .collect()
+    };
+    let (streamed, recorded) = (cases(&live), cases(&file));
+    assert_eq!(streamed.len(), recorded.len());
+    assert_eq!(streamed.len(), 12 * (8 + 3));
+    assert!(
+        streamed == recorded,
+        "the streamed samples differ from the file's"
+    );
+    for name in ["force_rms", "steady_state"] {
+        let path = format!("/summary/{name}/pass");
+        assert_eq!(live.scalars.get(&path), file.scalars.get(&path), "{path}");
+    }
+    assert!(live.entities.iter().any(|e| e == "/run/status"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_viewer_that_goes_away_leaves_the_run_to_finish() {
+    let Some(command) = viewer_command() else {
+        return;
+    };
+    let d = scratch("live-gone");
+    let saved = d.join("live.rrd");
+    let viewer = SavingViewer::start(&command, &saved);
+    let out = d.to_str().unwrap();
+    let args = ["run", QUICK, "--cases", "200", "--threads", "1", "--quiet"];
+    let child = run(&[&args[..], &["--out", out, "--connect", &viewer.url]].concat());
+    // the viewer dies once the stream has begun
+    let started = Instant::now();
+    while std::fs::metadata(&saved).map_or(0, |m| m.len()) < 100_000 {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "nothing streamed"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    viewer.signal(libc::SIGKILL);
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(0), "{stderr}");
+    assert_eq!(stderr.matches("went away").count(), 1, "{stderr}");
+    let table = std::fs::read_to_string(d.join("quick/cases.csv")).unwrap();
+    assert_eq!(table.lines().count(), 201, "every case in cases.csv");
+    assert!(d.join("quick/recording.rrd").exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
