@@ -2,7 +2,9 @@
 //! position and joint plots and its verdict), then all cases' forces, the design's
 //! frequency responses and the per-case metrics.
 
+use super::scene::Eye;
 use super::summary::{LOG10_OMEGA, LOG10_STIFFNESS};
+use super::RecordingError;
 use super::{CaseLabel, SIM_TIME};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
@@ -10,19 +12,28 @@ use rerun::blueprint::{
     SelectionPanel, Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel,
     TimeSeriesView, Vertical,
 };
-use rerun::{RecordingStream, RecordingStreamResult};
+use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
+use rerun::log::LogMsg;
+use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamResult};
 
 /// Case tabs beyond this many are left to the entity tree.
 const MAX_CASE_TABS: usize = 12;
 /// The live view overlays the forces of this many cases.
 pub const MAX_OVERLAID: usize = 64;
 
-fn case_tab(label: &CaseLabel) -> ContainerLike {
+/// The views whose eye starts where it frames the scene: their blueprint paths.
+type Framed = Vec<String>;
+
+fn case_tab(label: &CaseLabel, framed: &mut Framed) -> ContainerLike {
     let base = format!("/cases/{label}");
+    let scene: ContainerLike = Spatial3DView::new(format!("case {label}: 3D"))
+        .with_origin(format!("{base}/world"))
+        .into();
+    if let ContainerLike::View(view) = &scene {
+        framed.push(view.blueprint_path().to_string());
+    }
     Horizontal::new([
-        Spatial3DView::new(format!("case {label}: 3D"))
-            .with_origin(format!("{base}/world"))
-            .into(),
+        scene,
         Vertical::new([
             TimeSeriesView::new("force (N)")
                 .with_origin(format!("{base}/force"))
@@ -110,15 +121,16 @@ fn run_tab(cases: &[CaseLabel]) -> ContainerLike {
 /// worst one). The live stream's view (`live`) starts with the run's status.
 pub fn send(
     rec: &RecordingStream,
-    recorded: &[CaseLabel],
-    first: Option<&CaseLabel>,
+    (recorded, first): (&[CaseLabel], Option<&CaseLabel>),
     figures: &[&str],
+    eye: &Eye,
     live: bool,
-) -> RecordingStreamResult<()> {
+) -> Result<(), RecordingError> {
     let mut order: Vec<&CaseLabel> = first.filter(|f| recorded.contains(f)).into_iter().collect();
     order.extend(recorded.iter().filter(|l| Some(*l) != first));
     let mut tabs: Vec<ContainerLike> = live.then(|| run_tab(recorded)).into_iter().collect();
-    tabs.extend(order.iter().take(MAX_CASE_TABS).map(|l| case_tab(l)));
+    let mut framed = Framed::new();
+    tabs.extend((order.iter().take(MAX_CASE_TABS)).map(|l| case_tab(l, &mut framed)));
     tabs.push(forces("f_s of every recorded case (N)", recorded));
     tabs.push(design_tab(&format!("design (timeline {LOG10_OMEGA})")));
     tabs.push(
@@ -137,29 +149,74 @@ pub fn send(
             .into(),
         );
     }
+    send_framed(rec, run_blueprint(tabs), (&framed, eye))
+}
+
+/// The tabs, with the side panels collapsed and the time panel on `sim_time`.
+fn run_blueprint(tabs: Vec<ContainerLike>) -> Blueprint {
     Blueprint::new(Tabs::new(tabs))
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
         .with_time_panel(TimePanel::new().with_timeline(SIM_TIME))
-        .send(rec, BlueprintActivation::default())
+}
+
+/// Sends `blueprint` with the eye of each of the `framed` 3D views set to `eye`. The SDK
+/// has no setter for a view's eye, so its messages are staged in memory and the eyes are
+/// added to the blueprint's store before its activation.
+fn send_framed(
+    rec: &RecordingStream,
+    blueprint: Blueprint,
+    (framed, eye): (&Framed, &Eye),
+) -> Result<(), RecordingError> {
+    let app = rec
+        .store_info()
+        .map(|info| info.application_id().clone())
+        .unwrap_or_else(|| rerun::ApplicationId::from("testbench"));
+    let (staging, staged) = RecordingStreamBuilder::new(app.clone()).memory()?;
+    blueprint.send(&staging, BlueprintActivation::default())?;
+    staging.flush_blocking()?;
+    let mut msgs = staged.take();
+    let Some(LogMsg::BlueprintActivationCommand(activation)) = msgs.pop() else {
+        return Ok(());
+    };
+    let id = activation.blueprint_id.clone();
+    msgs.retain(|m| *m.store_id() == id);
+    let (eyes, logged) = RecordingStreamBuilder::new(app).blueprint().memory()?;
+    eyes.set_time_sequence("blueprint", 0);
+    let f = |v: nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
+    for view in framed {
+        let controls = EyeControls3D::new()
+            .with_position(f(eye.position))
+            .with_look_target(f(eye.look_target))
+            .with_eye_up([0.0, 0.0, 1.0]);
+        eyes.log(format!("{view}/EyeControls3D"), &controls)?;
+    }
+    eyes.flush_blocking()?;
+    msgs.extend(logged.take().into_iter().filter_map(|m| match m {
+        LogMsg::ArrowMsg(_, arrow) => Some(LogMsg::ArrowMsg(id.clone(), arrow)),
+        _ => None,
+    }));
+    rec.send_blueprint(msgs, activation);
+    Ok(())
 }
 
 /// The live stream's view while the run goes on: the run's status beside the forces and
 /// metrics, then a tab for each of the first cases to run, and the design.
-pub fn send_live(rec: &RecordingStream, indices: &[usize]) -> RecordingStreamResult<()> {
+pub fn send_live(
+    rec: &RecordingStream,
+    indices: &[usize],
+    eye: &Eye,
+) -> Result<(), RecordingError> {
     let cases: Vec<CaseLabel> = indices
         .iter()
         .take(MAX_OVERLAID)
         .map(|&i| CaseLabel::Index(i))
         .collect();
     let mut tabs = vec![run_tab(&cases)];
-    tabs.extend(cases.iter().take(MAX_CASE_TABS).map(case_tab));
+    let mut framed = Framed::new();
+    tabs.extend((cases.iter().take(MAX_CASE_TABS)).map(|l| case_tab(l, &mut framed)));
     tabs.push(design_tab(&format!("design (timeline {LOG10_OMEGA})")));
-    Blueprint::new(Tabs::new(tabs))
-        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-        .with_time_panel(TimePanel::new().with_timeline(SIM_TIME))
-        .send(rec, BlueprintActivation::default())
+    send_framed(rec, run_blueprint(tabs), (&framed, eye))
 }
 
 /// The default view of a design's recording.

@@ -132,8 +132,9 @@ impl<'a> Samples<'a> {
 }
 
 /// The force and position series with their units and colours.
-const SERIES_STYLE: [(&str, &str, Rgb); 8] = [
+const SERIES_STYLE: [(&str, &str, Rgb); 9] = [
     ("force/f_s", "N", BLUE),
+    ("force/f_t", "N", GREEN),
     ("force/f_sensed", "N", GREY),
     ("force/f_d", "N", ORANGE),
     ("force/error", "N", RED),
@@ -166,16 +167,22 @@ fn log_series_style(rec: &RecordingStream, base: &str, p: &Plan) -> RecordingStr
     Ok(())
 }
 
-/// The force and position series, and each joint's angle.
+/// The force and position series, and each joint's angle; `x0` is the rest surface's
+/// depth and `outward` the surface normal.
 fn log_series(
     rec: &RecordingStream,
     base: &str,
     p: &Plan,
-    x0: f64,
+    (x0, outward): (f64, Vector3<f64>),
     s: &Samples,
 ) -> RecordingStreamResult<()> {
+    let tangential = |r: &TraceRow| {
+        let f = Vector3::from(r.contact_force);
+        (f - outward * f.dot(&outward)).norm()
+    };
     for ((name, _, _), values) in SERIES_STYLE.iter().zip([
         s.column(|r| r.f_s),
+        s.column(tangential),
         s.column(|r| r.f_sensed),
         s.column(|r| r.f_d),
         s.column(|r| r.f_d - r.f_s),
@@ -227,7 +234,8 @@ fn log_motion(
 }
 
 /// The contact point and force while in contact: the force the tool applies, an arrow
-/// ending at the contact, `force_scale` metres per newton.
+/// from the contact into the environment, `force_scale` metres per newton (drawn ending
+/// at the contact, it would hide inside the tool).
 fn log_contact(
     rec: &RecordingStream,
     base: &str,
@@ -247,13 +255,10 @@ fn log_contact(
         .iter()
         .filter_map(|&i| Some((&r[i], Vector3::from(r[i].contact_point?))))
         .collect();
-    // the whole force, normal and tangential, ending at the contact point
+    // the whole force, normal and tangential, from the contact point
     let arrows: Vec<(Vector3<f64>, Vector3<f64>)> = touching
         .iter()
-        .map(|(row, c)| {
-            let v = Vector3::from(row.contact_force) * force_scale;
-            (c - v, v)
-        })
+        .map(|(row, c)| (*c, Vector3::from(row.contact_force) * force_scale))
         .collect();
     let label = |row: &TraceRow| {
         let f = Vector3::from(row.contact_force);
@@ -317,7 +322,8 @@ pub fn log_piece(
     }
     let x0 = p.loaded.scenario.environment.surface.gap.0 - case.params.surface_offset;
     let body = case.contact_body();
-    log_series(rec, &base, p, x0, &samples)?;
+    let outward = Vector3::from(body.normal).normalize();
+    log_series(rec, &base, p, (x0, outward), &samples)?;
     log_motion(rec, &base, p, &body, &samples)?;
     log_contact(rec, &base, &body, &samples, force_scale)
 }

@@ -105,6 +105,8 @@ struct Inner {
     warnings: Mutex<Vec<String>>,
     /// Arrow length per newton of contact force, m/N.
     force_scale: f64,
+    /// Where the 3D views' eye starts.
+    eye: scene::Eye,
 }
 
 impl Drop for Inner {
@@ -247,12 +249,17 @@ impl Recorder {
             worst: Mutex::new(Vec::new()),
             warnings: Mutex::new(warnings),
             force_scale,
+            eye: scene::Eye::framing(
+                &p.loaded.arm,
+                &s.arm.q0,
+                &Case::with_params(p, usize::MAX, p.nominal_params()).contact_body(),
+            ),
         }));
         for rec in recorder.all_streams() {
             summary::log_design(rec, p)?;
         }
         if let Some(live) = &recorder.0.live {
-            blueprint::send_live(live.rec(), indices)?;
+            blueprint::send_live(live.rec(), indices, &recorder.0.eye)?;
         }
         Ok(Some(recorder))
     }
@@ -396,14 +403,15 @@ impl Recorder {
             .iter()
             .filter_map(|f| f.file_stem().and_then(|s| s.to_str()))
             .collect();
-        blueprint::send(&inner.rec, &recorded, first.as_ref(), &names, false)?;
+        let eye = &inner.eye;
+        blueprint::send(&inner.rec, (&recorded, first.as_ref()), &names, eye, false)?;
         if let Some(live) = inner.live.as_ref().filter(|l| l.connected()) {
             let mut shown: Vec<CaseLabel> = worst(results, blueprint::MAX_OVERLAID)
                 .into_iter()
                 .map(CaseLabel::Index)
                 .collect();
             shown.push(CaseLabel::Nominal);
-            blueprint::send(live.rec(), &shown, first.as_ref(), &names, true)?;
+            blueprint::send(live.rec(), (&shown, first.as_ref()), &names, eye, true)?;
         }
         if let Some(w) = inner
             .live

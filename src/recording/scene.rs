@@ -171,6 +171,55 @@ fn log_arm(rec: &RecordingStream, base: &str, arm: &Arm) -> RecordingStreamResul
     Ok(())
 }
 
+/// Where the 3D view's eye starts, in the world frame: looking at the centre of the box
+/// around the arm at `q0` and the contact body, from the side and above, far enough back to
+/// see all of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Eye {
+    /// The eye's position, m.
+    pub position: Vector3<f64>,
+    /// The point it looks at (and orbits), m.
+    pub look_target: Vector3<f64>,
+}
+
+impl Eye {
+    /// The view's vertical field of view (the viewer's default), rad.
+    const FOV_Y: f64 = 55.0 * std::f64::consts::PI / 180.0;
+
+    /// The eye that frames the arm at `q0` (its collision shapes and link frames) and the
+    /// contact body `body`.
+    pub fn framing(arm: &Arm, q0: &[f64], body: &ContactBodySpec) -> Self {
+        let frames = arm.frames(q0);
+        let bodies = std::iter::once((Isometry3::identity(), &arm.base_shapes)).chain(
+            (frames.world_from_body.iter().copied()).zip(arm.joints.iter().map(|j| &j.shapes)),
+        );
+        let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+        let directions: Vec<Vector3<f64>> = axes.iter().flat_map(|a| [*a, -a]).collect();
+        let mut points = vec![frames.world_from_tool.translation.vector];
+        for (pose, shapes) in bodies {
+            points.push(pose.translation.vector);
+            for sh in shapes {
+                let support = |d: &Vector3<f64>| pose * sh.support(&(pose.rotation.inverse() * d));
+                points.extend(directions.iter().map(|d| support(d).coords));
+            }
+        }
+        let surface = Vector3::from(body.surface_point);
+        let outward = Vector3::from(body.normal).normalize();
+        let reach = Vector3::from(body.half_extents).norm();
+        points.extend(directions.iter().map(|d| surface + d * reach));
+        points.push(surface - outward * (6.0 * body.half_extents[2]).max(0.05 + reach));
+        let lo = points.iter().fold(points[0], |m, p| m.inf(p));
+        let hi = points.iter().fold(points[0], |m, p| m.sup(p));
+        let look_target = (lo + hi) / 2.0;
+        let radius = ((hi - lo) / 2.0).norm().max(0.05);
+        let direction = Vector3::new(0.45, -1.0, 0.35).normalize();
+        Self {
+            position: look_target + direction * (1.1 * radius / (Self::FOV_Y / 2.0).sin()),
+            look_target,
+        }
+    }
+}
+
 /// Logs the static part of case `base`'s scene: the arm, the contact body `body` with its
 /// spring axis, and the style of the contact point and force arrow.
 pub fn log_static(
@@ -194,7 +243,9 @@ pub fn log_static(
     rec.log_static(
         format!("{base}/world/body/box"),
         &rerun::Boxes3D::from_half_sizes([[hx as f32, hy as f32, hz as f32]])
-            .with_colors([color(BODY)])
+            .with_colors([rerun::Color::from_unmultiplied_rgba(
+                BODY.0, BODY.1, BODY.2, 110,
+            )])
             .with_fill_mode(rerun::components::FillMode::Solid),
     )?;
     // the spring-damper axis: from the body's underside at rest to its anchor
@@ -218,7 +269,56 @@ pub fn log_static(
         format!("{base}/world/contact_force"),
         &rerun::Arrows3D::update_fields()
             .with_colors([color(RED)])
-            .with_radii([0.003_f32]),
+            .with_radii([0.008_f32]),
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every link frame, the tool and the contact body's corners lie inside the eye's
+    /// vertical field of view (the narrower one), whichever arm and body.
+    #[test]
+    fn the_eye_sees_the_whole_arm_and_the_body() {
+        for (urdf, tool, q0) in [
+            ("assets/planar3.urdf", "ee", vec![-0.3, 1.2, 0.67]),
+            (
+                "assets/panda_like.urdf",
+                "tcp",
+                vec![0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.8],
+            ),
+        ] {
+            let arm = Arm::from_urdf_file(std::path::Path::new(urdf), Some(tool)).unwrap();
+            let frames = arm.frames(&q0);
+            let tool_at = frames.world_from_tool.translation.vector;
+            let body = ContactBodySpec {
+                stiffness: 1e5,
+                damping: 0.0,
+                mass: 0.1,
+                friction: 0.0,
+                surface_point: (tool_at - Vector3::z() * 0.01).into(),
+                normal: [0.0, 0.0, 1.0],
+                half_extents: [0.05, 0.05, 0.02],
+            };
+            let eye = Eye::framing(&arm, &q0, &body);
+            let look = (eye.look_target - eye.position).normalize();
+            let corners = [-1.0, 1.0].iter().flat_map(|&sx| {
+                [-1.0, 1.0].map(|sy| {
+                    Vector3::from(body.surface_point) + Vector3::new(0.05 * sx, 0.05 * sy, -0.04)
+                })
+            });
+            let points = (frames.world_from_body.iter().map(|f| f.translation.vector))
+                .chain([tool_at, Vector3::zeros()])
+                .chain(corners);
+            for p in points {
+                let angle = (p - eye.position).normalize().dot(&look).acos();
+                assert!(
+                    angle < Eye::FOV_Y / 2.0,
+                    "{urdf}: {p:?} at {angle} rad off axis"
+                );
+            }
+        }
+    }
 }
