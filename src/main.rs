@@ -64,7 +64,21 @@ fn quiet_panics() {
     }));
 }
 
+/// Transparent huge pages off for this process. The allocator asks for them on its
+/// arenas, and every first touch of a 2 MiB page then zeroes all of it: on stiffness_sweep
+/// that was 0.36 s of kernel time of a 2.6 s run, and 1.0 s with its recording
+/// (docs/performance.md).
+fn no_transparent_huge_pages() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: PR_SET_THP_DISABLE takes integer arguments and changes only this process's
+    // memory policy.
+    unsafe {
+        libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+    }
+}
+
 fn main() -> ExitCode {
+    no_transparent_huge_pages();
     quiet_panics();
     let result = match &Cli::parse().command {
         Command::Design(a) => cli::design::design(a),

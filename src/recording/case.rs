@@ -305,8 +305,19 @@ pub fn log_start(
     scene::log_static(rec, &base, &p.loaded.arm, &case.contact_body())
 }
 
-/// Logs a piece of case `label`'s trace, every `decimate`-th row of the whole trace, as
-/// columns: its series and its 3D scene.
+/// The 3D scene's frame interval, s: a viewer plays at 60 frames per second at most, and
+/// every 10 ms of simulated time keeps a contact transient's shape.
+const SCENE_INTERVAL: f64 = 0.01;
+
+/// Every how many physics steps of `dt` the 3D scene is recorded: a multiple of the
+/// series' `decimate`, at least [`SCENE_INTERVAL`] apart.
+pub fn scene_decimate(dt: f64, decimate: usize) -> usize {
+    let d = decimate.max(1);
+    d * ((SCENE_INTERVAL / (dt * d as f64)).round() as usize).max(1)
+}
+
+/// Logs a piece of case `label`'s trace as columns: its series every `decimate`-th row of
+/// the whole trace, its 3D scene every [`scene_decimate`]-th.
 pub fn log_piece(
     rec: &RecordingStream,
     p: &Plan,
@@ -324,8 +335,12 @@ pub fn log_piece(
     let body = case.contact_body();
     let outward = Vector3::from(body.normal).normalize();
     log_series(rec, &base, p, (x0, outward), &samples)?;
-    log_motion(rec, &base, p, &body, &samples)?;
-    log_contact(rec, &base, &body, &samples, force_scale)
+    let scene = Samples::of(piece, scene_decimate(p.loaded.scenario.dt(), decimate));
+    if scene.rows.is_empty() {
+        return Ok(());
+    }
+    log_motion(rec, &base, p, &body, &scene)?;
+    log_contact(rec, &base, &body, &scene, force_scale)
 }
 
 /// Logs case `label`'s parameters, metrics, theory and verdict (`/cases/<label>/info`).
