@@ -8,7 +8,7 @@ use super::RecordingError;
 use super::{CaseLabel, SIM_TIME};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
+    BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
     SelectionPanel, Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel,
     TimeSeriesView, Vertical,
 };
@@ -97,8 +97,8 @@ fn metrics() -> Horizontal {
     ])
 }
 
-/// The live run: its status, the forces of its first cases, and the metrics as the cases
-/// finish.
+/// The live run: its status, the forces of its first cases, and each finished case's
+/// force error against stiffness (a bar chart, which needs no timeline).
 fn run_tab(cases: &[CaseLabel]) -> ContainerLike {
     Horizontal::new([
         TextDocumentView::new("run")
@@ -106,8 +106,8 @@ fn run_tab(cases: &[CaseLabel]) -> ContainerLike {
             .into(),
         Vertical::new([
             forces("f_s of the cases (N)", cases),
-            metrics()
-                .with_name(format!("metrics (timeline {LOG10_STIFFNESS})"))
+            BarChartView::new("force error RMS (N) vs log10 K_E: green pass, red fail")
+                .with_origin("/run/force_rms")
                 .into(),
         ])
         .into(),

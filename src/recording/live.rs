@@ -3,6 +3,7 @@
 //! status. A viewer that goes away ends the stream, not the run.
 
 use super::{case, summary, CaseLabel};
+use crate::palette::{GREEN, RED};
 use crate::run::{Case, CaseResult, Plan, TracePiece};
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::RecordingStream;
@@ -30,6 +31,8 @@ impl LogSink for Viewer {
 
 /// Failures shown in the status, the latest last.
 const SHOWN_FAILURES: usize = 12;
+/// Finished cases drawn in the live force-error chart (the first this many).
+const CHARTED: usize = 10_000;
 /// The status is logged at most this often, and when the run ends.
 const STATUS_EVERY: Duration = Duration::from_millis(100);
 
@@ -40,6 +43,8 @@ struct Status {
     done: usize,
     failed: usize,
     failures: Vec<String>,
+    /// `(log10 K_E, force error RMS, passed)` of the charted cases.
+    charted: Vec<(f64, f64, bool)>,
     logged: Option<Instant>,
 }
 
@@ -104,6 +109,7 @@ impl Live {
                 done: 0,
                 failed: 0,
                 failures: Vec::new(),
+                charted: Vec::new(),
                 logged: None,
             }),
             scenario: p.loaded.scenario.name.clone(),
@@ -135,6 +141,20 @@ impl Live {
         s.logged = Some(Instant::now());
         let doc = rerun::TextDocument::from_markdown(s.markdown(&self.scenario, finished));
         let _ = self.rec.log_static("run/status", &doc);
+        for (group, pass, rgb) in [("pass", true, GREEN), ("fail", false, RED)] {
+            let (x, y): (Vec<f64>, Vec<f64>) = (s.charted.iter())
+                .filter(|c| c.2 == pass && c.1.is_finite())
+                .map(|c| (c.0, c.1))
+                .unzip();
+            let n = x.len();
+            let chart = rerun::BarChart::new(y)
+                .with_abscissa(x)
+                .with_widths(vec![0.004_f32; n])
+                .with_color(super::color(rgb));
+            let _ = self
+                .rec
+                .log_static(format!("run/force_rms/{group}"), &chart);
+        }
     }
 
     /// Case `index` starts: its static scene, and the status.
@@ -176,6 +196,11 @@ impl Live {
                     .push(format!("case {:04}: {}", result.index, result.reasons()));
                 let excess = s.failures.len().saturating_sub(SHOWN_FAILURES);
                 s.failures.drain(..excess);
+            }
+            if s.charted.len() < CHARTED {
+                let r = result;
+                let point = (r.params.stiffness.log10(), r.metrics.force_rms, r.passed());
+                s.charted.push(point);
             }
         }
         self.log_status(false);
