@@ -192,3 +192,36 @@ fn a_viewer_that_goes_away_leaves_the_run_to_finish() {
     assert!(d.join("quick/recording.rrd").exists());
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn record_none_with_connect_streams_and_writes_no_file() {
+    let Some(command) = viewer_command() else {
+        return;
+    };
+    let d = scratch("live-none");
+    let saved = d.join("live.rrd");
+    let viewer = SavingViewer::start(&command, &saved);
+    let out = d.to_str().unwrap();
+    let args = ["run", QUICK, "--cases", "2", "--quiet", "--record", "None"];
+    let done = run(&[&args[..], &["--out", out, "--connect", &viewer.url]].concat())
+        .wait_with_output()
+        .unwrap();
+    assert_eq!(
+        done.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    viewer.signal(libc::SIGINT);
+    assert!(!d.join("quick/recording.rrd").exists());
+    assert!(d.join("quick/cases.csv").exists());
+    let live = decode(&saved);
+    for i in 0..2 {
+        assert!(
+            live.scalars
+                .contains_key(&format!("/cases/{i:04}/force/f_s")),
+            "case {i}"
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

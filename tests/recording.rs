@@ -183,7 +183,7 @@ fn worst_cases_are_not_simulated_twice() {
         .finish(&p, &results.unwrap(), &[], &RunOptions::default())
         .unwrap();
     assert_eq!(finished.simulated, vec![CaseLabel::Nominal]);
-    let rec = decode(&finished.file);
+    let rec = decode(finished.file.as_ref().unwrap());
     assert_eq!(
         rec.entities
             .iter()

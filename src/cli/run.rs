@@ -191,7 +191,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         Some(r) => {
             let finished = r.finish(&p, &results, &figures, &options)?;
             finished.warnings.iter().for_each(|w| eprintln!("{w}"));
-            Some(finished.file)
+            finished.file
         }
         None => None,
     };

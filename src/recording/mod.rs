@@ -95,8 +95,9 @@ struct Inner {
     decimate: usize,
     streamed: BTreeSet<usize>,
     stream_all: bool,
-    partial: PathBuf,
-    file: PathBuf,
+    /// The `.rrd` file being written and its final name; `None` with `RecordCases::None`
+    /// (a live stream alone).
+    file: Option<(PathBuf, PathBuf)>,
     recorded: Mutex<BTreeSet<CaseLabel>>,
     /// With `Worst(n)`: the `n` worst cases so far with their decimated traces, worst
     /// first, recorded when the run ends (so no case is simulated twice).
@@ -112,7 +113,9 @@ struct Inner {
 impl Drop for Inner {
     /// A recording that was not finished (the run failed) leaves no partial file.
     fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.partial);
+        if let Some((partial, _)) = &self.file {
+            let _ = std::fs::remove_file(partial);
+        }
     }
 }
 
@@ -188,7 +191,7 @@ impl Recorder {
         target: &RecordTarget,
     ) -> Result<Option<Self>, RecordingError> {
         let total = indices.len();
-        if *cases == RecordCases::None {
+        if *cases == RecordCases::None && target.connect.is_none() {
             return Ok(None);
         }
         let s = &p.loaded.scenario;
@@ -200,18 +203,13 @@ impl Recorder {
                 });
             }
         }
-        if let Some(dir) = target.file.parent() {
-            crate::io::create_dir(dir)?;
-        }
-        let partial = target.file.with_extension("rrd.partial");
-        // the footer's chunk manifest grows with every chunk written: a recording of every
-        // case goes without it (the viewer reads the file all the same)
-        let options = rerun::sink::FileSinkOptions {
-            write_footer: *cases != RecordCases::All,
+        let (rec, file) = match cases {
+            RecordCases::None => (RecordingStream::disabled(), None),
+            _ => {
+                let (rec, partial) = Self::file_stream(p, cases, &target.file)?;
+                (rec, Some((partial, target.file.clone())))
+            }
         };
-        let file_sink = rerun::sink::FileSink::with_options(&partial, options)
-            .map_err(|e| WriteError::at(&partial, std::io::Error::other(e)))?;
-        let rec = stream_builder(p, "").set_sinks((file_sink,))?;
         let decimate = decimate.unwrap_or(p.period_steps).max(1);
         let force_scale = 0.1 / s.task.force.peak().abs().max(1.0);
         let mut warnings = Vec::new();
@@ -243,8 +241,7 @@ impl Recorder {
             decimate,
             streamed,
             stream_all,
-            partial,
-            file: target.file.clone(),
+            file,
             recorded: Mutex::new(BTreeSet::new()),
             worst: Mutex::new(Vec::new()),
             warnings: Mutex::new(warnings),
@@ -262,6 +259,26 @@ impl Recorder {
             blueprint::send_live(live.rec(), indices, &recorder.0.eye)?;
         }
         Ok(Some(recorder))
+    }
+
+    /// The stream to `file`, written under a temporary name (returned) until complete.
+    fn file_stream(
+        p: &Plan,
+        cases: &RecordCases,
+        file: &Path,
+    ) -> Result<(RecordingStream, PathBuf), RecordingError> {
+        if let Some(dir) = file.parent() {
+            crate::io::create_dir(dir)?;
+        }
+        let partial = file.with_extension("rrd.partial");
+        // the footer's chunk manifest grows with every chunk written: a recording of every
+        // case goes without it (the viewer reads the file all the same)
+        let options = rerun::sink::FileSinkOptions {
+            write_footer: *cases != RecordCases::All,
+        };
+        let file_sink = rerun::sink::FileSink::with_options(&partial, options)
+            .map_err(|e| WriteError::at(&partial, std::io::Error::other(e)))?;
+        Ok((stream_builder(p, "").set_sinks((file_sink,))?, partial))
     }
 
     /// The warnings so far (a viewer that could not be reached, a case that could not be
@@ -420,11 +437,13 @@ impl Recorder {
         {
             self.warn(w);
         }
-        inner.rec.flush_with_timeout(Duration::from_secs(30))?;
-        inner.rec.disconnect();
-        std::fs::rename(&inner.partial, &inner.file).map_err(|e| WriteError::at(&inner.file, e))?;
+        if let Some((partial, file)) = &inner.file {
+            inner.rec.flush_with_timeout(Duration::from_secs(30))?;
+            inner.rec.disconnect();
+            std::fs::rename(partial, file).map_err(|e| WriteError::at(file, e))?;
+        }
         Ok(Finished {
-            file: inner.file.clone(),
+            file: inner.file.as_ref().map(|(_, file)| file.clone()),
             warnings: self.take_warnings(),
             simulated,
         })
@@ -434,8 +453,8 @@ impl Recorder {
 /// A completed recording.
 #[derive(Debug)]
 pub struct Finished {
-    /// The `.rrd` file.
-    pub file: PathBuf,
+    /// The `.rrd` file, if one was written (not with `RecordCases::None`).
+    pub file: Option<PathBuf>,
     /// The warnings not yet taken.
     pub warnings: Vec<String>,
     /// The cases the recorder simulated itself (only the nominal case, which is not one
