@@ -87,10 +87,27 @@ fn cases_stream_while_they_run_with_the_file_recordings_samples() {
         return;
     };
     let d = scratch("live");
+    // quick.ron's cases, 5 s long: a case streams a piece every 50 ms of wall time at most
+    let text = std::fs::read_to_string(QUICK).unwrap();
+    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+    let long = text
+        .replace("../../assets", assets)
+        .replace("duration: 1.0", "duration: 5.0");
+    let scenario = d.join("quick.ron");
+    std::fs::write(&scenario, long).unwrap();
     let saved = d.join("live.rrd");
     let viewer = SavingViewer::start(&command, &saved);
     let out = d.to_str().unwrap();
-    let args = ["run", QUICK, "--cases", "12", "--threads", "2", "--quiet"];
+    let scenario = scenario.to_str().unwrap();
+    let args = [
+        "run",
+        scenario,
+        "--cases",
+        "12",
+        "--threads",
+        "2",
+        "--quiet",
+    ];
     let child = run(&[
         &args[..],
         &["--record", "All", "--out", out, "--connect", &viewer.url],

@@ -408,6 +408,7 @@ fn a_tapped_case_hands_over_its_trace_in_pieces_and_keeps_none() {
     };
     let tap = Tap {
         piece: 700,
+        interval: std::time::Duration::ZERO,
         sink: &sink,
     };
     let (_, kept) = run_case(&p, 3, p.case_params(3), false, &Watch::default(), Some(tap)).unwrap();

@@ -29,8 +29,11 @@ pub struct Watch {
 /// Hands a case's trace to a live observer a piece at a time while the case simulates.
 #[derive(Clone, Copy)]
 pub struct Tap<'a> {
-    /// Physics steps per piece (the last piece may be shorter).
+    /// Physics steps per piece at least (the last piece may be shorter).
     pub piece: usize,
+    /// Wall-clock time between pieces at least: each piece costs the observer one message
+    /// per series, whatever its length.
+    pub interval: Duration,
     /// Receives each piece as soon as it is simulated.
     pub sink: &'a (dyn Fn(TracePiece<'_>) + Sync),
 }
@@ -389,6 +392,8 @@ struct Stepping<'a> {
     sent: usize,
     /// Rows dropped from the front of `trace` after the tap had them.
     dropped: usize,
+    /// When the tap last had a piece (or the case started).
+    sent_at: Instant,
     contact: Option<ContactState>,
     /// Depth at the last two steps.
     last_depth: (f64, f64),
@@ -414,6 +419,7 @@ impl<'a> Stepping<'a> {
             tap,
             sent: 0,
             dropped: 0,
+            sent_at: Instant::now(),
             contact: None,
             last_depth: (0.0, 0.0),
             last_sensed: 0.0,
@@ -471,10 +477,10 @@ impl<'a> Stepping<'a> {
                 contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
             });
             trace.joints.extend_from_slice(&m.q);
-            if self
-                .tap
-                .is_some_and(|t| trace.rows.len() - self.sent >= t.piece)
-            {
+            let (sent, sent_at) = (self.sent, self.sent_at);
+            let due =
+                |t: Tap| trace.rows.len() - sent >= t.piece && sent_at.elapsed() >= t.interval;
+            if self.tap.is_some_and(due) {
                 self.send_piece();
             }
         }
@@ -494,6 +500,7 @@ impl<'a> Stepping<'a> {
             rows: &trace.rows[self.sent..],
             joints: &trace.joints[self.sent * dof..],
         });
+        self.sent_at = Instant::now();
         if self.keep {
             self.sent = trace.rows.len();
         } else {

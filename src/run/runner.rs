@@ -189,8 +189,11 @@ pub fn run_case(
     judge(plan, index, params, outcome)
 }
 
-/// Control periods per piece of a followed case's trace (0.25 s at 1 kHz).
+/// Control periods per piece of a followed case's trace at least (0.25 s at 1 kHz).
 const LIVE_PIECE_PERIODS: usize = 250;
+/// Wall-clock time between pieces of a followed case at least: the viewer's cost is
+/// mostly per message (docs/recording.md).
+const LIVE_PIECE_INTERVAL: Duration = Duration::from_millis(50);
 
 /// Runs the cases `indices` in parallel and returns their results in that order. Each
 /// finished case goes to every observer; the first observer error stops the run.
@@ -217,6 +220,7 @@ pub fn run_cases(
                 };
                 let tap = (!following.is_empty()).then_some(Tap {
                     piece: LIVE_PIECE_PERIODS * plan.period_steps,
+                    interval: LIVE_PIECE_INTERVAL,
                     sink: &sink,
                 });
                 let params = plan.case_params(i);
