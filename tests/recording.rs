@@ -156,6 +156,12 @@ fn worst_cases_and_the_nominal_case_by_default() {
     for (k, (_, f)) in f_s.iter().enumerate() {
         assert_eq!(*f, rows[7 * k][3], "f_s at row {}", 7 * k);
     }
+    // the 3D scene every 42nd step (the multiple of 7 nearest 10 ms at 0.25 ms), for the
+    // kept worst case (its trace decimated by 7) as for the nominal case (whole)
+    for label in [format!("{:04}", rms[0].1), "nominal".into()] {
+        let frames = rec.sim_rows[&format!("/cases/{label}/world/body")];
+        assert_eq!(frames, rows.len().div_ceil(42), "case {label}");
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }
 

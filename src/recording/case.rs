@@ -309,25 +309,47 @@ pub fn log_start(
 /// every 10 ms of simulated time keeps a contact transient's shape.
 const SCENE_INTERVAL: f64 = 0.01;
 
-/// Every how many physics steps of `dt` the 3D scene is recorded: a multiple of the
-/// series' `decimate`, at least [`SCENE_INTERVAL`] apart.
-pub fn scene_decimate(dt: f64, decimate: usize) -> usize {
-    let d = decimate.max(1);
-    d * ((SCENE_INTERVAL / (dt * d as f64)).round() as usize).max(1)
+/// Which rows of a trace are recorded: every `series`-th for the series, every `scene`-th
+/// (a multiple of `series`) for the 3D scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Every {
+    /// Rows between two samples of a series.
+    pub series: usize,
+    /// Rows between two frames of the 3D scene.
+    pub scene: usize,
 }
 
-/// Logs a piece of case `label`'s trace as columns: its series every `decimate`-th row of
-/// the whole trace, its 3D scene every [`scene_decimate`]-th.
+impl Every {
+    /// For a trace of every physics step of `dt`: the series every `decimate`-th step,
+    /// the scene at the multiple of it that is at least [`SCENE_INTERVAL`] apart.
+    pub fn of(dt: f64, decimate: usize) -> Self {
+        let d = decimate.max(1);
+        let scene = d * ((SCENE_INTERVAL / (dt * d as f64)).round() as usize).max(1);
+        Self { series: d, scene }
+    }
+
+    /// For a trace already decimated as [`Every::of`] would (`CaseTrace::decimated`).
+    pub fn decimated(dt: f64, decimate: usize) -> Self {
+        let whole = Self::of(dt, decimate);
+        Self {
+            series: 1,
+            scene: whole.scene / whole.series,
+        }
+    }
+}
+
+/// Logs a piece of case `label`'s trace as columns: its series and its 3D scene at the
+/// rows `every` picks.
 pub fn log_piece(
     rec: &RecordingStream,
     p: &Plan,
     label: &CaseLabel,
     case: &Case,
-    (piece, decimate): (TracePiece, usize),
+    (piece, every): (TracePiece, Every),
     force_scale: f64,
 ) -> RecordingStreamResult<()> {
     let base = base(label);
-    let samples = Samples::of(piece, decimate);
+    let samples = Samples::of(piece, every.series);
     if samples.rows.is_empty() {
         return Ok(());
     }
@@ -335,7 +357,7 @@ pub fn log_piece(
     let body = case.contact_body();
     let outward = Vector3::from(body.normal).normalize();
     log_series(rec, &base, p, (x0, outward), &samples)?;
-    let scene = Samples::of(piece, scene_decimate(p.loaded.scenario.dt(), decimate));
+    let scene = Samples::of(piece, every.scene);
     if scene.rows.is_empty() {
         return Ok(());
     }

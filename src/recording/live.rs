@@ -176,8 +176,15 @@ impl Live {
     ) -> rerun::RecordingStreamResult<()> {
         let case = Case::new(p, index);
         let label = CaseLabel::Index(index);
-        let decimated = (piece, self.decimate);
-        case::log_piece(&self.rec, p, &label, &case, decimated, self.force_scale)
+        let every = case::Every::of(p.loaded.scenario.dt(), self.decimate);
+        case::log_piece(
+            &self.rec,
+            p,
+            &label,
+            &case,
+            (piece, every),
+            self.force_scale,
+        )
     }
 
     /// Case `result` finished: its verdict, its metrics in the scatter, and the status.

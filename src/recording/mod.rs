@@ -309,22 +309,20 @@ impl Recorder {
         }
     }
 
-    /// Logs one case to `rec`: its traces (every `decimate`-th row), its 3D scene and its
-    /// verdict. A failure to log is a warning and does not stop the run.
+    /// Logs one case to `rec`: its traces and its 3D scene at the rows `every` picks, and
+    /// its verdict. A failure to log is a warning and does not stop the run.
     fn log_case(
         &self,
         rec: &RecordingStream,
         p: &Plan,
         (label, result): (&CaseLabel, &CaseResult),
-        (trace, decimate): (Option<&CaseTrace>, usize),
+        (trace, every): (Option<&CaseTrace>, case::Every),
     ) {
         let case = Case::with_params(p, result.index, result.params);
         let force_scale = self.0.force_scale;
         let logged = case::log_start(rec, p, label, &case)
             .and_then(|()| match trace {
-                Some(t) => {
-                    case::log_piece(rec, p, label, &case, (t.piece(), decimate), force_scale)
-                }
+                Some(t) => case::log_piece(rec, p, label, &case, (t.piece(), every), force_scale),
                 None => Ok(()),
             })
             .and_then(|()| case::log_info(rec, p, label, result));
@@ -368,7 +366,8 @@ impl Recorder {
         let log_kept = || {
             kept.par_iter().for_each(|(result, trace)| {
                 let label = CaseLabel::Index(result.index);
-                self.log_case(&self.0.rec, p, (&label, result), (Some(trace), 1));
+                let every = case::Every::decimated(p.loaded.scenario.dt(), self.0.decimate);
+                self.log_case(&self.0.rec, p, (&label, result), (Some(trace), every));
             })
         };
         let label = CaseLabel::Nominal;
@@ -382,9 +381,9 @@ impl Recorder {
             else {
                 return;
             };
+            let every = case::Every::of(p.loaded.scenario.dt(), self.0.decimate);
             for rec in self.all_streams() {
-                let decimated = (trace.as_ref(), self.0.decimate);
-                self.log_case(rec, p, (&label, &result), decimated);
+                self.log_case(rec, p, (&label, &result), (trace.as_ref(), every));
             }
         };
         on_threads(options.threads, || rayon::join(nominal, log_kept))?;
@@ -513,8 +512,8 @@ impl CaseObserver for CaseStream<'_> {
         let recorder = self.recorder;
         if recorder.streams(result.index) {
             let label = CaseLabel::Index(result.index);
-            let decimated = (trace, recorder.0.decimate);
-            recorder.log_case(&recorder.0.rec, self.plan, (&label, result), decimated);
+            let every = case::Every::of(self.plan.loaded.scenario.dt(), recorder.0.decimate);
+            recorder.log_case(&recorder.0.rec, self.plan, (&label, result), (trace, every));
         } else if let Some(trace) = trace {
             recorder.offer_worst(result, trace);
         }

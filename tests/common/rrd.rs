@@ -15,6 +15,8 @@ pub struct Decoded {
     /// Every data chunk: its entity and when its first and last rows were logged (ns since
     /// the epoch, from the row ids), in the order the chunks were written.
     pub chunks: Vec<(String, u64, u64)>,
+    /// The rows on the `sim_time` timeline of every entity.
+    pub sim_rows: BTreeMap<String, usize>,
 }
 
 pub fn decode(path: &Path) -> Decoded {
@@ -25,6 +27,7 @@ pub fn decode(path: &Path) -> Decoded {
         entities: Vec::new(),
         blueprint: false,
         chunks: Vec::new(),
+        sim_rows: BTreeMap::new(),
     };
     for msg in DecoderApp::decode_eager(file).unwrap() {
         let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
@@ -46,6 +49,9 @@ pub fn decode(path: &Path) -> Decoded {
         }
         if !out.entities.contains(&entity) {
             out.entities.push(entity.clone());
+        }
+        if let Some(t) = chunk.timelines().get(&"sim_time".into()) {
+            *out.sim_rows.entry(entity.clone()).or_default() += t.times_raw().len();
         }
         let Some(time) = chunk
             .timelines()
