@@ -52,8 +52,8 @@ pub struct RunArgs {
     /// Record every K-th physics step (default: the scenario's, or one per control period).
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
     decimate: Option<u64>,
-    /// Stream the recording live to a running rerun viewer as well (default URL: the
-    /// viewer's own, rerun+http://127.0.0.1:9876/proxy).
+    /// Stream every case live to a running rerun viewer while it simulates, with the
+    /// run's status (default URL: the viewer's own, rerun+http://127.0.0.1:9876/proxy).
     #[arg(long, value_name = "URL", num_args = 0..=1,
           default_missing_value = testbench::recording::DEFAULT_CONNECT_URL)]
     connect: Option<String>,
