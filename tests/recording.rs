@@ -28,6 +28,11 @@ fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
     assert_eq!(code, 0, "{out}{err}");
     let rec = decode(&d.join("quick/recording.rrd"));
     assert!(rec.blueprint, "a default view comes with the recording");
+    // the 3D view of each of the two cases starts with the eye that frames the scene
+    let eyes = (rec.blueprint_entities.iter())
+        .filter(|e| e.starts_with("/view/") && e.ends_with("/EyeControls3D"))
+        .count();
+    assert_eq!(eyes, 2, "{:?}", rec.blueprint_entities);
     assert!(!d.join("quick/recording.rrd.partial").exists());
     for e in [
         "/cases/0003/force/f_s",

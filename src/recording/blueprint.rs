@@ -176,7 +176,12 @@ fn send_framed(
     blueprint.send(&staging, BlueprintActivation::default())?;
     staging.flush_blocking()?;
     let mut msgs = staged.take();
-    let Some(LogMsg::BlueprintActivationCommand(activation)) = msgs.pop() else {
+    let activation = msgs
+        .iter()
+        .position(|m| matches!(m, LogMsg::BlueprintActivationCommand(_)))
+        .map(|at| msgs.remove(at));
+    // Blueprint::send always sends its activation command (rerun 0.36)
+    let Some(LogMsg::BlueprintActivationCommand(activation)) = activation else {
         return Ok(());
     };
     let id = activation.blueprint_id.clone();

@@ -15,6 +15,8 @@ pub struct Decoded {
     /// Every data chunk: its entity and when its first and last rows were logged (ns since
     /// the epoch, from the row ids), in the order the chunks were written.
     pub chunks: Vec<(String, u64, u64)>,
+    /// The entities of the blueprint that came with it.
+    pub blueprint_entities: Vec<String>,
     /// The rows on the `sim_time` timeline of every entity.
     pub sim_rows: BTreeMap<String, usize>,
 }
@@ -28,16 +30,18 @@ pub fn decode(path: &Path) -> Decoded {
         blueprint: false,
         chunks: Vec::new(),
         sim_rows: BTreeMap::new(),
+        blueprint_entities: Vec::new(),
     };
     for msg in DecoderApp::decode_eager(file).unwrap() {
         let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
             continue;
         };
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
         if store.kind() == StoreKind::Blueprint {
             out.blueprint = true;
+            out.blueprint_entities.push(chunk.entity_path().to_string());
             continue;
         }
-        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
         let entity = chunk.entity_path().to_string();
         let logged: Vec<u64> = chunk
             .row_ids()
