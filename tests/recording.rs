@@ -382,20 +382,30 @@ fn the_arm_is_drawn_with_its_visual_meshes() {
         file.to_str().unwrap(),
         "--quiet",
         "--record",
-        "Cases([0])",
+        "Cases([0, 1])",
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(code <= 1, "{stdout}{err}");
     let rec = decode(&out.join("quick/recording.rrd"));
+    // the mesh, read once, is drawn for each case
     for e in [
         "/cases/0000/world/arm/link1/visual_0",
         "/cases/0000/world/arm/link1/visual_1",
+        "/cases/0001/world/arm/link1/visual_0",
+        "/cases/0001/world/arm/link1/visual_1",
     ] {
         assert!(
             rec.entities.iter().any(|x| x == e),
             "{e} in {:?}",
             rec.entities
+        );
+    }
+    for case in ["0000", "0001"] {
+        let mesh = &rec.components[&format!("/cases/{case}/world/arm/link1/visual_0")];
+        assert!(
+            mesh.iter().any(|c| c == "Mesh3D:vertex_positions"),
+            "case {case}: {mesh:?}"
         );
     }
     assert!(

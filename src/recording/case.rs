@@ -293,16 +293,18 @@ pub fn base(label: &CaseLabel) -> String {
     format!("cases/{label}")
 }
 
-/// Logs the static part of case `label`: its series' style and its 3D scene.
+/// Logs the static part of case `label`: its series' style and its 3D scene (the arm's
+/// visual meshes from `meshes`).
 pub fn log_start(
     rec: &RecordingStream,
-    p: &Plan,
+    (p, meshes): (&Plan, &scene::Meshes),
     label: &CaseLabel,
     case: &Case,
 ) -> RecordingStreamResult<()> {
     let base = base(label);
     log_series_style(rec, &base, p)?;
-    scene::log_static(rec, &base, &p.loaded.arm, &case.contact_body())
+    let arm = (&p.loaded.arm, meshes);
+    scene::log_static(rec, &base, arm, &case.contact_body())
 }
 
 /// The 3D scene's frame interval, s: a viewer plays at 60 frames per second at most, and

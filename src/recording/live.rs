@@ -2,7 +2,7 @@
 //! and 3D scene while it simulates, its verdict and metrics as it finishes, and the run's
 //! status. A viewer that goes away ends the stream, not the run.
 
-use super::{case, summary, CaseLabel};
+use super::{case, scene, summary, CaseLabel};
 use crate::palette::{GREEN, RED};
 use crate::run::{Case, CaseResult, Plan, TracePiece};
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
@@ -157,14 +157,19 @@ impl Live {
         }
     }
 
-    /// Case `index` starts: its static scene, and the status.
-    pub fn case_started(&self, p: &Plan, index: usize) -> rerun::RecordingStreamResult<()> {
+    /// Case `index` starts: its static scene (the arm's visual meshes from `meshes`), and
+    /// the status.
+    pub fn case_started(
+        &self,
+        (p, meshes): (&Plan, &scene::Meshes),
+        index: usize,
+    ) -> rerun::RecordingStreamResult<()> {
         if let Ok(mut s) = self.status.lock() {
             s.running.insert(index);
         }
         self.log_status(false);
         let case = Case::new(p, index);
-        case::log_start(&self.rec, p, &CaseLabel::Index(index), &case)
+        case::log_start(&self.rec, (p, meshes), &CaseLabel::Index(index), &case)
     }
 
     /// Case `index` has simulated `piece`.

@@ -108,6 +108,8 @@ struct Inner {
     force_scale: f64,
     /// Where the 3D views' eye starts.
     eye: scene::Eye,
+    /// The arm's visual meshes, read once.
+    meshes: scene::Meshes,
 }
 
 impl Drop for Inner {
@@ -246,6 +248,7 @@ impl Recorder {
             worst: Mutex::new(Vec::new()),
             warnings: Mutex::new(warnings),
             force_scale,
+            meshes: scene::Meshes::default(),
             eye: scene::Eye::framing(
                 &p.loaded.arm,
                 &s.arm.q0,
@@ -320,7 +323,7 @@ impl Recorder {
     ) {
         let case = Case::with_params(p, result.index, result.params);
         let force_scale = self.0.force_scale;
-        let logged = case::log_start(rec, p, label, &case)
+        let logged = case::log_start(rec, (p, &self.0.meshes), label, &case)
             .and_then(|()| match trace {
                 Some(t) => case::log_piece(rec, p, label, &case, (t.piece(), every), force_scale),
                 None => Ok(()),
@@ -488,7 +491,8 @@ impl CaseObserver for CaseStream<'_> {
 
     fn case_started(&self, index: usize) {
         if let Some(live) = self.live() {
-            if let Err(e) = live.case_started(self.plan, index) {
+            let meshes = &self.recorder.0.meshes;
+            if let Err(e) = live.case_started((self.plan, meshes), index) {
                 self.recorder
                     .warn(format!("streaming case {index:04}: {e}"));
             }

@@ -7,6 +7,9 @@ use crate::palette::{Rgb, BODY, GREEN, LINK, RED};
 use crate::sim::ContactBodySpec;
 use nalgebra::{Isometry3, Vector3};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
 fn quaternion(iso: &Isometry3<f64>) -> rerun::Quaternion {
     let q = iso.rotation.quaternion();
@@ -97,9 +100,57 @@ fn log_shape_colored(
     }
 }
 
+/// A mesh file at a scale (its components' bits).
+type MeshKey = (PathBuf, [u64; 3]);
+
+/// The arm's visual meshes, each read once per recording and drawn for every case.
+#[derive(Default)]
+pub struct Meshes(Mutex<HashMap<MeshKey, Result<rerun::Mesh3D, String>>>);
+
+impl Meshes {
+    /// The mesh of `file` at `scale` (uncoloured), read the first time it is asked for;
+    /// the error names the file.
+    fn get(&self, file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, String> {
+        let key = (file.to_path_buf(), scale.map(f64::to_bits));
+        let mut cache = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        cache
+            .entry(key)
+            .or_insert_with(|| read_mesh(file, scale))
+            .clone()
+    }
+}
+
+/// Reads a visual mesh (STL, OBJ, COLLADA), scaled.
+fn read_mesh(file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, String> {
+    let scene = mesh_loader::Loader::default()
+        .merge_meshes(true)
+        .load(file)
+        .map_err(|e| format!("visual mesh {}: {e}", file.display()))?;
+    let mesh = scene.meshes.into_iter().next().unwrap_or_default();
+    let scaled = |p: &[f32; 3]| {
+        [
+            p[0] * scale[0] as f32,
+            p[1] * scale[1] as f32,
+            p[2] * scale[2] as f32,
+        ]
+    };
+    let drawn = rerun::Mesh3D::new(mesh.vertices.iter().map(scaled))
+        .with_triangle_indices(mesh.faces.iter().copied());
+    Ok(if mesh.normals.len() == mesh.vertices.len() {
+        drawn.with_vertex_normals(mesh.normals.iter().copied())
+    } else {
+        drawn
+    })
+}
+
 /// Logs one visual element at `path`: its pose in the link frame, then the primitive or
 /// the mesh in the URDF's colour (a mesh that cannot be read leaves a warning there).
-fn log_visual(rec: &RecordingStream, path: &str, v: &PlacedVisual) -> RecordingStreamResult<()> {
+fn log_visual(
+    rec: &RecordingStream,
+    path: &str,
+    v: &PlacedVisual,
+    meshes: &Meshes,
+) -> RecordingStreamResult<()> {
     let rgba = v.color.map_or(color(LINK), |c| {
         let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
         rerun::Color::from_unmultiplied_rgba(byte(c[0]), byte(c[1]), byte(c[2]), byte(c[3]))
@@ -116,36 +167,23 @@ fn log_visual(rec: &RecordingStream, path: &str, v: &PlacedVisual) -> RecordingS
         VisualGeometry::Mesh { file, scale } => (file, scale),
     };
     log_pose(rec, path, &v.body_from_visual)?;
-    let scene = match mesh_loader::Loader::default().merge_meshes(true).load(file) {
-        Ok(scene) => scene,
-        Err(e) => {
-            let text = format!("visual mesh {}: {e}", file.display());
-            return rec.log_static(
-                path,
-                &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::WARN),
-            );
-        }
-    };
-    let mesh = scene.meshes.into_iter().next().unwrap_or_default();
-    let scaled = |p: &[f32; 3]| {
-        [
-            p[0] * scale[0] as f32,
-            p[1] * scale[1] as f32,
-            p[2] * scale[2] as f32,
-        ]
-    };
-    let mut drawn = rerun::Mesh3D::new(mesh.vertices.iter().map(scaled))
-        .with_triangle_indices(mesh.faces.iter().copied())
-        .with_albedo_factor(rgba.0);
-    if mesh.normals.len() == mesh.vertices.len() {
-        drawn = drawn.with_vertex_normals(mesh.normals.iter().copied());
+    match meshes.get(file, scale) {
+        Ok(mesh) => rec.log_static(path, &mesh.with_albedo_factor(rgba.0)),
+        Err(text) => rec.log_static(
+            path,
+            &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::WARN),
+        ),
     }
-    rec.log_static(path, &drawn)
 }
 
 /// Logs the arm under its link frames: the URDF's visual elements when it has any, its
 /// collision shapes otherwise.
-fn log_arm(rec: &RecordingStream, base: &str, arm: &Arm) -> RecordingStreamResult<()> {
+fn log_arm(
+    rec: &RecordingStream,
+    base: &str,
+    arm: &Arm,
+    meshes: &Meshes,
+) -> RecordingStreamResult<()> {
     rec.log_static(
         format!("{base}/world"),
         &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
@@ -160,7 +198,7 @@ fn log_arm(rec: &RecordingStream, base: &str, arm: &Arm) -> RecordingStreamResul
         let at = |kind: &str, k: usize| format!("{base}/world/arm/{link}/{kind}_{k}");
         if visual {
             for (k, v) in visuals.iter().enumerate() {
-                log_visual(rec, &at("visual", k), v)?;
+                log_visual(rec, &at("visual", k), v, meshes)?;
             }
         } else {
             for (k, s) in shapes.iter().enumerate() {
@@ -220,15 +258,16 @@ impl Eye {
     }
 }
 
-/// Logs the static part of case `base`'s scene: the arm, the contact body `body` with its
-/// spring axis, and the style of the contact point and force arrow.
+/// Logs the static part of case `base`'s scene: the arm (its visual meshes from
+/// `meshes`), the contact body `body` with its spring axis, and the style of the contact
+/// point and force arrow.
 pub fn log_static(
     rec: &RecordingStream,
     base: &str,
-    arm: &Arm,
+    (arm, meshes): (&Arm, &Meshes),
     body: &ContactBodySpec,
 ) -> RecordingStreamResult<()> {
-    log_arm(rec, base, arm)?;
+    log_arm(rec, base, arm, meshes)?;
     let outward = Vector3::from(body.normal).normalize();
     let rotation = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &outward)
         .unwrap_or_else(|| {

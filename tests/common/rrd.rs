@@ -15,6 +15,8 @@ pub struct Decoded {
     /// Every data chunk: its entity and when its first and last rows were logged (ns since
     /// the epoch, from the row ids), in the order the chunks were written.
     pub chunks: Vec<(String, u64, u64)>,
+    /// The components logged to each entity (`Mesh3D:vertex_positions`, ...).
+    pub components: BTreeMap<String, Vec<String>>,
     /// The entities of the blueprint that came with it.
     pub blueprint_entities: Vec<String>,
     /// The rows on the `sim_time` timeline of every entity.
@@ -31,6 +33,7 @@ pub fn decode(path: &Path) -> Decoded {
         chunks: Vec::new(),
         sim_rows: BTreeMap::new(),
         blueprint_entities: Vec::new(),
+        components: BTreeMap::new(),
     };
     for msg in DecoderApp::decode_eager(file).unwrap() {
         let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
@@ -54,6 +57,8 @@ pub fn decode(path: &Path) -> Decoded {
         if !out.entities.contains(&entity) {
             out.entities.push(entity.clone());
         }
+        let logged = out.components.entry(entity.clone()).or_default();
+        logged.extend(chunk.components().keys().map(|c| c.to_string()));
         if let Some(t) = chunk.timelines().get(&"sim_time".into()) {
             *out.sim_rows.entry(entity.clone()).or_default() += t.times_raw().len();
         }
