@@ -45,10 +45,23 @@ struct Status {
     failures: Vec<String>,
     /// `(log10 K_E, force error RMS, passed)` of the charted cases.
     charted: Vec<(f64, f64, bool)>,
+    /// When the status was last logged.
     logged: Option<Instant>,
+    /// Whether it changed since.
+    stale: bool,
 }
 
 impl Status {
+    /// Whether to log the status at `now`: always when the run has `finished`, otherwise
+    /// when it changed and was last logged [`STATUS_EVERY`] ago or more.
+    fn due(&self, finished: bool, now: Instant) -> bool {
+        finished
+            || (self.stale
+                && self
+                    .logged
+                    .is_none_or(|t| now.duration_since(t) >= STATUS_EVERY))
+    }
+
     fn markdown(&self, scenario: &str, finished: bool) -> String {
         use std::fmt::Write;
         let state = if finished { "finished" } else { "running" };
@@ -111,6 +124,7 @@ impl Live {
                 failures: Vec::new(),
                 charted: Vec::new(),
                 logged: None,
+                stale: true,
             }),
             scenario: p.loaded.scenario.name.clone(),
             decimate,
@@ -130,15 +144,17 @@ impl Live {
         !self.gone.load(Ordering::Relaxed)
     }
 
-    /// Logs the status document, at most every [`STATUS_EVERY`] unless `finished`.
+    /// Logs the status document and chart when they are due ([`Status::due`]): a change
+    /// held back by the rate limit goes out with a later piece of any case.
     fn log_status(&self, finished: bool) {
         let Ok(mut s) = self.status.lock() else {
             return;
         };
-        if !finished && s.logged.is_some_and(|t| t.elapsed() < STATUS_EVERY) {
+        let now = Instant::now();
+        if !s.due(finished, now) {
             return;
         }
-        s.logged = Some(Instant::now());
+        (s.logged, s.stale) = (Some(now), false);
         let doc = rerun::TextDocument::from_markdown(s.markdown(&self.scenario, finished));
         let _ = self.rec.log_static("run/status", &doc);
         for (group, pass, rgb) in [("pass", true, GREEN), ("fail", false, RED)] {
@@ -166,6 +182,7 @@ impl Live {
     ) -> rerun::RecordingStreamResult<()> {
         if let Ok(mut s) = self.status.lock() {
             s.running.insert(index);
+            s.stale = true;
         }
         self.log_status(false);
         let case = Case::new(p, index);
@@ -179,6 +196,7 @@ impl Live {
         index: usize,
         piece: TracePiece,
     ) -> rerun::RecordingStreamResult<()> {
+        self.log_status(false);
         let case = Case::new(p, index);
         let label = CaseLabel::Index(index);
         let every = case::Every::of(p.loaded.scenario.dt(), self.decimate);
@@ -202,6 +220,7 @@ impl Live {
         if let Ok(mut s) = self.status.lock() {
             s.running.remove(&result.index);
             s.done += 1;
+            s.stale = true;
             if !result.passed() {
                 s.failed += 1;
                 s.failures
@@ -249,5 +268,31 @@ impl Live {
             )),
             Err(_) => gone,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_change_goes_out_once_the_rate_limit_allows() {
+        let t0 = Instant::now();
+        let mut s = Status {
+            total: 2,
+            running: BTreeSet::new(),
+            done: 0,
+            failed: 0,
+            failures: Vec::new(),
+            charted: Vec::new(),
+            logged: Some(t0),
+            stale: false,
+        };
+        let later = |ms| t0 + Duration::from_millis(ms);
+        assert!(!s.due(false, later(500)), "nothing changed");
+        s.stale = true;
+        assert!(!s.due(false, later(50)), "held back by the rate limit");
+        assert!(s.due(false, later(100)));
+        assert!(s.due(true, later(1)), "the final status always goes out");
     }
 }
