@@ -330,12 +330,12 @@ impl Every {
         Self { series: d, scene }
     }
 
-    /// For a trace already decimated as [`Every::of`] would (`CaseTrace::decimated`).
-    pub fn decimated(dt: f64, decimate: usize) -> Self {
-        let whole = Self::of(dt, decimate);
+    /// The same rows of a trace already decimated to every `series`-th row
+    /// (`CaseTrace::decimated`).
+    pub fn of_decimated(self) -> Self {
         Self {
             series: 1,
-            scene: whole.scene / whole.series,
+            scene: self.scene / self.series,
         }
     }
 }

@@ -96,7 +96,8 @@ pub struct Live {
     gone: AtomicBool,
     status: Mutex<Status>,
     scenario: String,
-    decimate: usize,
+    /// The rows of a trace the stream takes (the file's).
+    every: case::Every,
     force_scale: f64,
 }
 
@@ -107,7 +108,7 @@ impl Live {
         (uri, url): (rerun::external::re_uri::ProxyUri, &str),
         p: &Plan,
         total: usize,
-        (decimate, force_scale): (usize, f64),
+        (every, force_scale): (case::Every, f64),
     ) -> rerun::RecordingStreamResult<Self> {
         let sink = Arc::new(GrpcSink::new(uri));
         let rec = builder.set_sinks(vec![Box::new(Viewer(sink.clone())) as Box<dyn LogSink>])?;
@@ -127,7 +128,7 @@ impl Live {
                 stale: true,
             }),
             scenario: p.loaded.scenario.name.clone(),
-            decimate,
+            every,
             force_scale,
         };
         live.log_status(false);
@@ -199,13 +200,12 @@ impl Live {
         self.log_status(false);
         let case = Case::new(p, index);
         let label = CaseLabel::Index(index);
-        let every = case::Every::of(p.loaded.scenario.dt(), self.decimate);
         case::log_piece(
             &self.rec,
             p,
             &label,
             &case,
-            (piece, every),
+            (piece, self.every),
             self.force_scale,
         )
     }

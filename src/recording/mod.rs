@@ -92,7 +92,8 @@ struct Inner {
     /// The viewer's stream, when one was reached.
     live: Option<Live>,
     cases: RecordCases,
-    decimate: usize,
+    /// The rows of a trace the recording takes.
+    every: case::Every,
     streamed: BTreeSet<usize>,
     stream_all: bool,
     /// The `.rrd` file being written and its final name; `None` with `RecordCases::None`
@@ -212,7 +213,7 @@ impl Recorder {
                 (rec, Some((partial, target.file.clone())))
             }
         };
-        let decimate = decimate.unwrap_or(p.period_steps).max(1);
+        let every = case::Every::of(s.dt(), decimate.unwrap_or(p.period_steps));
         let force_scale = 0.1 / s.task.force.peak().abs().max(1.0);
         let mut warnings = Vec::new();
         let live = match target.connect.as_deref().map(|url| (url, viewer_at(url))) {
@@ -222,7 +223,7 @@ impl Recorder {
                 (uri, url),
                 p,
                 total,
-                (decimate, force_scale),
+                (every, force_scale),
             )?),
             Some((_, Err(e))) => {
                 warnings.push(format!(
@@ -240,7 +241,7 @@ impl Recorder {
             rec,
             live,
             cases: cases.clone(),
-            decimate,
+            every,
             streamed,
             stream_all,
             file,
@@ -351,7 +352,7 @@ impl Recorder {
         };
         let at = kept.partition_point(|(r, _)| worse_first(r, result).is_lt());
         if at < n {
-            kept.insert(at, (result.clone(), trace.decimated(self.0.decimate)));
+            kept.insert(at, (result.clone(), trace.decimated(self.0.every.series)));
             kept.truncate(n);
         }
     }
@@ -369,7 +370,7 @@ impl Recorder {
         let log_kept = || {
             kept.par_iter().for_each(|(result, trace)| {
                 let label = CaseLabel::Index(result.index);
-                let every = case::Every::decimated(p.loaded.scenario.dt(), self.0.decimate);
+                let every = self.0.every.of_decimated();
                 self.log_case(&self.0.rec, p, (&label, result), (Some(trace), every));
             })
         };
@@ -384,8 +385,8 @@ impl Recorder {
             else {
                 return;
             };
-            let every = case::Every::of(p.loaded.scenario.dt(), self.0.decimate);
             for rec in self.all_streams() {
+                let every = self.0.every;
                 self.log_case(rec, p, (&label, &result), (trace.as_ref(), every));
             }
         };
@@ -516,7 +517,7 @@ impl CaseObserver for CaseStream<'_> {
         let recorder = self.recorder;
         if recorder.streams(result.index) {
             let label = CaseLabel::Index(result.index);
-            let every = case::Every::of(self.plan.loaded.scenario.dt(), recorder.0.decimate);
+            let every = recorder.0.every;
             recorder.log_case(&recorder.0.rec, self.plan, (&label, result), (trace, every));
         } else if let Some(trace) = trace {
             recorder.offer_worst(result, trace);

@@ -494,7 +494,7 @@ impl<'a> Stepping<'a> {
         if trace.rows.len() == self.sent {
             return;
         }
-        let dof = trace.joints.len() / trace.rows.len();
+        let dof = trace.dof();
         (tap.sink)(TracePiece {
             first_row: self.dropped + self.sent,
             rows: &trace.rows[self.sent..],

@@ -241,6 +241,11 @@ impl CaseTrace {
         SPARE.set(self);
     }
 
+    /// The number of joint angles per row.
+    pub fn dof(&self) -> usize {
+        self.joints.len() / self.rows.len().max(1)
+    }
+
     /// The whole trace as one piece.
     pub fn piece(&self) -> TracePiece<'_> {
         TracePiece {
@@ -253,7 +258,7 @@ impl CaseTrace {
     /// Every `every`-th row (the first included) and its joint angles.
     pub fn decimated(&self, every: usize) -> Self {
         let every = every.max(1);
-        let dof = self.joints.len() / self.rows.len().max(1);
+        let dof = self.dof();
         Self {
             rows: self.rows.iter().step_by(every).copied().collect(),
             joints: self
