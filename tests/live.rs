@@ -51,13 +51,15 @@ impl SavingViewer {
             .process_group(0)
             .spawn()
             .expect("start the viewer");
-        let started = Instant::now();
-        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-            assert!(
-                started.elapsed() < Duration::from_secs(60),
-                "viewer did not listen"
-            );
+        // listening three probes in a row, 100 ms apart: once, seen under load, a first
+        // probe was answered and the run's own, just after, was not
+        let (started, mut answered) = (Instant::now(), 0);
+        while answered < 3 {
+            let waited = started.elapsed();
+            assert!(waited < Duration::from_secs(60), "viewer did not listen");
             std::thread::sleep(Duration::from_millis(100));
+            let up = std::net::TcpStream::connect(("127.0.0.1", port)).is_ok();
+            answered = if up { answered + 1 } else { 0 };
         }
         Self {
             child,
