@@ -41,21 +41,68 @@ pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), WriteError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let fail = |e| WriteError::at(path, e);
-    let tmp = tempfile::Builder::new()
-        .prefix(".testbench")
-        .tempfile_in(dir)
-        .map_err(fail)?;
-    let mut w = std::io::BufWriter::new(tmp);
-    write(&mut w).map_err(fail)?;
-    let tmp = w.into_inner().map_err(|e| fail(e.into_error()))?;
-    tmp.as_file().sync_all().map_err(fail)?;
-    tmp.persist(path).map_err(|e| fail(e.error))?;
-    Ok(())
+    let mut file = AtomicFile::create(path)?;
+    write(&mut file).map_err(|e| WriteError::at(path, e))?;
+    file.commit()
+}
+
+/// A file being written: a buffered temporary file beside `path`, renamed over it by
+/// [`AtomicFile::commit`], and removed if dropped before.
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: std::io::BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicFile {
+    /// Starts the file that will be `path`.
+    pub fn create(path: &Path) -> Result<Self, WriteError> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::Builder::new()
+            .prefix(".testbench")
+            .tempfile_in(dir)
+            .map_err(|e| WriteError::at(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp: std::io::BufWriter::new(tmp),
+        })
+    }
+
+    /// The file's final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Everything written so far, from the start, as a reader (the file stays open).
+    pub fn reread(&mut self) -> Result<impl std::io::Read + '_, WriteError> {
+        use std::io::Seek;
+        let path = &self.path;
+        self.tmp.flush().map_err(|e| WriteError::at(path, e))?;
+        let file = self.tmp.get_mut().as_file_mut();
+        file.rewind().map_err(|e| WriteError::at(path, e))?;
+        Ok(std::io::BufReader::new(file))
+    }
+
+    /// Writes the file out and renames it over its path.
+    pub fn commit(self) -> Result<(), WriteError> {
+        let fail = |e| WriteError::at(&self.path, e);
+        let tmp = self.tmp.into_inner().map_err(|e| fail(e.into_error()))?;
+        tmp.as_file().sync_all().map_err(fail)?;
+        tmp.persist(&self.path).map_err(|e| fail(e.error))?;
+        Ok(())
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.tmp.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.tmp.flush()
+    }
 }
 
 #[cfg(test)]

@@ -191,7 +191,12 @@ fn worst_cases_are_not_simulated_twice() {
     let observers: Vec<&dyn CaseObserver> = vec![&stream];
     let results = run_cases(&p, &indices, &RunOptions::default(), &observers);
     let finished = recorder
-        .finish(&p, &results.unwrap(), &[], &RunOptions::default())
+        .finish(
+            &p,
+            &results.unwrap().iter().collect(),
+            &[],
+            &RunOptions::default(),
+        )
         .unwrap();
     assert_eq!(finished.simulated, vec![CaseLabel::Nominal]);
     let rec = decode(finished.file.as_ref().unwrap());

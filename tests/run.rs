@@ -273,3 +273,52 @@ fn contact_detection_survives_sensor_bias_and_noise() {
         assert!(b - a <= 3.0 * period, "case {i}: detected {} s late", b - a);
     }
 }
+
+/// The runner hands the results on in index order as they finish, not all at the end: the
+/// first arrives while most cases have not started, and they equal a collected run's.
+#[test]
+fn results_stream_out_in_index_order_while_the_run_goes_on() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use testbench::run::{
+        case_indices, run_cases, stream_cases, CaseObserver, CaseResult, CaseTrace, ObserverError,
+        Plan, RunOptions,
+    };
+    struct Started(AtomicUsize);
+    impl CaseObserver for Started {
+        fn case_started(&self, _: usize) {
+            self.0.fetch_add(1, Ordering::SeqCst);
+        }
+        fn case_finished(
+            &self,
+            _: &CaseResult,
+            _: Option<&CaseTrace>,
+        ) -> Result<(), ObserverError> {
+            Ok(())
+        }
+    }
+    let mut plan = Plan::new(testbench::scenario::load(Path::new(QUICK)).unwrap()).unwrap();
+    plan.cases = 40;
+    let indices = case_indices(&plan, None, None);
+    let options = RunOptions {
+        threads: Some(2),
+        ..RunOptions::default()
+    };
+    let started = Started(AtomicUsize::new(0));
+    let mut streamed = Vec::new();
+    let mut started_at_first = None;
+    stream_cases(&plan, &indices, &options, &[&started], &mut |r| {
+        started_at_first.get_or_insert(started.0.load(Ordering::SeqCst));
+        streamed.push(r);
+        Ok(())
+    })
+    .unwrap();
+    let order: Vec<usize> = streamed.iter().map(|r| r.index).collect();
+    assert_eq!(order, indices);
+    let at_first = started_at_first.unwrap();
+    assert!(
+        at_first < 20,
+        "{at_first} of 40 cases had started when the first result came"
+    );
+    let collected = run_cases(&plan, &indices, &RunOptions::default(), &[]).unwrap();
+    assert_eq!(streamed, collected);
+}

@@ -4,7 +4,7 @@
 use super::{outputs, Failure};
 use clap::Args;
 use std::path::PathBuf;
-use testbench::run::output::{merge as merge_shards, RunInfo};
+use testbench::run::output::{merge as merge_shards, ResultFiles, RunInfo};
 
 /// Arguments of `testbench merge`.
 #[derive(Args)]
@@ -29,10 +29,12 @@ pub fn merge(args: &MergeArgs) -> Result<u8, Failure> {
         threads: rayon::current_num_threads(),
         interrupted,
     };
-    let (table, _) = outputs::write(&plan, &results, &info, &dir)?;
+    let mut files = ResultFiles::create(&plan, results.len(), &dir, None)?;
+    results.iter().try_for_each(|r| files.add(r))?;
+    let (tally, table, _) = outputs::finish(&plan, files, &info, &dir)?;
     if !args.quiet {
         print!("{table}");
         println!("merged {} shards into {}", args.dirs.len(), dir.display());
     }
-    Ok(outputs::exit_code(interrupted, &results))
+    Ok(outputs::exit_code(interrupted, &tally))
 }

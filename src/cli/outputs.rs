@@ -1,34 +1,35 @@
 //! What `run` and `merge` both leave behind: the result files, the figures, the summary.
 
 use super::Failure;
-use std::path::{Path, PathBuf};
-use testbench::run::output::{summary_table, write_results, RunInfo};
-use testbench::run::{CaseResult, Plan, Robustness};
+use std::path::PathBuf;
+use testbench::run::output::{summary_table, ResultFiles, RunInfo};
+use testbench::run::{Plan, Robustness, Tally};
 
-/// Writes `cases.csv`, `junit.xml`, `summary.json` and `plots/` into `dir`, and returns
-/// the summary table and the PNG figures written.
-pub fn write(
+/// Completes the result files (`summary.json` with them) and writes `plots/` beside
+/// them; returns the cases, the summary table and the PNG figures written.
+pub fn finish(
     plan: &Plan,
-    results: &[CaseResult],
+    files: ResultFiles,
     info: &RunInfo,
-    dir: &Path,
-) -> Result<(String, Vec<PathBuf>), Failure> {
-    let robustness = Robustness::new(plan, results);
-    write_results(plan, results, info, &robustness, dir)?;
-    let figures = testbench::plot::run_figures(plan, results, &robustness);
+    dir: &std::path::Path,
+) -> Result<(Tally, String, Vec<PathBuf>), Failure> {
+    let robustness = Robustness::new(plan, files.tally());
+    let tally = files.commit(plan, info, &robustness)?;
+    let figures = testbench::plot::run_figures(plan, &tally, &robustness);
     let written = testbench::plot::write_figures(&figures, &dir.join("plots"))?;
     let pngs = written
         .into_iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))
         .collect();
-    Ok((summary_table(plan, results, &robustness), pngs))
+    let table = summary_table(plan, &tally, &robustness);
+    Ok((tally, table, pngs))
 }
 
 /// The exit code of a run's results: 130 when interrupted, 1 when a case failed.
-pub fn exit_code(interrupted: bool, results: &[CaseResult]) -> u8 {
+pub fn exit_code(interrupted: bool, tally: &Tally) -> u8 {
     if interrupted {
         130
-    } else if results.iter().all(CaseResult::passed) {
+    } else if tally.all_passed() {
         0
     } else {
         1

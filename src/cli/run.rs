@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use testbench::recording::{RecordTarget, Recorder};
-use testbench::run::output::{write_partial, Partial, RunInfo, Shard, TraceWriter};
-use testbench::run::{case_indices, run_cases, CaseObserver, Plan, Resolution, RunOptions};
+use testbench::run::output::{Partial, ResultFiles, RunInfo, Shard, TraceWriter};
+use testbench::run::{case_indices, stream_cases, CaseObserver, Plan, Resolution, RunOptions};
 use testbench::scenario::RecordCases;
 
 /// Arguments of `testbench run`.
@@ -155,7 +155,17 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let recorder = Recorder::open(&p, (&selection, &indices), decimate, &target)?;
     let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
     recorder.iter().for_each(warn);
-    let results = {
+    let partial = args.shard.map(|shard| Partial {
+        shard,
+        scenario_path: p.loaded.path.clone(),
+        scenario_text: p.loaded.text.clone(),
+        seed: p.loaded.scenario.monte_carlo.seed,
+        cases: p.cases,
+        results: Vec::new(),
+        interrupted: false,
+    });
+    let mut files = ResultFiles::create(&p, indices.len(), &dir, partial.as_ref())?;
+    {
         let progress = Progress::new(indices.len(), args.quiet);
         let traces = args.traces.then(|| TraceWriter {
             dir: dir.join("traces"),
@@ -165,8 +175,10 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         let mut observers: Vec<&dyn CaseObserver> = vec![&progress];
         observers.extend(traces.as_ref().map(|t| t as &dyn CaseObserver));
         observers.extend(stream.as_ref().map(|s| s as &dyn CaseObserver));
-        run_cases(&p, &indices, &options, &observers)?
-    };
+        stream_cases(&p, &indices, &options, &observers, &mut |r| {
+            Ok(files.add(&r)?)
+        })?;
+    }
     let stop = options.stop.clone();
     let interrupted = stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
     let info = RunInfo {
@@ -174,22 +186,10 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         threads: options.threads.unwrap_or_else(rayon::current_num_threads),
         interrupted,
     };
-    let (table, figures) = outputs::write(&p, &results, &info, &dir)?;
-    if let Some(shard) = args.shard {
-        let partial = Partial {
-            shard,
-            scenario_path: p.loaded.path.clone(),
-            scenario_text: p.loaded.text.clone(),
-            seed: p.loaded.scenario.monte_carlo.seed,
-            cases: p.cases,
-            interrupted,
-            results: results.clone(),
-        };
-        write_partial(&dir, &partial)?;
-    }
+    let (tally, table, figures) = outputs::finish(&p, files, &info, &dir)?;
     let recording = match recorder {
         Some(r) => {
-            let finished = r.finish(&p, &results, &figures, &options)?;
+            let finished = r.finish(&p, &tally, &figures, &options)?;
             finished.warnings.iter().for_each(|w| eprintln!("{w}"));
             finished.file
         }
@@ -202,5 +202,5 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             println!("recording: rerun {}", file.display());
         }
     }
-    Ok(outputs::exit_code(interrupted, &results))
+    Ok(outputs::exit_code(interrupted, &tally))
 }

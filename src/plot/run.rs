@@ -11,7 +11,7 @@ use crate::robust::envelope::{continuous_stability, set_ratio, Theory};
 use crate::robust::envelope::{Envelope, Interval};
 use crate::robust::sampled::sampled_stability;
 use crate::robust::Environment;
-use crate::run::{CaseParams, CaseResult, Metric, Plan, Robustness};
+use crate::run::{CaseParams, Metric, Plan, Robustness, Tally};
 
 /// Points `(K, C)` where `inside(K, C)` changes along C, on a grid over the plane.
 fn boundary(k: &[f64], c_max: f64, inside: &dyn Fn(f64, f64) -> bool) -> Vec<(f64, f64)> {
@@ -41,23 +41,43 @@ fn boundary(k: &[f64], c_max: f64, inside: &dyn Fn(f64, f64) -> bool) -> Vec<(f6
     out
 }
 
+/// The most points a curve of cases draws: beyond, every k-th case is drawn, and the
+/// label says so (a figure of a million points reads no better and takes a gigabyte to
+/// render).
+const MOST_DRAWN: usize = 20_000;
+
+/// Points of the cases, every k-th of them past [`MOST_DRAWN`], labelled `label` and
+/// how many were drawn.
+fn case_points(label: &str, points: Vec<(f64, f64)>, color: Rgb) -> Curve {
+    let n = points.len();
+    let every = n.div_ceil(MOST_DRAWN).max(1);
+    let label = match every {
+        1 => label.to_string(),
+        k => format!("{label} (1 in {k} of {n} drawn)"),
+    };
+    Curve {
+        label,
+        points: points.into_iter().step_by(every).collect(),
+        color,
+        style: Style::Points,
+    }
+}
+
 /// Cases as points in the stiffness-damping plane, passed or failed.
-fn cases_by_verdict(results: &[CaseResult], passed: bool) -> Curve {
+fn cases_by_verdict(tally: &Tally, kc: &[(f64, f64)], passed: bool) -> Curve {
     let (label, color) = if passed {
         ("passed", GREEN)
     } else {
         ("failed", RED)
     };
-    Curve {
-        label: label.into(),
-        points: results
-            .iter()
-            .filter(|r| r.passed() == passed)
-            .map(|r| (r.params.stiffness, r.params.damping))
-            .collect(),
-        color,
-        style: Style::Points,
-    }
+    let points = tally
+        .cases()
+        .iter()
+        .zip(kc)
+        .filter(|(c, _)| c.passed == passed)
+        .map(|(_, &q)| q)
+        .collect();
+    case_points(label, points, color)
 }
 
 /// The boundary of the nominal's `W2` set (its own mass) in the plane: where
@@ -86,29 +106,36 @@ fn set_boundary(t: &Theory, w2: &Tf, k_grid: &[f64], fine: &[f64], c_max: f64) -
 
 /// The cases in the stiffness-damping plane coloured by verdict, with the loops'
 /// stability boundaries for the cases' (typical) mass and the `W2` set's boundary.
-fn stiffness_damping(p: &Plan, results: &[CaseResult]) -> Figure {
+fn stiffness_damping(p: &Plan, tally: &Tally) -> Figure {
     let t = &p.theory;
-    let (k_lo, k_hi) = results
+    let kc: Vec<(f64, f64)> = tally
+        .cases()
         .iter()
-        .map(|r| r.params.stiffness)
+        .map(|c| {
+            let q = p.case_params(c.index);
+            (q.stiffness, q.damping)
+        })
+        .collect();
+    let (k_lo, k_hi) = kc
+        .iter()
+        .map(|q| q.0)
         .fold((t.nominal.stiffness, t.nominal.stiffness), |(a, b), k| {
             (a.min(k), b.max(k))
         });
     let k_grid = log_grid(k_lo / 2.0, k_hi * 2.0, 60);
-    let c_max = results
-        .iter()
-        .map(|r| r.params.damping)
-        .fold(1.0f64, f64::max)
-        * 1.5;
-    let m_case = results.first().map_or(t.nominal.mass, |r| r.params.mass);
+    let c_max = kc.iter().map(|q| q.1).fold(1.0f64, f64::max) * 1.5;
+    let m_case = tally
+        .cases()
+        .first()
+        .map_or(t.nominal.mass, |c| p.case_params(c.index).mass);
     let env = |k: f64, c: f64| Environment {
         mass: m_case,
         damping: c,
         stiffness: k,
     };
     let mut curves = vec![
-        cases_by_verdict(results, true),
-        cases_by_verdict(results, false),
+        cases_by_verdict(tally, &kc, true),
+        cases_by_verdict(tally, &kc, false),
         Curve {
             label: "continuous stability boundary".into(),
             points: boundary(&k_grid, c_max, &|k, c| {
@@ -143,14 +170,11 @@ fn stiffness_damping(p: &Plan, results: &[CaseResult]) -> Figure {
 }
 
 /// Simulated against predicted force error RMS, one point per case that made contact.
-fn simulated_vs_predicted(p: &Plan, results: &[CaseResult]) -> Option<Figure> {
-    let scatter: Vec<(f64, f64)> = results
+fn simulated_vs_predicted(p: &Plan, tally: &Tally) -> Option<Figure> {
+    let scatter: Vec<(f64, f64)> = tally
+        .cases()
         .iter()
-        .filter_map(|r| {
-            r.theory
-                .predicted
-                .map(|m| (m.force_rms, r.metrics.force_rms))
-        })
+        .map(|c| (c.predicted_force_rms, c.metrics.force_rms))
         .filter(|(a, b)| a.is_finite() && b.is_finite() && *a > 0.0 && *b > 0.0)
         .collect();
     if scatter.is_empty() {
@@ -168,12 +192,7 @@ fn simulated_vs_predicted(p: &Plan, results: &[CaseResult]) -> Option<Figure> {
         log_y: true,
         x_range: None,
         curves: vec![
-            Curve {
-                label: "cases".into(),
-                points: scatter,
-                color: BLUE,
-                style: Style::Points,
-            },
+            case_points("cases", scatter, BLUE),
             Curve {
                 label: "simulated = predicted".into(),
                 points: vec![(lo / 1.5, lo / 1.5), (hi * 1.5, hi * 1.5)],
@@ -209,39 +228,45 @@ fn envelope_of(param: usize, r: &Robustness) -> Option<&Envelope> {
     }
 }
 
-/// Metric `m` against parameter `param` for every case: passed and failed cases, the
-/// limit each case was judged against, and the theory's intervals along the parameter.
+/// Metric `m` against parameter `param` for every case (`xs` holds the parameter of each):
+/// passed and failed cases, the limit each case was judged against, and the theory's
+/// intervals along the parameter.
 fn metric_vs_parameter(
     p: &Plan,
-    results: &[CaseResult],
+    tally: &Tally,
     r: &Robustness,
     (m, param): (Metric, usize),
+    xs: &[f64],
 ) -> Figure {
-    let x = |c: &CaseResult| c.params.values()[param];
+    let cases = || tally.cases().iter().zip(xs.iter().copied());
     let name = CaseParams::NAMES[param];
     // the cases' own range: a normal's support is unbounded
-    let (lo, hi) = results
+    let (lo, hi) = xs
         .iter()
-        .map(x)
+        .copied()
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
     let log_x = lo > 0.0 && hi / lo > 10.0;
     let points = |passed: bool| -> Vec<(f64, f64)> {
-        results
-            .iter()
-            .filter(|c| c.passed() == passed && c.metrics.get(m).is_finite())
-            .map(|c| (x(c), c.metrics.get(m)))
+        cases()
+            .filter(|(c, _)| c.passed == passed && c.metrics.get(m).is_finite())
+            .map(|(c, x)| (x, c.metrics.get(m)))
             .collect()
     };
-    let mut limit: Vec<(f64, f64)> = results
-        .iter()
-        .filter_map(|c| Some((x(c), p.limits.limit(m, c.metrics.first_contact)?)))
+    let mut limit: Vec<(f64, f64)> = cases()
+        .filter_map(|(c, x)| Some((x, p.limits.limit(m, c.metrics.first_contact)?)))
         .filter(|(_, l)| l.is_finite())
         .collect();
     limit.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let not_drawn = results
+    let limit: Vec<(f64, f64)> = limit
+        .iter()
+        .copied()
+        .step_by(limit.len().div_ceil(MOST_DRAWN).max(1))
+        .collect();
+    let not_drawn = tally
+        .cases()
         .iter()
         .filter(|c| !c.metrics.get(m).is_finite())
         .count();
@@ -254,18 +279,8 @@ fn metric_vs_parameter(
         n => format!("failed ({n} without a finite {} not drawn)", m.name()),
     };
     let mut curves = vec![
-        Curve {
-            label: "passed".into(),
-            points: passed,
-            color: GREEN,
-            style: Style::Points,
-        },
-        Curve {
-            label: failed_label,
-            points: failed,
-            color: RED,
-            style: Style::Points,
-        },
+        case_points("passed", passed, GREEN),
+        case_points(&failed_label, failed, RED),
     ];
     if !limit.is_empty() {
         let source = if p.limits.requirement.is_some() {
@@ -329,7 +344,7 @@ fn unit_of(name: &str) -> &'static str {
 
 /// The figures of a run: each metric the scenario judges (force error RMS when it
 /// judges none) against each parameter that varies.
-pub fn run_figures(p: &Plan, results: &[CaseResult], r: &Robustness) -> Vec<Figure> {
+pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
     let varied: Vec<usize> = (0..CaseParams::NAMES.len())
         .filter(|&j| {
             let (lo, hi) = p.params[j].range();
@@ -339,7 +354,8 @@ pub fn run_figures(p: &Plan, results: &[CaseResult], r: &Robustness) -> Vec<Figu
     let judged: Vec<Metric> = Metric::JUDGED
         .into_iter()
         .filter(|&m| {
-            results
+            tally
+                .cases()
                 .iter()
                 .any(|c| p.limits.limit(m, c.metrics.first_contact).is_some())
         })
@@ -349,14 +365,24 @@ pub fn run_figures(p: &Plan, results: &[CaseResult], r: &Robustness) -> Vec<Figu
     } else {
         judged
     };
-    let mut figs: Vec<Figure> = judged
+    // one parameter's column at a time, the figures in metric-major order
+    let mut by_param: Vec<Vec<Figure>> = varied
         .iter()
-        .flat_map(|&m| varied.iter().map(move |&j| (m, j)))
-        .map(|mj| metric_vs_parameter(p, results, r, mj))
+        .map(|&j| {
+            let xs = tally.param(p, j);
+            judged
+                .iter()
+                .map(|&m| metric_vs_parameter(p, tally, r, (m, j), &xs))
+                .collect()
+        })
         .collect();
-    if varied.contains(&0) && varied.contains(&1) {
-        figs.push(stiffness_damping(p, results));
+    let mut figs: Vec<Figure> = Vec::new();
+    for _ in &judged {
+        figs.extend(by_param.iter_mut().map(|f| f.remove(0)));
     }
-    figs.extend(simulated_vs_predicted(p, results));
+    if varied.contains(&CaseParams::STIFFNESS) && varied.contains(&CaseParams::DAMPING) {
+        figs.push(stiffness_damping(p, tally));
+    }
+    figs.extend(simulated_vs_predicted(p, tally));
     figs
 }

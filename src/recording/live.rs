@@ -4,7 +4,7 @@
 
 use super::{case, scene, summary, CaseLabel};
 use crate::palette::{GREEN, RED};
-use crate::run::{Case, CaseResult, Plan, TracePiece};
+use crate::run::{Case, CaseResult, Plan, Tally, TracePiece};
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::RecordingStream;
 use std::collections::BTreeSet;
@@ -236,7 +236,8 @@ impl Live {
         }
         self.log_status(false);
         case::log_info(&self.rec, p, &CaseLabel::Index(result.index), result)?;
-        summary::log_metrics(&self.rec, std::slice::from_ref(result))?;
+        let one: Tally = std::iter::once(result).collect();
+        summary::log_metrics(&self.rec, p, &one)?;
         Ok(self.went_away())
     }
 

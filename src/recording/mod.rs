@@ -11,8 +11,8 @@ mod summary;
 use crate::io::WriteError;
 use crate::palette::Rgb;
 use crate::run::{
-    on_threads, run_case, worse_first, worst_first, Case, CaseObserver, CaseResult, CaseTrace,
-    ObserverError, Plan, RunError, RunOptions, TracePiece, Watch,
+    on_threads, run_case, worse_first, Case, CaseObserver, CaseResult, CaseTrace, ObserverError,
+    Plan, RunError, RunOptions, Tally, TracePiece, Watch,
 };
 use crate::scenario::RecordCases;
 use live::Live;
@@ -400,7 +400,7 @@ impl Recorder {
     pub fn finish(
         self,
         p: &Plan,
-        results: &[CaseResult],
+        tally: &Tally,
         figures: &[PathBuf],
         options: &RunOptions,
     ) -> Result<Finished, RecordingError> {
@@ -409,7 +409,7 @@ impl Recorder {
             _ => Vec::new(),
         };
         let inner = &self.0;
-        summary::log_metrics(&inner.rec, results)?;
+        summary::log_metrics(&inner.rec, p, tally)?;
         for rec in self.all_streams() {
             summary::log_figures(rec, figures)?;
         }
@@ -418,7 +418,11 @@ impl Recorder {
             .lock()
             .map(|r| r.iter().cloned().collect())
             .unwrap_or_default();
-        let first = worst(results, 1).first().copied().map(CaseLabel::Index);
+        let first = tally
+            .worst_indices(1)
+            .first()
+            .copied()
+            .map(CaseLabel::Index);
         let names: Vec<&str> = figures
             .iter()
             .filter_map(|f| f.file_stem().and_then(|s| s.to_str()))
@@ -426,7 +430,8 @@ impl Recorder {
         let eye = &inner.eye;
         blueprint::send(&inner.rec, (&recorded, first.as_ref()), &names, eye, false)?;
         if let Some(live) = inner.live.as_ref().filter(|l| l.connected()) {
-            let mut shown: Vec<CaseLabel> = worst(results, blueprint::MAX_OVERLAID)
+            let mut shown: Vec<CaseLabel> = tally
+                .worst_indices(blueprint::MAX_OVERLAID)
                 .into_iter()
                 .map(CaseLabel::Index)
                 .collect();
@@ -537,15 +542,6 @@ impl CaseStream<'_> {
     fn live(&self) -> Option<&Live> {
         self.recorder.0.live.as_ref().filter(|l| l.connected())
     }
-}
-
-/// The indices of the `n` worst cases ([`crate::run::worst_first`]).
-fn worst(results: &[CaseResult], n: usize) -> Vec<usize> {
-    worst_first(results)
-        .into_iter()
-        .take(n)
-        .map(|r| r.index)
-        .collect()
 }
 
 /// Writes the recording of a design (`testbench design --plots DIR`): its Bode plots.

@@ -6,7 +6,7 @@ use super::{color, RecordingError};
 use crate::io::WriteError;
 use crate::palette::{GREEN, RED, SERIES};
 use crate::plot::Figure;
-use crate::run::{CaseResult, Plan};
+use crate::run::{CaseDigest, CaseParams, Plan, Tally};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
 /// The frequency timeline: one second of "duration" is one decade, `log10(omega)` with
@@ -90,18 +90,21 @@ pub fn log_figures(
     Ok(())
 }
 
-pub fn log_metrics(rec: &RecordingStream, results: &[CaseResult]) -> RecordingStreamResult<()> {
+pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingStreamResult<()> {
+    let stiffness = tally.param(p, CaseParams::STIFFNESS);
     for (metric, value) in [
         (
             "force_rms",
-            (|r: &CaseResult| r.metrics.force_rms) as fn(&CaseResult) -> f64,
+            (|c: &CaseDigest| c.metrics.force_rms) as fn(&CaseDigest) -> f64,
         ),
-        ("steady_state", |r: &CaseResult| r.metrics.steady_state),
+        ("steady_state", |c: &CaseDigest| c.metrics.steady_state),
     ] {
         for (group, pass, rgb) in [("pass", true, GREEN), ("fail", false, RED)] {
-            let cases: Vec<&CaseResult> = results
+            let cases: Vec<(&CaseDigest, f64)> = tally
+                .cases()
                 .iter()
-                .filter(|r| r.passed() == pass && value(r).is_finite())
+                .zip(stiffness.iter().copied())
+                .filter(|(c, _)| c.passed == pass && value(c).is_finite())
                 .collect();
             if cases.is_empty() {
                 continue;
@@ -116,13 +119,14 @@ pub fn log_metrics(rec: &RecordingStream, results: &[CaseResult]) -> RecordingSt
             )?;
             let stiffness = TimeColumn::new_duration_secs(
                 LOG10_STIFFNESS,
-                cases.iter().map(|r| r.params.stiffness.log10()),
+                cases.iter().map(|(_, k)| k.log10()),
             );
-            let index = TimeColumn::new_sequence(CASE, cases.iter().map(|r| r.index as i64));
+            let index = TimeColumn::new_sequence(CASE, cases.iter().map(|(c, _)| c.index as i64));
             rec.send_columns(
                 path.as_str(),
                 [stiffness, index],
-                rerun::Scalars::new(cases.iter().map(|r| value(r))).columns_of_unit_batches()?,
+                rerun::Scalars::new(cases.iter().map(|(c, _)| value(c)))
+                    .columns_of_unit_batches()?,
             )?;
         }
     }

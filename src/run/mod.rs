@@ -12,16 +12,18 @@ mod resolution;
 mod result;
 mod robustness;
 mod runner;
+mod tally;
 
 pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Tap, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
-pub use output::{worse_first, worst_first, Shard};
+pub use output::{worse_first, Shard};
 pub use params::CaseParams;
 pub use plan::{uncertainty, CoverRequest, Plan, Synthesis};
 pub use resolution::Resolution;
 pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TracePiece, TraceRow};
 pub use robustness::Robustness;
 pub use runner::{
-    case_indices, in_case, on_threads, run_case, run_cases, CaseObserver, ObserverError, RunError,
-    RunOptions,
+    case_indices, in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver,
+    ObserverError, RunError, RunOptions,
 };
+pub use tally::{CaseDigest, Tally, WORST_KEPT};

@@ -48,6 +48,11 @@ impl CaseParams {
         "sensor_cutoff_hz",
     ];
 
+    /// Where the stiffness is in [`CaseParams::NAMES`] and [`CaseParams::values`].
+    pub const STIFFNESS: usize = 0;
+    /// Where the damping is.
+    pub const DAMPING: usize = 1;
+
     /// The values in [`CaseParams::NAMES`] order.
     pub fn values(&self) -> [f64; 11] {
         [
@@ -129,6 +134,8 @@ mod tests {
         assert_eq!(p.values(), v);
         assert_eq!((p.stiffness, p.force_gain_error), (1e5, -0.02));
         assert_eq!(CaseParams::NAMES[4], "surface_offset");
+        assert_eq!(p.values()[CaseParams::STIFFNESS], p.stiffness);
+        assert_eq!(CaseParams::NAMES[CaseParams::DAMPING], "damping");
         assert_eq!(
             p.sensor().cutoff_hz,
             None,

@@ -5,7 +5,7 @@
 use super::metrics::short;
 use super::params::CaseParams;
 use super::plan::Plan;
-use super::result::CaseResult;
+use super::tally::{CaseDigest, Tally};
 use crate::robust::envelope::{Envelope, Interval, SearchRanges};
 use serde::Serialize;
 use std::fmt::Write;
@@ -40,16 +40,11 @@ pub struct Robustness {
     pub search: SearchRanges,
 }
 
-/// The interval of parameter `param` around `centre` on which every case passed.
-fn passed_interval(
-    results: &[CaseResult],
-    param: fn(&CaseParams) -> f64,
-    centre: f64,
-) -> Option<Interval> {
-    let mut v: Vec<(f64, bool)> = results
-        .iter()
-        .map(|r| (param(&r.params), r.passed()))
-        .collect();
+/// The interval of parameter `param` (of [`CaseParams::values`]) around `centre` on
+/// which every case passed.
+fn passed_interval(p: &Plan, tally: &Tally, param: usize, centre: f64) -> Option<Interval> {
+    let passed = tally.cases().iter().map(|c| c.passed);
+    let mut v: Vec<(f64, bool)> = tally.param(p, param).into_iter().zip(passed).collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.first()?.0 == v.last()?.0 {
         return None; // the parameter does not vary
@@ -63,35 +58,33 @@ fn passed_interval(
 
 impl Robustness {
     /// Computes the section for a run's results.
-    pub fn new(p: &Plan, results: &[CaseResult]) -> Self {
+    pub fn new(p: &Plan, tally: &Tally) -> Self {
         let has_set = p.theory.w2.is_some();
-        let inside: Vec<&CaseResult> = results
+        let cases = tally.cases();
+        let inside: Vec<&CaseDigest> = cases
             .iter()
-            .filter(|r| r.theory.inside_set == Some(true))
+            .filter(|c| c.inside_set == Some(true))
             .collect();
-        let outside_passed = results
+        let outside_passed = cases
             .iter()
-            .filter(|r| r.theory.inside_set == Some(false) && r.passed())
+            .filter(|c| c.inside_set == Some(false) && c.passed)
             .count();
         let nominal = p.nominal;
         let search = p.search_ranges();
         Self {
             inside_set: has_set.then_some(inside.len()),
-            inside_passed: has_set.then(|| inside.iter().filter(|r| r.passed()).count()),
+            inside_passed: has_set.then(|| inside.iter().filter(|c| c.passed).count()),
             outside_passed: has_set.then_some(outside_passed),
-            predicted_unstable: results.iter().filter(|r| !r.theory.sampled.stable).count(),
-            continuous_unstable: results
+            predicted_unstable: cases.iter().filter(|c| !c.sampled_stable).count(),
+            continuous_unstable: cases.iter().filter(|c| !c.continuous_stable).count(),
+            diverged: cases.iter().filter(|c| c.diverged).count(),
+            disagreements: cases
                 .iter()
-                .filter(|r| !r.theory.continuous.stable)
-                .count(),
-            diverged: results.iter().filter(|r| r.diverged()).count(),
-            disagreements: results
-                .iter()
-                .filter(|r| r.theory.predicted_pass.is_some_and(|pp| pp != r.passed()))
-                .map(|r| r.index)
+                .filter(|c| c.disagrees())
+                .map(|c| c.index)
                 .collect(),
-            passed_stiffness: passed_interval(results, |q| q.stiffness, nominal.stiffness),
-            passed_damping: passed_interval(results, |q| q.damping, nominal.damping),
+            passed_stiffness: passed_interval(p, tally, CaseParams::STIFFNESS, nominal.stiffness),
+            passed_damping: passed_interval(p, tally, CaseParams::DAMPING, nominal.damping),
             stiffness: p.theory.stiffness_envelope(search.stiffness),
             damping: p.theory.damping_envelope(search.damping),
             search,
@@ -99,10 +92,10 @@ impl Robustness {
     }
 
     /// The robustness lines of the summary table.
-    pub fn text(&self, p: &Plan, results: &[CaseResult]) -> String {
+    pub fn text(&self, p: &Plan, tally: &Tally) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "\nrobustness (theory against simulation):");
-        self.set_lines(&mut out, p, results);
+        self.set_lines(&mut out, p, tally);
         let rate = 1.0 / p.theory.sampling.period;
         let _ = writeln!(
             out,
@@ -113,13 +106,13 @@ impl Robustness {
             self.continuous_unstable,
             self.diverged
         );
-        self.disagreement_lines(&mut out, results);
+        self.disagreement_lines(&mut out, p, tally);
         self.envelope_lines(&mut out);
         out
     }
 
     /// How many cases were inside the `W2` set, and how many of each kind passed.
-    fn set_lines(&self, out: &mut String, p: &Plan, results: &[CaseResult]) {
+    fn set_lines(&self, out: &mut String, p: &Plan, tally: &Tally) {
         let (Some(i), Some(ip), Some(op)) =
             (self.inside_set, self.inside_passed, self.outside_passed)
         else {
@@ -132,7 +125,7 @@ impl Robustness {
         let _ = writeln!(
             out,
             "  inside the W2 uncertainty set: {i} cases, {ip} met the thresholds; outside: {}, {op} still met them",
-            results.len() - i
+            tally.len() - i
         );
         let mass = p.loaded.scenario.environment.mass.0.range();
         if i == 0 && mass.0 > 0.0 && p.nominal.mass == 0.0 {
@@ -149,7 +142,7 @@ impl Robustness {
     }
 
     /// The cases where the linear prediction's verdict differs from the simulation's.
-    fn disagreement_lines(&self, out: &mut String, results: &[CaseResult]) {
+    fn disagreement_lines(&self, out: &mut String, p: &Plan, tally: &Tally) {
         if self.disagreements.is_empty() {
             let _ = writeln!(
                 out,
@@ -162,22 +155,23 @@ impl Robustness {
             "  linear prediction and simulation disagree on {} cases:",
             self.disagreements.len()
         );
-        for r in results
+        for c in tally
+            .cases()
             .iter()
-            .filter(|r| self.disagreements.binary_search(&r.index).is_ok())
+            .filter(|c| self.disagreements.binary_search(&c.index).is_ok())
             .take(10)
         {
-            let pred = r.theory.predicted.map_or(f64::NAN, |m| m.force_rms);
+            let params = p.case_params(c.index);
             let _ = writeln!(
                 out,
                 "    case {}: K_E {} N/m, C_E {} N s/m: simulated {} (force_rms {} N), predicted {} (force_rms {} N)",
-                r.index,
-                short(r.params.stiffness),
-                short(r.params.damping),
-                if r.passed() { "pass" } else { "fail" },
-                short(r.metrics.force_rms),
-                if r.theory.predicted_pass == Some(true) { "pass" } else { "fail" },
-                short(pred)
+                c.index,
+                short(params.stiffness),
+                short(params.damping),
+                if c.passed { "pass" } else { "fail" },
+                short(c.metrics.force_rms),
+                if c.predicted_pass == Some(true) { "pass" } else { "fail" },
+                short(c.predicted_force_rms)
             );
         }
     }

@@ -1,5 +1,6 @@
 //! The Monte-Carlo runner: every case its own world, in parallel with rayon, each case
-//! depending on `(seed, index)` alone so results never depend on the thread count. A panic
+//! depending on `(seed, index)` alone so results never depend on the thread count; the
+//! results come out in index order as they finish, so a run of any length holds few. A panic
 //! inside a case is that case's failure; Ctrl-C and wall-clock limits stop cases cleanly.
 //! Whatever watches the run (progress bar, trace files, the recording) is a
 //! [`CaseObserver`].
@@ -10,10 +11,10 @@ use super::output::Shard;
 use super::params::CaseParams;
 use super::plan::Plan;
 use super::result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TracePiece};
-use rayon::prelude::*;
+use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
 use std::time::Duration;
 
 /// An observer's failure; it stops the run (no new case starts).
@@ -195,50 +196,100 @@ const LIVE_PIECE_PERIODS: usize = 250;
 /// mostly per message (docs/recording.md).
 const LIVE_PIECE_INTERVAL: Duration = Duration::from_millis(50);
 
-/// Runs the cases `indices` in parallel and returns their results in that order. Each
-/// finished case goes to every observer; the first observer error stops the run.
-pub fn run_cases(
+/// Runs case `index` with every observer told of it, or `None` when the run is stopping
+/// (an observer failed) or was interrupted before the case finished.
+fn observed_case(
+    plan: &Plan,
+    index: usize,
+    options: &RunOptions,
+    observers: &[&dyn CaseObserver],
+    failed: &Mutex<Option<ObserverError>>,
+) -> Option<CaseResult> {
+    let fail = |e: ObserverError| {
+        if let Ok(mut f) = failed.lock() {
+            f.get_or_insert(e);
+        }
+    };
+    observers.iter().for_each(|o| o.case_started(index));
+    let keep = observers.iter().any(|o| o.wants_trace(index));
+    let following: Vec<_> = observers.iter().filter(|o| o.follows(index)).collect();
+    let sink = |piece: TracePiece<'_>| {
+        following.iter().for_each(|o| o.case_progress(index, piece));
+    };
+    let tap = (!following.is_empty()).then_some(Tap {
+        piece: LIVE_PIECE_PERIODS * plan.period_steps,
+        interval: LIVE_PIECE_INTERVAL,
+        sink: &sink,
+    });
+    let params = plan.case_params(index);
+    let (result, trace) = run_case(plan, index, params, keep, &options.watch(index), tap)?;
+    for o in observers {
+        if let Err(e) = o.case_finished(&result, trace.as_ref()) {
+            fail(e);
+        }
+    }
+    trace.into_iter().for_each(CaseTrace::recycle);
+    Some(result)
+}
+
+/// Runs the cases `indices` in parallel and hands each result to `each`, on the calling
+/// thread and in the order of `indices`, once it and every case before it have finished.
+/// A run holds only the results that wait for an earlier case (the workers take the
+/// cases in order, so about one per worker), never all of them. Each finished case goes
+/// to every observer first, on its worker; the first error of an observer or of `each`
+/// stops the run (no new case starts).
+pub fn stream_cases(
     plan: &Plan,
     indices: &[usize],
     options: &RunOptions,
     observers: &[&dyn CaseObserver],
-) -> Result<Vec<CaseResult>, RunError> {
+    each: &mut dyn FnMut(CaseResult) -> Result<(), ObserverError>,
+) -> Result<(), RunError> {
     let failed: Mutex<Option<ObserverError>> = Mutex::new(None);
     let has_failed = || failed.lock().map_or(true, |f| f.is_some());
-    let results = on_threads(options.threads, || {
-        indices
-            .par_iter()
-            .filter_map(|&i| {
-                if options.stopped() || has_failed() {
-                    return None;
-                }
-                observers.iter().for_each(|o| o.case_started(i));
-                let keep = observers.iter().any(|o| o.wants_trace(i));
-                let following: Vec<_> = observers.iter().filter(|o| o.follows(i)).collect();
-                let sink = |piece: TracePiece<'_>| {
-                    following.iter().for_each(|o| o.case_progress(i, piece));
+    let next = AtomicUsize::new(0);
+    let (done, finished) = mpsc::channel::<(usize, Option<CaseResult>)>();
+    let pool = std::thread::scope(|s| {
+        let (failed, next) = (&failed, &next);
+        let workers = s.spawn(move || {
+            on_threads(options.threads, || {
+                rayon::broadcast(|_| loop {
+                    if options.stopped() || has_failed() {
+                        break;
+                    }
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = indices.get(k) else { break };
+                    let result = observed_case(plan, i, options, observers, failed);
+                    if done.send((k, result)).is_err() {
+                        break;
+                    }
+                })
+            })
+        });
+        let mut waiting = BTreeMap::new();
+        let mut due = 0;
+        for (k, result) in finished {
+            waiting.insert(k, result);
+            while let Some(result) = waiting.remove(&due) {
+                due += 1;
+                let Some(result) = result.filter(|_| !has_failed()) else {
+                    continue;
                 };
-                let tap = (!following.is_empty()).then_some(Tap {
-                    piece: LIVE_PIECE_PERIODS * plan.period_steps,
-                    interval: LIVE_PIECE_INTERVAL,
-                    sink: &sink,
-                });
-                let params = plan.case_params(i);
-                let (result, trace) = run_case(plan, i, params, keep, &options.watch(i), tap)?;
-                for o in observers {
-                    if let Err(e) = o.case_finished(&result, trace.as_ref()) {
-                        if let Ok(mut f) = failed.lock() {
-                            f.get_or_insert(e);
-                        }
+                if let Err(e) = each(result) {
+                    if let Ok(mut f) = failed.lock() {
+                        f.get_or_insert(e);
                     }
                 }
-                trace.into_iter().for_each(CaseTrace::recycle);
-                Some(result)
-            })
-            .collect::<Vec<_>>()
-    })?;
+            }
+        }
+        workers.join()
+    });
+    match pool {
+        Ok(pool) => pool?,
+        Err(panic) => std::panic::resume_unwind(panic),
+    };
     match failed.into_inner() {
-        Ok(None) => Ok(results),
+        Ok(None) => Ok(()),
         Ok(Some(e)) => Err(RunError::Observer(e)),
         Err(poisoned) => Err(RunError::Observer(
             poisoned
@@ -246,4 +297,19 @@ pub fn run_cases(
                 .unwrap_or_else(|| "an observer panicked".into()),
         )),
     }
+}
+
+/// [`stream_cases`] with every result collected, in the order of `indices`.
+pub fn run_cases(
+    plan: &Plan,
+    indices: &[usize],
+    options: &RunOptions,
+    observers: &[&dyn CaseObserver],
+) -> Result<Vec<CaseResult>, RunError> {
+    let mut results = Vec::with_capacity(indices.len());
+    stream_cases(plan, indices, options, observers, &mut |r| {
+        results.push(r);
+        Ok(())
+    })?;
+    Ok(results)
 }

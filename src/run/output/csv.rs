@@ -1,9 +1,11 @@
 //! `cases.csv`: one row per case, its parameters, metrics, the theory's verdicts, and
 //! its verdict with the reasons.
 
+use crate::io::{AtomicFile, WriteError};
 use crate::run::metrics::Metric;
 use crate::run::params::CaseParams;
 use crate::run::result::CaseResult;
+use std::path::{Path, PathBuf};
 
 /// The theory's columns.
 const THEORY: [&str; 8] = [
@@ -39,17 +41,51 @@ fn row(r: &CaseResult) -> Vec<String> {
     row
 }
 
-/// Writes the table.
-pub fn write_cases(out: &mut dyn std::io::Write, results: &[CaseResult]) -> std::io::Result<()> {
-    let mut w = ::csv::Writer::from_writer(out);
-    let mut header: Vec<&str> = vec!["case"];
-    header.extend(CaseParams::NAMES);
-    header.extend(Metric::ALL.map(Metric::name));
-    header.extend(THEORY);
-    header.extend(["pass", "reasons"]);
-    w.write_record(&header)?;
-    for r in results {
-        w.write_record(row(r))?;
+/// `cases.csv` being written, a row as each case finishes ([`AtomicFile`]).
+pub struct CasesCsv {
+    path: PathBuf,
+    w: ::csv::Writer<AtomicFile>,
+}
+
+fn io_error(e: ::csv::Error) -> std::io::Error {
+    match e.into_kind() {
+        ::csv::ErrorKind::Io(e) => e,
+        other => std::io::Error::other(format!("{other:?}")),
     }
-    w.flush()
+}
+
+impl CasesCsv {
+    /// Starts the table at `path`, with its header.
+    pub fn create(path: &Path) -> Result<Self, WriteError> {
+        let mut w = ::csv::Writer::from_writer(AtomicFile::create(path)?);
+        let mut header: Vec<&str> = vec!["case"];
+        header.extend(CaseParams::NAMES);
+        header.extend(Metric::ALL.map(Metric::name));
+        header.extend(THEORY);
+        header.extend(["pass", "reasons"]);
+        w.write_record(&header)
+            .map_err(|e| WriteError::at(path, io_error(e)))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            w,
+        })
+    }
+
+    /// The row of case `r`, the next in index order.
+    pub fn add(&mut self, r: &CaseResult) -> Result<(), WriteError> {
+        self.w
+            .write_record(row(r))
+            .map_err(|e| WriteError::at(&self.path, io_error(e)))
+    }
+
+    /// Completes the table and renames it into place.
+    pub fn commit(self) -> Result<(), WriteError> {
+        match self.w.into_inner() {
+            Ok(file) => file.commit(),
+            Err(e) => Err(WriteError::at(
+                &self.path,
+                std::io::Error::new(e.error().kind(), e.error().to_string()),
+            )),
+        }
+    }
 }

@@ -1,8 +1,10 @@
 //! `junit.xml`: one test case per Monte-Carlo case, for CI dashboards.
 
+use crate::io::{write_atomic_with, AtomicFile, WriteError};
 use crate::run::metrics::short;
 use crate::run::params::CaseParams;
 use crate::run::result::CaseResult;
+use std::path::Path;
 
 fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -11,48 +13,71 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// Writes the report of suite `name`.
-pub fn write_junit(
-    out: &mut dyn std::io::Write,
-    name: &str,
-    results: &[CaseResult],
-) -> std::io::Result<()> {
-    let failed = results.iter().filter(|r| !r.passed()).count();
-    let name = xml_escape(name);
-    writeln!(out, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>")?;
-    writeln!(
-        out,
-        "<testsuites tests=\"{}\" failures=\"{failed}\">",
-        results.len()
-    )?;
-    writeln!(
-        out,
-        "  <testsuite name=\"{name}\" tests=\"{}\" failures=\"{failed}\">",
-        results.len()
-    )?;
-    for r in results {
-        let params: Vec<String> = CaseParams::NAMES
-            .iter()
-            .zip(r.params.values())
-            .map(|(n, v)| format!("{n}={}", short(v)))
-            .collect();
-        write!(
-            out,
-            "    <testcase classname=\"{name}\" name=\"case_{:04} ({})\"",
-            r.index,
-            xml_escape(&params.join(", "))
-        )?;
-        if r.passed() {
-            writeln!(out, "/>")?;
-        } else {
-            let msg = xml_escape(&r.reasons());
+/// `junit.xml` being written: its test cases go to a temporary body as the cases finish,
+/// and [`Junit::commit`] writes the header, which counts them, the body and the end.
+pub struct Junit {
+    name: String,
+    body: AtomicFile,
+    tests: usize,
+    failures: usize,
+}
+
+impl Junit {
+    /// Starts the report of suite `name` at `path`.
+    pub fn create(path: &Path, name: &str) -> Result<Self, WriteError> {
+        Ok(Self {
+            name: xml_escape(name),
+            body: AtomicFile::create(&path.with_extension("xml.body"))?,
+            tests: 0,
+            failures: 0,
+        })
+    }
+
+    /// The test case of `r`, the next in index order.
+    pub fn add(&mut self, r: &CaseResult) -> Result<(), WriteError> {
+        self.tests += 1;
+        self.failures += usize::from(!r.passed());
+        write_case(&mut self.body, &self.name, r).map_err(|e| WriteError::at(self.body.path(), e))
+    }
+
+    /// Writes the report to `path`.
+    pub fn commit(mut self, path: &Path) -> Result<(), WriteError> {
+        let (name, tests, failed) = (&self.name, self.tests, self.failures);
+        let mut body = self.body.reread()?;
+        write_atomic_with(path, |out| {
+            writeln!(out, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>")?;
+            writeln!(out, "<testsuites tests=\"{tests}\" failures=\"{failed}\">")?;
             writeln!(
                 out,
-                ">\n      <failure message=\"{msg}\">{msg}</failure>\n    </testcase>"
+                "  <testsuite name=\"{name}\" tests=\"{tests}\" failures=\"{failed}\">"
             )?;
-        }
+            std::io::copy(&mut body, out)?;
+            out.write_all(b"  </testsuite>\n</testsuites>\n")
+        })
     }
-    out.write_all(b"  </testsuite>\n</testsuites>\n")
+}
+
+fn write_case(out: &mut dyn std::io::Write, name: &str, r: &CaseResult) -> std::io::Result<()> {
+    let params: Vec<String> = CaseParams::NAMES
+        .iter()
+        .zip(r.params.values())
+        .map(|(n, v)| format!("{n}={}", short(v)))
+        .collect();
+    write!(
+        out,
+        "    <testcase classname=\"{name}\" name=\"case_{:04} ({})\"",
+        r.index,
+        xml_escape(&params.join(", "))
+    )?;
+    if r.passed() {
+        writeln!(out, "/>")
+    } else {
+        let msg = xml_escape(&r.reasons());
+        writeln!(
+            out,
+            ">\n      <failure message=\"{msg}\">{msg}</failure>\n    </testcase>"
+        )
+    }
 }
 
 #[cfg(test)]
@@ -62,10 +87,13 @@ mod tests {
     #[test]
     fn markup_in_names_and_reasons_is_escaped() {
         assert_eq!(xml_escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
-        let mut out = Vec::new();
-        write_junit(&mut out, "x&y", &[]).unwrap();
-        let text = String::from_utf8(out).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("junit.xml");
+        Junit::create(&path, "x&y").unwrap().commit(&path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("<testsuite name=\"x&amp;y\" tests=\"0\" failures=\"0\">"));
         assert!(text.ends_with("</testsuites>\n"));
+        // the body was a temporary file: only the report is left
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }

@@ -1,7 +1,7 @@
 //! What a run leaves behind: the summary table on stdout, and in its output folder
 //! `summary.json`, `cases.csv`, `junit.xml`, with `--traces` one `traces/case_NNNN.csv`
-//! per case, and with `--shard` the partial result for `testbench merge`. Every file is
-//! written to a temporary name and renamed.
+//! per case, and with `--shard` the partial result for `testbench merge`. The files are
+//! written as the cases finish, each to a temporary name renamed at the end.
 
 mod csv;
 mod junit;
@@ -10,7 +10,7 @@ mod summary;
 mod table;
 mod trace;
 
-pub use shard::{merge, write_partial, MergeError, Partial, Shard, ShardParseError, PARTIAL_FILE};
+pub use shard::{merge, MergeError, Partial, PartialWriter, Shard, ShardParseError, PARTIAL_FILE};
 pub use summary::{content_hash, RunInfo};
 pub use table::summary_table;
 pub use trace::TraceWriter;
@@ -18,47 +18,98 @@ pub use trace::TraceWriter;
 use super::plan::Plan;
 use super::result::CaseResult;
 use super::robustness::Robustness;
-use crate::io::{create_dir, write_atomic, write_atomic_with, WriteError};
-use std::path::Path;
+use super::tally::Tally;
+use crate::io::{create_dir, write_atomic, WriteError};
+use std::path::{Path, PathBuf};
 
-/// Cases ordered from worst to best ([`worse_first`]).
-pub fn worst_first(results: &[CaseResult]) -> Vec<&CaseResult> {
-    let mut v: Vec<&CaseResult> = results.iter().collect();
-    v.sort_by(|a, b| worse_first(a, b));
-    v
+/// The order of the summary's worst cases: the failed cases first, then by force error
+/// RMS, largest first (NaN: no contact or no run, first of all), ties by index. A total
+/// order.
+pub fn worse_first(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
+    worse(
+        (a.passed(), a.metrics.force_rms, a.index),
+        (b.passed(), b.metrics.force_rms, b.index),
+    )
 }
 
-/// The order of [`worst_first`]: the failed cases first, then by force error RMS, largest
-/// first (NaN: no contact or no run, first of all), ties by index. A total order.
-pub fn worse_first(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
-    let key = |r: &CaseResult| {
-        if r.metrics.force_rms.is_nan() {
+/// [`worse_first`] on `(passed, force_rms, index)`.
+pub(crate) fn worse(a: (bool, f64, usize), b: (bool, f64, usize)) -> std::cmp::Ordering {
+    let key = |force_rms: f64| {
+        if force_rms.is_nan() {
             f64::INFINITY
         } else {
-            r.metrics.force_rms
+            force_rms
         }
     };
-    a.passed()
-        .cmp(&b.passed())
-        .then(key(b).total_cmp(&key(a)))
-        .then(a.index.cmp(&b.index))
+    a.0.cmp(&b.0)
+        .then(key(b.1).total_cmp(&key(a.1)))
+        .then(a.2.cmp(&b.2))
 }
 
-/// Writes `summary.json`, `cases.csv` and `junit.xml` into `dir` (created if needed).
-pub fn write_results(
-    plan: &Plan,
-    results: &[CaseResult],
-    info: &RunInfo,
-    robustness: &Robustness,
-    dir: &Path,
-) -> Result<(), WriteError> {
-    create_dir(dir)?;
-    let summary = summary::summary_json(plan, results, info, robustness);
-    write_atomic_with(&dir.join("cases.csv"), |w| csv::write_cases(w, results))?;
-    write_atomic_with(&dir.join("junit.xml"), |w| {
-        junit::write_junit(w, &plan.loaded.scenario.name, results)
-    })?;
-    let text = serde_json::to_string_pretty(&summary)
-        .map_err(|e| WriteError::at(&dir.join("summary.json"), e.into()))?;
-    write_atomic(&dir.join("summary.json"), text.as_bytes())
+/// The files of a run, written as its cases finish: `cases.csv`, `junit.xml` and, for a
+/// shard, `shard.ron` go to temporary files, renamed into place with `summary.json` by
+/// [`ResultFiles::commit`]. Dropped before, they leave nothing behind. What the summary
+/// needs of the cases is kept in a [`Tally`].
+pub struct ResultFiles {
+    dir: PathBuf,
+    cases: csv::CasesCsv,
+    junit: junit::Junit,
+    partial: Option<PartialWriter>,
+    tally: Tally,
+}
+
+impl ResultFiles {
+    /// Starts the files of `plan`'s run of `cases` cases in `dir` (created if needed);
+    /// `partial` is the header of a shard's partial result, its results empty.
+    pub fn create(
+        plan: &Plan,
+        cases: usize,
+        dir: &Path,
+        partial: Option<&Partial>,
+    ) -> Result<Self, WriteError> {
+        create_dir(dir)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            cases: csv::CasesCsv::create(&dir.join("cases.csv"))?,
+            junit: junit::Junit::create(&dir.join("junit.xml"), &plan.loaded.scenario.name)?,
+            partial: partial.map(|p| PartialWriter::create(dir, p)).transpose()?,
+            tally: Tally::with_capacity(cases),
+        })
+    }
+
+    /// Case `r`, the next in index order.
+    pub fn add(&mut self, r: &CaseResult) -> Result<(), WriteError> {
+        self.cases.add(r)?;
+        self.junit.add(r)?;
+        if let Some(p) = &mut self.partial {
+            p.add(r)?;
+        }
+        self.tally.add(r);
+        Ok(())
+    }
+
+    /// The cases so far.
+    pub fn tally(&self) -> &Tally {
+        &self.tally
+    }
+
+    /// Writes `summary.json` and puts every file in place; gives back the cases.
+    pub fn commit(
+        self,
+        plan: &Plan,
+        info: &RunInfo,
+        robustness: &Robustness,
+    ) -> Result<Tally, WriteError> {
+        let summary = summary::summary_json(plan, &self.tally, info, robustness);
+        let path = self.dir.join("summary.json");
+        let text =
+            serde_json::to_string_pretty(&summary).map_err(|e| WriteError::at(&path, e.into()))?;
+        self.cases.commit()?;
+        self.junit.commit(&self.dir.join("junit.xml"))?;
+        if let Some(p) = self.partial {
+            p.commit(info.interrupted)?;
+        }
+        write_atomic(&path, text.as_bytes())?;
+        Ok(self.tally)
+    }
 }

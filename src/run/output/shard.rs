@@ -3,11 +3,12 @@
 //! combines the partial results into what one run of every case writes. Each case
 //! depends on `(seed, i)` alone, so the merge is exact.
 
-use crate::io::{write_atomic, WriteError};
+use crate::io::{AtomicFile, WriteError};
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
 use crate::scenario::ScenarioError;
 use serde::{Deserialize, Serialize};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The file a shard leaves for `testbench merge`.
@@ -68,18 +69,59 @@ pub struct Partial {
     pub seed: u64,
     /// The number of cases of the whole run (after `--cases`).
     pub cases: usize,
-    /// Whether the shard was interrupted.
-    pub interrupted: bool,
     /// The shard's results, in index order.
     pub results: Vec<CaseResult>,
+    /// Whether the shard was interrupted (last, so that the file can be written as the
+    /// cases finish).
+    pub interrupted: bool,
 }
 
-/// Writes `shard.ron` into `dir`.
-pub fn write_partial(dir: &Path, partial: &Partial) -> Result<(), WriteError> {
-    let path = dir.join(PARTIAL_FILE);
-    let text = ron::ser::to_string(partial)
-        .map_err(|e| WriteError::at(&path, std::io::Error::other(e)))?;
-    write_atomic(&path, text.as_bytes())
+/// `shard.ron` being written, a result as each case finishes: the text
+/// `ron::ser::to_string` gives the whole [`Partial`], without holding it.
+pub struct PartialWriter {
+    file: AtomicFile,
+    first: bool,
+}
+
+fn ron_error(path: &Path, e: ron::Error) -> WriteError {
+    WriteError::at(path, std::io::Error::other(e))
+}
+
+impl PartialWriter {
+    /// The end of a [`Partial`] with no results, after its header fields.
+    const EMPTY_END: &'static str = ",results:[],interrupted:false)";
+
+    /// Starts `shard.ron` in `dir`: `partial`'s fields up to its results (which must be
+    /// empty).
+    pub fn create(dir: &Path, partial: &Partial) -> Result<Self, WriteError> {
+        let mut file = AtomicFile::create(&dir.join(PARTIAL_FILE))?;
+        let empty = Partial {
+            results: Vec::new(),
+            interrupted: false,
+            ..partial.clone()
+        };
+        let text = ron::ser::to_string(&empty).map_err(|e| ron_error(file.path(), e))?;
+        let header = text.strip_suffix(Self::EMPTY_END).ok_or_else(|| {
+            ron_error(file.path(), ron::Error::Message("unexpected layout".into()))
+        })?;
+        write!(file, "{header},results:[").map_err(|e| WriteError::at(file.path(), e))?;
+        Ok(Self { file, first: true })
+    }
+
+    /// The result `r`, the next in index order.
+    pub fn add(&mut self, r: &CaseResult) -> Result<(), WriteError> {
+        let text = ron::ser::to_string(r).map_err(|e| ron_error(self.file.path(), e))?;
+        let comma = if self.first { "" } else { "," };
+        self.first = false;
+        write!(self.file, "{comma}{text}").map_err(|e| WriteError::at(self.file.path(), e))
+    }
+
+    /// Completes the file and renames it into place.
+    pub fn commit(mut self, interrupted: bool) -> Result<(), WriteError> {
+        write!(self.file, "],interrupted:{interrupted})")
+            .map_err(|e| WriteError::at(self.file.path(), e))?;
+        self.file.commit()
+    }
 }
 
 /// Why shards cannot be merged.
@@ -303,7 +345,8 @@ mod tests {
             interrupted: false,
             results: vec![r.clone()],
         };
-        let back: Partial = ron::from_str(&ron::ser::to_string(&p).unwrap()).unwrap();
+        let text = ron::ser::to_string(&p).unwrap();
+        let back: Partial = ron::from_str(&text).unwrap();
         let b = &back.results[0];
         let bits = |m: &crate::run::Metrics| {
             [
@@ -327,5 +370,27 @@ mod tests {
         assert_eq!(b.theory.set_ratio, r.theory.set_ratio);
         assert_eq!(back.scenario_text, p.scenario_text);
         assert_eq!(back.seed, u64::MAX);
+        // written as the cases finish, the file is the same text
+        let dir = tempfile::tempdir().unwrap();
+        let header = Partial {
+            results: Vec::new(),
+            ..p.clone()
+        };
+        for (results, interrupted) in [
+            (vec![], false),
+            (vec![r.clone()], false),
+            (vec![r.clone(), r], true),
+        ] {
+            let mut w = PartialWriter::create(dir.path(), &header).unwrap();
+            results.iter().for_each(|r| w.add(r).unwrap());
+            w.commit(interrupted).unwrap();
+            let whole = Partial {
+                results,
+                interrupted,
+                ..p.clone()
+            };
+            let written = std::fs::read_to_string(dir.path().join(PARTIAL_FILE)).unwrap();
+            assert_eq!(written, ron::ser::to_string(&whole).unwrap());
+        }
     }
 }

@@ -1,12 +1,12 @@
 //! `summary.json`: what identifies the run, the distribution of every metric, the worst
 //! cases and the robustness section (documented in `docs/scenario.md`).
 
-use super::worst_first;
 use crate::run::metrics::Metric;
 use crate::run::params::CaseParams;
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
 use crate::run::robustness::Robustness;
+use crate::run::tally::Tally;
 use serde_json::{json, Value};
 
 /// What identifies a run, for `summary.json`.
@@ -40,10 +40,11 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 /// Minimum, median, 95th percentile and maximum of a metric over the cases where it
 /// applies (NaN when it applies nowhere).
-pub fn distribution(results: &[CaseResult], metric: Metric) -> [f64; 4] {
-    let mut v: Vec<f64> = results
+pub fn distribution(tally: &Tally, metric: Metric) -> [f64; 4] {
+    let mut v: Vec<f64> = tally
+        .cases()
         .iter()
-        .map(|r| r.metrics.get(metric))
+        .map(|c| c.metrics.get(metric))
         .filter(|x| !x.is_nan())
         .collect();
     v.sort_by(f64::total_cmp);
@@ -63,10 +64,9 @@ fn json_number(x: f64) -> Value {
     }
 }
 
-fn worst_json(results: &[CaseResult]) -> Vec<Value> {
-    worst_first(results)
+fn worst_json(worst: &[CaseResult]) -> Vec<Value> {
+    worst
         .iter()
-        .take(8)
         .map(|r| {
             let params: serde_json::Map<String, Value> = CaseParams::NAMES
                 .iter()
@@ -80,22 +80,13 @@ fn worst_json(results: &[CaseResult]) -> Vec<Value> {
 }
 
 /// The whole document.
-pub fn summary_json(
-    plan: &Plan,
-    results: &[CaseResult],
-    info: &RunInfo,
-    robustness: &Robustness,
-) -> Value {
+pub fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Robustness) -> Value {
     let s = &plan.loaded.scenario;
-    let failed: Vec<usize> = results
-        .iter()
-        .filter(|r| !r.passed())
-        .map(|r| r.index)
-        .collect();
+    let failed: Vec<usize> = tally.failed().collect();
     let metrics: serde_json::Map<String, Value> = Metric::ALL
         .iter()
         .map(|&m| {
-            let [a, b, c, d] = distribution(results, m).map(json_number);
+            let [a, b, c, d] = distribution(tally, m).map(json_number);
             (
                 m.name().to_string(),
                 json!({"min": a, "median": b, "p95": c, "max": d}),
@@ -112,8 +103,8 @@ pub fn summary_json(
         "command_line": info.command_line,
         "threads": info.threads,
         "seed": s.monte_carlo.seed,
-        "cases": results.len(),
-        "passed": results.len() - failed.len(),
+        "cases": tally.len(),
+        "passed": tally.len() - failed.len(),
         "failed": failed.len(),
         "failed_cases": failed,
         "compensator": plan.compensator,
@@ -129,7 +120,7 @@ pub fn summary_json(
         "thresholds": s.thresholds,
         "requirement": plan.limits.requirement,
         "metrics": metrics,
-        "worst": worst_json(results),
+        "worst": worst_json(tally.worst()),
         "robustness": robustness,
     })
 }

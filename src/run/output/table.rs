@@ -2,34 +2,34 @@
 //! worst cases and the robustness section.
 
 use super::summary::distribution;
-use super::worst_first;
 use crate::run::metrics::{short, Metric};
 use crate::run::params::CaseParams;
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
 use crate::run::robustness::Robustness;
+use crate::run::tally::Tally;
 use std::fmt::Write;
 
-fn metrics_table(out: &mut String, results: &[CaseResult]) {
+fn metrics_table(out: &mut String, tally: &Tally) {
     let _ = writeln!(
         out,
         "\n  {:<17} {:>11} {:>11} {:>11} {:>11}",
         "metric", "min", "median", "p95", "max"
     );
     for m in Metric::ALL {
-        let [a, b, c, d] = distribution(results, m).map(short);
+        let [a, b, c, d] = distribution(tally, m).map(short);
         let _ = writeln!(out, "  {:<17} {a:>11} {b:>11} {c:>11} {d:>11}", m.name());
     }
 }
 
-fn worst_table(out: &mut String, results: &[CaseResult]) {
+fn worst_table(out: &mut String, worst: &[CaseResult]) {
     let _ = writeln!(out, "\nworst cases:");
     let _ = write!(out, "  {:>5}", "case");
     for n in &CaseParams::NAMES[..3] {
         let _ = write!(out, " {n:>10}");
     }
     let _ = writeln!(out, " {:>10} {:>10}  verdict", "force_rms", "steady");
-    for r in worst_first(results).iter().take(8) {
+    for r in worst {
         let _ = write!(out, "  {:>5}", r.index);
         for v in &r.params.values()[..3] {
             let _ = write!(out, " {:>10}", short(*v));
@@ -49,25 +49,21 @@ fn worst_table(out: &mut String, results: &[CaseResult]) {
 }
 
 /// The summary printed after a run.
-pub fn summary_table(plan: &Plan, results: &[CaseResult], robustness: &Robustness) -> String {
-    let failed: Vec<String> = results
-        .iter()
-        .filter(|r| !r.passed())
-        .map(|r| r.index.to_string())
-        .collect();
+pub fn summary_table(plan: &Plan, tally: &Tally, robustness: &Robustness) -> String {
+    let failed: Vec<String> = tally.failed().map(|i| i.to_string()).collect();
     let mut out = String::new();
     let _ = writeln!(
         out,
         "{}: {} cases, {} passed, {} failed",
         plan.loaded.scenario.name,
-        results.len(),
-        results.len() - failed.len(),
+        tally.len(),
+        tally.len() - failed.len(),
         failed.len()
     );
     let _ = writeln!(out, "compensator H = {}", plan.compensator);
-    metrics_table(&mut out, results);
-    worst_table(&mut out, results);
-    out.push_str(&robustness.text(plan, results));
+    metrics_table(&mut out, tally);
+    worst_table(&mut out, tally.worst());
+    out.push_str(&robustness.text(plan, tally));
     if !failed.is_empty() {
         let _ = writeln!(out, "\nfailed cases: {}", failed.join(", "));
     }

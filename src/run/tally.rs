@@ -1,0 +1,212 @@
+//! What a run keeps of its cases once their rows are written: a [`CaseDigest`] per case
+//! (about 110 bytes) for the metric distributions, the figures and the robustness
+//! section, and the few worst cases whole for the summary's table. A case's parameters
+//! are not kept: they follow from `(seed, index)` ([`Plan::case_params`]).
+
+use super::metrics::Metrics;
+use super::output::{worse, worse_first};
+use super::plan::Plan;
+use super::result::CaseResult;
+
+/// The worst cases a [`Tally`] keeps whole: the summary's table and `summary.json` list
+/// eight, the recording overlays up to six.
+pub const WORST_KEPT: usize = 8;
+
+/// What the run's summary needs of one case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaseDigest {
+    /// Case index.
+    pub index: usize,
+    /// Metrics (NaN where they do not apply).
+    pub metrics: Metrics,
+    /// Whether the case met every threshold.
+    pub passed: bool,
+    /// Whether its simulation diverged.
+    pub diverged: bool,
+    /// Whether its environment is in the `W2` set ([`super::CaseTheory::inside_set`]).
+    pub inside_set: Option<bool>,
+    /// Whether its sampled-data loop is stable by the linear analysis.
+    pub sampled_stable: bool,
+    /// Whether its continuous loop is stable.
+    pub continuous_stable: bool,
+    /// The linear prediction's verdict, when the case made contact.
+    pub predicted_pass: Option<bool>,
+    /// The linear prediction's force error RMS (NaN without a prediction).
+    pub predicted_force_rms: f64,
+}
+
+impl CaseDigest {
+    /// The digest of `r`.
+    pub fn of(r: &CaseResult) -> Self {
+        let t = &r.theory;
+        Self {
+            index: r.index,
+            metrics: r.metrics,
+            passed: r.passed(),
+            diverged: r.diverged(),
+            inside_set: t.inside_set,
+            sampled_stable: t.sampled.stable,
+            continuous_stable: t.continuous.stable,
+            predicted_pass: t.predicted_pass,
+            predicted_force_rms: t.predicted.map_or(f64::NAN, |m| m.force_rms),
+        }
+    }
+
+    fn severity(&self) -> (bool, f64, usize) {
+        (self.passed, self.metrics.force_rms, self.index)
+    }
+
+    /// Whether the linear prediction's verdict differs from the simulation's.
+    pub fn disagrees(&self) -> bool {
+        self.predicted_pass.is_some_and(|p| p != self.passed)
+    }
+}
+
+/// A run's cases as its summary needs them, added in index order.
+#[derive(Clone, Debug, Default)]
+pub struct Tally {
+    cases: Vec<CaseDigest>,
+    worst: Vec<CaseResult>,
+}
+
+impl Tally {
+    /// An empty tally with room for `cases` cases (a million take 112 MB, and growing
+    /// into them would hold the old and the new room at once).
+    pub fn with_capacity(cases: usize) -> Self {
+        Self {
+            cases: Vec::with_capacity(cases),
+            worst: Vec::new(),
+        }
+    }
+
+    /// Adds case `r`, the next in index order.
+    pub fn add(&mut self, r: &CaseResult) {
+        self.cases.push(CaseDigest::of(r));
+        let at = self
+            .worst
+            .partition_point(|w| worse_first(w, r) == std::cmp::Ordering::Less);
+        if at < WORST_KEPT {
+            self.worst.insert(at, r.clone());
+            self.worst.truncate(WORST_KEPT);
+        }
+    }
+
+    /// Every case, in index order.
+    pub fn cases(&self) -> &[CaseDigest] {
+        &self.cases
+    }
+
+    /// The [`WORST_KEPT`] worst cases, worst first ([`worse_first`]).
+    pub fn worst(&self) -> &[CaseResult] {
+        &self.worst
+    }
+
+    /// The indices of the `n` worst cases, worst first ([`worse_first`]).
+    pub fn worst_indices(&self, n: usize) -> Vec<usize> {
+        if n <= self.worst.len() {
+            return self.worst.iter().take(n).map(|r| r.index).collect();
+        }
+        let mut v: Vec<&CaseDigest> = self.cases.iter().collect();
+        v.sort_by(|a, b| worse(a.severity(), b.severity()));
+        v.into_iter().take(n).map(|c| c.index).collect()
+    }
+
+    /// The number of cases.
+    pub fn len(&self) -> usize {
+        self.cases.len()
+    }
+
+    /// Whether no case was added.
+    pub fn is_empty(&self) -> bool {
+        self.cases.is_empty()
+    }
+
+    /// The indices of the failed cases, in order.
+    pub fn failed(&self) -> impl Iterator<Item = usize> + '_ {
+        self.cases.iter().filter(|c| !c.passed).map(|c| c.index)
+    }
+
+    /// Whether every case passed.
+    pub fn all_passed(&self) -> bool {
+        self.cases.iter().all(|c| c.passed)
+    }
+
+    /// One parameter of every case, in index order: `param` of
+    /// [`super::CaseParams::values`],
+    /// drawn again from each case's `(seed, index)`.
+    pub fn param(&self, plan: &Plan, param: usize) -> Vec<f64> {
+        self.cases
+            .iter()
+            .map(|c| plan.case_params(c.index).values()[param])
+            .collect()
+    }
+}
+
+impl<'a> FromIterator<&'a CaseResult> for Tally {
+    fn from_iter<I: IntoIterator<Item = &'a CaseResult>>(iter: I) -> Self {
+        let mut t = Self::default();
+        iter.into_iter().for_each(|r| t.add(r));
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::{CaseFailure, CaseParams, CaseTheory};
+
+    fn result(index: usize, force_rms: f64, passed: bool) -> CaseResult {
+        let stab = crate::robust::envelope::LoopStability {
+            stable: true,
+            least_damping: 0.5,
+        };
+        CaseResult {
+            index,
+            params: CaseParams::from_values([1.0; 11]),
+            metrics: Metrics {
+                force_rms,
+                ..Metrics::none()
+            },
+            failures: if passed {
+                vec![]
+            } else {
+                vec![CaseFailure::NoContact]
+            },
+            theory: CaseTheory {
+                inside_set: None,
+                set_ratio: None,
+                continuous: stab,
+                sampled: stab,
+                predicted: None,
+                predicted_pass: None,
+            },
+        }
+    }
+
+    #[test]
+    fn keeps_the_worst_cases_as_a_full_sort_orders_them() {
+        // a deterministic shuffle of forces, with ties, NaN and failures
+        let results: Vec<CaseResult> = (0..200)
+            .map(|i| {
+                let f = ((i * 37) % 23) as f64;
+                result(i, if i % 41 == 5 { f64::NAN } else { f }, i % 17 != 3)
+            })
+            .collect();
+        let tally: Tally = results.iter().collect();
+        let mut sorted: Vec<&CaseResult> = results.iter().collect();
+        sorted.sort_by(|a, b| worse_first(a, b));
+        let kept: Vec<usize> = tally.worst().iter().map(|r| r.index).collect();
+        let expected: Vec<usize> = sorted.iter().take(WORST_KEPT).map(|r| r.index).collect();
+        assert_eq!(kept, expected);
+        let all: Vec<usize> = sorted.iter().map(|r| r.index).collect();
+        assert_eq!(tally.worst_indices(3), all[..3]);
+        assert_eq!(tally.worst_indices(64), all[..64]);
+        assert_eq!(tally.len(), 200);
+        assert_eq!(
+            tally.failed().collect::<Vec<_>>(),
+            (0..200).filter(|i| i % 17 == 3).collect::<Vec<_>>()
+        );
+        assert!(!tally.all_passed());
+        assert_eq!(std::mem::size_of::<CaseDigest>(), 112);
+    }
+}
