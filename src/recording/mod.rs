@@ -134,9 +134,13 @@ pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 #[error("{0}")]
 struct Unreachable(String);
 
+/// How long a run waits for a viewer to answer: `rerun & testbench run --connect` starts
+/// the run before the viewer listens.
+const VIEWER_WAIT: Duration = Duration::from_secs(3);
+
 /// The viewer's address, when something accepts connections at the host and port of a
-/// `rerun+http://host:port/proxy` URL.
-fn viewer_at(url: &str) -> Result<rerun::external::re_uri::ProxyUri, Unreachable> {
+/// `rerun+http://host:port/proxy` URL within `wait` (asked every 100 ms).
+fn viewer_at(url: &str, wait: Duration) -> Result<rerun::external::re_uri::ProxyUri, Unreachable> {
     use std::net::ToSocketAddrs;
     let rest = url.split_once("://").map(|(_, r)| r).ok_or_else(|| {
         Unreachable(format!(
@@ -149,11 +153,20 @@ fn viewer_at(url: &str) -> Result<rerun::external::re_uri::ProxyUri, Unreachable
         .to_socket_addrs()
         .map_err(|e| Unreachable(format!("{host_port}: {e}")))?
         .collect();
-    let answers = addrs
-        .iter()
-        .any(|a| std::net::TcpStream::connect_timeout(a, Duration::from_millis(500)).is_ok());
-    if !answers {
-        return Err(Unreachable(format!("no viewer answers at {host_port}")));
+    let asked = std::time::Instant::now();
+    let answers = || {
+        addrs
+            .iter()
+            .any(|a| std::net::TcpStream::connect_timeout(a, Duration::from_millis(100)).is_ok())
+    };
+    while !answers() {
+        if asked.elapsed() >= wait {
+            return Err(Unreachable(format!(
+                "no viewer answers at {host_port} within {} s",
+                wait.as_secs_f64()
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(100));
     }
     url.parse().map_err(|e| Unreachable(format!("{url}: {e}")))
 }
@@ -216,7 +229,11 @@ impl Recorder {
         let every = case::Every::of(s.dt(), decimate.unwrap_or(p.period_steps));
         let force_scale = 0.1 / s.task.force.peak().abs().max(1.0);
         let mut warnings = Vec::new();
-        let live = match target.connect.as_deref().map(|url| (url, viewer_at(url))) {
+        let live = match target
+            .connect
+            .as_deref()
+            .map(|url| (url, viewer_at(url, VIEWER_WAIT)))
+        {
             None => None,
             Some((url, Ok(uri))) => Some(Live::open(
                 stream_builder(p, "-live"),
@@ -564,4 +581,32 @@ pub fn record_design(
     rec.flush_with_timeout(Duration::from_secs(30))?;
     rec.disconnect();
     std::fs::rename(&partial, file).map_err(|e| WriteError::at(file, e).into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_viewer_that_starts_listening_late_is_waited_for() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .unwrap()
+            .port();
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        let late = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(400));
+            let l = std::net::TcpListener::bind(("127.0.0.1", port)).unwrap();
+            let _ = l.accept();
+        });
+        assert!(viewer_at(&url, Duration::from_secs(5)).is_ok());
+        late.join().unwrap();
+        let e = viewer_at(&url, Duration::from_millis(300)).unwrap_err();
+        assert!(
+            e.0.starts_with("no viewer answers at 127.0.0.1:"),
+            "{}",
+            e.0
+        );
+        assert!(viewer_at("not a url", Duration::ZERO).is_err());
+    }
 }
