@@ -1,10 +1,11 @@
 //! The hot parts of a case, on the MuJoCo comparison task (`scenarios/bench_mujoco_task.ron`):
 //! one closed-loop step and the physics step's share of it, the controller's model
 //! computations and its whole update, one compensator filter update, the construction
-//! of a case's world, and the floor of Rapier's step: a world with no arm at all.
+//! of a case's world, and the floor of Rapier's step: a world with no arm at all, alone
+//! and eight times over in one world.
 //!
 //! `cargo bench --bench hot` prints, per item, the median (and min-max) time per call
-//! over 11 batches. A std-only harness: criterion would add more to the build than it
+//! over 11 batches; `cargo bench --bench hot -- WORD` only the items whose name holds WORD. A std-only harness: criterion would add more to the build than it
 //! adds here.
 
 use std::hint::black_box;
@@ -13,7 +14,17 @@ use testbench::run::{Case, CaseTheory, Plan};
 
 const BATCHES: usize = 11;
 
+/// Whether item `name` is measured: `cargo bench --bench hot -- WORD` measures only the
+/// items whose name holds WORD.
+fn selected(name: &str) -> bool {
+    let word = std::env::args().skip(1).find(|a| !a.starts_with("--"));
+    word.is_none_or(|w| name.contains(&w))
+}
+
 fn measure(name: &str, calls_per_batch: usize, mut f: impl FnMut()) {
+    if !selected(name) {
+        return;
+    }
     for _ in 0..calls_per_batch / 10 + 1 {
         f();
     }
@@ -67,23 +78,25 @@ fn main() {
     assert!(m.in_contact, "the bench state should be in contact");
     // the closed loop, with the plant step's share timed inside it, batch by batch (a held
     // torque would let the arm drift off the contact over the batches)
-    const STEPS: usize = 2000;
-    let (mut whole, mut in_plant) = (Vec::new(), Vec::new());
-    for _ in 0..BATCHES {
-        let mut plant_s = 0.0;
-        let start = Instant::now();
-        for _ in 0..STEPS {
-            let tau = controller.torque(&m).to_vec();
-            let step_start = Instant::now();
-            m = black_box(plant.step(black_box(&tau)));
-            plant_s += step_start.elapsed().as_secs_f64();
+    if selected("closed-loop step") {
+        const STEPS: usize = 2000;
+        let (mut whole, mut in_plant) = (Vec::new(), Vec::new());
+        for _ in 0..BATCHES {
+            let mut plant_s = 0.0;
+            let start = Instant::now();
+            for _ in 0..STEPS {
+                let tau = controller.torque(&m).to_vec();
+                let step_start = Instant::now();
+                m = black_box(plant.step(black_box(&tau)));
+                plant_s += step_start.elapsed().as_secs_f64();
+            }
+            whole.push(start.elapsed().as_secs_f64() / STEPS as f64);
+            in_plant.push(plant_s / STEPS as f64);
         }
-        whole.push(start.elapsed().as_secs_f64() / STEPS as f64);
-        in_plant.push(plant_s / STEPS as f64);
+        report("closed-loop step (controller+plant)", whole);
+        report("  of which plant step (Rapier)", in_plant);
+        assert!(m.in_contact, "the closed loop keeps the contact");
     }
-    report("closed-loop step (controller+plant)", whole);
-    report("  of which plant step (Rapier)", in_plant);
-    assert!(m.in_contact, "the closed loop keeps the contact");
     measure("controller update (whole law)", 2000, || {
         black_box(controller.torque(black_box(&m)));
     });
@@ -139,71 +152,117 @@ fn main() {
     measure("world construction (Plant::new)", 200, || {
         black_box(case.plant().expect("plant"));
     });
-    let (mut floor, tool, body) = two_body_world();
+    let (mut floor, pairs) = floor_world(1);
     measure("Rapier floor: no arm, 2 bodies", 2000, || {
-        floor_step(&mut floor, tool, body);
+        floor_step(&mut floor, &pairs);
     });
-    assert!(
-        floor
-            .narrow_phase
+    let in_contact = |w: &rapier3d_f64::prelude::PhysicsWorld| {
+        w.narrow_phase
             .contact_pairs()
-            .any(|c| c.has_any_active_contact()),
-        "the floor world keeps its contact"
-    );
+            .filter(|c| c.has_any_active_contact())
+            .count()
+    };
+    if selected("Rapier floor: no arm") {
+        assert_eq!(in_contact(&floor), 1, "the floor world keeps its contact");
+    }
+    let (mut floor8, pairs8) = floor_world(8);
+    measure("Rapier floor: 8 such pairs in one world", 500, || {
+        eight_pairs_step(&mut floor8, &pairs8);
+    });
+    if selected("8 such pairs") {
+        assert_eq!(in_contact(&floor8), 8, "every pair keeps its contact");
+    }
 }
 
-/// One step of the floor world: the sphere pressed at 1 cm/s, the box held by the task's
+/// [`floor_step`] of the world of 8 pairs, a function of its own so that callgrind tells
+/// its instructions from the single pair's.
+#[inline(never)]
+fn eight_pairs_step(
+    w: &mut rapier3d_f64::prelude::PhysicsWorld,
+    pairs: &[(
+        rapier3d_f64::prelude::RigidBodyHandle,
+        rapier3d_f64::prelude::RigidBodyHandle,
+    )],
+) {
+    floor_step(w, pairs);
+}
+
+/// One step of a floor world: each sphere pressed at 1 cm/s, each box held by the task's
 /// nominal spring-damper (a function of its own for `callgrind --toggle-collect`).
 #[inline(never)]
 fn floor_step(
     w: &mut rapier3d_f64::prelude::PhysicsWorld,
-    tool: rapier3d_f64::prelude::RigidBodyHandle,
-    body: rapier3d_f64::prelude::RigidBodyHandle,
+    pairs: &[(
+        rapier3d_f64::prelude::RigidBodyHandle,
+        rapier3d_f64::prelude::RigidBodyHandle,
+    )],
 ) {
     use rapier3d_f64::prelude::Vector;
-    let (z, v) = (w.bodies[body].translation().z, w.bodies[body].linvel().z);
-    let rb = &mut w.bodies[body];
-    rb.reset_forces(true);
-    rb.add_force(Vector::new(0.0, 0.0, -1e5 * (z + 0.02) - 50.0 * v), true);
-    w.bodies[tool].set_linvel(Vector::new(0.0, 0.0, -0.01), true);
+    for &(tool, body) in pairs {
+        let (z, v) = (w.bodies[body].translation().z, w.bodies[body].linvel().z);
+        let rb = &mut w.bodies[body];
+        rb.reset_forces(true);
+        rb.add_force(Vector::new(0.0, 0.0, -1e5 * (z + 0.02) - 50.0 * v), true);
+        w.bodies[tool].set_linvel(Vector::new(0.0, 0.0, -0.01), true);
+    }
     w.step();
 }
 
-/// What Rapier costs before any arm: the plant's integration settings, a 2 kg sphere on
-/// the task's 0.5 kg box (on locked axes), one contact, no joints. Returns the world, the
-/// sphere and the box.
-fn two_body_world() -> (
+/// What Rapier costs before any arm: the plant's integration settings, `pairs` times a
+/// 2 kg sphere on the task's 0.5 kg box (on locked axes), 1 m apart, one contact each, no
+/// joints. Returns the world and each pair's sphere and box. With several pairs, it
+/// measures how much of a world's cost several cases in one world would share.
+#[allow(clippy::type_complexity)]
+fn floor_world(
+    pairs: usize,
+) -> (
     rapier3d_f64::prelude::PhysicsWorld,
-    rapier3d_f64::prelude::RigidBodyHandle,
-    rapier3d_f64::prelude::RigidBodyHandle,
+    Vec<(
+        rapier3d_f64::prelude::RigidBodyHandle,
+        rapier3d_f64::prelude::RigidBodyHandle,
+    )>,
 ) {
     use rapier3d_f64::prelude::*;
     let mut w = PhysicsWorld::new();
     // the task's 1 ms step (the default)
     w.integration_parameters = testbench::sim::PhysicsSpec::default().integration_parameters();
-    let tool = RigidBodyBuilder::dynamic()
-        .translation(Vector::new(0.0, 0.0, 0.02))
-        .additional_mass_properties(MassProperties::new(Vector::ZERO, 2.0, Vector::splat(0.01)))
-        .locked_axes(LockedAxes::ROTATION_LOCKED)
-        .gravity_scale(0.0)
-        .can_sleep(false);
-    let tool = w.insert_body(tool);
-    w.insert_collider(ColliderBuilder::ball(0.02).density(0.0).build(), Some(tool));
-    let slide = LockedAxes::ROTATION_LOCKED
-        | LockedAxes::TRANSLATION_LOCKED_X
-        | LockedAxes::TRANSLATION_LOCKED_Y;
-    let body = RigidBodyBuilder::dynamic()
-        .translation(Vector::new(0.0, 0.0, -0.02))
-        .additional_mass_properties(MassProperties::new(Vector::ZERO, 0.5, Vector::splat(1e-3)))
-        .locked_axes(slide)
-        .gravity_scale(0.0)
-        .can_sleep(false);
-    let body = w.insert_body(body);
-    w.insert_collider(
-        ColliderBuilder::cuboid(0.05, 0.05, 0.02)
-            .density(0.0)
-            .build(),
-        Some(body),
-    );
-    (w, tool, body)
+    let handles = (0..pairs)
+        .map(|i| {
+            let x = i as f64;
+            let tool = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(x, 0.0, 0.02))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    2.0,
+                    Vector::splat(0.01),
+                ))
+                .locked_axes(LockedAxes::ROTATION_LOCKED)
+                .gravity_scale(0.0)
+                .can_sleep(false);
+            let tool = w.insert_body(tool);
+            w.insert_collider(ColliderBuilder::ball(0.02).density(0.0).build(), Some(tool));
+            let slide = LockedAxes::ROTATION_LOCKED
+                | LockedAxes::TRANSLATION_LOCKED_X
+                | LockedAxes::TRANSLATION_LOCKED_Y;
+            let body = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(x, 0.0, -0.02))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    0.5,
+                    Vector::splat(1e-3),
+                ))
+                .locked_axes(slide)
+                .gravity_scale(0.0)
+                .can_sleep(false);
+            let body = w.insert_body(body);
+            w.insert_collider(
+                ColliderBuilder::cuboid(0.05, 0.05, 0.02)
+                    .density(0.0)
+                    .build(),
+                Some(body),
+            );
+            (tool, body)
+        })
+        .collect();
+    (w, handles)
 }
