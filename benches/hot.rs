@@ -152,7 +152,7 @@ fn main() {
     measure("world construction (Plant::new)", 200, || {
         black_box(case.plant().expect("plant"));
     });
-    let (mut floor, pairs) = floor_world(1);
+    let (mut floor, pairs) = floor_world(1, 1.0);
     measure("Rapier floor: no arm, 2 bodies", 2000, || {
         floor_step(&mut floor, &pairs);
     });
@@ -165,13 +165,32 @@ fn main() {
     if selected("Rapier floor: no arm") {
         assert_eq!(in_contact(&floor), 1, "the floor world keeps its contact");
     }
-    let (mut floor8, pairs8) = floor_world(8);
+    let (mut floor8, pairs8) = floor_world(8, 1.0);
     measure("Rapier floor: 8 such pairs in one world", 500, || {
         eight_pairs_step(&mut floor8, &pairs8);
     });
     if selected("8 such pairs") {
         assert_eq!(in_contact(&floor8), 8, "every pair keeps its contact");
     }
+    let (mut together, pairs_together) = floor_world(8, 0.0);
+    measure("Rapier floor: 8 pairs in one place", 500, || {
+        together_step(&mut together, &pairs_together);
+    });
+    if selected("8 pairs in one place") {
+        assert_eq!(in_contact(&together), 8, "each pair touches only itself");
+    }
+}
+
+/// [`floor_step`] of the 8 pairs in one place, told apart by collision groups.
+#[inline(never)]
+fn together_step(
+    w: &mut rapier3d_f64::prelude::PhysicsWorld,
+    pairs: &[(
+        rapier3d_f64::prelude::RigidBodyHandle,
+        rapier3d_f64::prelude::RigidBodyHandle,
+    )],
+) {
+    floor_step(w, pairs);
 }
 
 /// [`floor_step`] of the world of 8 pairs, a function of its own so that callgrind tells
@@ -209,12 +228,15 @@ fn floor_step(
 }
 
 /// What Rapier costs before any arm: the plant's integration settings, `pairs` times a
-/// 2 kg sphere on the task's 0.5 kg box (on locked axes), 1 m apart, one contact each, no
-/// joints. Returns the world and each pair's sphere and box. With several pairs, it
-/// measures how much of a world's cost several cases in one world would share.
+/// 2 kg sphere on the task's 0.5 kg box (on locked axes), `apart` m from one another
+/// along x, one contact each, no joints; each pair in a collision group of its own.
+/// Returns the world and each pair's sphere and box. With several pairs, it measures how
+/// much of a world's cost several cases in one world would share: in one place (as cases
+/// must be to give the same numbers as alone) or apart.
 #[allow(clippy::type_complexity)]
 fn floor_world(
     pairs: usize,
+    apart: f64,
 ) -> (
     rapier3d_f64::prelude::PhysicsWorld,
     Vec<(
@@ -228,7 +250,9 @@ fn floor_world(
     w.integration_parameters = testbench::sim::PhysicsSpec::default().integration_parameters();
     let handles = (0..pairs)
         .map(|i| {
-            let x = i as f64;
+            let x = i as f64 * apart;
+            let group = Group::from_bits_truncate(1 << i);
+            let groups = InteractionGroups::new(group, group, InteractionTestMode::And);
             let tool = RigidBodyBuilder::dynamic()
                 .translation(Vector::new(x, 0.0, 0.02))
                 .additional_mass_properties(MassProperties::new(
@@ -240,7 +264,13 @@ fn floor_world(
                 .gravity_scale(0.0)
                 .can_sleep(false);
             let tool = w.insert_body(tool);
-            w.insert_collider(ColliderBuilder::ball(0.02).density(0.0).build(), Some(tool));
+            w.insert_collider(
+                ColliderBuilder::ball(0.02)
+                    .density(0.0)
+                    .collision_groups(groups)
+                    .build(),
+                Some(tool),
+            );
             let slide = LockedAxes::ROTATION_LOCKED
                 | LockedAxes::TRANSLATION_LOCKED_X
                 | LockedAxes::TRANSLATION_LOCKED_Y;
@@ -258,6 +288,7 @@ fn floor_world(
             w.insert_collider(
                 ColliderBuilder::cuboid(0.05, 0.05, 0.02)
                     .density(0.0)
+                    .collision_groups(groups)
                     .build(),
                 Some(body),
             );
