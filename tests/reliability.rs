@@ -69,27 +69,7 @@ fn bad_input_corpus_gives_its_message_exit_2_and_nothing_written() {
     assert!(n >= 20, "the corpus has {n} files");
 }
 
-const DIVERGING: &str = r#"Scenario(
-    name: "diverging",
-    arm: (
-        urdf: "../../assets/planar3.urdf", end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966],
-        mass_error: Grid([0.0, 30.0]),
-    ),
-    environment: (
-        stiffness: Fixed(1e4),
-        damping: Fixed(0.0),
-        mass: Fixed(0.1),
-        surface: (gap: 0.01),
-    ),
-    controller: (
-        kp: 1600.0, kv: 80.0, compensator: Integral(2.0), control_rate: 1000.0,
-        // case 1's model masses are 31 times the true ones: the effective velocity gain
-        // 31 K_v with a 1 ms hold has 31 K_v T = 2.5 > 2, unstable even in free motion
-    ),
-    task: (duration: 1.5, dt: 0.00025, force: Step(value: 10.0), approach: (speed: 0.02, duration: 0.2, margin: 0.004)),
-    monte_carlo: (seed: 1),
-    thresholds: (force_rms: 8.0),
-)"#;
+const DIVERGING: &str = include_str!("fixtures/diverging.ron");
 
 /// Case 1's model error makes the loop unstable (a runaway); case 0 is the same loop with
 /// an exact model.

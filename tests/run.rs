@@ -275,7 +275,7 @@ fn contact_detection_survives_sensor_bias_and_noise() {
 }
 
 /// The runner hands the results on in index order as they finish, not all at the end: the
-/// first arrives while most cases have not started, and they equal a collected run's.
+/// first arrives before the last case has finished, and they equal a collected run's.
 #[test]
 fn results_stream_out_in_index_order_while_the_run_goes_on() {
     use std::sync::atomic::{AtomicUsize, Ordering};
@@ -283,41 +283,39 @@ fn results_stream_out_in_index_order_while_the_run_goes_on() {
         case_indices, run_cases, stream_cases, CaseObserver, CaseResult, CaseTrace, ObserverError,
         Plan, RunOptions,
     };
-    struct Started(AtomicUsize);
-    impl CaseObserver for Started {
-        fn case_started(&self, _: usize) {
-            self.0.fetch_add(1, Ordering::SeqCst);
-        }
+    struct Finished(AtomicUsize);
+    impl CaseObserver for Finished {
         fn case_finished(
             &self,
             _: &CaseResult,
             _: Option<&CaseTrace>,
         ) -> Result<(), ObserverError> {
+            self.0.fetch_add(1, Ordering::SeqCst);
             Ok(())
         }
     }
     let mut plan = Plan::new(testbench::scenario::load(Path::new(QUICK)).unwrap()).unwrap();
-    plan.cases = 40;
+    plan.cases = 64;
     let indices = case_indices(&plan, None, None);
     let options = RunOptions {
         threads: Some(2),
         ..RunOptions::default()
     };
-    let started = Started(AtomicUsize::new(0));
+    let finished = Finished(AtomicUsize::new(0));
     let mut streamed = Vec::new();
-    let mut started_at_first = None;
-    stream_cases(&plan, &indices, &options, &[&started], &mut |r| {
-        started_at_first.get_or_insert(started.0.load(Ordering::SeqCst));
+    let mut finished_at_first = None;
+    stream_cases(&plan, &indices, &options, &[&finished], &mut |r| {
+        finished_at_first.get_or_insert(finished.0.load(Ordering::SeqCst));
         streamed.push(r);
         Ok(())
     })
     .unwrap();
     let order: Vec<usize> = streamed.iter().map(|r| r.index).collect();
     assert_eq!(order, indices);
-    let at_first = started_at_first.unwrap();
+    let at_first = finished_at_first.unwrap();
     assert!(
-        at_first < 20,
-        "{at_first} of 40 cases had started when the first result came"
+        at_first < 64,
+        "{at_first} of 64 cases had finished when the first result came"
     );
     let collected = run_cases(&plan, &indices, &RunOptions::default(), &[]).unwrap();
     assert_eq!(streamed, collected);

@@ -8,7 +8,9 @@ use super::plan::Plan;
 use super::result::{CaseFailure, CaseTrace, TracePiece, TraceRow};
 use crate::control::{Approach, Controller, ControllerConfig, Phase};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
-use crate::sim::{low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, SimError};
+use crate::sim::{
+    low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, Plants, SimError,
+};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -189,22 +191,38 @@ impl<'a> Case<'a> {
         }
     }
 
-    /// The simulated world.
-    pub fn plant(&self) -> Result<Plant, SimError> {
+    /// The physics settings of every case of the plan.
+    fn physics(&self) -> PhysicsSpec {
         let s = &self.plan.loaded.scenario;
-        let physics = PhysicsSpec {
+        PhysicsSpec {
             dt: s.dt(),
             integrator: s.task.integrator,
             actuators: s.arm.actuators,
             ..PhysicsSpec::default()
-        };
+        }
+    }
+
+    /// The simulated world.
+    pub fn plant(&self) -> Result<Plant, SimError> {
+        let s = &self.plan.loaded.scenario;
         Plant::new(
             &self.plan.loaded.arm,
             &s.arm.q0,
             &self.contact_body(),
-            &physics,
+            &self.physics(),
             self.params.sensor(),
             self.seed,
+        )
+    }
+
+    /// Adds the case's plant to `plants`, a world of its plan's cases.
+    fn add_to(&self, plants: &mut Plants) -> Result<usize, SimError> {
+        let s = &self.plan.loaded.scenario;
+        plants.add(
+            (&self.plan.loaded.arm, &s.arm.q0),
+            &self.contact_body(),
+            &self.physics(),
+            (self.params.sensor(), self.seed),
         )
     }
 
@@ -306,30 +324,99 @@ impl<'a> Case<'a> {
         watch: &Watch,
         tap: Option<Tap<'_>>,
     ) -> Result<CaseOutcome, Stopped> {
-        let s = &self.plan.loaded.scenario;
-        let dt = s.dt();
-        let mut plant = self.plant().map_err(Stopped::Invalid)?;
-        let mut controller = self.controller();
-        let steps = (s.task.duration.0 / dt).round() as usize;
-        let mut run = Stepping::new(self, steps, trace, tap);
+        let member = Member {
+            case: *self,
+            trace,
+            watch: watch.clone(),
+            tap,
+        };
+        let mut outcomes = Self::simulate_together(vec![member]);
+        outcomes.pop().unwrap_or(Err(Stopped::Interrupted))
+    }
+
+    /// Simulates several cases of one plan in one Rapier world ([`Plants`], at most
+    /// [`crate::sim::MAX_PLANTS_PER_WORLD`]), each as [`Case::simulate`] does and with the numbers it
+    /// gives alone: a case that ends early (diverged, timed out) leaves the world and the
+    /// others step on. The wall-clock limit of each case counts from the start of all.
+    pub fn simulate_together(members: Vec<Member<'a, '_>>) -> Vec<Result<CaseOutcome, Stopped>> {
+        let Some(first) = members.first() else {
+            return Vec::new();
+        };
+        let plan = first.case.plan;
+        let s = &plan.loaded.scenario;
+        let steps = (s.task.duration.0 / s.dt()).round() as usize;
+        let mut plants = Plants::new(&plan.loaded.arm, &first.case.physics());
+        let mut runs: Vec<Result<Together<'a, '_>, Stopped>> = members
+            .into_iter()
+            .map(|m| {
+                let slot = m.case.add_to(&mut plants).map_err(Stopped::Invalid)?;
+                Ok(Together {
+                    slot,
+                    controller: m.case.controller(),
+                    run: Stepping::new(&m.case, steps, m.trace, m.tap),
+                    m: plants.measure(slot).expect("a plant just added"),
+                    ended: None,
+                    done: false,
+                    case: m.case,
+                    watch: m.watch,
+                })
+            })
+            .collect();
         let started = Instant::now();
-        let mut m = plant.measure();
-        let mut ended = None;
         for step in 0..steps {
             if step % 256 == 0 {
-                ended = Self::watched(watch, started, m.time)?;
-                if ended.is_some() {
-                    break;
+                for r in runs.iter_mut() {
+                    let Ok(t) = r else { continue };
+                    if t.done {
+                        continue;
+                    }
+                    match Self::watched(&t.watch, started, t.m.time) {
+                        Err(stopped) => {
+                            plants.remove(t.slot);
+                            *r = Err(stopped);
+                        }
+                        Ok(Some(timed_out)) => {
+                            t.ended = Some(timed_out);
+                            t.done = true;
+                            plants.remove(t.slot);
+                        }
+                        Ok(None) => {}
+                    }
                 }
             }
-            let tau = controller.torque(&m).to_vec();
-            m = plant.step(&tau);
-            run.record(step, &m, &controller);
-            if let Some(what) = divergence(&m) {
-                ended = Some(CaseFailure::Diverged { t: m.time, what });
+            let mut commands = vec![None; plants_len(&runs)];
+            for t in runs.iter_mut().flatten().filter(|t| !t.done) {
+                commands[t.slot] = Some(t.controller.torque(&t.m).to_vec());
+            }
+            if commands.iter().all(Option::is_none) {
                 break;
             }
+            let mut measured = plants.step(&commands);
+            for t in runs.iter_mut().flatten().filter(|t| !t.done) {
+                t.m = measured[t.slot]
+                    .take()
+                    .expect("a plant in the world is measured");
+                t.run.record(step, &t.m, &t.controller);
+                if let Some(what) = divergence(&t.m) {
+                    t.ended = Some(CaseFailure::Diverged { t: t.m.time, what });
+                    t.done = true;
+                    plants.remove(t.slot);
+                }
+            }
         }
+        runs.into_iter()
+            .map(|r| r.map(|t| t.case.outcome(t.run, t.ended, steps)))
+            .collect()
+    }
+
+    /// The outcome of a simulation that ran `steps` steps (or `ended` early) into `run`.
+    fn outcome(
+        &self,
+        mut run: Stepping<'_>,
+        ended: Option<CaseFailure>,
+        steps: usize,
+    ) -> CaseOutcome {
+        let s = &self.plan.loaded.scenario;
         run.send_piece();
         let (trace, piece) = match run.trace {
             Some(t) if !run.keep => (None, Some(t)),
@@ -337,7 +424,7 @@ impl<'a> Case<'a> {
         };
         piece.into_iter().for_each(CaseTrace::recycle);
         let prediction = run.contact.map(|c| (c.step, self.predict(c, steps)));
-        Ok(CaseOutcome {
+        CaseOutcome {
             metrics: run.series.metrics(&s.task),
             predicted: prediction.as_ref().map(|(_, (m, _))| *m),
             ended,
@@ -348,7 +435,7 @@ impl<'a> Case<'a> {
                 }
             }),
             trace,
-        })
+        }
     }
 
     /// The metrics and the force of the linear prediction from the contact state `c` on:
@@ -378,6 +465,37 @@ impl<'a> Case<'a> {
         }
         (pred.metrics(&s.task), forces)
     }
+}
+
+/// One case of [`Case::simulate_together`], with what [`Case::simulate`] takes.
+pub struct Member<'a, 't> {
+    /// The case.
+    pub case: Case<'a>,
+    /// Whether to keep its trace.
+    pub trace: bool,
+    /// What may stop it.
+    pub watch: Watch,
+    /// Who follows it while it simulates.
+    pub tap: Option<Tap<'t>>,
+}
+
+/// A case simulating in a shared world.
+struct Together<'a, 't> {
+    case: Case<'a>,
+    watch: Watch,
+    slot: usize,
+    controller: Controller,
+    run: Stepping<'t>,
+    /// The last measurement.
+    m: Measurement,
+    ended: Option<CaseFailure>,
+    /// Whether it ended and left the world.
+    done: bool,
+}
+
+/// The number of plants the cases were given (the slots of the world).
+fn plants_len(runs: &[Result<Together<'_, '_>, Stopped>]) -> usize {
+    runs.iter().flatten().map(|t| t.slot + 1).max().unwrap_or(0)
 }
 
 /// What a simulation collects step by step: the metric series, the trace when kept or

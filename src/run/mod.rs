@@ -14,7 +14,7 @@ mod robustness;
 mod runner;
 mod tally;
 
-pub use case::{Case, CaseOutcome, PredictedForce, Stopped, Tap, Watch};
+pub use case::{Case, CaseOutcome, Member, PredictedForce, Stopped, Tap, Watch};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
 pub use output::{worse_first, Shard};
 pub use params::CaseParams;

@@ -1,11 +1,12 @@
-//! The Monte-Carlo runner: every case its own world, in parallel with rayon, each case
+//! The Monte-Carlo runner: up to sixteen cases to a Rapier world, each giving the numbers
+//! it gives in a world of its own, the worlds in parallel with rayon, each case
 //! depending on `(seed, index)` alone so results never depend on the thread count; the
 //! results come out in index order as they finish, so a run of any length holds few. A panic
 //! inside a case is that case's failure; Ctrl-C and wall-clock limits stop cases cleanly.
 //! Whatever watches the run (progress bar, trace files, the recording) is a
 //! [`CaseObserver`].
 
-use super::case::{Case, CaseOutcome, Stopped, Tap, Watch};
+use super::case::{Case, CaseOutcome, Member, Stopped, Tap, Watch};
 use super::metrics::{verdict, Metrics};
 use super::output::Shard;
 use super::params::CaseParams;
@@ -190,52 +191,130 @@ pub fn run_case(
     judge(plan, index, params, outcome)
 }
 
+/// Cases simulated in one Rapier world at most (as many as it has collision groups for):
+/// they share its fixed cost per step (docs/performance.md), and give the numbers each
+/// gives alone.
+const CASES_PER_WORLD: usize = crate::sim::MAX_PLANTS_PER_WORLD;
+
 /// Control periods per piece of a followed case's trace at least (0.25 s at 1 kHz).
 const LIVE_PIECE_PERIODS: usize = 250;
 /// Wall-clock time between pieces of a followed case at least: the viewer's cost is
 /// mostly per message (docs/recording.md).
 const LIVE_PIECE_INTERVAL: Duration = Duration::from_millis(50);
 
-/// Runs case `index` with every observer told of it, or `None` when the run is stopping
-/// (an observer failed) or was interrupted before the case finished.
-fn observed_case(
+/// Runs cases `batch` of one plan in one world ([`Case::simulate_together`]), each with
+/// its parameters, whether its trace is kept, its watch and its tap; never panics: after a
+/// panic inside, the batch's cases run again one world each ([`run_case`]), so that the
+/// panic is its own case's failure.
+fn run_batch(
     plan: &Plan,
-    index: usize,
+    batch: Vec<(usize, CaseParams, bool, Watch, Option<Tap<'_>>)>,
+) -> Vec<Option<(CaseResult, Option<CaseTrace>)>> {
+    if let [(index, params, keep, watch, tap)] = &batch[..] {
+        return vec![run_case(plan, *index, *params, *keep, watch, *tap)];
+    }
+    let members = batch
+        .iter()
+        .map(|(index, params, keep, watch, tap)| Member {
+            case: Case::with_params(plan, *index, *params),
+            trace: *keep,
+            watch: watch.clone(),
+            tap: *tap,
+        })
+        .collect();
+    IN_CASE.with(|c| c.set(true));
+    let outcomes = catch_unwind(AssertUnwindSafe(|| Case::simulate_together(members)));
+    IN_CASE.with(|c| c.set(false));
+    match outcomes {
+        Ok(outcomes) => batch
+            .into_iter()
+            .zip(outcomes)
+            .map(|((index, params, ..), o)| judge(plan, index, params, Ok(o)))
+            .collect(),
+        Err(_) => batch
+            .into_iter()
+            .map(|(index, params, keep, watch, tap)| {
+                run_case(plan, index, params, keep, &watch, tap)
+            })
+            .collect(),
+    }
+}
+
+/// Runs cases `indices` in one world with every observer told of them; `None` for a case
+/// the run stopped before it finished (interrupted, or an observer failed).
+fn observed_batch(
+    plan: &Plan,
+    indices: &[usize],
     options: &RunOptions,
     observers: &[&dyn CaseObserver],
     failed: &Mutex<Option<ObserverError>>,
-) -> Option<CaseResult> {
+) -> Vec<Option<CaseResult>> {
     let fail = |e: ObserverError| {
         if let Ok(mut f) = failed.lock() {
             f.get_or_insert(e);
         }
     };
-    observers.iter().for_each(|o| o.case_started(index));
-    let keep = observers.iter().any(|o| o.wants_trace(index));
-    let following: Vec<_> = observers.iter().filter(|o| o.follows(index)).collect();
-    let sink = |piece: TracePiece<'_>| {
-        following.iter().for_each(|o| o.case_progress(index, piece));
-    };
-    let tap = (!following.is_empty()).then_some(Tap {
-        piece: LIVE_PIECE_PERIODS * plan.period_steps,
-        interval: LIVE_PIECE_INTERVAL,
-        sink: &sink,
-    });
-    let params = plan.case_params(index);
-    let (result, trace) = run_case(plan, index, params, keep, &options.watch(index), tap)?;
-    for o in observers {
-        if let Err(e) = o.case_finished(&result, trace.as_ref()) {
-            fail(e);
-        }
+    let following: Vec<Vec<&&dyn CaseObserver>> = indices
+        .iter()
+        .map(|&i| observers.iter().filter(|o| o.follows(i)).collect())
+        .collect();
+    let sinks: Vec<_> = indices
+        .iter()
+        .zip(&following)
+        .map(|(&i, f)| {
+            move |piece: TracePiece<'_>| f.iter().for_each(|o| o.case_progress(i, piece))
+        })
+        .collect();
+    let batch = indices
+        .iter()
+        .zip(&following)
+        .zip(&sinks)
+        .map(|((&i, f), sink)| {
+            observers.iter().for_each(|o| o.case_started(i));
+            let keep = observers.iter().any(|o| o.wants_trace(i));
+            let tap = (!f.is_empty()).then_some(Tap {
+                piece: LIVE_PIECE_PERIODS * plan.period_steps,
+                interval: LIVE_PIECE_INTERVAL,
+                sink,
+            });
+            (i, plan.case_params(i), keep, options.watch(i), tap)
+        })
+        .collect();
+    run_batch(plan, batch)
+        .into_iter()
+        .map(|done| {
+            let (result, trace) = done?;
+            for o in observers {
+                if let Err(e) = o.case_finished(&result, trace.as_ref()) {
+                    fail(e);
+                }
+            }
+            trace.into_iter().for_each(CaseTrace::recycle);
+            Some(result)
+        })
+        .collect()
+}
+
+/// The cases to a world: as many worlds as keep every worker equally busy, each of at
+/// most [`CASES_PER_WORLD`] cases (6 cases on 2 workers: 3 a world; 40: 10; 64: 16); one
+/// with a wall-clock limit per case, which cases sharing a world would share.
+fn cases_per_world(cases: usize, options: &RunOptions) -> usize {
+    if options.case_timeout.is_some() {
+        return 1;
     }
-    trace.into_iter().for_each(CaseTrace::recycle);
-    Some(result)
+    let workers = options
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    let worlds = workers * cases.div_ceil(workers * CASES_PER_WORLD);
+    cases.div_ceil(worlds.max(1)).clamp(1, CASES_PER_WORLD)
 }
 
 /// Runs the cases `indices` in parallel and hands each result to `each`, on the calling
 /// thread and in the order of `indices`, once it and every case before it have finished.
 /// A run holds only the results that wait for an earlier case (the workers take the
-/// cases in order, so about one per worker), never all of them. Each finished case goes
+/// cases in order, a world's worth at a time, so about a world's worth per worker), never
+/// all of them. Each finished case goes
 /// to every observer first, on its worker; the first error of an observer or of `each`
 /// stops the run (no new case starts).
 pub fn stream_cases(
@@ -248,6 +327,7 @@ pub fn stream_cases(
     let failed: Mutex<Option<ObserverError>> = Mutex::new(None);
     let has_failed = || failed.lock().map_or(true, |f| f.is_some());
     let next = AtomicUsize::new(0);
+    let per_world = cases_per_world(indices.len(), options);
     let (done, finished) = mpsc::channel::<(usize, Option<CaseResult>)>();
     let pool = std::thread::scope(|s| {
         let (failed, next) = (&failed, &next);
@@ -257,10 +337,19 @@ pub fn stream_cases(
                     if options.stopped() || has_failed() {
                         break;
                     }
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&i) = indices.get(k) else { break };
-                    let result = observed_case(plan, i, options, observers, failed);
-                    if done.send((k, result)).is_err() {
+                    let k = next.fetch_add(per_world, Ordering::Relaxed);
+                    let Some(batch) = indices.get(k..(k + per_world).min(indices.len())) else {
+                        break;
+                    };
+                    if batch.is_empty() {
+                        break;
+                    }
+                    let results = observed_batch(plan, batch, options, observers, failed);
+                    let sent = results
+                        .into_iter()
+                        .enumerate()
+                        .all(|(j, r)| done.send((k + j, r)).is_ok());
+                    if !sent {
                         break;
                     }
                 })
@@ -312,4 +401,31 @@ pub fn run_cases(
         Ok(())
     })?;
     Ok(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn worlds_keep_the_workers_equally_busy() {
+        let on = |threads| RunOptions {
+            threads: Some(threads),
+            ..RunOptions::default()
+        };
+        let k = |cases, threads| cases_per_world(cases, &on(threads));
+        assert_eq!(
+            [k(1, 2), k(6, 2), k(40, 2), k(64, 2), k(65, 2)],
+            [1, 3, 10, 16, 11]
+        );
+        assert_eq!(
+            [k(1_000_000, 2), k(64, 1), k(64, 8), k(0, 2)],
+            [16, 16, 8, 1]
+        );
+        let timed = RunOptions {
+            case_timeout: Some(Duration::from_secs(1)),
+            ..on(2)
+        };
+        assert_eq!(cases_per_world(64, &timed), 1);
+    }
 }

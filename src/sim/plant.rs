@@ -1,5 +1,6 @@
 //! The Rapier world: the arm as a multibody with the URDF's mass properties, a contact
-//! body on a prismatic joint held by the environment's spring-damper, and the force sensor.
+//! body on a prismatic joint held by the environment's spring-damper, and the force sensor;
+//! one case to a world ([`Plant`]), or several sharing one ([`Plants`]).
 
 use super::convert::{
     point_to_rapier, pose_from_rapier, pose_to_rapier, vec_from_rapier, vec_to_rapier,
@@ -194,10 +195,12 @@ pub enum SimError {
     Invalid(String),
 }
 
-/// The plant: one Rapier world for one case.
-pub struct Plant {
-    world: PhysicsWorld,
+/// One case's arm, contact body and force sensor in a Rapier world, which it may share
+/// with others: the bodies' handles, and the state the world does not hold.
+struct Rig {
     arm: Arm,
+    /// Every body of the rig, to take it out of the world.
+    bodies: Vec<RigidBodyHandle>,
     links: Vec<RigidBodyHandle>,
     tool_colliders: Vec<ColliderHandle>,
     body: RigidBodyHandle,
@@ -208,12 +211,35 @@ pub struct Plant {
     sensor: ForceSensor,
     time: f64,
     last: Option<Measurement>,
-    /// Whether each joint's limit constraint is switched on in Rapier ([`Plant::switch_limits`]).
+    /// Whether each joint's limit constraint is switched on in Rapier ([`Rig::switch_limits`]).
     limit_on: Vec<bool>,
     /// Whether the limits are switched at all (off: Rapier builds them every step).
     switching: bool,
     /// The actuator properties modelled.
     actuators: Actuators,
+}
+
+/// The plant: one case in a Rapier world of its own.
+pub struct Plant {
+    world: PhysicsWorld,
+    rig: Rig,
+}
+
+/// Several cases' plants in one Rapier world (at most [`MAX_PLANTS_PER_WORLD`]), stepped
+/// together: each in collision groups of its own, in the same place, so that each gives
+/// the numbers it gives in a world of its own (tests/plant.rs), while the world's fixed
+/// cost per step is shared.
+pub struct Plants {
+    world: PhysicsWorld,
+    rigs: Vec<Option<Rig>>,
+}
+
+/// A world with the settings of `physics` and the gravity of `arm`.
+fn world_for(arm: &Arm, physics: &PhysicsSpec) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = vec_to_rapier(&arm.gravity);
+    world.integration_parameters = physics.integration_parameters();
+    world
 }
 
 /// A collider for `shape` placed at `body_from_shape` (parry's cylinders run along y,
@@ -287,8 +313,21 @@ fn free_axis(kind: JointKind) -> JointAxis {
     }
 }
 
-const TOOL: Group = Group::GROUP_1;
-const ENVIRONMENT: Group = Group::GROUP_2;
+/// The most plants one world holds: each takes two of Rapier's 32 collision groups.
+pub const MAX_PLANTS_PER_WORLD: usize = 16;
+
+/// The collision groups of the plant in slot `slot` of a world: its tool's and its
+/// environment's, which touch each other and nothing else.
+fn groups(slot: usize) -> (Group, Group) {
+    assert!(
+        slot < MAX_PLANTS_PER_WORLD,
+        "at most {MAX_PLANTS_PER_WORLD} plants a world"
+    );
+    (
+        Group::from_bits_truncate(1 << (2 * slot)),
+        Group::from_bits_truncate(1 << (2 * slot + 1)),
+    )
+}
 
 /// Rapier's mass properties of a link's inertia.
 fn mass_properties(m: &crate::model::Inertia) -> MassProperties {
@@ -326,13 +365,17 @@ fn multibody_joint(j: &crate::model::Joint) -> GenericJoint {
 }
 
 /// The arm in `world`: a fixed base, then one dynamic body per movable joint on a
-/// multibody joint, and the tool link's colliders. Returns the bodies and the colliders.
+/// multibody joint, and the tool link's colliders in collision groups `(tool,
+/// environment)`. Returns the bodies and the colliders; every body inserted, the base
+/// too, is in `inserted`, also when it fails.
 fn insert_arm(
     world: &mut PhysicsWorld,
     arm: &Arm,
-    friction: f64,
+    (friction, (tool, environment)): (f64, (Group, Group)),
+    inserted: &mut Vec<RigidBodyHandle>,
 ) -> Result<(Vec<RigidBodyHandle>, Vec<ColliderHandle>), SimError> {
     let base = world.insert_body(RigidBodyBuilder::fixed());
+    inserted.push(base);
     let mut links = Vec::with_capacity(arm.dof());
     let mut tool_colliders = Vec::new();
     let frames = arm.frames(&vec![0.0; arm.dof()]);
@@ -343,14 +386,15 @@ fn insert_arm(
             .additional_mass_properties(mass_properties(&j.inertia))
             .can_sleep(false);
         let handle = world.insert_body(rb);
+        inserted.push(handle);
         if arm.tool.body == Some(i) {
             for s in arm.contact_shapes() {
                 let c = collider_for(&s.shape, &s.body_from_shape)?
                     .density(0.0)
                     .friction(friction)
                     .collision_groups(InteractionGroups::new(
-                        TOOL,
-                        ENVIRONMENT,
+                        tool,
+                        environment,
                         InteractionTestMode::And,
                     ));
                 tool_colliders.push(world.insert_collider(c.build(), Some(handle)));
@@ -421,11 +465,14 @@ fn coulomb_friction(joint: &mut GenericJoint, axis: JointAxis, f: f64) {
 
 /// The contact body in `world`: a box with local z along the outward normal, at rest with
 /// its surface at the contact's surface point, free to slide along the normal only.
-/// Returns the body, its collider and its rest position.
+/// Its collider is in collision groups `(tool, environment)`, and its bodies (the ground
+/// and the box) are added to `inserted`. Returns the body, its collider and its rest
+/// position.
 fn insert_contact_body(
     world: &mut PhysicsWorld,
     contact: &ContactBodySpec,
-    mass: f64,
+    (mass, (tool, environment)): (f64, (Group, Group)),
+    inserted: &mut Vec<RigidBodyHandle>,
 ) -> (RigidBodyHandle, ColliderHandle, Vector3<f64>) {
     let normal = Vector3::from(contact.normal).normalize();
     let rotation = rotation_between(&Vector3::z(), &normal);
@@ -434,6 +481,7 @@ fn insert_contact_body(
     let rest = surface - normal * hz;
     let body_pose = Isometry3::from_parts(rest.into(), rotation);
     let ground = world.insert_body(RigidBodyBuilder::fixed().pose(pose_to_rapier(&body_pose)));
+    inserted.push(ground);
     let box_inertia = Vector3::new(
         contact.mass * (hy * hy + hz * hz) / 3.0,
         contact.mass * (hx * hx + hz * hz) / 3.0,
@@ -463,13 +511,14 @@ fn insert_contact_body(
             .locked_axes(LockedAxes::ROTATION_LOCKED | (LockedAxes::TRANSLATION_LOCKED - free));
     }
     let body = world.insert_body(builder);
+    inserted.push(body);
     let collider = world.insert_collider(
         ColliderBuilder::cuboid(hx, hy, hz)
             .density(0.0)
             .friction(contact.friction)
             .collision_groups(InteractionGroups::new(
-                ENVIRONMENT,
-                TOOL,
+                environment,
+                tool,
                 InteractionTestMode::And,
             ))
             .build(),
@@ -482,27 +531,40 @@ fn insert_contact_body(
     (body, collider, rest)
 }
 
-impl Plant {
-    /// Builds the world with the arm at rest at `q0`.
-    pub fn new(
-        arm: &Arm,
-        q0: &[f64],
-        contact: &ContactBodySpec,
-        physics: &PhysicsSpec,
-        sensor: SensorSpec,
-        seed: u64,
+impl Rig {
+    /// Puts a case's arm at rest at `q0`, its contact body and its sensor into `world`, in
+    /// the collision groups of `slot`; takes out what it put in when that fails.
+    fn insert(
+        world: &mut PhysicsWorld,
+        slot: usize,
+        (arm, q0): (&Arm, &[f64]),
+        (contact, physics): (&ContactBodySpec, &PhysicsSpec),
+        (sensor, seed): (SensorSpec, u64),
     ) -> Result<Self, SimError> {
         validate(arm, q0, contact, physics)?;
-        let mut world = PhysicsWorld::new();
-        world.gravity = vec_to_rapier(&arm.gravity);
-        world.integration_parameters = physics.integration_parameters();
-        let (links, tool_colliders) = insert_arm(&mut world, arm, contact.friction)?;
-        pose_arm(&mut world, links[0], arm, q0, physics.actuators.friction)?;
+        let groups = groups(slot);
+        let mut bodies = Vec::new();
+        let arm_in = insert_arm(world, arm, (contact.friction, groups), &mut bodies).and_then(
+            |(links, tools)| {
+                pose_arm(world, links[0], arm, q0, physics.actuators.friction)?;
+                Ok((links, tools))
+            },
+        );
+        let (links, tool_colliders) = match arm_in {
+            Ok(inserted) => inserted,
+            Err(e) => {
+                for &b in &bodies {
+                    world.remove_body(b);
+                }
+                return Err(e);
+            }
+        };
         let mass = physics.integrator.body_mass(contact, physics.dt);
-        let (body, body_collider, rest) = insert_contact_body(&mut world, contact, mass);
-        let mut plant = Self {
-            world,
+        let (body, body_collider, rest) =
+            insert_contact_body(world, contact, (mass, groups), &mut bodies);
+        let mut rig = Self {
             arm: arm.clone(),
+            bodies,
             links,
             tool_colliders,
             body,
@@ -517,33 +579,39 @@ impl Plant {
             switching: true,
             actuators: physics.actuators,
         };
-        plant.switch_limits();
-        Ok(plant)
+        rig.switch_limits(world);
+        Ok(rig)
+    }
+
+    /// Takes the rig's bodies, colliders and joints out of `world`.
+    fn remove(self, world: &mut PhysicsWorld) {
+        // the tool end first: a multibody link taken out splits the multibody below it
+        for &b in self.bodies.iter().rev() {
+            world.remove_body(b);
+        }
     }
 
     /// Leaves every joint limit switched on in Rapier, as Rapier has them by default: for
     /// the test that switching them changes nothing.
-    #[doc(hidden)]
-    pub fn with_limits_always_on(mut self) -> Self {
+    fn limits_always_on(&mut self, world: &mut PhysicsWorld) {
         for i in 0..self.arm.dof() {
             if self.arm.joints[i].limits.is_some() {
-                self.set_limit(i, true);
+                self.set_limit(world, i, true);
             }
         }
         self.switching = false;
-        self
     }
 
     /// The world-axis bounding box of the tool's colliders, as parry computes it from the
     /// shapes the plant built: `(min, max)`.
-    pub fn tool_extents(&self) -> (Point3<f64>, Point3<f64>) {
+    fn tool_extents(&self, world: &PhysicsWorld) -> (Point3<f64>, Point3<f64>) {
         let mut lo = Point3::from(Vector3::repeat(f64::INFINITY));
         let mut hi = Point3::from(Vector3::repeat(f64::NEG_INFINITY));
         for &c in &self.tool_colliders {
             // from the carrying body's pose: a collider's own is only updated by a step
-            let col = &self.world.colliders[c];
+            let col = &world.colliders[c];
             let pose = match (col.parent(), col.position_wrt_parent()) {
-                (Some(body), Some(rel)) => *self.world.bodies[body].position() * *rel,
+                (Some(body), Some(rel)) => *world.bodies[body].position() * *rel,
                 _ => *col.position(),
             };
             let aabb = col.shape().compute_aabb(&pose);
@@ -554,24 +622,21 @@ impl Plant {
         (lo, hi)
     }
 
-    /// The physics time step.
-    pub fn dt(&self) -> f64 {
-        self.world.integration_parameters.dt
-    }
-
     /// The measurement of the current state (before any step: contact-free, at rest).
-    pub fn measure(&mut self) -> Measurement {
+    fn measure(&mut self, world: &PhysicsWorld) -> Measurement {
         if let Some(m) = &self.last {
             return m.clone();
         }
-        let m = self.read();
+        let m = self.read(world);
         self.last = Some(m.clone());
         m
     }
 
-    /// Advances the world by one time step with joint torques `tau` (N m, or N for
-    /// prismatic joints) and returns the measurement after it.
-    pub fn step(&mut self, command: &[f64]) -> Measurement {
+    /// Readies the world's next step for joint torques `command` (N m, or N for prismatic
+    /// joints): the torques cut to the effort limits, onto the links, and the environment's
+    /// spring-damper onto the contact body. Returns the torques and whether a limit cut
+    /// one.
+    fn before_step(&mut self, world: &mut PhysicsWorld, command: &[f64]) -> (Vec<f64>, bool) {
         assert_eq!(command.len(), self.arm.dof(), "one torque per joint");
         let tau: Vec<f64> = command
             .iter()
@@ -588,8 +653,7 @@ impl Plant {
             let world_from_joint = if i == 0 {
                 j.parent_from_joint
             } else {
-                pose_from_rapier(self.world.bodies[self.links[i - 1]].position())
-                    * j.parent_from_joint
+                pose_from_rapier(world.bodies[self.links[i - 1]].position()) * j.parent_from_joint
             };
             let axis = world_from_joint.rotation * j.axis.into_inner();
             let origin = world_from_joint.translation.vector;
@@ -602,29 +666,38 @@ impl Plant {
                     true,
                 ),
             };
-            apply(&mut self.world.bodies[child], 1.0);
+            apply(&mut world.bodies[child], 1.0);
             if let Some(p) = parent {
-                apply(&mut self.world.bodies[p], -1.0);
+                apply(&mut world.bodies[p], -1.0);
             }
         }
         // the environment's spring-damper, applied as a force (explicit in the state at the
         // start of the step: exact statics, and no numerical damping; see docs/plant.md)
-        let (d, v) = self.body_state();
+        let (d, v) = self.body_state(world);
         let f = -self.spec.stiffness * d - self.spec.damping * v;
         {
-            let rb = &mut self.world.bodies[self.body];
+            let rb = &mut world.bodies[self.body];
             rb.reset_forces(true);
             rb.add_force(vec_to_rapier(&(self.inward * f)), true);
         }
-        self.switch_limits();
-        self.world.step();
+        self.switch_limits(world);
+        (tau, saturated)
+    }
+
+    /// The measurement after the world's step, the rig's torques `tau` (`saturated`
+    /// when the effort limits cut them) applied over it.
+    fn after_step(
+        &mut self,
+        world: &mut PhysicsWorld,
+        (tau, saturated): (Vec<f64>, bool),
+    ) -> Measurement {
         for &h in &self.links {
-            let rb = &mut self.world.bodies[h];
+            let rb = &mut world.bodies[h];
             rb.reset_torques(true);
             rb.reset_forces(true);
         }
-        self.time += self.dt();
-        let mut m = self.read();
+        self.time += world.integration_parameters.dt;
+        let mut m = self.read(world);
         m.too_fast = self.actuators.velocity
             && m.qd
                 .iter()
@@ -638,8 +711,8 @@ impl Plant {
 
     /// Moves the contact body to displacement `d` (m, along the inward normal) and velocity
     /// `v` (m/s): an environment that starts deflected.
-    pub fn set_body_state(&mut self, d: f64, v: f64) {
-        let rb = &mut self.world.bodies[self.body];
+    fn set_body_state(&mut self, world: &mut PhysicsWorld, d: f64, v: f64) {
+        let rb = &mut world.bodies[self.body];
         let mut pose = *rb.position();
         pose.translation = vec_to_rapier(&(self.rest + self.inward * d));
         rb.set_position(pose, true);
@@ -648,15 +721,15 @@ impl Plant {
     }
 
     /// Displacement and velocity of the contact body along the inward normal.
-    fn body_state(&self) -> (f64, f64) {
-        let rb = &self.world.bodies[self.body];
+    fn body_state(&self, world: &PhysicsWorld) -> (f64, f64) {
+        let rb = &world.bodies[self.body];
         let p = vec_from_rapier(rb.translation());
         let v = vec_from_rapier(rb.linvel());
         ((p - self.rest).dot(&self.inward), v.dot(&self.inward))
     }
 
-    fn joint_positions(&self) -> Vec<f64> {
-        let (mb, _) = self.multibody();
+    fn joint_positions(&self, world: &PhysicsWorld) -> Vec<f64> {
+        let (mb, _) = self.multibody(world);
         (1..mb.num_links())
             .zip(&self.arm.joints)
             .map(|(k, j)| {
@@ -672,28 +745,27 @@ impl Plant {
     /// cost about 4 000 instructions per step for three joints (docs/performance.md). So
     /// each limit is switched on in Rapier exactly when its joint is past it, with the same
     /// coordinate and the same comparison: the same dynamics, without the idle constraints.
-    fn switch_limits(&mut self) {
+    fn switch_limits(&mut self, world: &mut PhysicsWorld) {
         if !self.switching {
             return;
         }
         for i in 0..self.arm.dof() {
             let j = &self.arm.joints[i];
             let Some((lo, hi)) = j.limits else { continue };
-            let (mb, _) = self.multibody();
+            let (mb, _) = self.multibody(world);
             let Some(link) = mb.link(i + 1) else { continue };
             let q = link.joint().coords()[free_axis(j.kind) as usize];
             let past = q < lo || hi < q;
             if past != self.limit_on[i] {
-                self.set_limit(i, past);
+                self.set_limit(world, i, past);
             }
         }
     }
 
     /// Switches joint `i`'s limit constraint in Rapier on or off.
-    fn set_limit(&mut self, i: usize, on: bool) {
+    fn set_limit(&mut self, world: &mut PhysicsWorld, i: usize, on: bool) {
         let axis = free_axis(self.arm.joints[i].kind);
-        let (mb, _) = self
-            .world
+        let (mb, _) = world
             .multibody_joints
             .get_mut(MultibodyJointHandle(self.links[0].0))
             .expect("the arm's multibody exists for the plant's lifetime");
@@ -702,22 +774,22 @@ impl Plant {
         self.limit_on[i] = on;
     }
 
-    fn multibody(&self) -> (&Multibody, usize) {
+    fn multibody<'w>(&self, world: &'w PhysicsWorld) -> (&'w Multibody, usize) {
         // every link of the arm is in the multibody whose root is the base
-        self.world
+        world
             .multibody_joints
             .get(MultibodyJointHandle(self.links[0].0))
             .expect("the arm's multibody exists for the plant's lifetime")
     }
 
-    fn read(&mut self) -> Measurement {
-        let q = self.joint_positions();
-        let (mb, _) = self.multibody();
+    fn read(&mut self, world: &PhysicsWorld) -> Measurement {
+        let q = self.joint_positions(world);
+        let (mb, _) = self.multibody(world);
         let qd: Vec<f64> = mb.generalized_velocity().iter().copied().collect();
         let carrier = self.arm.tool.body.map(|b| self.links[b]);
         let (world_from_tool, tool_twist) = match carrier {
             Some(h) => {
-                let rb = &self.world.bodies[h];
+                let rb = &world.bodies[h];
                 let world_from_body = pose_from_rapier(rb.position());
                 let world_from_tool = world_from_body * self.arm.tool.body_from_tool;
                 let com = vec_from_rapier(rb.center_of_mass());
@@ -728,13 +800,13 @@ impl Plant {
             }
             None => (self.arm.tool.body_from_tool, Vector6::zeros()),
         };
-        let dt = self.dt();
+        let dt = world.integration_parameters.dt;
         let mut force_on_body = Vector3::zeros();
         let mut friction_on_body = Vector3::zeros();
         let mut contact_point = None;
         let mut in_contact_candidate = false;
         for &tc in &self.tool_colliders {
-            if let Some(pair) = self.world.narrow_phase.contact_pair(tc, self.body_collider) {
+            if let Some(pair) = world.narrow_phase.contact_pair(tc, self.body_collider) {
                 if !pair.has_any_active_contact() {
                     continue;
                 }
@@ -746,7 +818,7 @@ impl Plant {
                 force_on_body += impulse * sign / dt;
                 friction_on_body -= friction_on_first(pair) * sign / dt;
                 if let Some(m) = pair.manifolds().iter().find(|m| !m.points.is_empty()) {
-                    let c1 = &self.world.colliders[pair.collider1];
+                    let c1 = &world.colliders[pair.collider1];
                     let p = pose_from_rapier(c1.position())
                         * Point3::from(vec_from_rapier(m.points[0].local_p1));
                     contact_point = Some(p);
@@ -770,7 +842,7 @@ impl Plant {
         let normal_force = force_on_body.dot(&self.inward);
         // Rapier keeps speculative contacts active with no impulse: touching means pushing
         let in_contact = in_contact_candidate && normal_force > 0.0;
-        let (d, v) = self.body_state();
+        let (d, v) = self.body_state(world);
         Measurement {
             time: self.time,
             q,
@@ -789,6 +861,130 @@ impl Plant {
             applied_torque: Vec::new(),
             saturated: false,
             too_fast: false,
+        }
+    }
+}
+
+impl Plant {
+    /// Builds the world with the arm at rest at `q0`.
+    pub fn new(
+        arm: &Arm,
+        q0: &[f64],
+        contact: &ContactBodySpec,
+        physics: &PhysicsSpec,
+        sensor: SensorSpec,
+        seed: u64,
+    ) -> Result<Self, SimError> {
+        let mut world = world_for(arm, physics);
+        let rig = Rig::insert(&mut world, 0, (arm, q0), (contact, physics), (sensor, seed))?;
+        Ok(Self { world, rig })
+    }
+
+    /// Leaves every joint limit switched on in Rapier, as Rapier has them by default: for
+    /// the test that switching them changes nothing.
+    #[doc(hidden)]
+    pub fn with_limits_always_on(mut self) -> Self {
+        self.rig.limits_always_on(&mut self.world);
+        self
+    }
+
+    /// The world-axis bounding box of the tool's colliders, as parry computes it from the
+    /// shapes the plant built: `(min, max)`.
+    pub fn tool_extents(&self) -> (Point3<f64>, Point3<f64>) {
+        self.rig.tool_extents(&self.world)
+    }
+
+    /// The physics time step.
+    pub fn dt(&self) -> f64 {
+        self.world.integration_parameters.dt
+    }
+
+    /// The measurement of the current state (before any step: contact-free, at rest).
+    pub fn measure(&mut self) -> Measurement {
+        self.rig.measure(&self.world)
+    }
+
+    /// Advances the world by one time step with joint torques `command` (N m, or N for
+    /// prismatic joints) and returns the measurement after it.
+    pub fn step(&mut self, command: &[f64]) -> Measurement {
+        let applied = self.rig.before_step(&mut self.world, command);
+        self.world.step();
+        self.rig.after_step(&mut self.world, applied)
+    }
+
+    /// Moves the contact body to displacement `d` (m, along the inward normal) and velocity
+    /// `v` (m/s): an environment that starts deflected.
+    pub fn set_body_state(&mut self, d: f64, v: f64) {
+        self.rig.set_body_state(&mut self.world, d, v);
+    }
+}
+
+impl Plants {
+    /// An empty world with the settings of `physics` and the gravity of `arm`, for cases of
+    /// one scenario.
+    pub fn new(arm: &Arm, physics: &PhysicsSpec) -> Self {
+        Self {
+            world: world_for(arm, physics),
+            rigs: Vec::new(),
+        }
+    }
+
+    /// Adds a case's plant, as [`Plant::new`] builds it (the world's settings must be those
+    /// of `physics`), and returns its slot.
+    pub fn add(
+        &mut self,
+        (arm, q0): (&Arm, &[f64]),
+        contact: &ContactBodySpec,
+        physics: &PhysicsSpec,
+        (sensor, seed): (SensorSpec, u64),
+    ) -> Result<usize, SimError> {
+        let slot = self.rigs.len();
+        if slot == MAX_PLANTS_PER_WORLD {
+            return Err(SimError::Invalid(format!(
+                "a world holds at most {MAX_PLANTS_PER_WORLD} plants"
+            )));
+        }
+        let rig = Rig::insert(
+            &mut self.world,
+            slot,
+            (arm, q0),
+            (contact, physics),
+            (sensor, seed),
+        )?;
+        self.rigs.push(Some(rig));
+        Ok(slot)
+    }
+
+    /// The measurement of plant `slot`'s current state.
+    pub fn measure(&mut self, slot: usize) -> Option<Measurement> {
+        let world = &self.world;
+        self.rigs[slot].as_mut().map(|r| r.measure(world))
+    }
+
+    /// Advances every plant still in the world by one step, plant `slot` with joint torques
+    /// `commands[slot]`, and returns the measurements after it (`None` for a plant taken
+    /// out).
+    pub fn step(&mut self, commands: &[Option<Vec<f64>>]) -> Vec<Option<Measurement>> {
+        let world = &mut self.world;
+        let applied: Vec<_> = self
+            .rigs
+            .iter_mut()
+            .zip(commands)
+            .map(|(rig, c)| Some(rig.as_mut()?.before_step(world, c.as_deref()?)))
+            .collect();
+        world.step();
+        self.rigs
+            .iter_mut()
+            .zip(applied)
+            .map(|(rig, a)| Some(rig.as_mut()?.after_step(world, a?)))
+            .collect()
+    }
+
+    /// Takes plant `slot` out of the world (a case that ended): the others step on as
+    /// before.
+    pub fn remove(&mut self, slot: usize) {
+        if let Some(rig) = self.rigs[slot].take() {
+            rig.remove(&mut self.world);
         }
     }
 }
