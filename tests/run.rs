@@ -320,3 +320,39 @@ fn results_stream_out_in_index_order_while_the_run_goes_on() {
     let collected = run_cases(&plan, &indices, &RunOptions::default(), &[]).unwrap();
     assert_eq!(streamed, collected);
 }
+
+/// The table names the first 100 failed cases and counts the rest; summary.json lists
+/// every one.
+#[test]
+fn the_table_names_a_hundred_failed_cases_and_counts_the_rest() {
+    let d = scratch("run-many-failed");
+    let text = std::fs::read_to_string(QUICK)
+        .unwrap()
+        .replace("force_rms: 20.0", "force_rms: 1e-6")
+        .replace("duration: 1.0", "duration: 0.3");
+    let path =
+        Path::new("tests/scenarios").join(format!("quick_all_fail_{}.ron", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let args = [
+        "run",
+        path.to_str().unwrap(),
+        "--cases",
+        "103",
+        "--record",
+        "None",
+    ];
+    let (c, out, _) = testbench(&[&args[..], &["--out", d.to_str().unwrap()]].concat());
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(c, 1, "{out}");
+    let listed: Vec<String> = (0..100).map(|i| i.to_string()).collect();
+    let line = format!(
+        "failed cases: {} and 3 more (summary.json and cases.csv list them all)",
+        listed.join(", ")
+    );
+    assert!(out.contains(&line), "{out}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("quick/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["failed_cases"].as_array().unwrap().len(), 103);
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -91,6 +91,9 @@ pub fn log_figures(
 }
 
 pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingStreamResult<()> {
+    /// Cases a message carries at most: a run of a million cases is sent a piece at a
+    /// time, not copied whole into one.
+    const CHUNK: usize = 1 << 16;
     let stiffness = tally.param(p, CaseParams::STIFFNESS);
     for (metric, value) in [
         (
@@ -100,34 +103,40 @@ pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingS
         ("steady_state", |c: &CaseDigest| c.metrics.steady_state),
     ] {
         for (group, pass, rgb) in [("pass", true, GREEN), ("fail", false, RED)] {
-            let cases: Vec<(&CaseDigest, f64)> = tally
-                .cases()
-                .iter()
-                .zip(stiffness.iter().copied())
-                .filter(|(c, _)| c.passed == pass && value(c).is_finite())
-                .collect();
-            if cases.is_empty() {
-                continue;
-            }
             let path = format!("summary/{metric}/{group}");
-            rec.log_static(
-                path.as_str(),
-                &rerun::SeriesPoints::new()
-                    .with_names([format!("{metric} (N), {group}")])
-                    .with_colors([color(rgb)])
-                    .with_marker_sizes([3.0]),
-            )?;
-            let stiffness = TimeColumn::new_duration_secs(
-                LOG10_STIFFNESS,
-                cases.iter().map(|(_, k)| k.log10()),
-            );
-            let index = TimeColumn::new_sequence(CASE, cases.iter().map(|(c, _)| c.index as i64));
-            rec.send_columns(
-                path.as_str(),
-                [stiffness, index],
-                rerun::Scalars::new(cases.iter().map(|(c, _)| value(c)))
-                    .columns_of_unit_batches()?,
-            )?;
+            let mut styled = false;
+            for (cases, k) in tally.cases().chunks(CHUNK).zip(stiffness.chunks(CHUNK)) {
+                let cases: Vec<(&CaseDigest, f64)> = cases
+                    .iter()
+                    .zip(k.iter().copied())
+                    .filter(|(c, _)| c.passed == pass && value(c).is_finite())
+                    .collect();
+                if cases.is_empty() {
+                    continue;
+                }
+                if !styled {
+                    rec.log_static(
+                        path.as_str(),
+                        &rerun::SeriesPoints::new()
+                            .with_names([format!("{metric} (N), {group}")])
+                            .with_colors([color(rgb)])
+                            .with_marker_sizes([3.0]),
+                    )?;
+                    styled = true;
+                }
+                let stiffness = TimeColumn::new_duration_secs(
+                    LOG10_STIFFNESS,
+                    cases.iter().map(|(_, k)| k.log10()),
+                );
+                let index =
+                    TimeColumn::new_sequence(CASE, cases.iter().map(|(c, _)| c.index as i64));
+                rec.send_columns(
+                    path.as_str(),
+                    [stiffness, index],
+                    rerun::Scalars::new(cases.iter().map(|(c, _)| value(c)))
+                        .columns_of_unit_batches()?,
+                )?;
+            }
         }
     }
     Ok(())

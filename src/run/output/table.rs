@@ -50,22 +50,30 @@ fn worst_table(out: &mut String, worst: &[CaseResult]) {
 
 /// The summary printed after a run.
 pub fn summary_table(plan: &Plan, tally: &Tally, robustness: &Robustness) -> String {
-    let failed: Vec<String> = tally.failed().map(|i| i.to_string()).collect();
+    let failed = tally.failed().count();
     let mut out = String::new();
     let _ = writeln!(
         out,
         "{}: {} cases, {} passed, {} failed",
         plan.loaded.scenario.name,
         tally.len(),
-        tally.len() - failed.len(),
-        failed.len()
+        tally.len() - failed,
+        failed
     );
     let _ = writeln!(out, "compensator H = {}", plan.compensator);
     metrics_table(&mut out, tally);
     worst_table(&mut out, tally.worst());
     out.push_str(&robustness.text(plan, tally));
-    if !failed.is_empty() {
-        let _ = writeln!(out, "\nfailed cases: {}", failed.join(", "));
+    if failed > 0 {
+        let listed: Vec<String> = tally.failed().take(LISTED).map(|i| i.to_string()).collect();
+        let more = match failed - listed.len() {
+            0 => String::new(),
+            n => format!(" and {n} more (summary.json and cases.csv list them all)"),
+        };
+        let _ = writeln!(out, "\nfailed cases: {}{more}", listed.join(", "));
     }
     out
 }
+
+/// The failed cases the table names at most.
+const LISTED: usize = 100;
