@@ -362,6 +362,7 @@ impl<'a> Case<'a> {
                 })
             })
             .collect();
+        let slots = plants_len(&runs);
         let started = Instant::now();
         for step in 0..steps {
             if step % 256 == 0 {
@@ -384,7 +385,7 @@ impl<'a> Case<'a> {
                     }
                 }
             }
-            let mut commands = vec![None; plants_len(&runs)];
+            let mut commands = vec![None; slots];
             for t in runs.iter_mut().flatten().filter(|t| !t.done) {
                 commands[t.slot] = Some(t.controller.torque(&t.m).to_vec());
             }
