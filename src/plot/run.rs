@@ -46,18 +46,31 @@ fn boundary(k: &[f64], c_max: f64, inside: &dyn Fn(f64, f64) -> bool) -> Vec<(f6
 /// render).
 const MOST_DRAWN: usize = 20_000;
 
+/// Every k-th of `points` past [`MOST_DRAWN`] (counted first, so that no more are ever
+/// held), and k.
+fn thinned<I>(points: I) -> (Vec<(f64, f64)>, usize, usize)
+where
+    I: Iterator<Item = (f64, f64)> + Clone,
+{
+    let n = points.clone().count();
+    let every = n.div_ceil(MOST_DRAWN).max(1);
+    (points.step_by(every).collect(), every, n)
+}
+
 /// Points of the cases, every k-th of them past [`MOST_DRAWN`], labelled `label` and
 /// how many were drawn.
-fn case_points(label: &str, points: Vec<(f64, f64)>, color: Rgb) -> Curve {
-    let n = points.len();
-    let every = n.div_ceil(MOST_DRAWN).max(1);
+fn case_points<I>(label: &str, points: I, color: Rgb) -> Curve
+where
+    I: Iterator<Item = (f64, f64)> + Clone,
+{
+    let (points, every, n) = thinned(points);
     let label = match every {
         1 => label.to_string(),
         k => format!("{label} (1 in {k} of {n} drawn)"),
     };
     Curve {
         label,
-        points: points.into_iter().step_by(every).collect(),
+        points,
         color,
         style: Style::Points,
     }
@@ -74,9 +87,8 @@ fn cases_by_verdict(tally: &Tally, kc: &[(f64, f64)], passed: bool) -> Curve {
         .cases()
         .iter()
         .zip(kc)
-        .filter(|(c, _)| c.passed == passed)
-        .map(|(_, &q)| q)
-        .collect();
+        .filter(move |(c, _)| c.passed == passed)
+        .map(|(_, &q)| q);
     case_points(label, points, color)
 }
 
@@ -171,17 +183,16 @@ fn stiffness_damping(p: &Plan, tally: &Tally) -> Figure {
 
 /// Simulated against predicted force error RMS, one point per case that made contact.
 fn simulated_vs_predicted(p: &Plan, tally: &Tally) -> Option<Figure> {
-    let scatter: Vec<(f64, f64)> = tally
-        .cases()
-        .iter()
-        .map(|c| (c.predicted_force_rms, c.metrics.force_rms))
-        .filter(|(a, b)| a.is_finite() && b.is_finite() && *a > 0.0 && *b > 0.0)
-        .collect();
-    if scatter.is_empty() {
-        return None;
-    }
-    let (lo, hi) = scatter.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, y)| {
-        (a.min(x.min(*y)), b.max(x.max(*y)))
+    let scatter = || {
+        tally
+            .cases()
+            .iter()
+            .map(|c| (c.predicted_force_rms, c.metrics.force_rms))
+            .filter(|(a, b)| a.is_finite() && b.is_finite() && *a > 0.0 && *b > 0.0)
+    };
+    scatter().next()?;
+    let (lo, hi) = scatter().fold((f64::MAX, f64::MIN), |(a, b), (x, y)| {
+        (a.min(x.min(y)), b.max(x.max(y)))
     });
     Some(Figure {
         name: "simulated_vs_predicted".into(),
@@ -192,7 +203,7 @@ fn simulated_vs_predicted(p: &Plan, tally: &Tally) -> Option<Figure> {
         log_y: true,
         x_range: None,
         curves: vec![
-            case_points("cases", scatter, BLUE),
+            case_points("cases", scatter(), BLUE),
             Curve {
                 label: "simulated = predicted".into(),
                 points: vec![(lo / 1.5, lo / 1.5), (hi * 1.5, hi * 1.5)],
@@ -249,29 +260,29 @@ fn metric_vs_parameter(
             (a.min(v), b.max(v))
         });
     let log_x = lo > 0.0 && hi / lo > 10.0;
-    let points = |passed: bool| -> Vec<(f64, f64)> {
+    let points = move |passed: bool| {
         cases()
-            .filter(|(c, _)| c.passed == passed && c.metrics.get(m).is_finite())
-            .map(|(c, x)| (x, c.metrics.get(m)))
-            .collect()
+            .filter(move |(c, _)| c.passed == passed && c.metrics.get(m).is_finite())
+            .map(move |(c, x)| (x, c.metrics.get(m)))
     };
-    let mut limit: Vec<(f64, f64)> = cases()
-        .filter_map(|(c, x)| Some((x, p.limits.limit(m, c.metrics.first_contact)?)))
-        .filter(|(_, l)| l.is_finite())
-        .collect();
+    let limits = || {
+        cases()
+            .filter_map(|(c, x)| Some((x, p.limits.limit(m, c.metrics.first_contact)?)))
+            .filter(|(_, l)| l.is_finite())
+    };
+    // a line: every k-th limit, then in order of the parameter
+    let (mut limit, ..) = thinned(limits());
     limit.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let limit: Vec<(f64, f64)> = limit
-        .iter()
-        .copied()
-        .step_by(limit.len().div_ceil(MOST_DRAWN).max(1))
-        .collect();
     let not_drawn = tally
         .cases()
         .iter()
         .filter(|c| !c.metrics.get(m).is_finite())
         .count();
-    let (passed, failed) = (points(true), points(false));
-    let ys = passed.iter().chain(&failed).chain(&limit).map(|q| q.1);
+    // the range of every point, drawn or not
+    let ys = points(true)
+        .chain(points(false))
+        .chain(limits())
+        .map(|q| q.1);
     let y = ys.fold((0.0f64, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
     let y = (y.0, if y.1 > y.0 { y.1 * 1.05 } else { y.0 + 1.0 });
     let failed_label = match not_drawn {
@@ -279,8 +290,8 @@ fn metric_vs_parameter(
         n => format!("failed ({n} without a finite {} not drawn)", m.name()),
     };
     let mut curves = vec![
-        case_points("passed", passed, GREEN),
-        case_points(&failed_label, failed, RED),
+        case_points("passed", points(true), GREEN),
+        case_points(&failed_label, points(false), RED),
     ];
     if !limit.is_empty() {
         let source = if p.limits.requirement.is_some() {

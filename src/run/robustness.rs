@@ -43,8 +43,11 @@ pub struct Robustness {
 /// The interval of parameter `param` (of [`CaseParams::values`]) around `centre` on
 /// which every case passed.
 fn passed_interval(p: &Plan, tally: &Tally, param: usize, centre: f64) -> Option<Interval> {
-    let passed = tally.cases().iter().map(|c| c.passed);
-    let mut v: Vec<(f64, bool)> = tally.param(p, param).into_iter().zip(passed).collect();
+    let mut v: Vec<(f64, bool)> = tally
+        .cases()
+        .iter()
+        .map(|c| (p.case_params(c.index).values()[param], c.passed))
+        .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.first()?.0 == v.last()?.0 {
         return None; // the parameter does not vary

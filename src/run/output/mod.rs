@@ -19,7 +19,7 @@ use super::plan::Plan;
 use super::result::CaseResult;
 use super::robustness::Robustness;
 use super::tally::Tally;
-use crate::io::{create_dir, write_atomic, WriteError};
+use crate::io::{create_dir, write_atomic_with, WriteError};
 use std::path::{Path, PathBuf};
 
 /// The order of the summary's worst cases: the failed cases first, then by force error
@@ -100,16 +100,15 @@ impl ResultFiles {
         info: &RunInfo,
         robustness: &Robustness,
     ) -> Result<Tally, WriteError> {
-        let summary = summary::summary_json(plan, &self.tally, info, robustness);
-        let path = self.dir.join("summary.json");
-        let text =
-            serde_json::to_string_pretty(&summary).map_err(|e| WriteError::at(&path, e.into()))?;
         self.cases.commit()?;
         self.junit.commit(&self.dir.join("junit.xml"))?;
         if let Some(p) = self.partial {
             p.commit(info.interrupted)?;
         }
-        write_atomic(&path, text.as_bytes())?;
+        let summary = summary::Summary::new(plan, &self.tally, info, robustness);
+        write_atomic_with(&self.dir.join("summary.json"), |w| {
+            serde_json::to_writer_pretty(w, &summary).map_err(std::io::Error::from)
+        })?;
         Ok(self.tally)
     }
 }

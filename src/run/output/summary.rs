@@ -79,10 +79,10 @@ fn worst_json(worst: &[CaseResult]) -> Vec<Value> {
         .collect()
 }
 
-/// The whole document.
-pub fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Robustness) -> Value {
+/// The whole document but its `failed_cases`, which [`Summary`] writes from the tally.
+fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Robustness) -> Value {
     let s = &plan.loaded.scenario;
-    let failed: Vec<usize> = tally.failed().collect();
+    let failed = tally.failed().count();
     let metrics: serde_json::Map<String, Value> = Metric::ALL
         .iter()
         .map(|&m| {
@@ -104,9 +104,8 @@ pub fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Rob
         "threads": info.threads,
         "seed": s.monte_carlo.seed,
         "cases": tally.len(),
-        "passed": tally.len() - failed.len(),
-        "failed": failed.len(),
-        "failed_cases": failed,
+        "passed": tally.len() - failed,
+        "failed": failed,
         "compensator": plan.compensator,
         "design": plan.design.as_ref().map(|d| json!({
             "lambda_opt": d.lambda_opt,
@@ -123,4 +122,53 @@ pub fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Rob
         "worst": worst_json(tally.worst()),
         "robustness": robustness,
     })
+}
+
+/// `summary.json`: the document of [`summary_json`] with `failed_cases` in its place
+/// among the sorted keys, written from the tally as it goes (a million failed cases would
+/// take 32 bytes each as JSON values).
+pub struct Summary<'a> {
+    doc: serde_json::Map<String, Value>,
+    tally: &'a Tally,
+}
+
+impl<'a> Summary<'a> {
+    /// The summary of a run.
+    pub fn new(plan: &Plan, tally: &'a Tally, info: &RunInfo, robustness: &Robustness) -> Self {
+        let doc = match summary_json(plan, tally, info, robustness) {
+            Value::Object(doc) => doc,
+            _ => unreachable!("the summary is an object"),
+        };
+        Self { doc, tally }
+    }
+}
+
+/// The failed cases' indices, as a JSON array.
+struct FailedCases<'a>(&'a Tally);
+
+impl serde::Serialize for FailedCases<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.failed())
+    }
+}
+
+impl serde::Serialize for Summary<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        const KEY: &str = "failed_cases";
+        let mut map = s.serialize_map(Some(self.doc.len() + 1))?;
+        let mut failed = Some(FailedCases(self.tally));
+        for (k, v) in &self.doc {
+            if k.as_str() > KEY {
+                if let Some(f) = failed.take() {
+                    map.serialize_entry(KEY, &f)?;
+                }
+            }
+            map.serialize_entry(k, v)?;
+        }
+        if let Some(f) = failed {
+            map.serialize_entry(KEY, &f)?;
+        }
+        map.end()
+    }
 }
