@@ -106,6 +106,28 @@ fn three_shards_merge_into_the_unsharded_run() {
     ]);
     assert_eq!(c, 2);
     assert!(e.contains("not shards of the same run"), "{e}");
+    // a shard that holds another shard's case: refused, and no merged folder left
+    let forged = d.join("forged");
+    std::fs::create_dir_all(forged.join("quick")).unwrap();
+    let text = read(PathBuf::from(&dirs[0]).join("quick/shard.ron"));
+    assert!(text.contains(",results:[(index:0,"), "{}", &text[..200]);
+    let text = text.replacen(",results:[(index:0,", ",results:[(index:1,", 1);
+    std::fs::write(forged.join("quick/shard.ron"), text).unwrap();
+    let fresh = d.join("fresh-out");
+    let (c, _, e) = testbench(&[
+        "merge",
+        forged.to_str().unwrap(),
+        dirs[1].as_str(),
+        dirs[2].as_str(),
+        "--out",
+        fresh.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains("shard 0/3: case 1 is not one of its cases"),
+        "{e}"
+    );
+    assert!(!fresh.join("quick").exists(), "nothing written");
     let (c, _, e) = testbench(&["run", QUICK, "--shard", "3/3"]);
     assert_eq!(c, 2);
     assert!(e.contains("K/N"), "{e}");

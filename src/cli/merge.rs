@@ -22,16 +22,17 @@ pub struct MergeArgs {
 
 /// Runs the command.
 pub fn merge(args: &MergeArgs) -> Result<u8, Failure> {
-    let (plan, results, interrupted) = merge_shards(&args.dirs)?;
-    let dir = args.out.join(&plan.loaded.scenario.name);
+    let mut shards = merge_shards(&args.dirs)?;
+    let interrupted = shards.interrupted;
+    let dir = args.out.join(&shards.plan.loaded.scenario.name);
     let info = RunInfo {
         command_line: std::env::args().collect(),
         threads: rayon::current_num_threads(),
         interrupted,
     };
-    let mut files = ResultFiles::create(&plan, results.len(), &dir, None)?;
-    results.iter().try_for_each(|r| files.add(r))?;
-    let (tally, table, _) = outputs::finish(&plan, files, &info, &dir)?;
+    let mut files = ResultFiles::create(&shards.plan, shards.plan.cases, &dir, None)?;
+    shards.cases(&mut |r| files.add(&r))?;
+    let (tally, table, _) = outputs::finish(&shards.plan, files, &info, &dir)?;
     if !args.quiet {
         print!("{table}");
         println!("merged {} shards into {}", args.dirs.len(), dir.display());

@@ -92,7 +92,7 @@ pub fn log_figures(
 
 pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingStreamResult<()> {
     /// Cases a message carries at most: a run of a million cases is sent a piece at a
-    /// time, not copied whole into one.
+    /// time, each written before the next (the sink's queue would hold them all).
     const CHUNK: usize = 1 << 16;
     let stiffness = tally.param(p, CaseParams::STIFFNESS);
     for (metric, value) in [
@@ -136,6 +136,11 @@ pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingS
                     rerun::Scalars::new(cases.iter().map(|(c, _)| value(c)))
                         .columns_of_unit_batches()?,
                 )?;
+                if tally.len() > CHUNK {
+                    // the sink writes a piece before the next is made; a failure shows at
+                    // the recording's last flush
+                    let _ = rec.flush_blocking();
+                }
             }
         }
     }

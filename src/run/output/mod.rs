@@ -5,12 +5,15 @@
 
 mod csv;
 mod junit;
+mod scan;
 mod shard;
 mod summary;
 mod table;
 mod trace;
 
-pub use shard::{merge, MergeError, Partial, PartialWriter, Shard, ShardParseError, PARTIAL_FILE};
+pub use shard::{
+    merge, MergeError, Partial, PartialWriter, Shard, ShardParseError, Shards, PARTIAL_FILE,
+};
 pub use summary::{content_hash, RunInfo};
 pub use table::summary_table;
 pub use trace::TraceWriter;
@@ -51,11 +54,12 @@ pub(crate) fn worse(a: (bool, f64, usize), b: (bool, f64, usize)) -> std::cmp::O
 /// [`ResultFiles::commit`]. Dropped before, they leave nothing behind. What the summary
 /// needs of the cases is kept in a [`Tally`].
 pub struct ResultFiles {
-    dir: PathBuf,
     cases: csv::CasesCsv,
     junit: junit::Junit,
     partial: Option<PartialWriter>,
     tally: Tally,
+    /// Last: dropped after the temporary files in it.
+    dir: Folder,
 }
 
 impl ResultFiles {
@@ -67,9 +71,9 @@ impl ResultFiles {
         dir: &Path,
         partial: Option<&Partial>,
     ) -> Result<Self, WriteError> {
-        create_dir(dir)?;
+        let folder = Folder::create(dir)?;
         Ok(Self {
-            dir: dir.to_path_buf(),
+            dir: folder,
             cases: csv::CasesCsv::create(&dir.join("cases.csv"))?,
             junit: junit::Junit::create(&dir.join("junit.xml"), &plan.loaded.scenario.name)?,
             partial: partial.map(|p| PartialWriter::create(dir, p)).transpose()?,
@@ -95,20 +99,52 @@ impl ResultFiles {
 
     /// Writes `summary.json` and puts every file in place; gives back the cases.
     pub fn commit(
-        self,
+        mut self,
         plan: &Plan,
         info: &RunInfo,
         robustness: &Robustness,
     ) -> Result<Tally, WriteError> {
         self.cases.commit()?;
-        self.junit.commit(&self.dir.join("junit.xml"))?;
+        self.junit.commit(&self.dir.path.join("junit.xml"))?;
         if let Some(p) = self.partial {
             p.commit(info.interrupted)?;
         }
         let summary = summary::Summary::new(plan, &self.tally, info, robustness);
-        write_atomic_with(&self.dir.join("summary.json"), |w| {
+        write_atomic_with(&self.dir.path.join("summary.json"), |w| {
             serde_json::to_writer_pretty(w, &summary).map_err(std::io::Error::from)
         })?;
+        self.dir.keep = true;
         Ok(self.tally)
+    }
+}
+
+/// The output folder of a run: created if needed, and removed again if the run leaves
+/// nothing in it (it failed before its files were complete).
+struct Folder {
+    path: PathBuf,
+    /// Whether this run created it.
+    created: bool,
+    /// Whether the run completed its files.
+    keep: bool,
+}
+
+impl Folder {
+    fn create(path: &Path) -> Result<Self, WriteError> {
+        let created = !path.is_dir();
+        create_dir(path)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            created,
+            keep: false,
+        })
+    }
+}
+
+impl Drop for Folder {
+    fn drop(&mut self) {
+        if self.created && !self.keep {
+            // only an empty folder goes: remove_dir leaves one with anything in it
+            let _ = std::fs::remove_dir(&self.path);
+        }
     }
 }

@@ -3,6 +3,7 @@
 //! combines the partial results into what one run of every case writes. Each case
 //! depends on `(seed, i)` alone, so the merge is exact.
 
+use super::scan::{self, Results};
 use crate::io::{AtomicFile, WriteError};
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
@@ -176,9 +177,20 @@ pub enum MergeError {
         /// Cases of the run.
         expected: usize,
     },
+    /// A shard holds a case that is not its own, or holds a case twice or out of order.
+    #[error("shard {shard}: case {case} is not one of its cases in order")]
+    Foreign {
+        /// The shard.
+        shard: Shard,
+        /// The case.
+        case: usize,
+    },
     /// The scenario the shards ran no longer prepares.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A merged file could not be written.
+    #[error(transparent)]
+    Write(#[from] WriteError),
 }
 
 /// The partial result in `d`, or one level below it.
@@ -199,18 +211,6 @@ fn partial_file(d: &Path) -> Result<PathBuf, MergeError> {
         [] => Err(MergeError::NotAShard(d.to_path_buf())),
         _ => Err(MergeError::Ambiguous(d.to_path_buf())),
     }
-}
-
-fn read_partial(file: PathBuf) -> Result<(PathBuf, Partial), MergeError> {
-    let text = std::fs::read_to_string(&file).map_err(|source| MergeError::Read {
-        path: file.clone(),
-        source,
-    })?;
-    let p = ron::from_str(&text).map_err(|source| MergeError::Parse {
-        path: file.clone(),
-        source: Box::new(source),
-    })?;
-    Ok((file, p))
 }
 
 /// Checks that the partial results are every shard of one run, once each.
@@ -243,14 +243,32 @@ fn check_complete(partials: &[(PathBuf, Partial)]) -> Result<(), MergeError> {
     }
 }
 
-/// Reads the partial results in `dirs` (each a shard's output folder, or a folder that
-/// holds `shard.ron` one level down) and rebuilds the whole run: the scenario as the
-/// shards ran it, every case in index order, and whether any shard was interrupted.
-pub fn merge(dirs: &[PathBuf]) -> Result<(Plan, Vec<CaseResult>, bool), MergeError> {
-    let partials = dirs
+/// The shards of one run, opened for `testbench merge`: the run's plan rebuilt from them,
+/// whether any was interrupted, and their results, still in their files.
+pub struct Shards {
+    /// The scenario as the shards ran it, with their seed and number of cases.
+    pub plan: Plan,
+    /// Whether a shard was interrupted.
+    pub interrupted: bool,
+    results: Vec<(Shard, Results)>,
+}
+
+/// Opens the partial results in `dirs` (each a shard's output folder, or a folder that
+/// holds `shard.ron` one level down): reads their fields, checks that they are every shard
+/// of one run, and rebuilds the run's plan.
+pub fn merge(dirs: &[PathBuf]) -> Result<Shards, MergeError> {
+    let headers = dirs
         .iter()
-        .map(|d| read_partial(partial_file(d)?))
-        .collect::<Result<Vec<_>, _>>()?;
+        .map(|d| {
+            let file = partial_file(d)?;
+            let (partial, at) = scan::header(&file)?;
+            Ok((file, (partial, at)))
+        })
+        .collect::<Result<Vec<_>, MergeError>>()?;
+    let partials: Vec<(PathBuf, Partial)> = headers
+        .iter()
+        .map(|(f, (p, _))| (f.clone(), p.clone()))
+        .collect();
     check_complete(&partials)?;
     let first = &partials[0].1;
     let mut loaded = crate::scenario::from_text(first.scenario_text.clone(), &first.scenario_path)?;
@@ -258,15 +276,73 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Plan, Vec<CaseResult>, bool), MergeErr
     let mut plan = Plan::new(loaded)?;
     plan.cases = first.cases;
     let interrupted = partials.iter().any(|(_, p)| p.interrupted);
-    let mut results: Vec<CaseResult> = partials.into_iter().flat_map(|(_, p)| p.results).collect();
-    results.sort_by_key(|r| r.index);
-    if !interrupted && results.len() != plan.cases {
-        return Err(MergeError::Incomplete {
-            found: results.len(),
-            expected: plan.cases,
+    let results = headers
+        .into_iter()
+        .map(|(file, (p, at))| Ok((p.shard, Results::open(&file, at)?)))
+        .collect::<Result<Vec<_>, MergeError>>()?;
+    Ok(Shards {
+        plan,
+        interrupted,
+        results,
+    })
+}
+
+/// The next result of `shard`, which must be one of its cases.
+fn next_of(shard: Shard, results: &mut Results) -> Result<Option<CaseResult>, MergeError> {
+    let Some(r) = results.next().transpose()? else {
+        return Ok(None);
+    };
+    if !shard.contains(r.index) {
+        return Err(MergeError::Foreign {
+            shard,
+            case: r.index,
         });
     }
-    Ok((plan, results, interrupted))
+    Ok(Some(r))
+}
+
+impl Shards {
+    /// Hands every case of the shards to `each` in index order, reading one result of each
+    /// shard at a time; fails when a shard holds a case that is not its own or out of
+    /// order, or when the shards of a run that was not interrupted miss cases.
+    pub fn cases(
+        &mut self,
+        each: &mut dyn FnMut(CaseResult) -> Result<(), WriteError>,
+    ) -> Result<(), MergeError> {
+        use std::cmp::Reverse;
+        let mut streams = std::mem::take(&mut self.results);
+        // the next result of each shard, and a heap of their indices
+        let mut pending: Vec<Option<CaseResult>> = Vec::with_capacity(streams.len());
+        let mut heads = std::collections::BinaryHeap::new();
+        for (k, (shard, results)) in streams.iter_mut().enumerate() {
+            pending.push(next_of(*shard, results)?);
+            heads.extend(pending[k].as_ref().map(|r| (Reverse(r.index), k)));
+        }
+        let mut found = 0;
+        let mut last = None;
+        while let Some((Reverse(index), k)) = heads.pop() {
+            let (shard, results) = &mut streams[k];
+            if last.is_some_and(|l| l >= index) {
+                return Err(MergeError::Foreign {
+                    shard: *shard,
+                    case: index,
+                });
+            }
+            last = Some(index);
+            found += 1;
+            let r = pending[k].take().expect("a shard's next result is pending");
+            each(r)?;
+            pending[k] = next_of(*shard, results)?;
+            heads.extend(pending[k].as_ref().map(|r| (Reverse(r.index), k)));
+        }
+        if !self.interrupted && found != self.plan.cases {
+            return Err(MergeError::Incomplete {
+                found,
+                expected: self.plan.cases,
+            });
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -389,8 +465,34 @@ mod tests {
                 interrupted,
                 ..p.clone()
             };
-            let written = std::fs::read_to_string(dir.path().join(PARTIAL_FILE)).unwrap();
+            let file = dir.path().join(PARTIAL_FILE);
+            let written = std::fs::read_to_string(&file).unwrap();
             assert_eq!(written, ron::ser::to_string(&whole).unwrap());
+            // and read back a result at a time, the fields first
+            let (head, at) = scan::header(&file).unwrap();
+            assert_eq!(
+                ron::ser::to_string(&head).unwrap(),
+                ron::ser::to_string(&Partial {
+                    results: vec![],
+                    ..whole.clone()
+                })
+                .unwrap()
+            );
+            let back: Vec<CaseResult> = Results::open(&file, at)
+                .unwrap()
+                .map(Result::unwrap)
+                .collect();
+            assert_eq!(
+                ron::ser::to_string(&back).unwrap(),
+                ron::ser::to_string(&whole.results).unwrap()
+            );
         }
+        // a file cut short is an error, not a shorter run
+        let file = dir.path().join(PARTIAL_FILE);
+        let text = std::fs::read_to_string(&file).unwrap();
+        std::fs::write(&file, &text[..text.len() - 30]).unwrap();
+        let read = scan::header(&file)
+            .and_then(|(_, at)| Results::open(&file, at)?.collect::<Result<Vec<_>, _>>());
+        assert!(read.is_err(), "a cut file reads as an error");
     }
 }
