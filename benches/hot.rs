@@ -167,43 +167,18 @@ fn main() {
     }
     let (mut floor8, pairs8) = floor_world(8, 1.0);
     measure("Rapier floor: 8 such pairs in one world", 500, || {
-        eight_pairs_step(&mut floor8, &pairs8);
+        floor_step(&mut floor8, &pairs8);
     });
     if selected("8 such pairs") {
         assert_eq!(in_contact(&floor8), 8, "every pair keeps its contact");
     }
     let (mut together, pairs_together) = floor_world(8, 0.0);
     measure("Rapier floor: 8 pairs in one place", 500, || {
-        together_step(&mut together, &pairs_together);
+        floor_step(&mut together, &pairs_together);
     });
     if selected("8 pairs in one place") {
         assert_eq!(in_contact(&together), 8, "each pair touches only itself");
     }
-}
-
-/// [`floor_step`] of the 8 pairs in one place, told apart by collision groups.
-#[inline(never)]
-fn together_step(
-    w: &mut rapier3d_f64::prelude::PhysicsWorld,
-    pairs: &[(
-        rapier3d_f64::prelude::RigidBodyHandle,
-        rapier3d_f64::prelude::RigidBodyHandle,
-    )],
-) {
-    floor_step(w, pairs);
-}
-
-/// [`floor_step`] of the world of 8 pairs, a function of its own so that callgrind tells
-/// its instructions from the single pair's.
-#[inline(never)]
-fn eight_pairs_step(
-    w: &mut rapier3d_f64::prelude::PhysicsWorld,
-    pairs: &[(
-        rapier3d_f64::prelude::RigidBodyHandle,
-        rapier3d_f64::prelude::RigidBodyHandle,
-    )],
-) {
-    floor_step(w, pairs);
 }
 
 /// One step of a floor world: each sphere pressed at 1 cm/s, each box held by the task's
