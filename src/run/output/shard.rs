@@ -487,6 +487,17 @@ mod tests {
                 ron::ser::to_string(&whole.results).unwrap()
             );
         }
+        // the layout of earlier versions, `interrupted` ahead of the results, reads too
+        let file = dir.path().join(PARTIAL_FILE);
+        let text = std::fs::read_to_string(&file).unwrap();
+        let old = text
+            .replacen(",results:[", ",interrupted:true,results:[", 1)
+            .replacen("],interrupted:true)", "])", 1);
+        assert_ne!(old, text);
+        std::fs::write(&file, &old).unwrap();
+        let (head, at) = scan::header(&file).unwrap();
+        assert!(head.interrupted);
+        assert_eq!(Results::open(&file, at).unwrap().count(), 2);
         // a file cut short is an error, not a shorter run
         let file = dir.path().join(PARTIAL_FILE);
         let text = std::fs::read_to_string(&file).unwrap();
