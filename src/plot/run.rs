@@ -377,20 +377,14 @@ pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
         judged
     };
     // one parameter's column at a time, the figures in metric-major order
-    let mut by_param: Vec<Vec<Figure>> = varied
-        .iter()
-        .map(|&j| {
-            let xs = tally.param(p, j);
-            judged
-                .iter()
-                .map(|&m| metric_vs_parameter(p, tally, r, (m, j), &xs))
-                .collect()
-        })
-        .collect();
-    let mut figs: Vec<Figure> = Vec::new();
-    for _ in &judged {
-        figs.extend(by_param.iter_mut().map(|f| f.remove(0)));
+    let mut by_metric: Vec<Vec<Figure>> = judged.iter().map(|_| Vec::new()).collect();
+    for &j in &varied {
+        let xs = tally.param(p, j);
+        for (figures, &m) in by_metric.iter_mut().zip(&judged) {
+            figures.push(metric_vs_parameter(p, tally, r, (m, j), &xs));
+        }
     }
+    let mut figs: Vec<Figure> = by_metric.into_iter().flatten().collect();
     if varied.contains(&CaseParams::STIFFNESS) && varied.contains(&CaseParams::DAMPING) {
         figs.push(stiffness_damping(p, tally));
     }

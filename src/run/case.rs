@@ -362,7 +362,7 @@ impl<'a> Case<'a> {
                 })
             })
             .collect();
-        let slots = plants_len(&runs);
+        let slots = plants.len();
         let started = Instant::now();
         for step in 0..steps {
             if step % 256 == 0 {
@@ -492,11 +492,6 @@ struct Together<'a, 't> {
     ended: Option<CaseFailure>,
     /// Whether it ended and left the world.
     done: bool,
-}
-
-/// The number of plants the cases were given (the slots of the world).
-fn plants_len(runs: &[Result<Together<'_, '_>, Stopped>]) -> usize {
-    runs.iter().flatten().map(|t| t.slot + 1).max().unwrap_or(0)
 }
 
 /// What a simulation collects step by step: the metric series, the trace when kept or

@@ -955,6 +955,16 @@ impl Plants {
         Ok(slot)
     }
 
+    /// The number of slots given out (plants taken out keep theirs).
+    pub fn len(&self) -> usize {
+        self.rigs.len()
+    }
+
+    /// Whether no plant was added.
+    pub fn is_empty(&self) -> bool {
+        self.rigs.is_empty()
+    }
+
     /// The measurement of plant `slot`'s current state.
     pub fn measure(&mut self, slot: usize) -> Option<Measurement> {
         let world = &self.world;

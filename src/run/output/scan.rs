@@ -86,11 +86,7 @@ pub(super) fn header(path: &Path) -> Result<(Partial, u64), MergeError> {
             Some(_) => break,
             None => return Err(corrupt(path, "ends inside the partial result")),
         }
-        let name = String::from_utf8_lossy(&name)
-            .trim()
-            .trim_start_matches(',')
-            .trim()
-            .to_string();
+        let name = String::from_utf8_lossy(&name).trim().to_string();
         let value_at = s.offset;
         let mut value = Vec::new();
         let keep = (name != "results").then_some(&mut value);
