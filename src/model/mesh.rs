@@ -40,7 +40,7 @@ impl TriangleMesh {
         if mesh.faces.is_empty() {
             return Err(format!("{}: no triangles", path.display()));
         }
-        let vertices = mesh
+        let vertices: Vec<Point3<f64>> = mesh
             .vertices
             .iter()
             .map(|v| {
@@ -48,6 +48,22 @@ impl TriangleMesh {
                 Point3::from(p.component_mul(&scale))
             })
             .collect();
+        // a non-finite vertex would make every contact test with the mesh fail silently
+        if let Some((i, v)) = mesh
+            .vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.iter().any(|c| !c.is_finite()))
+        {
+            return Err(format!(
+                "{}: vertex {} is not finite: ({}, {}, {})",
+                path.display(),
+                i + 1,
+                v[0],
+                v[1],
+                v[2]
+            ));
+        }
         Ok(Self {
             uri: uri.to_string(),
             vertices,

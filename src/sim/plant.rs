@@ -89,6 +89,11 @@ pub struct PhysicsSpec {
     pub integrator: Integrator,
     /// The URDF's actuator limits and joint friction, each on or off.
     pub actuators: Actuators,
+    /// Physics steps per sample of the force sensor: it reads the force every
+    /// `sensor_every` steps (and before the first) and holds its reading in between, so
+    /// that a finer physics step keeps the sensor of the coarser one (its noise draws and
+    /// its filter; the step check, docs/plant.md).
+    pub sensor_every: usize,
 }
 
 /// Which of the URDF's actuator properties the plant models (the controller knows none).
@@ -121,6 +126,7 @@ impl Default for PhysicsSpec {
             dt: 1e-3,
             solver_iterations: 1,
             contact_frequency: 1000.0,
+            sensor_every: 1,
         }
     }
 }
@@ -209,6 +215,12 @@ struct Rig {
     inward: Vector3<f64>,
     spec: ContactBodySpec,
     sensor: ForceSensor,
+    /// Physics steps per sensor sample ([`PhysicsSpec::sensor_every`]).
+    sensor_every: usize,
+    /// Physics steps taken.
+    steps: usize,
+    /// The sensor's latest reading, held between its samples.
+    sensed: f64,
     time: f64,
     last: Option<Measurement>,
     /// Whether each joint's limit constraint is switched on in Rapier ([`Rig::switch_limits`]).
@@ -572,7 +584,10 @@ impl Rig {
             rest,
             inward: -Vector3::from(contact.normal).normalize(),
             spec: *contact,
-            sensor: ForceSensor::new(sensor, physics.dt, seed),
+            sensor: ForceSensor::new(sensor, physics.dt * physics.sensor_every as f64, seed),
+            sensor_every: physics.sensor_every,
+            steps: 0,
+            sensed: 0.0,
             time: 0.0,
             last: None,
             limit_on: arm.joints.iter().map(|j| j.limits.is_some()).collect(),
@@ -697,6 +712,7 @@ impl Rig {
             rb.reset_forces(true);
         }
         self.time += world.integration_parameters.dt;
+        self.steps += 1;
         let mut m = self.read(world);
         m.too_fast = self.actuators.velocity
             && m.qd
@@ -801,9 +817,8 @@ impl Rig {
             None => (self.arm.tool.body_from_tool, Vector6::zeros()),
         };
         let dt = world.integration_parameters.dt;
-        let mut force_on_body = Vector3::zeros();
-        let mut friction_on_body = Vector3::zeros();
-        let mut contact_point = None;
+        let tool_origin = world_from_tool.translation.vector;
+        let mut wrench = ContactWrench::default();
         let mut in_contact_candidate = false;
         for &tc in &self.tool_colliders {
             if let Some(pair) = world.narrow_phase.contact_pair(tc, self.body_collider) {
@@ -813,22 +828,15 @@ impl Rig {
                 in_contact_candidate = true;
                 // the impulse pushes the colliders apart along the manifold normal, which
                 // points from collider1 to collider2; friction acts in the tangent plane
-                let impulse = normal_on_first(pair);
                 let sign = if pair.collider1 == tc { 1.0 } else { -1.0 };
-                force_on_body += impulse * sign / dt;
-                friction_on_body -= friction_on_first(pair) * sign / dt;
-                if let Some(m) = pair.manifolds().iter().find(|m| !m.points.is_empty()) {
-                    let c1 = &world.colliders[pair.collider1];
-                    let p = pose_from_rapier(c1.position())
-                        * Point3::from(vec_from_rapier(m.points[0].local_p1));
-                    contact_point = Some(p);
-                }
+                let c1 = pose_from_rapier(world.colliders[pair.collider1].position());
+                wrench.add_pair(pair, &c1, (sign, dt), &tool_origin);
             }
         }
-        let tool_origin = world_from_tool.translation.vector;
-        let moment = contact_point.map_or(Vector3::zeros(), |p| {
-            (p.coords - tool_origin).cross(&force_on_body)
-        });
+        let force_on_body = wrench.force;
+        let friction_on_body = wrench.friction;
+        let moment = wrench.moment;
+        let contact_point = wrench.centre_of_pressure();
         let wrench_in_world = Vector6::new(
             force_on_body.x,
             force_on_body.y,
@@ -843,6 +851,9 @@ impl Rig {
         // Rapier keeps speculative contacts active with no impulse: touching means pushing
         let in_contact = in_contact_candidate && normal_force > 0.0;
         let (d, v) = self.body_state(world);
+        if self.steps.is_multiple_of(self.sensor_every) {
+            self.sensed = self.sensor.read(normal_force);
+        }
         Measurement {
             time: self.time,
             q,
@@ -852,7 +863,7 @@ impl Rig {
             wrench_in_world,
             friction_force: friction_on_body,
             wrench_in_tool: Vector6::new(f_t.x, f_t.y, f_t.z, m_t.x, m_t.y, m_t.z),
-            sensed_force: self.sensor.read(normal_force),
+            sensed_force: self.sensed,
             normal_force,
             in_contact,
             contact_point,
@@ -1014,6 +1025,9 @@ fn validate(arm: &Arm, q0: &[f64], c: &ContactBodySpec, p: &PhysicsSpec) -> Resu
     if p.solver_iterations == 0 {
         return bad("solver_iterations must be at least 1".into());
     }
+    if p.sensor_every == 0 {
+        return bad("sensor_every must be at least 1".into());
+    }
     for (name, v, positive) in [
         ("mass", c.mass, true),
         ("stiffness", c.stiffness, true),
@@ -1069,36 +1083,69 @@ fn solved_points(m: &ContactManifold) -> impl Iterator<Item = &TrackedContact<Co
         .filter_map(|c| m.points.get(c.contact_indices()[0] as usize))
 }
 
-/// The normal impulse the pair's contacts applied over the last step, along the manifold
-/// normal (from collider1 to collider2).
-fn normal_on_first(pair: &ContactPair) -> Vector3<f64> {
-    let mut total = Vector3::zeros();
-    for m in pair.solver_manifolds() {
-        let n = vec_from_rapier(m.data.normal);
-        total += solved_points(m)
-            .map(|p| n * p.data.impulse)
-            .sum::<Vector3<f64>>();
-    }
-    total
+/// The contact wrench the tool applies to the contact body, summed point by point over
+/// the contacts the solver solved in the last step: the normal force, its moment about the
+/// tool origin (each point's force about its own lever arm, so that contact through
+/// several points off the tool frame, two fingertips say, gives the moment a six-axis
+/// sensor would read), and the friction force.
+#[derive(Clone, Copy, Debug, Default)]
+struct ContactWrench {
+    /// Normal force on the contact body, world, N.
+    force: Vector3<f64>,
+    /// Its moment about the tool origin, world, N m.
+    moment: Vector3<f64>,
+    /// Friction force on the contact body, world, N.
+    friction: Vector3<f64>,
+    /// The normal force's points weighted by its inward part: the centre of pressure's
+    /// numerator, and its weight.
+    weighted_points: Vector3<f64>,
+    weight: f64,
 }
 
-/// The friction impulse the pair's contacts applied to its first collider over the last
-/// step. Each contact's `tangent_impulse` is along the basis the solver builds from the
-/// force direction on the first collider, `-normal` (`t1 = d.orthonormal_vector()`,
-/// `t2 = d x t1`).
-fn friction_on_first(pair: &ContactPair) -> Vector3<f64> {
-    use rapier3d_f64::utils::OrthonormalBasis;
-    let mut total = Vector3::zeros();
-    for m in pair.solver_manifolds() {
-        let d = -m.data.normal;
-        let t1 = d.orthonormal_vector();
-        let t2 = d.cross(t1);
-        for p in solved_points(m) {
-            let t = p.data.tangent_impulse;
-            total += vec_from_rapier(t1 * t[0] + t2 * t[1]);
+impl ContactWrench {
+    /// Adds the pair's contacts: their impulses times `sign` (which makes them act on the
+    /// contact body) over the step `dt`, each at its point on collider1 (`world_from_c1`).
+    /// Each contact's `tangent_impulse` is along the basis the solver builds from the force
+    /// direction on the first collider, `-normal` (`t1 = d.orthonormal_vector()`,
+    /// `t2 = d x t1`).
+    fn add_pair(
+        &mut self,
+        pair: &ContactPair,
+        world_from_c1: &Isometry3<f64>,
+        (sign, dt): (f64, f64),
+        tool_origin: &Vector3<f64>,
+    ) {
+        use rapier3d_f64::utils::OrthonormalBasis;
+        let (mut normal, mut friction) = (Vector3::zeros(), Vector3::zeros());
+        for m in pair.solver_manifolds() {
+            let n = vec_from_rapier(m.data.normal);
+            let d = -m.data.normal;
+            let t1 = d.orthonormal_vector();
+            let t2 = d.cross(t1);
+            let mut on_manifold = Vector3::zeros();
+            for p in solved_points(m) {
+                let impulse = n * p.data.impulse;
+                on_manifold += impulse;
+                let f = impulse * sign / dt;
+                let point = world_from_c1 * Point3::from(vec_from_rapier(p.local_p1));
+                self.moment += (point.coords - tool_origin).cross(&f);
+                let w = f.norm();
+                self.weighted_points += point.coords * w;
+                self.weight += w;
+                let t = p.data.tangent_impulse;
+                friction += vec_from_rapier(t1 * t[0] + t2 * t[1]);
+            }
+            normal += on_manifold;
         }
+        self.force += normal * sign / dt;
+        self.friction -= friction * sign / dt;
     }
-    total
+
+    /// Where the normal force acts on average (its points weighted by their force), if
+    /// any contact pushed.
+    fn centre_of_pressure(&self) -> Option<Point3<f64>> {
+        (self.weight > 0.0).then(|| Point3::from(self.weighted_points / self.weight))
+    }
 }
 
 #[cfg(test)]
