@@ -60,8 +60,16 @@ impl AtomicFile {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
-        let tmp = tempfile::Builder::new()
-            .prefix(".testbench")
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".testbench");
+        // the mode a plain create gives (0666 less the umask), not the temporary file's
+        // 0600, which the rename would keep
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let tmp = builder
             .tempfile_in(dir)
             .map_err(|e| WriteError::at(path, e))?;
         Ok(Self {
