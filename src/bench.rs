@@ -7,7 +7,7 @@
 //! too while they spin before sleeping, so with few cases per thread "cores busy"
 //! overstates the work done. Peak memory is the process's high-water mark.
 
-use crate::run::{case_indices, run_cases, Plan, RunError, RunOptions};
+use crate::run::{case_indices, run_cases, Plan, RunError, RunOptions, StepCheck, Tally};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -51,6 +51,11 @@ pub struct Report {
     /// Median CPU time on all threads over the median on one thread: 1 when running in
     /// parallel costs no extra work (`None` where unknown).
     pub cpu_ratio: Option<f64>,
+    /// The run's step check ([`StepCheck`]) after the cases on all threads: its wall time
+    /// each repetition and their median, s (empty when the scenario switches it off).
+    pub step_check_s: Vec<f64>,
+    /// Its median over the median of the cases on all threads.
+    pub step_check_ratio: Option<f64>,
     /// Peak resident memory of the process, bytes (`VmHWM`; `None` where unknown).
     pub peak_rss_bytes: Option<u64>,
 }
@@ -98,6 +103,7 @@ pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunErro
     let s = &p.loaded.scenario;
     let steps_per_case = (s.task.duration.0 / s.dt()).round() as usize;
     let mut timings = Vec::new();
+    let mut step_check_s = Vec::new();
     for &t in threads {
         let options = RunOptions {
             threads: Some(t),
@@ -113,6 +119,13 @@ pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunErro
             wall.push(start.elapsed().as_secs_f64());
             if let (Some(a), Some(b)) = (cpu_start, process_cpu_s()) {
                 cpu.push(b - a);
+            }
+            if Some(&t) == threads.last() && s.step_check.enabled {
+                let mut tally = Tally::with_capacity(results.len());
+                results.iter().for_each(|r| tally.add(r));
+                let start = Instant::now();
+                std::hint::black_box(StepCheck::run(p, &tally, &options)?);
+                step_check_s.push(start.elapsed().as_secs_f64());
             }
             std::hint::black_box(results);
         }
@@ -137,7 +150,13 @@ pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunErro
         (Some(a), Some(b)) => b.median_cpu_s.zip(a.median_cpu_s).map(|(b, a)| b / a),
         _ => None,
     };
+    let step_check_ratio = timings
+        .last()
+        .filter(|_| !step_check_s.is_empty())
+        .map(|t| median(&step_check_s) / t.median_s);
     Ok(Report {
+        step_check_s,
+        step_check_ratio,
         scenario: s.name.clone(),
         cases: p.cases,
         steps_per_case,
@@ -195,6 +214,15 @@ pub fn text(r: &Report) -> String {
             );
         }
     }
+    if let Some(ratio) = r.step_check_ratio {
+        let _ = writeln!(
+            out,
+            "step check after the run on {} threads: median {:.3} s, {:.1}% of the cases' time",
+            r.timings.last().map_or(1, |t| t.threads),
+            median(&r.step_check_s),
+            100.0 * ratio
+        );
+    }
     if let Some(b) = r.peak_rss_bytes {
         let _ = writeln!(out, "peak resident memory: {:.1} MiB", b as f64 / 1048576.0);
     }
@@ -224,6 +252,8 @@ mod tests {
             timings: vec![timing(1, wall[0], cpu[0]), timing(2, wall[1], cpu[1])],
             speedup: wall[0] / wall[1],
             cpu_ratio: Some(cpu[1] / cpu[0]),
+            step_check_s: Vec::new(),
+            step_check_ratio: None,
             peak_rss_bytes: None,
         }
     }

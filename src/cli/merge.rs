@@ -5,6 +5,7 @@ use super::{outputs, Failure};
 use clap::Args;
 use std::path::PathBuf;
 use testbench::run::output::{merge as merge_shards, ResultFiles, RunInfo};
+use testbench::run::{RunOptions, StepCheck};
 
 /// Arguments of `testbench merge`.
 #[derive(Args)]
@@ -18,6 +19,9 @@ pub struct MergeArgs {
     /// No summary table.
     #[arg(long)]
     quiet: bool,
+    /// Do not check the physics step on the merged run's worst cases (as `run` does).
+    #[arg(long)]
+    no_verify_step: bool,
 }
 
 /// Runs the command.
@@ -32,10 +36,21 @@ pub fn merge(args: &MergeArgs) -> Result<u8, Failure> {
     };
     let mut files = ResultFiles::create(&shards.plan, shards.plan.cases, &dir, None)?;
     shards.cases(&mut |r| files.add(&r))?;
-    let (tally, table, _) = outputs::finish(&shards.plan, files, &info, &dir)?;
+    let plan = &shards.plan;
+    let check = if interrupted {
+        StepCheck::skipped("a shard was interrupted")
+    } else if args.no_verify_step {
+        StepCheck::skipped("--no-verify-step")
+    } else if !plan.loaded.scenario.step_check.enabled {
+        StepCheck::skipped("step_check.enabled is false")
+    } else {
+        StepCheck::run(plan, files.tally(), &RunOptions::default())?
+            .unwrap_or_else(|| StepCheck::skipped("the run was interrupted"))
+    };
+    let (tally, table, _) = outputs::finish(plan, files, &info, &check, &dir)?;
     if !args.quiet {
         print!("{table}");
         println!("merged {} shards into {}", args.dirs.len(), dir.display());
     }
-    Ok(outputs::exit_code(interrupted, &tally))
+    Ok(outputs::exit_code(interrupted, &tally, &check))
 }

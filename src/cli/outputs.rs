@@ -3,7 +3,7 @@
 use super::Failure;
 use std::path::PathBuf;
 use testbench::run::output::{summary_table, ResultFiles, RunInfo};
-use testbench::run::{Plan, Robustness, Tally};
+use testbench::run::{Plan, Robustness, StepCheck, Tally};
 
 /// Completes the result files (`summary.json` with them) and writes `plots/` beside
 /// them; returns the cases, the summary table and the PNG figures written.
@@ -11,24 +11,28 @@ pub fn finish(
     plan: &Plan,
     files: ResultFiles,
     info: &RunInfo,
+    check: &StepCheck,
     dir: &std::path::Path,
 ) -> Result<(Tally, String, Vec<PathBuf>), Failure> {
     let robustness = Robustness::new(plan, files.tally());
-    let tally = files.commit(plan, info, &robustness)?;
+    let tally = files.commit(plan, info, &robustness, check)?;
     let figures = testbench::plot::run_figures(plan, &tally, &robustness);
     let written = testbench::plot::write_figures(&figures, &dir.join("plots"))?;
     let pngs = written
         .into_iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))
         .collect();
-    let table = summary_table(plan, &tally, &robustness);
+    let table = summary_table(plan, &tally, &robustness) + &check.text();
     Ok((tally, table, pngs))
 }
 
-/// The exit code of a run's results: 130 when interrupted, 1 when a case failed.
-pub fn exit_code(interrupted: bool, tally: &Tally) -> u8 {
+/// The exit code of a run's results: 130 when interrupted, 3 when the step check found
+/// that the verdicts depend on the physics step (whatever they are), 1 when a case failed.
+pub fn exit_code(interrupted: bool, tally: &Tally, check: &StepCheck) -> u8 {
     if interrupted {
         130
+    } else if check.failed() {
+        3
     } else if tally.all_passed() {
         0
     } else {

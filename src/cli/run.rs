@@ -9,7 +9,9 @@ use std::sync::Arc;
 use std::time::Duration;
 use testbench::recording::{RecordTarget, Recorder};
 use testbench::run::output::{Partial, ResultFiles, RunInfo, Shard, TraceWriter};
-use testbench::run::{case_indices, stream_cases, CaseObserver, Plan, Resolution, RunOptions};
+use testbench::run::{
+    case_indices, stream_cases, CaseObserver, Plan, Resolution, RunOptions, StepCheck,
+};
 use testbench::scenario::RecordCases;
 
 /// Arguments of `testbench run`.
@@ -57,6 +59,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "URL", num_args = 0..=1,
           default_missing_value = testbench::recording::DEFAULT_CONNECT_URL)]
     connect: Option<String>,
+    /// Do not simulate the worst cases again at a finer physics step to check that the
+    /// verdicts have converged (the scenario's `step_check` section sets the check).
+    #[arg(long)]
+    no_verify_step: bool,
     /// Make case I panic inside its simulation (tests of the runner's isolation).
     #[cfg(feature = "fault-injection")]
     #[arg(long, value_name = "I", hide = true)]
@@ -123,6 +129,19 @@ impl RunArgs {
         }
     }
 
+    /// Why the run does not check its step, if it does not.
+    fn check_skipped(&self, p: &Plan) -> Option<&'static str> {
+        if self.no_verify_step {
+            Some("--no-verify-step")
+        } else if !p.loaded.scenario.step_check.enabled {
+            Some("step_check.enabled is false")
+        } else if self.shard.is_some() {
+            Some("a shard leaves it to testbench merge")
+        } else {
+            None
+        }
+    }
+
     fn options(&self, stop: &Arc<AtomicBool>) -> Result<RunOptions, Failure> {
         Ok(RunOptions {
             threads: self.threads.map(|t| t as usize),
@@ -179,14 +198,30 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             Ok(files.add(&r)?)
         })?;
     }
-    let stop = options.stop.clone();
-    let interrupted = stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+    let stopped = || {
+        options
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
+    };
+    let check = if stopped() {
+        StepCheck::skipped("the run was interrupted")
+    } else if let Some(reason) = args.check_skipped(&p) {
+        StepCheck::skipped(reason)
+    } else {
+        if !args.quiet {
+            eprintln!("checking the physics step on a few cases ...");
+        }
+        StepCheck::run(&p, files.tally(), &options)?
+            .unwrap_or_else(|| StepCheck::skipped("the run was interrupted"))
+    };
+    let interrupted = stopped();
     let info = RunInfo {
         command_line: std::env::args().collect(),
         threads: options.threads.unwrap_or_else(rayon::current_num_threads),
         interrupted,
     };
-    let (tally, table, figures) = outputs::finish(&p, files, &info, &dir)?;
+    let (tally, table, figures) = outputs::finish(&p, files, &info, &check, &dir)?;
     let recording = match recorder {
         Some(r) => {
             let finished = r.finish(&p, &tally, &figures, &options)?;
@@ -202,5 +237,5 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             println!("recording: rerun {}", file.display());
         }
     }
-    Ok(outputs::exit_code(interrupted, &tally))
+    Ok(outputs::exit_code(interrupted, &tally, &check))
 }

@@ -12,6 +12,7 @@ mod resolution;
 mod result;
 mod robustness;
 mod runner;
+mod step_check;
 mod tally;
 
 pub use case::{Case, CaseOutcome, Member, PredictedForce, Stopped, Tap, Watch};
@@ -26,4 +27,5 @@ pub use runner::{
     case_indices, in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver,
     ObserverError, RunError, RunOptions,
 };
+pub use step_check::{pick, Checked, Compared, Finer, Move, Picked, StepCheck};
 pub use tally::{CaseDigest, Tally, WORST_KEPT};

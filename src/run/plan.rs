@@ -18,6 +18,7 @@ use crate::sim::low_pass_alpha;
 use num_complex::Complex64;
 
 /// A scenario ready to run.
+#[derive(Clone)]
 pub struct Plan {
     /// The scenario and its arm.
     pub loaded: Loaded,
@@ -37,6 +38,10 @@ pub struct Plan {
     pub method: Method,
     /// Physics steps per control period.
     pub period_steps: usize,
+    /// Physics steps per step of the scenario's own `task.dt`: 1, or the factor a run's
+    /// step check ([`Plan::refined`]) divides it by. The force sensor samples at the
+    /// scenario's step whatever the physics step.
+    pub refinement: usize,
     /// Number of cases.
     pub cases: usize,
     /// The uncertain parameters, in [`CaseParams::NAMES`] order.
@@ -469,6 +474,7 @@ impl Plan {
             target,
             method,
             period_steps,
+            refinement: 1,
             cases,
             params,
             grid_sizes,
@@ -515,6 +521,19 @@ impl Plan {
             .seed
             .wrapping_mul(0x9E37_79B9_7F4A_7C15)
             ^ index as u64
+    }
+
+    /// The same plan with a physics step `factor` times finer: the same cases, controller
+    /// and control period (`factor` times as many physics steps to it), and the same force
+    /// sensor, which keeps sampling at the scenario's step. For the step check
+    /// ([`super::StepCheck`]).
+    pub fn refined(&self, factor: usize) -> Self {
+        let mut fine = self.clone();
+        let dt = self.loaded.scenario.dt() / factor as f64;
+        fine.loaded.scenario.task.dt = Some(crate::scenario::Positive(dt));
+        fine.period_steps *= factor;
+        fine.refinement *= factor;
+        fine
     }
 
     /// The stiffness and damping ranges the envelopes are searched over: the sampled

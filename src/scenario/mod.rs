@@ -139,6 +139,9 @@ pub struct Scenario {
     /// Which cases go into the recording for the rerun viewer.
     #[serde(default)]
     pub record: RecordSpec,
+    /// How the run checks that its verdicts do not depend on the physics step.
+    #[serde(default)]
+    pub step_check: StepCheckSpec,
 }
 
 impl Scenario {
@@ -666,6 +669,36 @@ pub enum RecordCases {
 impl Default for RecordCases {
     fn default() -> Self {
         Self::Worst(8)
+    }
+}
+
+/// The step check (`step_check` section): after the run, a few of its cases are
+/// simulated again with the physics step `refine` times finer, and the run's verdicts
+/// count as converged when none flips and no judged metric moves by more than
+/// `tolerance` of its limit (docs/reliability.md).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StepCheckSpec {
+    /// Whether the run checks its step (`--no-verify-step` switches it off too).
+    pub enabled: bool,
+    /// How many times finer the check's physics step is (at least 2).
+    pub refine: Count,
+    /// How many cases are checked: the worst, the stiffest contact, the one nearest a
+    /// limit, then the next worst.
+    pub cases: Count,
+    /// The largest move of a judged metric, as a fraction of its limit, that still counts
+    /// as converged.
+    pub tolerance: Positive,
+}
+
+impl Default for StepCheckSpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            refine: Count(4),
+            cases: Count(2),
+            tolerance: Positive(0.1),
+        }
     }
 }
 

@@ -40,6 +40,21 @@ impl Junit {
         write_case(&mut self.body, &self.name, r).map_err(|e| WriteError::at(self.body.path(), e))
     }
 
+    /// A failed test case `step_check` with `message`: the verdicts depend on the
+    /// physics step.
+    pub fn add_step_check(&mut self, message: &str) -> Result<(), WriteError> {
+        use std::io::Write;
+        self.tests += 1;
+        self.failures += 1;
+        let msg = xml_escape(message.trim());
+        writeln!(
+            self.body,
+            "    <testcase classname=\"{}\" name=\"step_check\">\n      <failure message=\"{msg}\">{msg}</failure>\n    </testcase>",
+            self.name
+        )
+        .map_err(|e| WriteError::at(self.body.path(), e))
+    }
+
     /// Writes the report to `path`.
     pub fn commit(mut self, path: &Path) -> Result<(), WriteError> {
         let (name, tests, failed) = (&self.name, self.tests, self.failures);

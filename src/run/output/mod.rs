@@ -21,6 +21,7 @@ pub use trace::TraceWriter;
 use super::plan::Plan;
 use super::result::CaseResult;
 use super::robustness::Robustness;
+use super::step_check::StepCheck;
 use super::tally::Tally;
 use crate::io::{create_dir, write_atomic_with, WriteError};
 use std::path::{Path, PathBuf};
@@ -103,13 +104,17 @@ impl ResultFiles {
         plan: &Plan,
         info: &RunInfo,
         robustness: &Robustness,
+        check: &StepCheck,
     ) -> Result<Tally, WriteError> {
         self.cases.commit()?;
+        if check.failed() {
+            self.junit.add_step_check(&check.text())?;
+        }
         self.junit.commit(&self.dir.path.join("junit.xml"))?;
         if let Some(p) = self.partial {
             p.commit(info.interrupted)?;
         }
-        let summary = summary::Summary::new(plan, &self.tally, info, robustness);
+        let summary = summary::Summary::new(plan, &self.tally, info, robustness, check);
         write_atomic_with(&self.dir.path.join("summary.json"), |w| {
             serde_json::to_writer_pretty(w, &summary).map_err(std::io::Error::from)
         })?;

@@ -6,6 +6,7 @@ use crate::run::params::CaseParams;
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
 use crate::run::robustness::Robustness;
+use crate::run::step_check::StepCheck;
 use crate::run::tally::Tally;
 use serde_json::{json, Value};
 
@@ -80,7 +81,13 @@ fn worst_json(worst: &[CaseResult]) -> Vec<Value> {
 }
 
 /// The whole document but its `failed_cases`, which [`Summary`] writes from the tally.
-fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Robustness) -> Value {
+fn summary_json(
+    plan: &Plan,
+    tally: &Tally,
+    info: &RunInfo,
+    robustness: &Robustness,
+    check: &StepCheck,
+) -> Value {
     let s = &plan.loaded.scenario;
     let failed = tally.failed().count();
     let metrics: serde_json::Map<String, Value> = Metric::ALL
@@ -121,6 +128,7 @@ fn summary_json(plan: &Plan, tally: &Tally, info: &RunInfo, robustness: &Robustn
         "metrics": metrics,
         "worst": worst_json(tally.worst()),
         "robustness": robustness,
+        "step_check": check,
     })
 }
 
@@ -134,8 +142,14 @@ pub struct Summary<'a> {
 
 impl<'a> Summary<'a> {
     /// The summary of a run.
-    pub fn new(plan: &Plan, tally: &'a Tally, info: &RunInfo, robustness: &Robustness) -> Self {
-        let doc = match summary_json(plan, tally, info, robustness) {
+    pub fn new(
+        plan: &Plan,
+        tally: &'a Tally,
+        info: &RunInfo,
+        robustness: &Robustness,
+        check: &StepCheck,
+    ) -> Self {
+        let doc = match summary_json(plan, tally, info, robustness, check) {
             Value::Object(doc) => doc,
             _ => unreachable!("the summary is an object"),
         };
