@@ -171,7 +171,18 @@ fn ctrl_c_writes_the_finished_cases_and_exits_130() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(2500));
+    // the run's output folder appears once the interrupt handler is in place and the
+    // cases are about to start: interrupt then, whatever the machine's speed
+    let folder = d.join("stiffness_sweep");
+    let started = std::time::Instant::now();
+    while !folder.is_dir() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(600),
+            "the run never created {}",
+            folder.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -195,6 +206,10 @@ fn ctrl_c_writes_the_finished_cases_and_exits_130() {
         rows(&d.join("stiffness_sweep/cases.csv")).len() as u64,
         done
     );
+    assert_eq!(summary["step_check"]["status"], "skipped");
+    // a figure needs a finished case; none is drawn half
+    let plots = d.join("stiffness_sweep/plots");
+    assert_eq!(plots.is_dir(), done > 0, "{done} cases");
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -266,4 +281,58 @@ fn version_names_the_physics_engine() {
     let out = bin().arg("--version").output().unwrap();
     let v = String::from_utf8_lossy(&out.stdout);
     assert!(v.contains("rapier3d-f64 0.36"), "{v}");
+}
+
+/// Every file and folder under `dir`, with its permission bits.
+fn modes(dir: &Path, out: &mut Vec<(PathBuf, u32)>) {
+    use std::os::unix::fs::PermissionsExt;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        out.push((
+            p.clone(),
+            p.metadata().unwrap().permissions().mode() & 0o777,
+        ));
+        if p.is_dir() {
+            modes(&p, out);
+        }
+    }
+}
+
+#[test]
+fn outputs_have_the_mode_a_plain_create_gives() {
+    let d = scratch("modes");
+    // a shell sets the umask a CI job or a teammate's login typically has
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg("umask 022; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_testbench"))
+        .args([
+            "run",
+            "tests/scenarios/quick.ron",
+            "--traces",
+            "--record",
+            "All",
+            "--quiet",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut found = Vec::new();
+    modes(&d.join("quick"), &mut found);
+    assert!(found.iter().any(|(p, _)| p.ends_with("summary.json")));
+    assert!(found
+        .iter()
+        .any(|(p, _)| p.ends_with("plots/force_rms_vs_stiffness.png")));
+    for (path, mode) in &found {
+        let expected = if path.is_dir() { 0o755 } else { 0o644 };
+        assert_eq!(*mode, expected, "{}: {mode:o}", path.display());
+    }
+    std::fs::remove_dir_all(&d).unwrap();
 }

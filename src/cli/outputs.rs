@@ -16,7 +16,12 @@ pub fn finish(
 ) -> Result<(Tally, String, Vec<PathBuf>), Failure> {
     let robustness = Robustness::new(plan, files.tally());
     let tally = files.commit(plan, info, &robustness, check)?;
-    let figures = testbench::plot::run_figures(plan, &tally, &robustness);
+    // a run interrupted before its first case finished has nothing to draw
+    let figures = if tally.is_empty() {
+        Vec::new()
+    } else {
+        testbench::plot::run_figures(plan, &tally, &robustness)
+    };
     let written = testbench::plot::write_figures(&figures, &dir.join("plots"))?;
     let pngs = written
         .into_iter()

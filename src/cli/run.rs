@@ -155,11 +155,13 @@ impl RunArgs {
 
 /// Runs the command.
 pub fn run(args: &RunArgs) -> Result<u8, Failure> {
+    // first of all, so that a Ctrl-C at any moment gives a complete result set
+    let stop = interrupt_flag();
     let p = args.plan()?;
     if let Some(w) = Resolution::of(&p.loaded).warning(&p.loaded) {
         eprintln!("{w}");
     }
-    let options = args.options(&interrupt_flag())?;
+    let options = args.options(&stop)?;
     let selection = args.selection(&p)?;
     let dir = args.dir(&p);
     let decimate =

@@ -79,7 +79,9 @@ pub struct Figure {
 /// Writes each figure as `NAME.svg` and `NAME.png` into `dir` (created if needed), each
 /// file written to a temporary name and renamed. Returns the paths written.
 pub fn write_figures(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    create_dir(dir)?;
+    if !figures.is_empty() {
+        create_dir(dir)?;
+    }
     let mut written = Vec::new();
     for fig in figures {
         let svg = draw_svg(fig)?;
