@@ -150,3 +150,94 @@ fn the_redundant_arm_with_a_mesh_tool_meets_its_requirement() {
         );
     }
 }
+
+/// A press of `robot`'s `urdf` (example-robot-data, as shipped), tool `tool` at `q0`, with
+/// the paper's design on `cases` bodies of 3e4 to 3e5 N/m, everything else at its default:
+/// the scenario text.
+fn press(root: &std::path::Path, urdf: &str, tool: &str, q0: &[f64], cases: usize) -> String {
+    format!(
+        r#"Scenario(
+    name: "press",
+    arm: (urdf: "{}", end_effector: "{tool}", package_paths: ["{}"], q0: {q0:?}),
+    environment: (
+        stiffness: LogUniform(3e4, 3e5), damping: Fixed(0.0), mass: Fixed(0.1),
+        surface: (normal: [0.0, 0.0, 1.0], gap: 0.03),
+        nominal: (stiffness: 1e5, damping: 0.0, mass: 0.0),
+    ),
+    controller: (
+        kp: 1600.0, kv: 80.0, control_rate: 1000.0,
+        compensator: Synthesize(w1: "(0.5s+0.5)/(s+0.01)", w2: "(1.2s+1)/(s+10)", tau: 0.001, paper_route: true),
+    ),
+    task: (duration: 9.0, force: Step(value: 10.0, at: 0.0), evaluate_from: 1.0),
+    monte_carlo: (cases: {cases}, seed: 17),
+    thresholds: (requirement: FromDesign),
+)"#,
+        root.join(urdf).display(),
+        root.parent().unwrap().display()
+    )
+}
+
+/// The Panda pressing with its two fingertips (hand and fingers as shipped, locked) and
+/// the Kinova with its non-convex two-finger hand, at the default step: every case meets
+/// the design's requirement, as at a ten times finer step (docs/plant.md gives both), and
+/// the run's own step check finds its verdicts converged.
+#[test]
+fn real_hands_press_at_the_default_step_with_converged_verdicts() {
+    let Some(root) = std::env::var_os("EXAMPLE_ROBOT_DATA").map(PathBuf::from) else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must set EXAMPLE_ROBOT_DATA (.ci/run installs example-robot-data)"
+        );
+        println!("skipped: EXAMPLE_ROBOT_DATA is not set");
+        return;
+    };
+    let robots = [
+        (
+            "panda",
+            "robots/panda_description/urdf/panda.urdf",
+            "panda_hand_tcp",
+            vec![
+                0.0,
+                -0.785398163397,
+                0.0,
+                -2.35619449019,
+                0.0,
+                1.57079632679,
+                0.785398163397,
+            ],
+        ),
+        (
+            "kinova",
+            "robots/kinova_description/robots/kinova.urdf",
+            "j2s6s200_end_effector",
+            vec![-0.164377, 4.025129, 0.476311, -0.34836, 1.185619, 3.005979],
+        ),
+    ];
+    let dir = std::env::temp_dir().join(format!("testbench-hands-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, urdf, tool, q0) in robots {
+        let file = dir.join(format!("{name}.ron"));
+        std::fs::write(&file, press(&root, urdf, tool, &q0, 4)).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_testbench"))
+            .args(["run", file.to_str().unwrap(), "--quiet", "--record", "None"])
+            .arg("--out")
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        let summary: Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(name).join("press/summary.json")).unwrap(),
+        )
+        .unwrap();
+        println!("{name}: {}", summary["step_check"]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(summary["passed"], 4, "{name}");
+        assert_eq!(summary["step_check"]["status"], "ran", "{name}");
+        assert_eq!(summary["step_check"]["converged"], true, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

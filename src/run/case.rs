@@ -198,6 +198,7 @@ impl<'a> Case<'a> {
             dt: s.dt(),
             integrator: s.task.integrator,
             actuators: s.arm.actuators,
+            mesh_contact: s.arm.mesh_contact,
             sensor_every: self.plan.refinement,
             ..PhysicsSpec::default()
         }

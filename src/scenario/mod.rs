@@ -200,6 +200,9 @@ pub struct ArmSpec {
     /// effort>`, speeds over `<limit velocity>` reported, `<dynamics friction>`.
     #[serde(default)]
     pub actuators: crate::sim::Actuators,
+    /// What the tool's collision meshes collide as (docs/plant.md).
+    #[serde(default)]
+    pub mesh_contact: crate::sim::MeshContact,
     /// Start configuration, one value per movable joint (rad or m), at rest.
     pub q0: Vec<f64>,
     /// Relative error of the controller's model masses and inertias: `M_hat`, `v_hat` use

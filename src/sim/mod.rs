@@ -6,7 +6,7 @@ mod plant;
 mod sensor;
 
 pub use plant::{
-    Actuators, ContactBodySpec, Integrator, Measurement, PhysicsSpec, Plant, Plants, SimError,
-    MAX_PLANTS_PER_WORLD,
+    Actuators, ContactBodySpec, Integrator, Measurement, MeshContact, PhysicsSpec, Plant, Plants,
+    SimError, MAX_PLANTS_PER_WORLD,
 };
 pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};

@@ -72,6 +72,23 @@ impl Integrator {
     }
 }
 
+/// What a collision mesh of the tool collides as.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MeshContact {
+    /// Its convex hull, as MuJoCo does: one convex shape whatever the triangle count, so a
+    /// contact costs what a primitive's does, and a flat face gives one manifold. A
+    /// concave part (between two fingers, say) is filled in.
+    #[default]
+    ConvexHull,
+    /// The convex parts of parry's approximate convex decomposition (VHACD): concave
+    /// shapes kept, at the cost of a few convex shapes and a slower load.
+    ConvexDecomposition,
+    /// The triangles themselves (parry's `TriMesh`, which collides as a surface with no
+    /// inside): exact, but each contact costs a search of the triangles near it, and a
+    /// face pressed on a box gives many manifolds (docs/plant.md).
+    Triangles,
+}
+
 /// Settings of the physics.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -89,6 +106,8 @@ pub struct PhysicsSpec {
     pub integrator: Integrator,
     /// The URDF's actuator limits and joint friction, each on or off.
     pub actuators: Actuators,
+    /// What the tool's collision meshes collide as.
+    pub mesh_contact: MeshContact,
     /// Physics steps per sample of the force sensor: it reads the force every
     /// `sensor_every` steps (and before the first) and holds its reading in between, so
     /// that a finer physics step keeps the sensor of the coarser one (its noise draws and
@@ -127,6 +146,7 @@ impl Default for PhysicsSpec {
             solver_iterations: 1,
             contact_frequency: 1000.0,
             sensor_every: 1,
+            mesh_contact: MeshContact::default(),
         }
     }
 }
@@ -259,13 +279,14 @@ fn world_for(arm: &Arm, physics: &PhysicsSpec) -> PhysicsWorld {
 fn collider_for(
     shape: &Shape,
     body_from_shape: &Isometry3<f64>,
+    meshes: MeshContact,
 ) -> Result<ColliderBuilder, SimError> {
     let turn = |builder: ColliderBuilder, inner: Isometry3<f64>| {
         builder.position(pose_to_rapier(&(body_from_shape * inner)))
     };
     let none = Isometry3::identity();
     Ok(match *shape {
-        Shape::Mesh(ref mesh) => turn(mesh_collider(mesh)?, none),
+        Shape::Mesh(ref mesh) => turn(mesh_collider(mesh, meshes)?, none),
         Shape::Box { size } => turn(
             ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
             none,
@@ -284,20 +305,20 @@ fn collider_for(
     })
 }
 
-/// A mesh's collider: its convex hull when the hull keeps the mesh's volume within 1% (a
-/// convex part), else the triangles themselves (parry's `TriMesh`, which collides as a
-/// surface).
-fn mesh_collider(mesh: &TriangleMesh) -> Result<ColliderBuilder, SimError> {
+/// A mesh's collider, as `meshes` says.
+fn mesh_collider(mesh: &TriangleMesh, meshes: MeshContact) -> Result<ColliderBuilder, SimError> {
     let points: Vec<Vector> = mesh.vertices.iter().map(point_to_rapier).collect();
-    let volume = mesh.volume();
-    if let Some(hull) = ColliderBuilder::convex_hull(&points) {
-        let hull_volume = hull.shape.mass_properties(1.0).mass();
-        if volume > 0.99 * hull_volume {
-            return Ok(hull);
-        }
+    let invalid = |what: &str| SimError::Invalid(format!("mesh '{}': {what}", mesh.uri));
+    match meshes {
+        MeshContact::ConvexHull => ColliderBuilder::convex_hull(&points)
+            .ok_or_else(|| invalid("no convex hull (its vertices are flat or too few)")),
+        MeshContact::ConvexDecomposition => Ok(ColliderBuilder::convex_decomposition(
+            &points,
+            &mesh.triangles,
+        )),
+        MeshContact::Triangles => ColliderBuilder::trimesh(points, mesh.triangles.clone())
+            .map_err(|e| invalid(&e.to_string())),
     }
-    ColliderBuilder::trimesh(points, mesh.triangles.clone())
-        .map_err(|e| SimError::Invalid(format!("mesh '{}': {e}", mesh.uri)))
 }
 
 /// A rotation taking `from` onto `to` (both unit).
@@ -384,6 +405,7 @@ fn insert_arm(
     world: &mut PhysicsWorld,
     arm: &Arm,
     (friction, (tool, environment)): (f64, (Group, Group)),
+    meshes: MeshContact,
     inserted: &mut Vec<RigidBodyHandle>,
 ) -> Result<(Vec<RigidBodyHandle>, Vec<ColliderHandle>), SimError> {
     let base = world.insert_body(RigidBodyBuilder::fixed());
@@ -401,7 +423,7 @@ fn insert_arm(
         inserted.push(handle);
         if arm.tool.body == Some(i) {
             for s in arm.contact_shapes() {
-                let c = collider_for(&s.shape, &s.body_from_shape)?
+                let c = collider_for(&s.shape, &s.body_from_shape, meshes)?
                     .density(0.0)
                     .friction(friction)
                     .collision_groups(InteractionGroups::new(
@@ -556,12 +578,17 @@ impl Rig {
         validate(arm, q0, contact, physics)?;
         let groups = groups(slot);
         let mut bodies = Vec::new();
-        let arm_in = insert_arm(world, arm, (contact.friction, groups), &mut bodies).and_then(
-            |(links, tools)| {
-                pose_arm(world, links[0], arm, q0, physics.actuators.friction)?;
-                Ok((links, tools))
-            },
-        );
+        let arm_in = insert_arm(
+            world,
+            arm,
+            (contact.friction, groups),
+            physics.mesh_contact,
+            &mut bodies,
+        )
+        .and_then(|(links, tools)| {
+            pose_arm(world, links[0], arm, q0, physics.actuators.friction)?;
+            Ok((links, tools))
+        });
         let (links, tool_colliders) = match arm_in {
             Ok(inserted) => inserted,
             Err(e) => {
@@ -1186,12 +1213,23 @@ mod tests {
     }
 
     #[test]
-    fn a_convex_mesh_collides_as_its_hull_and_a_concave_one_as_its_triangles() {
-        let one = mesh_collider(&cubes(&[0.0])).unwrap().build();
-        assert!(one.shape().as_convex_polyhedron().is_some());
-        // two cubes 3 apart: the hull would fill the gap between them
-        let two = mesh_collider(&cubes(&[0.0, 3.0])).unwrap().build();
-        assert!(two.shape().as_trimesh().is_some());
-        assert!((cubes(&[0.0, 3.0]).volume() - 2.0).abs() < 1e-12);
+    fn a_mesh_collides_as_its_hull_its_convex_parts_or_its_triangles() {
+        // two cubes 3 apart: the hull fills the gap between them
+        let two = cubes(&[0.0, 3.0]);
+        assert!((two.volume() - 2.0).abs() < 1e-12);
+        let hull = mesh_collider(&two, MeshContact::ConvexHull)
+            .unwrap()
+            .build();
+        let poly = hull.shape().as_convex_polyhedron().unwrap();
+        assert!((hull.shape().mass_properties(1.0).mass() - 4.0).abs() < 1e-9);
+        assert_eq!(poly.points().len(), 8);
+        let parts = mesh_collider(&two, MeshContact::ConvexDecomposition)
+            .unwrap()
+            .build();
+        let compound = parts.shape().as_compound().unwrap();
+        assert_eq!(compound.shapes().len(), 2);
+        assert!((parts.shape().mass_properties(1.0).mass() - 2.0).abs() < 1e-6);
+        let tri = mesh_collider(&two, MeshContact::Triangles).unwrap().build();
+        assert_eq!(tri.shape().as_trimesh().unwrap().triangles().count(), 24);
     }
 }
