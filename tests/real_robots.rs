@@ -196,15 +196,19 @@ fn real_hands_press_at_the_default_step_with_converged_verdicts() {
             "panda",
             "robots/panda_description/urdf/panda.urdf",
             "panda_hand_tcp",
-            vec![
-                0.0,
-                -0.785398163397,
-                0.0,
-                -2.35619449019,
-                0.0,
-                1.57079632679,
-                0.785398163397,
-            ],
+            {
+                use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+                // Franka's ready pose
+                vec![
+                    0.0,
+                    -FRAC_PI_4,
+                    0.0,
+                    -3.0 * FRAC_PI_4,
+                    0.0,
+                    FRAC_PI_2,
+                    FRAC_PI_4,
+                ]
+            },
         ),
         (
             "kinova",

@@ -81,6 +81,28 @@ pub fn describe(p: &Plan) -> String {
     if let Some(w) = r.warning(&p.loaded) {
         let _ = writeln!(out, "{w}");
     }
+    let check = &s.step_check;
+    let fine = dt / check.refine.0 as f64;
+    let risks = r.risks(&p.loaded);
+    if !risks.is_empty() {
+        let _ = writeln!(out, "a coarse physics step is risky here:");
+        for risk in &risks {
+            let _ = writeln!(out, "  {risk}");
+        }
+    }
+    if check.enabled {
+        let _ = writeln!(
+            out,
+            "step check: the run simulates {} case(s) again at dt = {fine:e} s and fails when a verdict flips or a judged metric moves by more than {}% of its limit",
+            check.cases.0,
+            100.0 * check.tolerance.0
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "step check: off (step_check.enabled is false): the verdicts are not checked at a finer step"
+        );
+    }
     let _ = writeln!(
         out,
         "{} s per case, {} cases, seed {}",

@@ -83,6 +83,39 @@ impl Resolution {
         ))
     }
 
+    /// The scenario's features that make a coarse physics step risky, each in words: a
+    /// tool that touches through several shapes or meshes (contact at several points off
+    /// the tool frame), and a stiff, light contact body whose resonance the step does not
+    /// resolve. Empty when there is none; the run's step check covers them either way.
+    pub fn risks(&self, loaded: &Loaded) -> Vec<String> {
+        let shapes = loaded.arm.contact_shapes();
+        let meshes = shapes
+            .iter()
+            .filter(|s| matches!(s.shape, crate::model::Shape::Mesh(_)))
+            .count();
+        let mut risks = Vec::new();
+        if shapes.len() > 1 {
+            risks.push(format!(
+                "the tool touches through {} collision shapes: contact at several points away from the tool frame",
+                shapes.len()
+            ));
+        }
+        if meshes > 0 {
+            risks.push(format!(
+                "{meshes} of the tool's shapes are meshes ({:?}): a face on the box gives a manifold of several points",
+                loaded.scenario.arm.mesh_contact
+            ));
+        }
+        if !self.resolved() {
+            risks.push(format!(
+                "the stiffest, lightest contact body has omega_n dt = {:.3} (its resonance {})",
+                self.omega_dt,
+                self.describe_error()
+            ));
+        }
+        risks
+    }
+
     /// The frequency error in words: `-36.3%` or `unstable`.
     pub fn describe_error(&self) -> String {
         self.frequency_error
