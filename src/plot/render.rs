@@ -103,6 +103,13 @@ impl Frame {
                 (x0 - 1.0, x1 + 1.0)
             };
         }
+        if fig.log_x && x1 >= 10.0 * x0 && x0 > 0.0 {
+            // a log axis over a decade or more reaches the decades around it, each labelled
+            (x0, x1) = (
+                10f64.powf(x0.log10().floor()),
+                10f64.powf(x1.log10().ceil()),
+            );
+        }
         let (mut y0, mut y1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (_, y)| {
             (a.min(*y), b.max(*y))
         });
@@ -289,17 +296,25 @@ pub fn draw_svg(fig: &Figure) -> Result<String, PlotError> {
             .y_label_area_size(72);
         let ((x0, x1), (y0, y1)) = (frame.x, frame.y);
         let linear = |a: f64, b: f64| RangedCoordf64::from(a..b);
+        // a log axis is labelled at every decade it spans, its minor grid at 2..9 of each
+        let log = |a: f64, b: f64| {
+            let (major, minor) = decades(a, b);
+            (a..b)
+                .log_scale()
+                .with_key_points(major)
+                .with_light_points(minor)
+        };
         match (fig.log_x, fig.log_y) {
             (true, true) => {
-                let c = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale());
+                let c = builder.build_cartesian_2d(log(x0, x1), log(y0, y1));
                 draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
             }
             (true, false) => {
-                let c = builder.build_cartesian_2d((x0..x1).log_scale(), linear(y0, y1));
+                let c = builder.build_cartesian_2d(log(x0, x1), linear(y0, y1));
                 draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
             }
             (false, true) => {
-                let c = builder.build_cartesian_2d(linear(x0, x1), (y0..y1).log_scale());
+                let c = builder.build_cartesian_2d(linear(x0, x1), log(y0, y1));
                 draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
             }
             (false, false) => {
@@ -311,6 +326,22 @@ pub fn draw_svg(fig: &Figure) -> Result<String, PlotError> {
     }
     put_markers(&fig.name, &svg, &markers)
 }
+/// The decades within `[a, b]` (both positive), and the 2..9 multiples of each decade
+/// within it: the major and minor ticks of a log axis.
+fn decades(a: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
+    let (lo, hi) = (a.log10().floor() as i32, b.log10().ceil() as i32);
+    let inside = |v: f64| v >= a * (1.0 - 1e-12) && v <= b * (1.0 + 1e-12);
+    let major = (lo..=hi)
+        .map(|k| 10f64.powi(k))
+        .filter(|&v| inside(v))
+        .collect();
+    let minor = (lo..=hi)
+        .flat_map(|k| (2..=9).map(move |m| f64::from(m) * 10f64.powi(k)))
+        .filter(|&v| inside(v))
+        .collect();
+    (major, minor)
+}
+
 /// Tick labels on log axes, decades only: `0.01`, `1`, `100`, `1e4` (the minor grid lines
 /// stay unlabelled).
 fn tick(v: f64) -> String {
@@ -383,6 +414,21 @@ mod tests {
     }
 
     use crate::palette::{GREEN, ORANGE};
+
+    #[test]
+    fn a_log_axis_from_1e4_to_1e6_is_labelled_at_each_decade() {
+        let (major, minor) = decades(1e4, 1e6);
+        assert_eq!(major, vec![1e4, 1e5, 1e6]);
+        assert_eq!(minor.len(), 16);
+        assert_eq!(
+            major.iter().map(|&v| tick(v)).collect::<Vec<_>>(),
+            ["1e4", "1e5", "1e6"]
+        );
+        // a sweep inside one decade still gets its minor grid
+        let (major, minor) = decades(3e4, 9e4);
+        assert!(major.is_empty());
+        assert_eq!(minor, vec![3e4, 4e4, 5e4, 6e4, 7e4, 8e4, 9e4]);
+    }
 
     #[test]
     fn scatter_markers_are_batched_paths_that_render_as_dots() {
