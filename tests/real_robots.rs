@@ -27,9 +27,11 @@ fn worst(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).abs().max()
 }
 
-#[test]
-fn panda_and_ur5_as_shipped_match_pinocchio() {
-    let Some(root) = std::env::var_os("EXAMPLE_ROBOT_DATA").map(PathBuf::from) else {
+/// example-robot-data's folder, or `None` (and a line saying the test was skipped) where
+/// it is not installed; under CI it must be.
+fn example_robot_data() -> Option<PathBuf> {
+    let root = std::env::var_os("EXAMPLE_ROBOT_DATA").map(PathBuf::from);
+    if root.is_none() {
         assert!(
             std::env::var_os("CI").is_none(),
             "CI must set EXAMPLE_ROBOT_DATA (.ci/run installs example-robot-data)"
@@ -37,6 +39,13 @@ fn panda_and_ur5_as_shipped_match_pinocchio() {
         println!(
             "skipped: EXAMPLE_ROBOT_DATA is not set (pip install example-robot-data; see .ci/run)"
         );
+    }
+    root
+}
+
+#[test]
+fn panda_and_ur5_as_shipped_match_pinocchio() {
+    let Some(root) = example_robot_data() else {
         return;
     };
     let fixture: Value = serde_json::from_str(
@@ -183,12 +192,7 @@ fn press(root: &std::path::Path, urdf: &str, tool: &str, q0: &[f64], cases: usiz
 /// the run's own step check finds its verdicts converged.
 #[test]
 fn real_hands_press_at_the_default_step_with_converged_verdicts() {
-    let Some(root) = std::env::var_os("EXAMPLE_ROBOT_DATA").map(PathBuf::from) else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must set EXAMPLE_ROBOT_DATA (.ci/run installs example-robot-data)"
-        );
-        println!("skipped: EXAMPLE_ROBOT_DATA is not set");
+    let Some(root) = example_robot_data() else {
         return;
     };
     let robots = [

@@ -9,4 +9,9 @@ venv=${VENV:-${TMPDIR:-/tmp}/testbench-mujoco-venv}
 cargo build --release --quiet
 bin=$(cargo metadata --format-version 1 --no-deps |
     python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/testbench
-"$venv/bin/python" benches/mujoco/peer.py --testbench "$bin" "$@"
+# MuJoCo writes MUJOCO_LOG.TXT into the working folder: run it in a scratch one
+root=$PWD
+scratch=$(mktemp -d)
+cd "$scratch"
+"$venv/bin/python" "$root/benches/mujoco/peer.py" --testbench "$bin" "$@"
+echo "MuJoCo's log, if it wrote one: $scratch"

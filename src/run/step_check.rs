@@ -162,10 +162,7 @@ impl StepCheck {
         if picked.is_empty() {
             return Ok(Some(Self::skipped("no case to check")));
         }
-        let options = RunOptions {
-            case_timeout: options.case_timeout.map(|t| t * refine as u32),
-            ..options.clone()
-        };
+        let options = slower(options, refine);
         let fine_plan = plan.refined(refine);
         let indices: Vec<usize> = picked.iter().map(|p| p.0).collect();
         let Some(fine) = simulate(&fine_plan, &indices, &options)? else {
@@ -191,10 +188,7 @@ impl StepCheck {
                 .collect();
             let finer_plan = fine_plan.refined(refine);
             let indices: Vec<usize> = off.iter().map(|p| p.0).collect();
-            let options = RunOptions {
-                case_timeout: options.case_timeout.map(|t| t * refine as u32),
-                ..options.clone()
-            };
+            let options = slower(&options, refine);
             let Some(finest) = simulate(&finer_plan, &indices, &options)? else {
                 return Ok(None);
             };
@@ -353,6 +347,14 @@ fn indices_position(picked: &[(usize, Picked)], index: usize) -> usize {
         .iter()
         .position(|p| p.0 == index)
         .expect("a finer case was checked")
+}
+
+/// `options` for cases `refine` times dearer: a wall-clock limit that many times longer.
+fn slower(options: &RunOptions, refine: usize) -> RunOptions {
+    RunOptions {
+        case_timeout: options.case_timeout.map(|t| t * refine as u32),
+        ..options.clone()
+    }
 }
 
 /// The cases `indices` of `plan`, in that order; `None` when interrupted.
