@@ -62,6 +62,9 @@ fn bad_input_corpus_gives_its_message_exit_2_and_nothing_written() {
                 "{err}"
             );
             assert!(!err.contains("panicked"), "{err}");
+            for internal in ["identifier", "r#", "Unexpected missing"] {
+                assert!(!err.contains(internal), "RON's wording: {err}");
+            }
             assert!(!out_dir.exists(), "{}: output written", path.display());
         }
         n += 1;

@@ -1,6 +1,7 @@
 //! Reading a scenario: RON parsing with the field path and position of any error, then
 //! the checks that involve several fields or other files.
 
+use super::bare;
 use super::InvalidValue;
 use super::Scenario;
 use crate::model::{Arm, ModelError};
@@ -74,6 +75,8 @@ fn ron_message(code: &ron::Error) -> String {
             suggestion(found, expected),
             expected.join(", ")
         ),
+        ron::Error::MissingStructField { field, .. } => format!("missing field '{field}'"),
+        ron::Error::SuggestRawIdentifier(found) => format!("expected a name, found '{found}'"),
         other => other.to_string(),
     }
 }
@@ -150,24 +153,83 @@ fn error_at(
     }
 }
 
-/// Parses the RON text, naming the field and position of the first error.
-fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
-    let spanned = |s: ron::error::SpannedError, field: &str| {
-        let position = Some((s.span.start.line, s.span.start.col));
-        error_at(path, position, field, ron_message(&s.code))
+/// A RON error with the field path (`""` for the top) and 1-based position it names.
+struct Failure {
+    code: ron::Error,
+    position: (usize, usize),
+    field: String,
+}
+
+/// Parses RON text once.
+fn parse_once(text: &str) -> Result<Scenario, Failure> {
+    let failure = |s: ron::error::SpannedError, field: String| Failure {
+        code: s.code,
+        position: (s.span.start.line, s.span.start.col),
+        field,
     };
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let mut de =
-        ron::Deserializer::from_str_with_options(text, &options).map_err(|e| spanned(e, ""))?;
+    let mut de = ron::Deserializer::from_str_with_options(text, &options)
+        .map_err(|e| failure(e, String::new()))?;
     let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let field = e.path().to_string();
         let field = if field == "." { String::new() } else { field };
         let code = e.into_inner();
-        spanned(de.span_error(code), &field)
+        failure(de.span_error(code), field)
     })?;
-    de.end().map_err(|e| spanned(de.span_error(e), ""))?;
+    de.end()
+        .map_err(|e| failure(de.span_error(e), String::new()))?;
     Ok(scenario)
+}
+
+/// The number RON rejected where a variant name belongs (`stiffness: 1e5`), if any.
+fn rejected_number(code: &ron::Error) -> Option<&str> {
+    match code {
+        ron::Error::SuggestRawIdentifier(found) => bare::number_token(found),
+        ron::Error::NoSuchEnumVariant { found, .. } => bare::number_token(found),
+        _ => None,
+    }
+}
+
+/// Parses the RON text, naming the field and position of the first error. A bare number
+/// in a parameter field is read as `Fixed(x)` ([`bare`]); a bare number in any other enum
+/// field is an error naming the variants expected.
+fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+    let mut source = bare::Rewritten::new(text);
+    let mut wrapped: Option<((usize, usize), String)> = None;
+    loop {
+        let failure = match parse_once(&source.text) {
+            Ok(scenario) => return Ok(scenario),
+            Err(f) => f,
+        };
+        let here = source.original_position(text, failure.position);
+        let message = match (&failure.code, &wrapped) {
+            // `Fixed` rejected where the number was wrapped: the field is not a parameter.
+            (
+                ron::Error::NoSuchEnumVariant {
+                    expected, found, ..
+                },
+                Some((at, number)),
+            ) if *found == "Fixed" && *at == here => {
+                format!(
+                    "expected one of: {}; found the number {number}",
+                    expected.join(", ")
+                )
+            }
+            (code, _) => match rejected_number(code).map(str::to_string) {
+                Some(number) => {
+                    if let Some(next) = source.wrap(failure.position, &number) {
+                        source = next;
+                        wrapped = Some((here, number));
+                        continue;
+                    }
+                    ron_message(code)
+                }
+                None => ron_message(code),
+            },
+        };
+        return Err(error_at(path, Some(here), &failure.field, message));
+    }
 }
 
 /// The checks that involve several fields: a usable name, the time step against the
@@ -358,6 +420,7 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Param;
 
     #[test]
     fn locate_finds_nested_keys_in_order() {
@@ -369,6 +432,32 @@ mod tests {
         assert_eq!(locate(commented, "task.dt"), Some((3, 10)));
         let url = "S(\n  arm: (urdf: \"file://a.urdf\", tool: \"t\"),\n)";
         assert_eq!(locate(url, "arm.tool"), Some((2, 32)));
+    }
+
+    /// `stiffness: 1e5` and `bias: 0.1` read as `Fixed`, integers and signs included.
+    #[test]
+    fn bare_numbers_in_parameter_fields_read_as_fixed() {
+        let path = Path::new("tests/scenarios/quick.ron");
+        let quick = std::fs::read_to_string(path).unwrap();
+        let with = |stiffness: &str, mass: &str, sensor: &str| {
+            let text = quick
+                .replace("stiffness: LogUniform(3e4, 1e5)", stiffness)
+                .replace("mass: Fixed(0.1)", mass)
+                .replace(
+                    "    monte_carlo:",
+                    &format!("    sensor: ({sensor}),\n    monte_carlo:"),
+                );
+            from_text(text, path).map(|l| l.scenario).unwrap()
+        };
+        let bare = with("stiffness: 1e5", "mass: 1", "bias: -0.1, noise_std: 0.05");
+        let fixed = with(
+            "stiffness: Fixed(1e5)",
+            "mass: Fixed(1.0)",
+            "bias: Fixed(-0.1), noise_std: Fixed(0.05)",
+        );
+        let debug = |s: &Scenario| format!("{:?} {:?}", s.environment, s.sensor);
+        assert_eq!(debug(&bare), debug(&fixed));
+        assert_eq!(bare.environment.stiffness.0, Param::Fixed(1e5));
     }
 
     #[test]

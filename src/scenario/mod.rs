@@ -3,6 +3,7 @@
 //! `docs/scenario.md`; unknown fields are rejected; values are checked as they are read,
 //! so an error names the file, line, column and field.
 
+mod bare;
 mod dist;
 mod load;
 
