@@ -14,6 +14,7 @@ recording's own view starts at the end of the run, when friction has relaxed). W
 import argparse
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -46,7 +47,16 @@ def main() -> None:
     )
     url = f"rerun+http://127.0.0.1:{PORT}/proxy"
     try:
-        time.sleep(10)
+        deadline = time.monotonic() + 120
+        while True:  # until the viewer answers on its port
+            try:
+                socket.create_connection(("127.0.0.1", PORT), timeout=1).close()
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.2)
+        time.sleep(5)  # the viewer loads the file after it opens its port
         run = None
         if a.live is not None:
             run = subprocess.Popen([*command, url])

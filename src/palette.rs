@@ -23,3 +23,30 @@ pub const BODY: Rgb = Rgb(205, 170, 110);
 
 /// Colours for `n` series in turn.
 pub const SERIES: [Rgb; 5] = [BLUE, ORANGE, GREEN, RED, GREY];
+
+/// Colours for an arm's joints in turn: matplotlib's ten, so that the joints of a 7-DoF
+/// (or 10-DoF) arm each have their own.
+pub const JOINTS: [Rgb; 10] = [
+    BLUE,
+    ORANGE,
+    GREEN,
+    RED,
+    Rgb(148, 103, 189),
+    Rgb(140, 86, 75),
+    Rgb(227, 119, 194),
+    GREY,
+    Rgb(188, 189, 34),
+    Rgb(23, 190, 207),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_joint_of_a_ten_joint_arm_has_its_own_colour() {
+        for (i, a) in JOINTS.iter().enumerate() {
+            assert!(JOINTS[i + 1..].iter().all(|b| b != a), "joint {i}");
+        }
+    }
+}

@@ -453,3 +453,34 @@ fn a_tapped_case_hands_over_its_trace_in_pieces_and_keeps_none() {
     }
     assert_eq!(next, steps);
 }
+
+/// A 7-DoF arm's recording plots all seven joints, each in its own colour, in a joints
+/// view tall enough for a seven-line legend (the blueprint's row share, in its unit test).
+#[test]
+fn a_seven_joint_arm_records_every_joint() {
+    let d = scratch("rec-seven");
+    let (code, out, err) = testbench(&[
+        "run",
+        "scenarios/panda_press.ron",
+        "--quiet",
+        "--case",
+        "0",
+        "--no-verify-step",
+        "--record",
+        "Cases([0])",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let rec = decode(&d.join("panda_press/case_0000/recording.rrd"));
+    let joints: Vec<&String> = (rec.entities.iter())
+        .filter(|e| e.starts_with("/cases/0000/joints/"))
+        .collect();
+    assert_eq!(joints.len(), 7, "{joints:?}");
+    for j in 1..=7 {
+        let e = format!("/cases/0000/joints/panda_joint{j}");
+        assert!(rec.scalars.get(&e).is_some_and(|s| !s.is_empty()), "{e}");
+        let style = &rec.components[&e];
+        assert!(style.iter().any(|c| c.contains("color")), "{e}: {style:?}");
+    }
+}

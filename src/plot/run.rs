@@ -214,16 +214,33 @@ fn simulated_vs_predicted(p: &Plan, tally: &Tally) -> Option<Figure> {
     })
 }
 
-/// An interval's outline over a figure: up its lower end, across, down its upper end
-/// (an unbounded end at the edge of `xs`), from `y.0` to `y.1`.
-fn band(i: &Interval, xs: (f64, f64), y: (f64, f64), label: String, color: Rgb) -> Curve {
-    let (lo, hi) = (
-        i.lo.unwrap_or(xs.0).max(xs.0),
-        i.hi.unwrap_or(xs.1).min(xs.1),
-    );
+/// An interval of the parameter over a figure: a bar at height `top` across the part of
+/// the sweep `xs` it covers, dropping to `bottom` at each end that lies inside the sweep.
+/// An interval covering the whole sweep is the bar alone, and its label says so; one
+/// missing the sweep draws nothing and its label says that.
+fn band(i: &Interval, xs: (f64, f64), (bottom, top): (f64, f64), label: &str, color: Rgb) -> Curve {
+    let inside = |v: &f64| *v > xs.0 && *v < xs.1;
+    let (lo_end, hi_end) = (i.lo.filter(inside), i.hi.filter(inside));
+    let lo = i.lo.map_or(xs.0, |v| v.max(xs.0));
+    let hi = i.hi.map_or(xs.1, |v| v.min(xs.1));
+    let (label, points) = if lo > hi {
+        (format!("{label}: none of the sweep"), Vec::new())
+    } else {
+        let label = match (lo_end, hi_end) {
+            (None, None) => format!("{label}: the whole sweep"),
+            _ => label.to_string(),
+        };
+        let points = lo_end
+            .map(|v| (v, bottom))
+            .into_iter()
+            .chain([(lo, top), (hi, top)])
+            .chain(hi_end.map(|v| (v, bottom)))
+            .collect();
+        (label, points)
+    };
     Curve {
         label,
-        points: vec![(lo, y.0), (lo, y.1), (hi, y.1), (hi, y.0)],
+        points,
         color,
         style: Style::Dashed,
     }
@@ -308,17 +325,15 @@ fn metric_vs_parameter(
     }
     let xs = (lo, hi);
     if let Some(e) = envelope_of(param, r) {
+        // the bars just above the cases, one under the other
+        let at = |k: f64| (y.0, y.0 + (y.1 - y.0) * (1.0 - 0.03 * k));
         if let Some(g) = &e.guaranteed {
-            curves.push(band(
-                g,
-                xs,
-                y,
-                "W2 set guarantees (others nominal)".into(),
-                BLUE,
-            ));
+            let label = "W2 set guarantees (others nominal)";
+            curves.push(band(g, xs, at(0.0), label, BLUE));
         }
         if let Some(s) = &e.sampled_stable {
-            curves.push(band(s, xs, y, "sampled-data loop stable".into(), ORANGE));
+            let label = "sampled-data loop stable";
+            curves.push(band(s, xs, at(1.0), label, ORANGE));
         }
     }
     let span = if hi > lo { hi - lo } else { 1.0 };
@@ -390,4 +405,31 @@ pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
     }
     figs.extend(simulated_vs_predicted(p, tally));
     figs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn interval(lo: Option<f64>, hi: Option<f64>) -> Interval {
+        Interval { lo, hi }
+    }
+
+    /// A band over the whole sweep is a bar, not a box around the figure.
+    #[test]
+    fn a_band_drops_to_the_axis_only_at_ends_inside_the_sweep() {
+        let xs = (1e4, 1e6);
+        let whole = band(&interval(Some(1e3), None), xs, (0.0, 2.0), "stable", ORANGE);
+        assert_eq!(whole.points, vec![(1e4, 2.0), (1e6, 2.0)]);
+        assert_eq!(whole.label, "stable: the whole sweep");
+        let upper = band(&interval(None, Some(1e5)), xs, (0.0, 2.0), "stable", ORANGE);
+        assert_eq!(upper.points, vec![(1e4, 2.0), (1e5, 2.0), (1e5, 0.0)]);
+        assert_eq!(upper.label, "stable");
+        let both = band(&interval(Some(2e4), Some(1e5)), xs, (0.0, 2.0), "s", BLUE);
+        assert_eq!(both.points.first(), Some(&(2e4, 0.0)));
+        assert_eq!(both.points.len(), 4);
+        let none = band(&interval(Some(2e6), None), xs, (0.0, 2.0), "s", BLUE);
+        assert!(none.points.is_empty());
+        assert_eq!(none.label, "s: none of the sweep");
+    }
 }

@@ -24,7 +24,24 @@ pub const MAX_OVERLAID: usize = 64;
 /// The views whose eye starts where it frames the scene: their blueprint paths.
 type Framed = Vec<String>;
 
-fn case_tab(label: &CaseLabel, framed: &mut Framed) -> ContainerLike {
+/// What a case tab is laid out for: where its 3D eye starts and how many joints it plots.
+#[derive(Clone, Debug)]
+pub struct CaseView {
+    /// Where the 3D views' eye starts.
+    pub eye: Eye,
+    /// The arm's movable joints, one series each in the joints plot.
+    pub joints: usize,
+}
+
+impl CaseView {
+    /// The joints plot's height against the force and position plots': a legend of more
+    /// than five entries (the force plot's) needs more room, or its last lines are cut off.
+    fn joints_share(&self) -> f32 {
+        (self.joints as f32 / 5.0).max(1.0)
+    }
+}
+
+fn case_tab(label: &CaseLabel, view: &CaseView, framed: &mut Framed) -> ContainerLike {
     let base = format!("/cases/{label}");
     let scene: ContainerLike = Spatial3DView::new(format!("case {label}: 3D"))
         .with_origin(format!("{base}/world"))
@@ -45,6 +62,7 @@ fn case_tab(label: &CaseLabel, framed: &mut Framed) -> ContainerLike {
                 .with_origin(format!("{base}/joints"))
                 .into(),
         ])
+        .with_row_shares([1.0, 1.0, view.joints_share()])
         .into(),
         TextDocumentView::new("verdict")
             .with_origin(format!("{base}/info"))
@@ -123,14 +141,14 @@ pub fn send(
     rec: &RecordingStream,
     (recorded, first): (&[CaseLabel], Option<&CaseLabel>),
     figures: &[&str],
-    eye: &Eye,
+    view: &CaseView,
     live: bool,
 ) -> Result<(), RecordingError> {
     let mut order: Vec<&CaseLabel> = first.filter(|f| recorded.contains(f)).into_iter().collect();
     order.extend(recorded.iter().filter(|l| Some(*l) != first));
     let mut tabs: Vec<ContainerLike> = live.then(|| run_tab(recorded)).into_iter().collect();
     let mut framed = Framed::new();
-    tabs.extend((order.iter().take(MAX_CASE_TABS)).map(|l| case_tab(l, &mut framed)));
+    tabs.extend((order.iter().take(MAX_CASE_TABS)).map(|l| case_tab(l, view, &mut framed)));
     tabs.push(forces("f_s of every recorded case (N)", recorded));
     tabs.push(design_tab(&format!("design (timeline {LOG10_OMEGA})")));
     tabs.push(
@@ -149,7 +167,7 @@ pub fn send(
             .into(),
         );
     }
-    send_framed(rec, run_blueprint(tabs), (&framed, eye))
+    send_framed(rec, run_blueprint(tabs), (&framed, &view.eye))
 }
 
 /// The tabs, with the side panels collapsed and the time panel on `sim_time`.
@@ -210,7 +228,7 @@ fn send_framed(
 pub fn send_live(
     rec: &RecordingStream,
     indices: &[usize],
-    eye: &Eye,
+    view: &CaseView,
 ) -> Result<(), RecordingError> {
     let cases: Vec<CaseLabel> = indices
         .iter()
@@ -219,9 +237,9 @@ pub fn send_live(
         .collect();
     let mut tabs = vec![run_tab(&cases)];
     let mut framed = Framed::new();
-    tabs.extend((cases.iter().take(MAX_CASE_TABS)).map(|l| case_tab(l, &mut framed)));
+    tabs.extend((cases.iter().take(MAX_CASE_TABS)).map(|l| case_tab(l, view, &mut framed)));
     tabs.push(design_tab(&format!("design (timeline {LOG10_OMEGA})")));
-    send_framed(rec, run_blueprint(tabs), (&framed, eye))
+    send_framed(rec, run_blueprint(tabs), (&framed, &view.eye))
 }
 
 /// The default view of a design's recording.
@@ -229,4 +247,24 @@ pub fn send_design(rec: &RecordingStream) -> RecordingStreamResult<()> {
     Blueprint::new(Tabs::new([design_tab("design")]))
         .with_time_panel(TimePanel::new().with_timeline(LOG10_OMEGA))
         .send(rec, BlueprintActivation::default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn the_joints_plot_grows_with_a_legend_longer_than_the_force_plots() {
+        let view = |joints| CaseView {
+            eye: Eye {
+                position: Vector3::zeros(),
+                look_target: Vector3::zeros(),
+            },
+            joints,
+        };
+        assert_eq!(view(3).joints_share(), 1.0);
+        assert_eq!(view(5).joints_share(), 1.0);
+        assert!(view(7).joints_share() >= 7.0 / 5.0);
+    }
 }

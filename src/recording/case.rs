@@ -2,7 +2,7 @@
 //! and its parameters, metrics and verdict as a text document.
 
 use super::{color, scene, CaseLabel, SIM_TIME};
-use crate::palette::{Rgb, BLUE, GREEN, GREY, ORANGE, RED, SERIES};
+use crate::palette::{Rgb, BLUE, GREEN, GREY, JOINTS, ORANGE, RED};
 use crate::run::{short, Case, CaseParams, CaseResult, Plan, TracePiece, TraceRow};
 use crate::sim::ContactBodySpec;
 use nalgebra::Vector3;
@@ -162,7 +162,7 @@ fn log_series_style(rec: &RecordingStream, base: &str, p: &Plan) -> RecordingStr
         };
         let path = format!("{base}/joints/{}", joint.name);
         let name = format!("{} ({unit})", joint.name);
-        series_style(rec, &path, &name, SERIES[j % SERIES.len()])?;
+        series_style(rec, &path, &name, JOINTS[j % JOINTS.len()])?;
     }
     Ok(())
 }

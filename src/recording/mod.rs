@@ -107,8 +107,8 @@ struct Inner {
     warnings: Mutex<Vec<String>>,
     /// Arrow length per newton of contact force, m/N.
     force_scale: f64,
-    /// Where the 3D views' eye starts.
-    eye: scene::Eye,
+    /// How a case tab is laid out: the 3D eye, the joints plotted.
+    view: blueprint::CaseView,
     /// The arm's visual meshes, read once.
     meshes: scene::Meshes,
 }
@@ -267,17 +267,20 @@ impl Recorder {
             warnings: Mutex::new(warnings),
             force_scale,
             meshes: scene::Meshes::default(),
-            eye: scene::Eye::framing(
-                &p.loaded.arm,
-                &s.arm.q0,
-                &Case::with_params(p, usize::MAX, p.nominal_params()).contact_body(),
-            ),
+            view: blueprint::CaseView {
+                eye: scene::Eye::framing(
+                    &p.loaded.arm,
+                    &s.arm.q0,
+                    &Case::with_params(p, usize::MAX, p.nominal_params()).contact_body(),
+                ),
+                joints: p.loaded.arm.dof(),
+            },
         }));
         for rec in recorder.all_streams() {
             summary::log_design(rec, p)?;
         }
         if let Some(live) = &recorder.0.live {
-            blueprint::send_live(live.rec(), indices, &recorder.0.eye)?;
+            blueprint::send_live(live.rec(), indices, &recorder.0.view)?;
         }
         Ok(Some(recorder))
     }
@@ -444,8 +447,8 @@ impl Recorder {
             .iter()
             .filter_map(|f| f.file_stem().and_then(|s| s.to_str()))
             .collect();
-        let eye = &inner.eye;
-        blueprint::send(&inner.rec, (&recorded, first.as_ref()), &names, eye, false)?;
+        let view = &inner.view;
+        blueprint::send(&inner.rec, (&recorded, first.as_ref()), &names, view, false)?;
         if let Some(live) = inner.live.as_ref().filter(|l| l.connected()) {
             let mut shown: Vec<CaseLabel> = tally
                 .worst_indices(blueprint::MAX_OVERLAID)
@@ -453,7 +456,7 @@ impl Recorder {
                 .map(CaseLabel::Index)
                 .collect();
             shown.push(CaseLabel::Nominal);
-            blueprint::send(live.rec(), (&shown, first.as_ref()), &names, eye, true)?;
+            blueprint::send(live.rec(), (&shown, first.as_ref()), &names, view, true)?;
         }
         if let Some(w) = inner
             .live
