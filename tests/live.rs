@@ -43,14 +43,23 @@ impl SavingViewer {
             .local_addr()
             .unwrap()
             .port();
-        let child = Command::new(command)
+        let mut viewer = Command::new(command);
+        viewer
             .args(["--port", &port.to_string(), "--save"])
             .arg(file)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
-            .process_group(0)
-            .spawn()
-            .expect("start the viewer");
+            .process_group(0);
+        // A test run started in the background of a shell (`cargo test &`, nohup, some CI
+        // runners) ignores SIGINT, and its children inherit that: the viewer would never
+        // see the Ctrl-C that completes its file. It gets the default back.
+        unsafe {
+            viewer.pre_exec(|| {
+                libc::signal(libc::SIGINT, libc::SIG_DFL);
+                Ok(())
+            })
+        };
+        let child = viewer.spawn().expect("start the viewer");
         // listening three probes in a row, 100 ms apart: once, seen under load, a first
         // probe was answered and the run's own, just after, was not
         let (started, mut answered) = (Instant::now(), 0);
@@ -67,10 +76,19 @@ impl SavingViewer {
         }
     }
 
-    /// Sends `signal` to the viewer's process group and waits for it.
+    /// Sends `signal` to the viewer's process group and waits for it to exit (a viewer
+    /// still there after a minute fails the test, and is killed, rather than hang it).
     fn signal(mut self, signal: i32) {
-        unsafe { libc::kill(-(self.child.id() as i32), signal) };
-        self.child.wait().unwrap();
+        let group = -(self.child.id() as i32);
+        unsafe { libc::kill(group, signal) };
+        let started = Instant::now();
+        while self.child.try_wait().unwrap().is_none() {
+            if started.elapsed() > Duration::from_secs(60) {
+                unsafe { libc::kill(group, libc::SIGKILL) };
+                panic!("the viewer did not exit on signal {signal}");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
     }
 }
 
