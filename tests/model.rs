@@ -238,9 +238,9 @@ fn two_link_planar_arm_matches_the_textbook() {
 
 fn err(urdf: &str, tool: Option<&str>) -> String {
     match Arm::from_urdf_str(urdf, tool, "x.urdf") {
-        Err(ModelError::Unsupported { message, .. }) | Err(ModelError::Read { message, .. }) => {
-            message
-        }
+        Err(ModelError::Unsupported { message, .. })
+        | Err(ModelError::Read { message, .. })
+        | Err(ModelError::Locked { message, .. }) => message,
         Err(e @ ModelError::UnknownTool { .. }) => e.to_string(),
         Ok(_) => panic!("accepted: {urdf}"),
     }

@@ -110,8 +110,10 @@ fn three_shards_merge_into_the_unsharded_run() {
     let forged = d.join("forged");
     std::fs::create_dir_all(forged.join("quick")).unwrap();
     let text = read(PathBuf::from(&dirs[0]).join("quick/shard.ron"));
-    assert!(text.contains(",results:[(index:0,"), "{}", &text[..200]);
-    let text = text.replacen(",results:[(index:0,", ",results:[(index:1,", 1);
+    // the header line, then a case per line
+    let second = text.lines().nth(1).unwrap();
+    assert!(second.starts_with("Case((index:0,"), "{second}");
+    let text = text.replacen("\nCase((index:0,", "\nCase((index:1,", 1);
     std::fs::write(forged.join("quick/shard.ron"), text).unwrap();
     let fresh = d.join("fresh-out");
     let (c, _, e) = testbench(&[

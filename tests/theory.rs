@@ -8,7 +8,7 @@ use testbench::robust::requirement::Requirement;
 use testbench::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use testbench::robust::Environment;
 use testbench::run::{
-    case_indices, run_cases, CaseResult, Metric, Metrics, Plan, RunOptions, Series,
+    case_indices, run_cases, CaseResult, Metric, Metrics, Plan, RunOptions, Sample, Series,
 };
 use testbench::scenario::{ForceProfile, NonNegative, Positive, TaskSpec};
 
@@ -144,7 +144,16 @@ fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
     let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, steps);
     let mut s = Series::with_capacity(steps);
     for (k, f) in f.iter().enumerate() {
-        s.push((k + 1) as f64 * 1e-4, *f, 10.0, true, 0.0, Some(0.0));
+        s.push(Sample {
+            t: (k + 1) as f64 * 1e-4,
+            force: *f,
+            desired: 10.0,
+            in_contact: true,
+            deflection: 0.0,
+            force_control_since: Some(0.0),
+            saturated: false,
+            too_fast: false,
+        });
     }
     s.metrics(&task(duration))
 }

@@ -117,13 +117,7 @@ pub struct LoopArgs {
 }
 
 fn parse_arg(name: &str, text: &str) -> Result<Tf, Failure> {
-    parse_tf(text).map_err(|e| {
-        Failure::input(format!(
-            "--{name} \"{text}\": {} at column {}",
-            e.message,
-            e.position + 1
-        ))
-    })
+    parse_tf(text).map_err(|e| Failure::input(format!("--{name} \"{text}\": {}", e.at_column())))
 }
 
 fn stable_weight(name: &str, text: &str) -> Result<Tf, Failure> {

@@ -182,8 +182,6 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         scenario_text: p.loaded.text.clone(),
         seed: p.loaded.scenario.monte_carlo.seed,
         cases: p.cases,
-        results: Vec::new(),
-        interrupted: false,
     });
     let mut files = ResultFiles::create(&p, indices.len(), &dir, partial.as_ref())?;
     {

@@ -28,13 +28,19 @@ pub struct ParseError {
     pub message: String,
 }
 
+impl ParseError {
+    /// What was wrong and where, on one line: `missing ')' at column 19`.
+    pub fn at_column(&self) -> String {
+        format!("{} at column {}", self.message, self.position + 1)
+    }
+}
+
 impl fmt::Display for ParseError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} at column {}\n  {}\n  {}^",
-            self.message,
-            self.position + 1,
+            "{}\n  {}\n  {}^",
+            self.at_column(),
             self.input,
             " ".repeat(self.position)
         )

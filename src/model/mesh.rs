@@ -28,17 +28,58 @@ impl Serialize for TriangleMesh {
     }
 }
 
+/// Why a mesh file cannot be found or used.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// The file could not be read as a mesh.
+    #[error("{}: {reason}", file.display())]
+    Read {
+        /// The file.
+        file: PathBuf,
+        /// The reader's reason.
+        reason: String,
+    },
+    /// The file holds no triangle.
+    #[error("{}: no triangles", .0.display())]
+    NoTriangles(PathBuf),
+    /// A vertex is NaN or infinite.
+    #[error("{}: vertex {vertex} is not finite: ({}, {}, {})", file.display(), at[0], at[1], at[2])]
+    NotFinite {
+        /// The file.
+        file: PathBuf,
+        /// The vertex, 1-based.
+        vertex: usize,
+        /// Its coordinates as written.
+        at: [f32; 3],
+    },
+    /// A `package://` URI with no package folder to look in.
+    #[error(
+        "package '{0}' cannot be found: no package folders (give arm.package_paths or \
+         --package-path, or set ROS_PACKAGE_PATH or AMENT_PREFIX_PATH)"
+    )]
+    NoPackageFolders(String),
+    /// A `package://` URI in none of the package folders.
+    #[error("not found; tried {}", .0.join(", "))]
+    NotInPackages(Vec<String>),
+    /// A relative or `file://` path that is not a file.
+    #[error("not found at {}", .0.display())]
+    NotFound(PathBuf),
+}
+
 impl TriangleMesh {
     /// Reads the mesh file `path` (STL, OBJ or COLLADA, by extension), every part merged,
     /// with each vertex scaled by `scale`.
-    pub fn read(path: &Path, uri: &str, scale: Vector3<f64>) -> Result<Self, String> {
+    pub fn read(path: &Path, uri: &str, scale: Vector3<f64>) -> Result<Self, MeshError> {
         let scene = mesh_loader::Loader::default()
             .merge_meshes(true)
             .load(path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| MeshError::Read {
+                file: path.to_path_buf(),
+                reason: e.to_string(),
+            })?;
         let mesh = scene.meshes.into_iter().next().unwrap_or_default();
         if mesh.faces.is_empty() {
-            return Err(format!("{}: no triangles", path.display()));
+            return Err(MeshError::NoTriangles(path.to_path_buf()));
         }
         let vertices: Vec<Point3<f64>> = mesh
             .vertices
@@ -55,14 +96,11 @@ impl TriangleMesh {
             .enumerate()
             .find(|(_, v)| v.iter().any(|c| !c.is_finite()))
         {
-            return Err(format!(
-                "{}: vertex {} is not finite: ({}, {}, {})",
-                path.display(),
-                i + 1,
-                v[0],
-                v[1],
-                v[2]
-            ));
+            return Err(MeshError::NotFinite {
+                file: path.to_path_buf(),
+                vertex: i + 1,
+                at: *v,
+            });
         }
         Ok(Self {
             uri: uri.to_string(),
@@ -127,7 +165,7 @@ impl MeshPaths {
     }
 
     /// The file a URI names, or what was searched.
-    pub fn resolve(&self, uri: &str) -> Result<PathBuf, String> {
+    pub fn resolve(&self, uri: &str) -> Result<PathBuf, MeshError> {
         if let Some(rest) = uri.strip_prefix("package://") {
             let (name, path) = rest.split_once('/').unwrap_or((rest, ""));
             let mut tried = Vec::new();
@@ -144,12 +182,9 @@ impl MeshPaths {
                 }
             }
             return Err(if self.packages.is_empty() {
-                format!(
-                    "package '{name}' cannot be found: no package folders (give arm.package_paths or \
-                     --package-path, or set ROS_PACKAGE_PATH or AMENT_PREFIX_PATH)"
-                )
+                MeshError::NoPackageFolders(name.to_string())
             } else {
-                format!("not found; tried {}", tried.join(", "))
+                MeshError::NotInPackages(tried)
             });
         }
         let path = uri.strip_prefix("file://").unwrap_or(uri);
@@ -157,7 +192,7 @@ impl MeshPaths {
         if file.is_file() {
             Ok(file)
         } else {
-            Err(format!("not found at {}", file.display()))
+            Err(MeshError::NotFound(file))
         }
     }
 }

@@ -7,6 +7,7 @@
 //! origin: motion `[angular; linear]`, force `[moment; force]`.
 
 mod crba;
+mod geometry;
 mod jacobian;
 mod kinematics;
 mod mesh;
@@ -15,7 +16,7 @@ mod spatial;
 mod urdf;
 
 pub use kinematics::Frames;
-pub use mesh::{MeshPaths, TriangleMesh};
+pub use mesh::{MeshError, MeshPaths, TriangleMesh};
 pub use urdf::ModelError;
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};

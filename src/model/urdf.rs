@@ -1,14 +1,12 @@
 //! Reading a URDF into an [`Arm`]: the chain from the root link to the tool link, fixed
 //! joints folded into the bodies they attach to, anything unsupported a clear error.
 
-use super::mesh::{MeshPaths, TriangleMesh};
-use super::{
-    Arm, Inertia, Joint, JointKind, PlacedShape, PlacedVisual, Shape, ToolFrame, VisualGeometry,
-};
+use super::geometry::{shapes_of, visuals_of};
+use super::mesh::MeshPaths;
+use super::{Arm, Inertia, Joint, JointKind, PlacedShape, PlacedVisual, ToolFrame};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use urdf_rs::{JointType, Robot};
 
 /// Why a URDF cannot be used.
@@ -31,6 +29,14 @@ pub enum ModelError {
         /// What, naming the link or joint.
         message: String,
     },
+    /// A joint to lock is not off the tool chain, or its position is outside its limits.
+    #[error("{path}: {message}")]
+    Locked {
+        /// The file.
+        path: String,
+        /// Which joint and why.
+        message: String,
+    },
     /// The tool link named is not in the URDF.
     #[error("{path}: no link named '{link}' for the tool (links: {})", links.join(", "))]
     UnknownTool {
@@ -44,8 +50,9 @@ pub enum ModelError {
 }
 
 /// What is wrong with a URDF, before the file's name is attached.
-enum Fault {
+pub(super) enum Fault {
     Unsupported(String),
+    Locked(String),
     UnknownTool { link: String, links: Vec<String> },
 }
 
@@ -60,12 +67,13 @@ impl Fault {
         let path = path.to_string();
         match self {
             Self::Unsupported(message) => ModelError::Unsupported { path, message },
+            Self::Locked(message) => ModelError::Locked { path, message },
             Self::UnknownTool { link, links } => ModelError::UnknownTool { path, link, links },
         }
     }
 }
 
-fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+pub(super) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
     Isometry3::from_parts(
@@ -152,101 +160,6 @@ impl Arm {
         })?;
         build(&robot, tool, locked, meshes).map_err(|f| f.at(origin))
     }
-}
-
-fn shapes_of(
-    l: &urdf_rs::Link,
-    body_from_link: &Isometry3<f64>,
-    meshes: &MeshPaths,
-) -> Result<Vec<PlacedShape>, Fault> {
-    let mut out = Vec::new();
-    for c in &l.collision {
-        let shape = match &c.geometry {
-            urdf_rs::Geometry::Box { size } => Shape::Box { size: size.0 },
-            urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                radius: *radius,
-                length: *length,
-            },
-            urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-                radius: *radius,
-                length: *length,
-            },
-            urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-            urdf_rs::Geometry::Mesh { filename, scale } => {
-                let file = meshes
-                    .resolve(filename)
-                    .map_err(|e| format!("link '{}': mesh '{filename}': {e}", l.name))?;
-                let scale = scale.as_ref().map_or(Vector3::repeat(1.0), |s| s.0.into());
-                let mesh = TriangleMesh::read(&file, filename, scale)
-                    .map_err(|e| format!("link '{}': mesh '{filename}': {e}", l.name))?;
-                Shape::Mesh(Arc::new(mesh))
-            }
-        };
-        out.push(PlacedShape {
-            shape,
-            body_from_shape: body_from_link * pose(&c.origin),
-            link: l.name.clone(),
-        });
-    }
-    Ok(out)
-}
-
-/// The visual elements of link `l`, placed in its body: primitives as they are, meshes
-/// resolved to their files (read only when a recording draws them), colours from the
-/// material, or from the robot's material of that name.
-fn visuals_of(
-    l: &urdf_rs::Link,
-    body_from_link: &Isometry3<f64>,
-    meshes: &MeshPaths,
-    materials: &[urdf_rs::Material],
-) -> Result<Vec<PlacedVisual>, Fault> {
-    let mut out = Vec::new();
-    for v in &l.visual {
-        let geometry = match &v.geometry {
-            urdf_rs::Geometry::Box { size } => {
-                VisualGeometry::Primitive(Shape::Box { size: size.0 })
-            }
-            urdf_rs::Geometry::Cylinder { radius, length } => {
-                VisualGeometry::Primitive(Shape::Cylinder {
-                    radius: *radius,
-                    length: *length,
-                })
-            }
-            urdf_rs::Geometry::Capsule { radius, length } => {
-                VisualGeometry::Primitive(Shape::Capsule {
-                    radius: *radius,
-                    length: *length,
-                })
-            }
-            urdf_rs::Geometry::Sphere { radius } => {
-                VisualGeometry::Primitive(Shape::Sphere { radius: *radius })
-            }
-            urdf_rs::Geometry::Mesh { filename, scale } => VisualGeometry::Mesh {
-                file: meshes
-                    .resolve(filename)
-                    .map_err(|e| format!("link '{}': visual mesh '{filename}': {e}", l.name))?,
-                scale: scale.as_ref().map_or([1.0; 3], |s| s.0),
-            },
-        };
-        let color = v.material.as_ref().and_then(|m| {
-            m.color
-                .as_ref()
-                .or_else(|| {
-                    materials
-                        .iter()
-                        .find(|r| r.name == m.name)
-                        .and_then(|r| r.color.as_ref())
-                })
-                .map(|c| c.rgba.0)
-        });
-        out.push(PlacedVisual {
-            geometry,
-            body_from_visual: body_from_link * pose(&v.origin),
-            color,
-            link: l.name.clone(),
-        });
-    }
-    Ok(out)
 }
 
 /// A URDF's links and joints as a tree, checked: supported joint types, known links, one
@@ -394,10 +307,9 @@ impl<'a> Tree<'a> {
             } else {
                 format!("those are: {}", names.join(", "))
             };
-            return Err(format!(
+            return Err(Fault::Locked(format!(
                 "locked names joint '{name}', which is not a movable joint off the chain to the tool '{tool_link}' ({those})"
-            )
-            .into());
+            )));
         }
         let mut locked = Locked::new();
         for j in &off {
@@ -411,11 +323,10 @@ impl<'a> Tree<'a> {
             };
             if let Some((lo, hi)) = limits(j)? {
                 if !(lo..=hi).contains(&value) {
-                    return Err(format!(
+                    return Err(Fault::Locked(format!(
                         "joint '{}' locked at {value}, outside its limits [{lo}, {hi}]",
                         j.name
-                    )
-                    .into());
+                    )));
                 }
             }
             locked.insert(j.name.clone(), value);

@@ -11,7 +11,7 @@ use crate::robust::envelope::{continuous_stability, set_ratio, Theory};
 use crate::robust::envelope::{Envelope, Interval};
 use crate::robust::sampled::sampled_stability;
 use crate::robust::Environment;
-use crate::run::{CaseParams, Metric, Plan, Robustness, Tally};
+use crate::run::{Metric, Parameter, Plan, Robustness, Tally};
 
 /// Points `(K, C)` where `inside(K, C)` changes along C, on a grid over the plane.
 fn boundary(k: &[f64], c_max: f64, inside: &dyn Fn(f64, f64) -> bool) -> Vec<(f64, f64)> {
@@ -248,10 +248,10 @@ fn band(i: &Interval, xs: (f64, f64), (bottom, top): (f64, f64), label: &str, co
 
 /// The theory's intervals along one parameter, when it has them: the `W2` set's and the
 /// sampled-data loop's stability, other parameters nominal.
-fn envelope_of(param: usize, r: &Robustness) -> Option<&Envelope> {
-    match CaseParams::NAMES[param] {
-        "stiffness" => Some(&r.stiffness),
-        "damping" => Some(&r.damping),
+fn envelope_of(param: Parameter, r: &Robustness) -> Option<&Envelope> {
+    match param {
+        Parameter::Stiffness => Some(&r.stiffness),
+        Parameter::Damping => Some(&r.damping),
         _ => None,
     }
 }
@@ -263,11 +263,11 @@ fn metric_vs_parameter(
     p: &Plan,
     tally: &Tally,
     r: &Robustness,
-    (m, param): (Metric, usize),
+    (m, param): (Metric, Parameter),
     xs: &[f64],
 ) -> Figure {
     let cases = || tally.cases().iter().zip(xs.iter().copied());
-    let name = CaseParams::NAMES[param];
+    let name = param.name();
     // the cases' own range: a normal's support is unbounded
     let (lo, hi) = xs
         .iter()
@@ -345,7 +345,10 @@ fn metric_vs_parameter(
     Figure {
         name: format!("{}_vs_{name}", m.name()),
         title: format!("{}: {} against {name}", p.loaded.scenario.name, m.name()),
-        x_label: format!("{name}{}", unit_of(name)),
+        x_label: match param.unit() {
+            "" => name.to_string(),
+            unit => format!("{name}, {unit}"),
+        },
         y_label: format!("{}, {}", m.name(), m.unit()),
         log_x,
         log_y: false,
@@ -354,28 +357,15 @@ fn metric_vs_parameter(
     }
 }
 
-/// The unit of a case parameter, as `, unit` (empty for a ratio).
-fn unit_of(name: &str) -> &'static str {
-    match name {
-        "stiffness" => ", N/m",
-        "damping" => ", N s/m",
-        "mass" => ", kg",
-        "surface_offset" => ", m",
-        "surface_tilt" => ", rad",
-        "sensor_bias" | "sensor_noise_std" => ", N",
-        "sensor_cutoff_hz" => ", Hz",
-        _ => "",
-    }
-}
-
 /// The figures of a run: each metric the scenario judges (force error RMS when it
 /// judges none) against each parameter that varies.
 pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
-    let varied: Vec<usize> = (0..CaseParams::NAMES.len())
-        .filter(|&j| {
-            let (lo, hi) = p.params[j].range();
+    let varied: Vec<Parameter> = (p.params.iter())
+        .filter(|(_, param)| {
+            let (lo, hi) = param.range();
             lo < hi
         })
+        .map(|(j, _)| j)
         .collect();
     let judged: Vec<Metric> = Metric::JUDGED
         .into_iter()
@@ -400,7 +390,7 @@ pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
         }
     }
     let mut figs: Vec<Figure> = by_metric.into_iter().flatten().collect();
-    if varied.contains(&CaseParams::STIFFNESS) && varied.contains(&CaseParams::DAMPING) {
+    if varied.contains(&Parameter::Stiffness) && varied.contains(&Parameter::Damping) {
         figs.push(stiffness_damping(p, tally));
     }
     figs.extend(simulated_vs_predicted(p, tally));

@@ -3,7 +3,7 @@
 
 use super::{color, scene, CaseLabel, SIM_TIME};
 use crate::palette::{Rgb, BLUE, GREEN, GREY, JOINTS, ORANGE, RED};
-use crate::run::{short, Case, CaseParams, CaseResult, Plan, TracePiece, TraceRow};
+use crate::run::{short, Case, CaseResult, Metric, Plan, TracePiece, TraceRow};
 use crate::sim::ContactBodySpec;
 use nalgebra::Vector3;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
@@ -51,24 +51,23 @@ fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
         let _ = writeln!(md, "- {reason}");
     }
     let _ = writeln!(md, "\n## parameters\n\n| parameter | value |\n|---|---|");
-    for (name, v) in CaseParams::NAMES.iter().zip(r.params.values()) {
-        let _ = writeln!(md, "| {name} | {} |", short(v));
+    for (param, v) in r.params.iter() {
+        let _ = writeln!(md, "| {} | {} |", param.name(), short(v));
     }
     let m = &r.metrics;
     let _ = writeln!(md, "\n## metrics\n\n| metric | value |\n|---|---|");
-    for (name, v) in [
-        ("first contact, s", m.first_contact),
-        ("force error RMS, N", m.force_rms),
-        ("force error peak, N", m.force_peak),
-        ("overshoot", m.overshoot),
-        ("steady-state error, N", m.steady_state),
-        ("settling time, s", m.settle_time),
-        ("penetration, m", m.penetration),
-        ("final force, N", m.final_force),
-    ] {
-        let _ = writeln!(md, "| {name} | {} |", short(v));
+    for metric in Metric::ALL {
+        let unit = match metric.unit() {
+            "" => String::new(),
+            u => format!(", {u}"),
+        };
+        let _ = writeln!(
+            md,
+            "| {}{unit} | {} |",
+            metric.label(),
+            short(m.get(metric))
+        );
     }
-    let _ = writeln!(md, "| contact losses | {} |", m.contact_losses);
     let t = &r.theory;
     let _ = writeln!(md, "\n## theory\n");
     if let Some(ratio) = t.set_ratio {

@@ -178,7 +178,8 @@ impl Live {
     /// the status.
     pub fn case_started(
         &self,
-        (p, meshes): (&Plan, &scene::Meshes),
+        p: &Plan,
+        meshes: &scene::Meshes,
         index: usize,
     ) -> rerun::RecordingStreamResult<()> {
         if let Ok(mut s) = self.status.lock() {

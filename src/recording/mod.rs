@@ -5,14 +5,17 @@
 mod blueprint;
 mod case;
 mod live;
+mod observer;
 mod scene;
 mod summary;
+
+pub use observer::CaseStream;
 
 use crate::io::WriteError;
 use crate::palette::Rgb;
 use crate::run::{
-    on_threads, run_case, worse_first, Case, CaseObserver, CaseResult, CaseTrace, ObserverError,
-    Plan, RunError, RunOptions, Tally, TracePiece, Watch,
+    keep_worst, on_threads, run_case, Case, CaseResult, CaseTrace, Plan, RunError, RunOptions,
+    Tally, Watch,
 };
 use crate::scenario::RecordCases;
 use live::Live;
@@ -194,6 +197,15 @@ fn stream_builder(p: &Plan, suffix: &str) -> rerun::RecordingStreamBuilder {
         ))
 }
 
+/// A case to log: its label, its result, and its trace with the rows to log.
+#[derive(Clone, Copy)]
+struct CaseRecord<'a> {
+    label: &'a CaseLabel,
+    result: &'a CaseResult,
+    trace: Option<&'a CaseTrace>,
+    every: case::Every,
+}
+
 impl Recorder {
     /// Opens the recording of a run of `p`, or `None` when `cases` is `None`. The
     /// application id is `testbench_<scenario>`; the recording id adds the scenario's
@@ -335,13 +347,13 @@ impl Recorder {
 
     /// Logs one case to `rec`: its traces and its 3D scene at the rows `every` picks, and
     /// its verdict. A failure to log is a warning and does not stop the run.
-    fn log_case(
-        &self,
-        rec: &RecordingStream,
-        p: &Plan,
-        (label, result): (&CaseLabel, &CaseResult),
-        (trace, every): (Option<&CaseTrace>, case::Every),
-    ) {
+    fn log_case(&self, rec: &RecordingStream, p: &Plan, logged: CaseRecord) {
+        let CaseRecord {
+            label,
+            result,
+            trace,
+            every,
+        } = logged;
         let case = Case::with_params(p, result.index, result.params);
         let force_scale = self.0.force_scale;
         let logged = case::log_start(rec, (p, &self.0.meshes), label, &case)
@@ -370,11 +382,14 @@ impl Recorder {
         let Ok(mut kept) = self.0.worst.lock() else {
             return;
         };
-        let at = kept.partition_point(|(r, _)| worse_first(r, result).is_lt());
-        if at < n {
-            kept.insert(at, (result.clone(), trace.decimated(self.0.every.series)));
-            kept.truncate(n);
-        }
+        let every = self.0.every.series;
+        keep_worst(
+            &mut kept,
+            n,
+            result,
+            |(r, _)| r,
+            || (result.clone(), trace.decimated(every)),
+        );
     }
 
     /// Records the `Worst(n)` cases kept during the run, and the nominal case, which is
@@ -391,7 +406,13 @@ impl Recorder {
             kept.par_iter().for_each(|(result, trace)| {
                 let label = CaseLabel::Index(result.index);
                 let every = self.0.every.of_decimated();
-                self.log_case(&self.0.rec, p, (&label, result), (Some(trace), every));
+                let record = CaseRecord {
+                    label: &label,
+                    result,
+                    trace: Some(trace),
+                    every,
+                };
+                self.log_case(&self.0.rec, p, record);
             })
         };
         let label = CaseLabel::Nominal;
@@ -407,7 +428,13 @@ impl Recorder {
             };
             for rec in self.all_streams() {
                 let every = self.0.every;
-                self.log_case(rec, p, (&label, &result), (trace.as_ref(), every));
+                let record = CaseRecord {
+                    label: &label,
+                    result: &result,
+                    trace: trace.as_ref(),
+                    every,
+                };
+                self.log_case(rec, p, record);
             }
         };
         on_threads(options.threads, || rayon::join(nominal, log_kept))?;
@@ -497,70 +524,6 @@ impl Recorder {
             recorder: self,
             plan,
         }
-    }
-}
-
-/// Records the streamed cases of a run as they finish ([`Recorder::observer`]).
-pub struct CaseStream<'a> {
-    recorder: &'a Recorder,
-    plan: &'a Plan,
-}
-
-impl CaseObserver for CaseStream<'_> {
-    fn wants_trace(&self, index: usize) -> bool {
-        self.recorder.streams(index) || matches!(self.recorder.0.cases, RecordCases::Worst(_))
-    }
-
-    fn follows(&self, _index: usize) -> bool {
-        self.live().is_some()
-    }
-
-    fn case_started(&self, index: usize) {
-        if let Some(live) = self.live() {
-            let meshes = &self.recorder.0.meshes;
-            if let Err(e) = live.case_started((self.plan, meshes), index) {
-                self.recorder
-                    .warn(format!("streaming case {index:04}: {e}"));
-            }
-        }
-    }
-
-    fn case_progress(&self, index: usize, piece: TracePiece<'_>) {
-        if let Some(live) = self.live() {
-            if let Err(e) = live.case_progress(self.plan, index, piece) {
-                self.recorder
-                    .warn(format!("streaming case {index:04}: {e}"));
-            }
-        }
-    }
-
-    fn case_finished(
-        &self,
-        result: &CaseResult,
-        trace: Option<&CaseTrace>,
-    ) -> Result<(), ObserverError> {
-        let recorder = self.recorder;
-        if recorder.streams(result.index) {
-            let label = CaseLabel::Index(result.index);
-            let every = recorder.0.every;
-            recorder.log_case(&recorder.0.rec, self.plan, (&label, result), (trace, every));
-        } else if let Some(trace) = trace {
-            recorder.offer_worst(result, trace);
-        }
-        if let Some(live) = self.live() {
-            match live.case_finished(self.plan, result) {
-                Ok(gone) => gone.into_iter().for_each(|w| recorder.warn(w)),
-                Err(e) => recorder.warn(format!("streaming case {:04}: {e}", result.index)),
-            }
-        }
-        Ok(())
-    }
-}
-
-impl CaseStream<'_> {
-    /// The live stream, while its viewer is there.
-    fn live(&self) -> Option<&Live> {
-        self.recorder.0.live.as_ref().filter(|l| l.connected())
     }
 }
 

@@ -105,12 +105,22 @@ type MeshKey = (PathBuf, [u64; 3]);
 
 /// The arm's visual meshes, each read once per recording and drawn for every case.
 #[derive(Default)]
-pub struct Meshes(Mutex<HashMap<MeshKey, Result<rerun::Mesh3D, String>>>);
+pub struct Meshes(Mutex<HashMap<MeshKey, Result<rerun::Mesh3D, VisualMeshError>>>);
+
+/// A visual mesh that cannot be read: drawn as a warning in its place.
+#[derive(Clone, Debug, thiserror::Error)]
+#[error("visual mesh {}: {reason}", file.display())]
+pub struct VisualMeshError {
+    /// The file.
+    file: PathBuf,
+    /// The reader's reason.
+    reason: String,
+}
 
 impl Meshes {
     /// The mesh of `file` at `scale` (uncoloured), read the first time it is asked for;
     /// the error names the file.
-    fn get(&self, file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, String> {
+    fn get(&self, file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, VisualMeshError> {
         let key = (file.to_path_buf(), scale.map(f64::to_bits));
         let mut cache = self.0.lock().unwrap_or_else(PoisonError::into_inner);
         cache
@@ -121,11 +131,14 @@ impl Meshes {
 }
 
 /// Reads a visual mesh (STL, OBJ, COLLADA), scaled.
-fn read_mesh(file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, String> {
+fn read_mesh(file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, VisualMeshError> {
     let scene = mesh_loader::Loader::default()
         .merge_meshes(true)
         .load(file)
-        .map_err(|e| format!("visual mesh {}: {e}", file.display()))?;
+        .map_err(|e| VisualMeshError {
+            file: file.to_path_buf(),
+            reason: e.to_string(),
+        })?;
     let mesh = scene.meshes.into_iter().next().unwrap_or_default();
     let scaled = |p: &[f32; 3]| {
         [
@@ -169,9 +182,9 @@ fn log_visual(
     log_pose(rec, path, &v.body_from_visual)?;
     match meshes.get(file, scale) {
         Ok(mesh) => rec.log_static(path, &mesh.with_albedo_factor(rgba.0)),
-        Err(text) => rec.log_static(
+        Err(e) => rec.log_static(
             path,
-            &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::WARN),
+            &rerun::TextLog::new(e.to_string()).with_level(rerun::TextLogLevel::WARN),
         ),
     }
 }

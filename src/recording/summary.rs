@@ -6,7 +6,7 @@ use super::{color, RecordingError};
 use crate::io::WriteError;
 use crate::palette::{GREEN, RED, SERIES};
 use crate::plot::Figure;
-use crate::run::{CaseDigest, CaseParams, Plan, Tally};
+use crate::run::{CaseDigest, Parameter, Plan, Tally};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
 /// The frequency timeline: one second of "duration" is one decade, `log10(omega)` with
@@ -94,7 +94,7 @@ pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingS
     /// Cases a message carries at most: a run of a million cases is sent a piece at a
     /// time, each written before the next (the sink's queue would hold them all).
     const CHUNK: usize = 1 << 16;
-    let stiffness = tally.param(p, CaseParams::STIFFNESS);
+    let stiffness = tally.param(p, Parameter::Stiffness);
     for (metric, value) in [
         (
             "force_rms",

@@ -1,6 +1,6 @@
 //! What `testbench check` prints: the scenario as resolved into a plan.
 
-use crate::run::{short, CaseParams, Plan, Resolution};
+use crate::run::{short, Plan, Resolution};
 use std::fmt::Write;
 
 /// The design line of a synthesised compensator, and its warnings.
@@ -109,8 +109,8 @@ pub fn describe(p: &Plan) -> String {
         s.task.duration.0, p.cases, s.monte_carlo.seed
     );
     let _ = writeln!(out, "parameters:");
-    for (name, param) in CaseParams::NAMES.iter().zip(&p.params) {
-        let _ = writeln!(out, "  {name:<17} {param:?}");
+    for (name, param) in p.params.iter() {
+        let _ = writeln!(out, "  {:<17} {param:?}", name.name());
     }
     let _ = writeln!(out, "force profile: {:?}", s.task.force);
     let _ = writeln!(out, "thresholds: {:?}", s.thresholds);

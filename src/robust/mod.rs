@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod conditions;
 pub mod cover;
 pub mod envelope;
+mod nelder_mead;
 pub mod pick;
 pub mod plant;
 pub mod requirement;

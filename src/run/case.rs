@@ -2,14 +2,15 @@
 //! parameters, simulated step by step, and the linear prediction from its contact state.
 //! No I/O, no global state: the same `(plan, index)` gives the same outcome on any thread.
 
-use super::metrics::{Metrics, Series};
+use super::metrics::{Metrics, Sample, Series};
 use super::params::CaseParams;
 use super::plan::Plan;
-use super::result::{CaseFailure, CaseTrace, TracePiece, TraceRow};
-use crate::control::{Approach, Controller, ControllerConfig, Phase};
+use super::result::{CaseFailure, CaseTrace, TracePiece};
+use super::stepping::{divergence, ContactState, Stepping};
+use crate::control::{Approach, Controller, ControllerConfig};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::sim::{
-    low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, Plants, SimError,
+    low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, Plants, RigSpec, SimError,
 };
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -76,52 +77,6 @@ pub struct PredictedForce {
     pub force: Vec<f64>,
 }
 
-/// Limits beyond which a case is declared diverged.
-const MAX_JOINT_SPEED: f64 = 100.0;
-const MAX_TOOL_SPEED: f64 = 20.0;
-const MAX_FORCE: f64 = 1e5;
-const MAX_DEFLECTION: f64 = 0.1;
-
-/// Why a measured state counts as diverged, if it does.
-fn divergence(m: &Measurement) -> Option<String> {
-    if m.q.iter().chain(&m.qd).any(|v| !v.is_finite()) || !m.normal_force.is_finite() {
-        return Some("non-finite state".into());
-    }
-    if let Some(v) = m.qd.iter().find(|v| v.abs() > MAX_JOINT_SPEED) {
-        return Some(format!("runaway joint speed {v:.3e} rad/s"));
-    }
-    let tool_speed = m.tool_twist.fixed_rows::<3>(0).norm();
-    if tool_speed > MAX_TOOL_SPEED {
-        return Some(format!("runaway tool speed {tool_speed:.3e} m/s"));
-    }
-    if m.normal_force.abs() > MAX_FORCE {
-        return Some(format!("runaway contact force {:.3e} N", m.normal_force));
-    }
-    if m.body_displacement.abs() > MAX_DEFLECTION {
-        return Some(format!(
-            "environment deflected {:.3e} m",
-            m.body_displacement
-        ));
-    }
-    None
-}
-
-/// The state when force control starts, for the linear prediction.
-#[derive(Clone, Copy)]
-struct ContactState {
-    /// The physics step at which the controller switched.
-    step: usize,
-    /// Depth and depth rate of the tool then (from the previous step's measurement).
-    depth: f64,
-    speed: f64,
-    /// The frozen position target.
-    x_d: f64,
-    /// The sensor's reading the controller switched on.
-    sensed: f64,
-    /// The controller's tare then.
-    tare: f64,
-}
-
 /// One case of a plan: its parameters and the seed of its own randomness.
 #[derive(Clone, Copy)]
 pub struct Case<'a> {
@@ -149,7 +104,7 @@ impl<'a> Case<'a> {
     }
 
     /// The outward unit normal of the untilted surface.
-    fn outward(&self) -> Vector3<f64> {
+    pub(super) fn outward(&self) -> Vector3<f64> {
         Vector3::from(self.plan.loaded.scenario.environment.surface.normal.0).normalize()
     }
 
@@ -220,12 +175,14 @@ impl<'a> Case<'a> {
     /// Adds the case's plant to `plants`, a world of its plan's cases.
     fn add_to(&self, plants: &mut Plants) -> Result<usize, SimError> {
         let s = &self.plan.loaded.scenario;
-        plants.add(
-            (&self.plan.loaded.arm, &s.arm.q0),
-            &self.contact_body(),
-            &self.physics(),
-            (self.params.sensor(), self.seed),
-        )
+        plants.add(&RigSpec {
+            arm: &self.plan.loaded.arm,
+            q0: &s.arm.q0,
+            contact: &self.contact_body(),
+            physics: &self.physics(),
+            sensor: self.params.sensor(),
+            seed: self.seed,
+        })
     }
 
     /// The controller: target dynamics with the plan's compensator, its model masses off
@@ -289,6 +246,31 @@ impl<'a> Case<'a> {
             bias: sensor.bias,
             alpha: sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, dt)),
             tare,
+        }
+    }
+
+    /// Applies each running case's watch: an interrupted case stops, one past its
+    /// wall-clock limit ends as timed out; either leaves the world.
+    fn watch_all(
+        runs: &mut [Result<Together<'a, '_>, Stopped>],
+        plants: &mut Plants,
+        started: Instant,
+    ) {
+        for r in runs.iter_mut() {
+            let Ok(t) = r.as_mut().map_err(|_| ()) else {
+                continue;
+            };
+            if t.ended.is_some() {
+                continue;
+            }
+            match Self::watched(&t.watch, started, t.m.time) {
+                Err(stopped) => {
+                    plants.remove(t.slot);
+                    *r = Err(stopped);
+                }
+                Ok(Some(timed_out)) => t.end(timed_out, plants),
+                Ok(None) => {}
+            }
         }
     }
 
@@ -358,7 +340,6 @@ impl<'a> Case<'a> {
                     run: Stepping::new(&m.case, steps, m.trace, m.tap),
                     m: plants.measure(slot).expect("a plant just added"),
                     ended: None,
-                    done: false,
                     case: m.case,
                     watch: m.watch,
                 })
@@ -368,42 +349,23 @@ impl<'a> Case<'a> {
         let started = Instant::now();
         for step in 0..steps {
             if step % 256 == 0 {
-                for r in runs.iter_mut() {
-                    let Ok(t) = r else { continue };
-                    if t.done {
-                        continue;
-                    }
-                    match Self::watched(&t.watch, started, t.m.time) {
-                        Err(stopped) => {
-                            plants.remove(t.slot);
-                            *r = Err(stopped);
-                        }
-                        Ok(Some(timed_out)) => {
-                            t.ended = Some(timed_out);
-                            t.done = true;
-                            plants.remove(t.slot);
-                        }
-                        Ok(None) => {}
-                    }
-                }
+                Self::watch_all(&mut runs, &mut plants, started);
             }
             let mut commands = vec![None; slots];
-            for t in runs.iter_mut().flatten().filter(|t| !t.done) {
-                commands[t.slot] = Some(t.controller.torque(&t.m).to_vec());
+            for t in running(&mut runs) {
+                commands[t.slot] = Some(t.controller.torque(&t.m));
             }
             if commands.iter().all(Option::is_none) {
                 break;
             }
             let mut measured = plants.step(&commands);
-            for t in runs.iter_mut().flatten().filter(|t| !t.done) {
+            for t in running(&mut runs) {
                 t.m = measured[t.slot]
                     .take()
                     .expect("a plant in the world is measured");
                 t.run.record(step, &t.m, &t.controller);
                 if let Some(what) = divergence(&t.m) {
-                    t.ended = Some(CaseFailure::Diverged { t: t.m.time, what });
-                    t.done = true;
-                    plants.remove(t.slot);
+                    t.end(CaseFailure::Diverged { t: t.m.time, what }, &mut plants);
                 }
             }
         }
@@ -464,7 +426,16 @@ impl<'a> Case<'a> {
         let mut pred = Series::with_capacity(forces.len());
         for (k, f) in forces.iter().enumerate() {
             let t = t0 + (k + 1) as f64 * dt;
-            pred.push(t, *f, s.task.force.at(t - t0), true, 0.0, Some(t0));
+            pred.push(Sample {
+                t,
+                force: *f,
+                desired: s.task.force.at(t - t0),
+                in_contact: true,
+                deflection: 0.0,
+                force_control_since: Some(t0),
+                saturated: false,
+                too_fast: false,
+            });
         }
         (pred.metrics(&s.task), forces)
     }
@@ -491,138 +462,21 @@ struct Together<'a, 't> {
     run: Stepping<'t>,
     /// The last measurement.
     m: Measurement,
+    /// Why it ended early, once it has (it has then left the world).
     ended: Option<CaseFailure>,
-    /// Whether it ended and left the world.
-    done: bool,
 }
 
-/// What a simulation collects step by step: the metric series, the trace when kept or
-/// tapped, and the state at first contact.
-struct Stepping<'a> {
-    series: Series,
-    trace: Option<CaseTrace>,
-    /// Whether the whole trace is kept (otherwise only the tap's current piece).
-    keep: bool,
-    tap: Option<Tap<'a>>,
-    /// Rows of `trace` already given to the tap.
-    sent: usize,
-    /// Rows dropped from the front of `trace` after the tap had them.
-    dropped: usize,
-    /// When the tap last had a piece (or the case started).
-    sent_at: Instant,
-    contact: Option<ContactState>,
-    /// Depth at the last two steps.
-    last_depth: (f64, f64),
-    /// The sensor's reading at the last step.
-    last_sensed: f64,
-    start_position: Vector3<f64>,
-    inward: Vector3<f64>,
-    dt: f64,
+impl Together<'_, '_> {
+    /// Ends the case early for `why`, taking its plant out of the world.
+    fn end(&mut self, why: CaseFailure, plants: &mut Plants) {
+        self.ended = Some(why);
+        plants.remove(self.slot);
+    }
 }
 
-impl<'a> Stepping<'a> {
-    fn new(case: &Case, steps: usize, keep: bool, tap: Option<Tap<'a>>) -> Self {
-        let s = &case.plan.loaded.scenario;
-        let arm = &case.plan.loaded.arm;
-        let rows = match tap {
-            Some(t) if !keep => t.piece.min(steps),
-            _ => steps,
-        };
-        Self {
-            series: Series::with_capacity(steps),
-            trace: (keep || tap.is_some()).then(|| CaseTrace::with_capacity(rows, arm.dof())),
-            keep,
-            tap,
-            sent: 0,
-            dropped: 0,
-            sent_at: Instant::now(),
-            contact: None,
-            last_depth: (0.0, 0.0),
-            last_sensed: 0.0,
-            start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
-            inward: -case.outward(),
-            dt: s.dt(),
-        }
-    }
-
-    /// Takes the measurement after physics step `step`.
-    fn record(&mut self, step: usize, m: &Measurement, controller: &Controller) {
-        let sig = controller.signals();
-        let since = match controller.phase() {
-            Phase::Force { since } => Some(since),
-            Phase::Approach => None,
-        };
-        if since.is_some() && self.contact.is_none() {
-            // the controller switched on the measurement of the previous step
-            let (x, x_prev) = self.last_depth;
-            self.contact = Some(ContactState {
-                step,
-                depth: x,
-                speed: (x - x_prev) / self.dt,
-                x_d: sig.x_d,
-                sensed: self.last_sensed,
-                tare: controller.tare(),
-            });
-        }
-        self.last_sensed = m.sensed_force;
-        let depth = (m.world_from_tool.translation.vector - self.start_position).dot(&self.inward);
-        self.last_depth = (depth, self.last_depth.0);
-        self.series.push(
-            m.time,
-            m.normal_force,
-            sig.f_d,
-            m.in_contact,
-            m.body_displacement,
-            since,
-        );
-        self.series.actuators(m.saturated, m.too_fast);
-        if let Some(trace) = self.trace.as_mut() {
-            trace.rows.push(TraceRow {
-                t: m.time,
-                x: sig.x,
-                x_d: sig.x_d,
-                f_s: m.normal_force,
-                f_sensed: sig.f_s,
-                f_d: sig.f_d,
-                deflection: m.body_displacement,
-                contact_point: m
-                    .in_contact
-                    .then_some(m.contact_point)
-                    .flatten()
-                    .map(|p| p.coords.into()),
-                contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
-            });
-            trace.joints.extend_from_slice(&m.q);
-            let (sent, sent_at) = (self.sent, self.sent_at);
-            let due =
-                |t: Tap| trace.rows.len() - sent >= t.piece && sent_at.elapsed() >= t.interval;
-            if self.tap.is_some_and(due) {
-                self.send_piece();
-            }
-        }
-    }
-
-    /// Gives the tap the rows it has not had yet; drops them when the trace is not kept.
-    fn send_piece(&mut self) {
-        let (Some(tap), Some(trace)) = (self.tap, self.trace.as_mut()) else {
-            return;
-        };
-        if trace.rows.len() == self.sent {
-            return;
-        }
-        let dof = trace.dof();
-        (tap.sink)(TracePiece {
-            first_row: self.dropped + self.sent,
-            rows: &trace.rows[self.sent..],
-            joints: &trace.joints[self.sent * dof..],
-        });
-        self.sent_at = Instant::now();
-        if self.keep {
-            self.sent = trace.rows.len();
-        } else {
-            self.dropped += trace.rows.len();
-            trace.rows.clear();
-            trace.joints.clear();
-        }
-    }
+/// The cases of a shared world still running: neither stopped nor ended.
+fn running<'r, 'a, 't>(
+    runs: &'r mut [Result<Together<'a, 't>, Stopped>],
+) -> impl Iterator<Item = &'r mut Together<'a, 't>> {
+    runs.iter_mut().flatten().filter(|t| t.ended.is_none())
 }

@@ -79,6 +79,23 @@ impl Metric {
         }
     }
 
+    /// What it is, in words, for a reader.
+    pub fn label(self) -> &'static str {
+        match self {
+            Metric::FirstContact => "first contact",
+            Metric::ForceRms => "force error RMS",
+            Metric::ForcePeak => "force error peak",
+            Metric::Overshoot => "overshoot",
+            Metric::SteadyState => "steady-state error",
+            Metric::SettleTime => "settling time",
+            Metric::ContactLosses => "contact losses",
+            Metric::Penetration => "penetration",
+            Metric::FinalForce => "final force",
+            Metric::Saturated => "steps with a torque at its limit",
+            Metric::VelocityExceeded => "steps with a joint over its speed limit",
+        }
+    }
+
     /// The SI unit (empty for ratios and counts).
     pub fn unit(self) -> &'static str {
         match self {
@@ -189,6 +206,27 @@ pub struct Series {
     fast_steps: usize,
 }
 
+/// One physics step of a case, as the metrics read it.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Simulated time, s.
+    pub t: f64,
+    /// The true force along the inward normal, N.
+    pub force: f64,
+    /// The desired force, N.
+    pub desired: f64,
+    /// Whether the tool touches the contact body.
+    pub in_contact: bool,
+    /// The contact body's displacement from rest, m.
+    pub deflection: f64,
+    /// When force control started, once it has, s.
+    pub force_control_since: Option<f64>,
+    /// Whether a joint torque was cut to its limit over the step.
+    pub saturated: bool,
+    /// Whether a joint ended the step over its velocity limit.
+    pub too_fast: bool,
+}
+
 impl Series {
     /// Room for `n` samples.
     pub fn with_capacity(n: usize) -> Self {
@@ -204,31 +242,18 @@ impl Series {
         }
     }
 
-    /// Counts a step in which a joint's torque was cut to its limit (`saturated`) or which
-    /// ended with a joint over its velocity limit (`too_fast`).
-    pub fn actuators(&mut self, saturated: bool, too_fast: bool) {
-        self.saturated_steps += usize::from(saturated);
-        self.fast_steps += usize::from(too_fast);
-    }
-
     /// Adds one physics step's sample.
-    pub fn push(
-        &mut self,
-        t: f64,
-        f: f64,
-        f_d: f64,
-        contact: bool,
-        deflection: f64,
-        since: Option<f64>,
-    ) {
-        self.t.push(t);
-        self.f.push(f);
-        self.f_d.push(f_d);
-        self.contact.push(contact);
-        self.deflection = self.deflection.max(deflection);
+    pub fn push(&mut self, s: Sample) {
+        self.t.push(s.t);
+        self.f.push(s.force);
+        self.f_d.push(s.desired);
+        self.contact.push(s.in_contact);
+        self.deflection = self.deflection.max(s.deflection);
         if self.since.is_none() {
-            self.since = since;
+            self.since = s.force_control_since;
         }
+        self.saturated_steps += usize::from(s.saturated);
+        self.fast_steps += usize::from(s.too_fast);
     }
 
     /// The metrics for `task`'s evaluation window and force profile.
@@ -415,7 +440,16 @@ mod tests {
                 0.0
             };
             let f_d = if t >= 1.0 { 10.0 } else { 0.0 };
-            s.push(t, f, f_d, t >= 1.0, f * 1e-5, since);
+            s.push(Sample {
+                t,
+                force: f,
+                desired: f_d,
+                in_contact: t >= 1.0,
+                deflection: f * 1e-5,
+                force_control_since: since,
+                saturated: false,
+                too_fast: false,
+            });
         }
         s
     }
@@ -469,7 +503,16 @@ mod tests {
         assert_eq!(m.contact_losses, 2);
         assert!(m.force_rms < 1e-3, "the window starts 5 s after contact");
         let mut none = Series::with_capacity(3);
-        none.push(0.1, 0.0, 0.0, false, 0.0, None);
+        none.push(Sample {
+            t: 0.1,
+            force: 0.0,
+            desired: 0.0,
+            in_contact: false,
+            deflection: 0.0,
+            force_control_since: None,
+            saturated: false,
+            too_fast: false,
+        });
         let m = none.metrics(&task(
             ForceProfile::Step {
                 value: 10.0,

@@ -13,15 +13,18 @@ mod result;
 mod robustness;
 mod runner;
 mod step_check;
+mod stepping;
 mod tally;
 
 pub use case::{Case, CaseOutcome, Member, PredictedForce, Stopped, Tap, Watch};
-pub use metrics::{short, verdict, Limits, Metric, Metrics, Series};
-pub use output::{worse_first, Shard};
-pub use params::CaseParams;
+pub use metrics::{short, verdict, Limits, Metric, Metrics, Sample, Series};
+pub use output::{keep_worst, worse_first, Shard};
+pub use params::{CaseParams, Parameter, PerParameter};
 pub use plan::{uncertainty, CoverRequest, Plan, Synthesis};
 pub use resolution::Resolution;
-pub use result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TracePiece, TraceRow};
+pub use result::{
+    CaseFailure, CaseResult, CaseTheory, CaseTrace, Divergence, TracePiece, TraceRow,
+};
 pub use robustness::Robustness;
 pub use runner::{
     case_indices, in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver,

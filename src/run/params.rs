@@ -3,9 +3,119 @@
 use crate::robust::Environment;
 use crate::sim::SensorSpec;
 use serde::{Deserialize, Serialize};
+use std::ops::Index;
 
-/// What a case varies, each drawn from its scenario field (SI units). The columns of
-/// `cases.csv` follow [`CaseParams::NAMES`].
+/// What a scenario can vary from case to case. The columns of `cases.csv` follow
+/// [`Parameter::ALL`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Parameter {
+    /// `K_E`, N/m (`environment.stiffness`).
+    Stiffness,
+    /// `C_E`, N s/m (`environment.damping`).
+    Damping,
+    /// `M_E`, kg (`environment.mass`).
+    Mass,
+    /// Coulomb friction coefficient between tool and surface (`environment.friction`).
+    Friction,
+    /// Shift of the surface along its outward normal, m (`environment.surface.offset`).
+    SurfaceOffset,
+    /// Tilt of the surface about its tilt axis, rad (`environment.surface.tilt`).
+    SurfaceTilt,
+    /// Relative error of the controller's model masses (`arm.mass_error`).
+    MassError,
+    /// Relative error of the force the controller reads (`controller.force_gain_error`).
+    ForceGainError,
+    /// The force sensor's bias, N (`sensor.bias`).
+    SensorBias,
+    /// The standard deviation of its noise, N (`sensor.noise_std`).
+    SensorNoiseStd,
+    /// The cut-off of its low-pass filter, Hz; infinite without a filter (`sensor.cutoff_hz`).
+    SensorCutoffHz,
+}
+
+impl Parameter {
+    /// Every parameter, in the order they are drawn and written.
+    pub const ALL: [Parameter; 11] = [
+        Parameter::Stiffness,
+        Parameter::Damping,
+        Parameter::Mass,
+        Parameter::Friction,
+        Parameter::SurfaceOffset,
+        Parameter::SurfaceTilt,
+        Parameter::MassError,
+        Parameter::ForceGainError,
+        Parameter::SensorBias,
+        Parameter::SensorNoiseStd,
+        Parameter::SensorCutoffHz,
+    ];
+
+    /// Its column in `cases.csv`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Parameter::Stiffness => "stiffness",
+            Parameter::Damping => "damping",
+            Parameter::Mass => "mass",
+            Parameter::Friction => "friction",
+            Parameter::SurfaceOffset => "surface_offset",
+            Parameter::SurfaceTilt => "surface_tilt",
+            Parameter::MassError => "mass_error",
+            Parameter::ForceGainError => "force_gain_error",
+            Parameter::SensorBias => "sensor_bias",
+            Parameter::SensorNoiseStd => "sensor_noise_std",
+            Parameter::SensorCutoffHz => "sensor_cutoff_hz",
+        }
+    }
+
+    /// Its SI unit, empty for a ratio.
+    pub const fn unit(self) -> &'static str {
+        match self {
+            Parameter::Stiffness => "N/m",
+            Parameter::Damping => "N s/m",
+            Parameter::Mass => "kg",
+            Parameter::SurfaceOffset => "m",
+            Parameter::SurfaceTilt => "rad",
+            Parameter::SensorBias | Parameter::SensorNoiseStd => "N",
+            Parameter::SensorCutoffHz => "Hz",
+            Parameter::Friction | Parameter::MassError | Parameter::ForceGainError => "",
+        }
+    }
+
+    /// Where it is in [`Parameter::ALL`].
+    const fn position(self) -> usize {
+        self as usize
+    }
+}
+
+/// One `T` for each [`Parameter`], indexed by it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PerParameter<T>([T; 11]);
+
+impl<T> PerParameter<T> {
+    /// The table whose entry for `p` is `f(p)`.
+    pub fn from_fn(mut f: impl FnMut(Parameter) -> T) -> Self {
+        Self(Parameter::ALL.map(&mut f))
+    }
+
+    /// Each parameter with its entry, in [`Parameter::ALL`] order.
+    pub fn iter(&self) -> impl Iterator<Item = (Parameter, &T)> {
+        Parameter::ALL.into_iter().zip(&self.0)
+    }
+
+    /// The table of `f` of each entry.
+    pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerParameter<U> {
+        PerParameter::from_fn(|p| f(&self[p]))
+    }
+}
+
+impl<T> Index<Parameter> for PerParameter<T> {
+    type Output = T;
+    fn index(&self, p: Parameter) -> &T {
+        &self.0[p.position()]
+    }
+}
+
+/// What a case varies, each drawn from its scenario field (SI units), one field for
+/// each [`Parameter`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaseParams {
     /// `K_E`, N/m (`environment.stiffness`).
@@ -33,60 +143,44 @@ pub struct CaseParams {
 }
 
 impl CaseParams {
-    /// The parameters' names, in the order they are drawn and written.
-    pub const NAMES: [&'static str; 11] = [
-        "stiffness",
-        "damping",
-        "mass",
-        "friction",
-        "surface_offset",
-        "surface_tilt",
-        "mass_error",
-        "force_gain_error",
-        "sensor_bias",
-        "sensor_noise_std",
-        "sensor_cutoff_hz",
-    ];
-
-    /// Where the stiffness is in [`CaseParams::NAMES`] and [`CaseParams::values`].
-    pub const STIFFNESS: usize = 0;
-    /// Where the damping is.
-    pub const DAMPING: usize = 1;
-
-    /// The values in [`CaseParams::NAMES`] order.
-    pub fn values(&self) -> [f64; 11] {
-        [
-            self.stiffness,
-            self.damping,
-            self.mass,
-            self.friction,
-            self.surface_offset,
-            self.surface_tilt,
-            self.mass_error,
-            self.force_gain_error,
-            self.sensor_bias,
-            self.sensor_noise_std,
-            self.sensor_cutoff_hz,
-        ]
+    /// The value of `p`.
+    pub fn get(&self, p: Parameter) -> f64 {
+        match p {
+            Parameter::Stiffness => self.stiffness,
+            Parameter::Damping => self.damping,
+            Parameter::Mass => self.mass,
+            Parameter::Friction => self.friction,
+            Parameter::SurfaceOffset => self.surface_offset,
+            Parameter::SurfaceTilt => self.surface_tilt,
+            Parameter::MassError => self.mass_error,
+            Parameter::ForceGainError => self.force_gain_error,
+            Parameter::SensorBias => self.sensor_bias,
+            Parameter::SensorNoiseStd => self.sensor_noise_std,
+            Parameter::SensorCutoffHz => self.sensor_cutoff_hz,
+        }
     }
 
-    /// The parameters from values in [`CaseParams::NAMES`] order.
-    pub fn from_values(v: [f64; 11]) -> Self {
-        let [stiffness, damping, mass, friction, surface_offset, surface_tilt, mass_error, force_gain_error, sensor_bias, sensor_noise_std, sensor_cutoff_hz] =
-            v;
+    /// The parameters whose value for `p` is `f(p)`, drawn in [`Parameter::ALL`] order.
+    pub fn from_fn(f: impl FnMut(Parameter) -> f64) -> Self {
+        let v = PerParameter::from_fn(f);
         Self {
-            stiffness,
-            damping,
-            mass,
-            friction,
-            surface_offset,
-            surface_tilt,
-            mass_error,
-            force_gain_error,
-            sensor_bias,
-            sensor_noise_std,
-            sensor_cutoff_hz,
+            stiffness: v[Parameter::Stiffness],
+            damping: v[Parameter::Damping],
+            mass: v[Parameter::Mass],
+            friction: v[Parameter::Friction],
+            surface_offset: v[Parameter::SurfaceOffset],
+            surface_tilt: v[Parameter::SurfaceTilt],
+            mass_error: v[Parameter::MassError],
+            force_gain_error: v[Parameter::ForceGainError],
+            sensor_bias: v[Parameter::SensorBias],
+            sensor_noise_std: v[Parameter::SensorNoiseStd],
+            sensor_cutoff_hz: v[Parameter::SensorCutoffHz],
         }
+    }
+
+    /// Each parameter with its value, in [`Parameter::ALL`] order.
+    pub fn iter(&self) -> impl Iterator<Item = (Parameter, f64)> + '_ {
+        Parameter::ALL.into_iter().map(|p| (p, self.get(p)))
     }
 
     /// The case's force sensor.
@@ -116,28 +210,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn values_round_trip_in_name_order() {
-        let v = [
-            1e5,
-            20.0,
-            0.05,
-            0.3,
-            -1e-3,
-            0.01,
-            0.1,
-            -0.02,
-            0.1,
-            0.2,
-            f64::INFINITY,
-        ];
-        let p = CaseParams::from_values(v);
-        assert_eq!(p.values(), v);
-        assert_eq!((p.stiffness, p.force_gain_error), (1e5, -0.02));
-        assert_eq!(CaseParams::NAMES[4], "surface_offset");
-        assert_eq!(p.values()[CaseParams::STIFFNESS], p.stiffness);
-        assert_eq!(CaseParams::NAMES[CaseParams::DAMPING], "damping");
+    fn every_parameter_has_its_own_field_and_position() {
+        let p = CaseParams::from_fn(|q| q.position() as f64 + 0.5);
+        for (k, q) in Parameter::ALL.into_iter().enumerate() {
+            assert_eq!(q.position(), k);
+            assert_eq!(p.get(q), k as f64 + 0.5, "{}", q.name());
+        }
+        assert_eq!((p.stiffness, p.force_gain_error), (0.5, 7.5));
+        assert_eq!(Parameter::SurfaceOffset.name(), "surface_offset");
+        let names: std::collections::BTreeSet<_> = Parameter::ALL.map(Parameter::name).into();
+        assert_eq!(names.len(), 11);
+        // serde's field names are the columns
+        let json = serde_json::to_value(p).unwrap();
+        for q in Parameter::ALL {
+            assert_eq!(json[q.name()], p.get(q), "{}", q.name());
+        }
+        let unfiltered = CaseParams {
+            sensor_cutoff_hz: f64::INFINITY,
+            ..p
+        };
         assert_eq!(
-            p.sensor().cutoff_hz,
+            unfiltered.sensor().cutoff_hz,
             None,
             "an infinite cut-off is no filter"
         );

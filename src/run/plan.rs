@@ -3,7 +3,7 @@
 //! control rate and discretisation, the parameter table and the number of cases.
 
 use super::metrics::Limits;
-use super::params::CaseParams;
+use super::params::{CaseParams, Parameter, PerParameter};
 use crate::lti::{parse_tf, Method, Tf};
 use crate::robust::cover::{cover, Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
@@ -44,10 +44,10 @@ pub struct Plan {
     pub refinement: usize,
     /// Number of cases.
     pub cases: usize,
-    /// The uncertain parameters, in [`CaseParams::NAMES`] order.
-    pub params: [Param; 11],
+    /// The uncertain parameters.
+    pub params: PerParameter<Param>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
-    pub grid_sizes: [usize; 11],
+    pub grid_sizes: PerParameter<usize>,
     /// The theory each case is judged against.
     pub theory: Theory,
     /// The limits each case is judged against.
@@ -137,7 +137,7 @@ fn parse_field(loaded: &Loaded, name: &str, text: &str) -> Result<Tf, ScenarioEr
         at(
             loaded,
             &format!("{COMPENSATOR}.{name}"),
-            format!("\"{text}\": {} at column {}", e.message, e.position + 1),
+            format!("\"{text}\": {}", e.at_column()),
         )
     })
 }
@@ -357,8 +357,7 @@ fn requirement(
             }
         },
         Some(RequirementSpec::W1(text)) => parse_tf(text).map_err(|e| {
-            let message = format!("\"{text}\": {} at column {}", e.message, e.position + 1);
-            at(loaded, REQUIREMENT, message)
+            at(loaded, REQUIREMENT, format!("\"{text}\": {}", e.at_column()))
         })?,
     };
     let th = &s.thresholds;
@@ -403,26 +402,26 @@ fn requirement(
     Ok(Some(r))
 }
 
-/// The scenario's uncertain parameters in [`CaseParams::NAMES`] order.
-/// A sensor without a filter has an infinite cut-off.
-fn param_table(loaded: &Loaded) -> [Param; 11] {
+/// The scenario's uncertain parameters, each from its field. A sensor without a filter
+/// has an infinite cut-off.
+fn param_table(loaded: &Loaded) -> PerParameter<Param> {
     let s = &loaded.scenario;
     let env = &s.environment;
-    let no_filter = Param::Fixed(f64::INFINITY);
-    [
-        &env.stiffness.0,
-        &env.damping.0,
-        &env.mass.0,
-        &env.friction.0,
-        &env.surface.offset.0,
-        &env.surface.tilt.0,
-        &s.arm.mass_error.0,
-        &s.controller.force_gain_error.0,
-        &s.sensor.bias.0,
-        &s.sensor.noise_std.0,
-        s.sensor.cutoff_hz.as_ref().map_or(&no_filter, |c| &c.0),
-    ]
-    .map(Clone::clone)
+    PerParameter::from_fn(|p| match p {
+        Parameter::Stiffness => env.stiffness.0.clone(),
+        Parameter::Damping => env.damping.0.clone(),
+        Parameter::Mass => env.mass.0.clone(),
+        Parameter::Friction => env.friction.0.clone(),
+        Parameter::SurfaceOffset => env.surface.offset.0.clone(),
+        Parameter::SurfaceTilt => env.surface.tilt.0.clone(),
+        Parameter::MassError => s.arm.mass_error.0.clone(),
+        Parameter::ForceGainError => s.controller.force_gain_error.0.clone(),
+        Parameter::SensorBias => s.sensor.bias.0.clone(),
+        Parameter::SensorNoiseStd => s.sensor.noise_std.0.clone(),
+        Parameter::SensorCutoffHz => {
+            (s.sensor.cutoff_hz.as_ref()).map_or(Param::Fixed(f64::INFINITY), |c| c.0.clone())
+        }
+    })
 }
 
 impl Plan {
@@ -443,15 +442,15 @@ impl Plan {
         let dt = s.dt();
         let method = method(&loaded, period)?;
         let params = param_table(&loaded);
-        let grid_sizes = params.each_ref().map(|p| p.grid().map_or(1, |g| g.len()));
-        let cases = s.monte_carlo.cases.unwrap_or(grid_sizes.iter().product());
+        let grid_sizes = params.map(|p| p.grid().map_or(1, |g| g.len()));
+        let cases = (s.monte_carlo.cases).unwrap_or(grid_sizes.iter().map(|(_, n)| n).product());
         let (design, weights) = design.unzip();
         let limits = Limits::new(
             s.thresholds.clone(),
             requirement(&loaded, weights.as_ref())?,
             &s.task,
         );
-        let centre = CaseParams::from_values(params.each_ref().map(Param::centre));
+        let centre = CaseParams::from_fn(|p| params[p].centre());
         let theory = Theory {
             nominal,
             g: target,
@@ -489,13 +488,12 @@ impl Plan {
     pub fn case_params(&self, index: usize) -> CaseParams {
         let mut rng = case_rng(self.loaded.scenario.monte_carlo.seed, index);
         let mut rest = index;
-        let mut values = [0.0; 11];
-        for ((v, p), &size) in values.iter_mut().zip(&self.params).zip(&self.grid_sizes) {
+        CaseParams::from_fn(|p| {
+            let size = self.grid_sizes[p];
             let k = rest % size;
             rest /= size;
-            *v = p.sample(&mut rng, k);
-        }
-        CaseParams::from_values(values)
+            self.params[p].sample(&mut rng, k)
+        })
     }
 
     /// How the controller samples case `params`' loop: the plan's rate, discretisation and
@@ -510,7 +508,7 @@ impl Plan {
 
     /// The nominal case: every parameter at the centre of its range.
     pub fn nominal_params(&self) -> CaseParams {
-        CaseParams::from_values(self.params.each_ref().map(Param::centre))
+        CaseParams::from_fn(|p| self.params[p].centre())
     }
 
     /// The seed of case `index`'s own randomness (sensor noise).
@@ -541,8 +539,8 @@ impl Plan {
     pub fn search_ranges(&self) -> SearchRanges {
         SearchRanges::around(
             &self.nominal,
-            self.params[0].range(),
-            self.params[1].range(),
+            self.params[Parameter::Stiffness].range(),
+            self.params[Parameter::Damping].range(),
         )
     }
 }

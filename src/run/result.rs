@@ -9,6 +9,33 @@ use crate::robust::sampled::sampled_stability;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+/// What left its physical bounds in a diverged case.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Divergence {
+    /// A joint coordinate, a joint velocity or the contact force is NaN or infinite.
+    NonFinite,
+    /// A joint ran faster than any arm does, rad/s (or m/s).
+    JointSpeed(f64),
+    /// The tool ran faster than any arm does, m/s.
+    ToolSpeed(f64),
+    /// The contact force ran away, N.
+    Force(f64),
+    /// The environment deflected further than any contact does, m.
+    Deflection(f64),
+}
+
+impl fmt::Display for Divergence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite => write!(f, "non-finite state"),
+            Self::JointSpeed(v) => write!(f, "runaway joint speed {v:.3e} rad/s"),
+            Self::ToolSpeed(v) => write!(f, "runaway tool speed {v:.3e} m/s"),
+            Self::Force(v) => write!(f, "runaway contact force {v:.3e} N"),
+            Self::Deflection(v) => write!(f, "environment deflected {v:.3e} m"),
+        }
+    }
+}
+
 /// Why a case failed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum CaseFailure {
@@ -26,7 +53,7 @@ pub enum CaseFailure {
         /// Simulated time, s.
         t: f64,
         /// What went wrong.
-        what: String,
+        what: Divergence,
     },
     /// The case ran past its wall-clock limit (`--case-timeout`).
     TimedOut {
@@ -306,7 +333,7 @@ mod tests {
             (
                 CaseFailure::Diverged {
                     t: 0.5125,
-                    what: "non-finite state".into(),
+                    what: Divergence::NonFinite,
                 },
                 "diverged at t = 0.5125 s: non-finite state",
             ),

@@ -3,7 +3,7 @@
 //! do linear prediction and simulation disagree.
 
 use super::metrics::short;
-use super::params::CaseParams;
+use super::params::Parameter;
 use super::plan::Plan;
 use super::tally::{CaseDigest, Tally};
 use crate::robust::envelope::{Envelope, Interval, SearchRanges};
@@ -40,13 +40,12 @@ pub struct Robustness {
     pub search: SearchRanges,
 }
 
-/// The interval of parameter `param` (of [`CaseParams::values`]) around `centre` on
-/// which every case passed.
-fn passed_interval(p: &Plan, tally: &Tally, param: usize, centre: f64) -> Option<Interval> {
+/// The interval of parameter `param` around `centre` on which every case passed.
+fn passed_interval(p: &Plan, tally: &Tally, param: Parameter, centre: f64) -> Option<Interval> {
     let mut v: Vec<(f64, bool)> = tally
         .cases()
         .iter()
-        .map(|c| (p.case_params(c.index).values()[param], c.passed))
+        .map(|c| (p.case_params(c.index).get(param), c.passed))
         .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.first()?.0 == v.last()?.0 {
@@ -86,8 +85,8 @@ impl Robustness {
                 .filter(|c| c.disagrees())
                 .map(|c| c.index)
                 .collect(),
-            passed_stiffness: passed_interval(p, tally, CaseParams::STIFFNESS, nominal.stiffness),
-            passed_damping: passed_interval(p, tally, CaseParams::DAMPING, nominal.damping),
+            passed_stiffness: passed_interval(p, tally, Parameter::Stiffness, nominal.stiffness),
+            passed_damping: passed_interval(p, tally, Parameter::Damping, nominal.damping),
             stiffness: p.theory.stiffness_envelope(search.stiffness),
             damping: p.theory.damping_envelope(search.damping),
             search,

@@ -4,7 +4,8 @@
 //! are not kept: they follow from `(seed, index)` ([`Plan::case_params`]).
 
 use super::metrics::Metrics;
-use super::output::{worse, worse_first};
+use super::output::{keep_worst, worse};
+use super::params::Parameter;
 use super::plan::Plan;
 use super::result::CaseResult;
 
@@ -82,13 +83,7 @@ impl Tally {
     /// Adds case `r`, the next in index order.
     pub fn add(&mut self, r: &CaseResult) {
         self.cases.push(CaseDigest::of(r));
-        let at = self
-            .worst
-            .partition_point(|w| worse_first(w, r) == std::cmp::Ordering::Less);
-        if at < WORST_KEPT {
-            self.worst.insert(at, r.clone());
-            self.worst.truncate(WORST_KEPT);
-        }
+        keep_worst(&mut self.worst, WORST_KEPT, r, |w| w, || r.clone());
     }
 
     /// Every case, in index order.
@@ -131,13 +126,12 @@ impl Tally {
         self.cases.iter().all(|c| c.passed)
     }
 
-    /// One parameter of every case, in index order: `param` of
-    /// [`super::CaseParams::values`],
-    /// drawn again from each case's `(seed, index)`.
-    pub fn param(&self, plan: &Plan, param: usize) -> Vec<f64> {
+    /// One parameter of every case, in index order, drawn again from each case's
+    /// `(seed, index)`.
+    pub fn param(&self, plan: &Plan, param: Parameter) -> Vec<f64> {
         self.cases
             .iter()
-            .map(|c| plan.case_params(c.index).values()[param])
+            .map(|c| plan.case_params(c.index).get(param))
             .collect()
     }
 }
@@ -153,7 +147,7 @@ impl<'a> FromIterator<&'a CaseResult> for Tally {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run::{CaseFailure, CaseParams, CaseTheory};
+    use crate::run::{worse_first, CaseFailure, CaseParams, CaseTheory};
 
     fn result(index: usize, force_rms: f64, passed: bool) -> CaseResult {
         let stab = crate::robust::envelope::LoopStability {
@@ -162,7 +156,7 @@ mod tests {
         };
         CaseResult {
             index,
-            params: CaseParams::from_values([1.0; 11]),
+            params: CaseParams::from_fn(|_| 1.0),
             metrics: Metrics {
                 force_rms,
                 ..Metrics::none()

@@ -4,6 +4,7 @@
 //! itself and results never depend on the thread count or the order cases finish in.
 
 use super::InvalidValue;
+use crate::sim::Sign;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -142,8 +143,9 @@ impl Param {
         }
     }
 
-    /// Checks the parameter's own consistency; `what` says which values are allowed.
-    pub fn validate(&self, positive: bool, non_negative: bool) -> Result<(), InvalidValue> {
+    /// Checks the parameter's own consistency, and that every value it can take keeps
+    /// `sign`.
+    pub fn validate(&self, sign: Sign) -> Result<(), InvalidValue> {
         let numbers: Vec<f64> = match self {
             Param::Fixed(v) => vec![*v],
             Param::Uniform(a, b) | Param::LogUniform(a, b) => vec![*a, *b],
@@ -193,17 +195,16 @@ impl Param {
             _ => {}
         }
         let (lo, _) = self.range();
-        if positive && lo <= 0.0 {
-            return Err(InvalidValue(format!(
+        match sign {
+            Sign::Any => Ok(()),
+            _ if sign.admits(lo) => Ok(()),
+            Sign::Positive => Err(InvalidValue(format!(
                 "expected positive values, but the parameter can be {lo}"
-            )));
-        }
-        if non_negative && lo < 0.0 {
-            return Err(InvalidValue(format!(
+            ))),
+            _ => Err(InvalidValue(format!(
                 "expected values >= 0, but the parameter can be {lo}"
-            )));
+            ))),
         }
-        Ok(())
     }
 }
 
@@ -267,17 +268,17 @@ mod tests {
     #[test]
     fn invalid_parameters_are_named() {
         assert!(Param::Uniform(2.0, 1.0)
-            .validate(false, false)
+            .validate(Sign::Any)
             .unwrap_err()
             .0
             .contains("above"));
         assert!(Param::Fixed(-1.0)
-            .validate(true, false)
+            .validate(Sign::Positive)
             .unwrap_err()
             .0
             .contains("positive"));
         assert!(Param::Fixed(f64::NAN)
-            .validate(false, false)
+            .validate(Sign::Any)
             .unwrap_err()
             .0
             .contains("finite"));
@@ -285,7 +286,16 @@ mod tests {
             mean: 1.0,
             std: 1.0
         }
-        .validate(true, false)
+        .validate(Sign::Positive)
         .is_err());
+        // an unbounded range keeps a rule on its sign only when there is one
+        let normal = Param::Normal {
+            mean: 0.0,
+            std: 0.03,
+        };
+        assert_eq!(normal.validate(Sign::Any), Ok(()));
+        assert!(normal.validate(Sign::NonNegative).is_err());
+        assert_eq!(Param::Uniform(0.0, 1.0).validate(Sign::NonNegative), Ok(()));
+        assert!(Param::Uniform(0.0, 1.0).validate(Sign::Positive).is_err());
     }
 }

@@ -2,9 +2,10 @@
 //! the checks that involve several fields or other files.
 
 use super::bare;
-use super::InvalidValue;
 use super::Scenario;
+use super::{expect_number, InvalidValue};
 use crate::model::{Arm, ModelError};
+use crate::sim::{check_surface, Sign, SimError};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -274,33 +275,17 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
     if s.monte_carlo.cases == Some(0) {
         return Err(at("monte_carlo.cases", "expected at least one case".into()));
     }
-    let normal = nalgebra::Vector3::from(s.environment.surface.normal.0);
-    if normal.norm() < 1e-9 || normal.iter().any(|x| !x.is_finite()) {
-        return Err(at(
+    let surface = &s.environment.surface;
+    match check_surface(surface.normal.0, surface.half_extents.0) {
+        Err(SimError::ZeroNormal) => Err(at(
             "environment.surface.normal",
             "expected a nonzero vector".into(),
-        ));
-    }
-    let extents = s.environment.surface.half_extents.0;
-    if extents.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
-        return Err(at(
+        )),
+        Err(_) => Err(at(
             "environment.surface.half_extents",
             "expected three positive numbers".into(),
-        ));
-    }
-    Ok(())
-}
-
-/// `Err` with what was expected when `v` is not a finite number `>= 0` (or `> 0` when
-/// `positive`).
-fn expect_number(v: f64, positive: bool) -> Result<(), InvalidValue> {
-    match (v.is_finite(), positive) {
-        (true, true) if v > 0.0 => Ok(()),
-        (true, false) if v >= 0.0 => Ok(()),
-        (_, true) => Err(InvalidValue(format!(
-            "expected a positive number, found {v}"
-        ))),
-        (_, false) => Err(InvalidValue(format!("expected a number >= 0, found {v}"))),
+        )),
+        Ok(()) => Ok(()),
     }
 }
 
@@ -333,23 +318,21 @@ fn check_numbers(
         ("velocity_exceeded", th.velocity_exceeded),
     ];
     let a = &s.task.approach;
-    let mut checks: Vec<(String, Result<(), InvalidValue>)> = vec![
-        ("task.approach.speed".into(), expect_number(a.speed, true)),
-        (
-            "task.approach.duration".into(),
-            expect_number(a.duration, false),
-        ),
-        (
-            "task.approach.margin".into(),
-            expect_number(a.margin, false),
-        ),
-    ];
+    let mut checks: Vec<(String, Result<(), InvalidValue>)> = [
+        ("task.approach.speed", a.speed, Sign::Positive),
+        ("task.approach.duration", a.duration, Sign::NonNegative),
+        ("task.approach.margin", a.margin, Sign::NonNegative),
+    ]
+    .into_iter()
+    .map(|(field, v, sign)| (field.to_string(), expect_number(v, sign).map(drop)))
+    .collect();
     if let Some(c) = &s.sensor.cutoff_hz {
         checks.push(("sensor.cutoff_hz".into(), cutoff(c.0.range().1)));
     }
     for (name, limit) in limits {
         if let Some(l) = limit {
-            checks.push((format!("thresholds.{name}"), expect_number(l, false)));
+            let checked = expect_number(l, Sign::NonNegative).map(drop);
+            checks.push((format!("thresholds.{name}"), checked));
         }
     }
     checks.push(("task.force".into(), s.task.force.check()));
@@ -381,7 +364,7 @@ fn load_arm(
     let arm = Arm::from_urdf_file_with(&urdf, tool, &s.arm.locked, &packages).map_err(|e| {
         let field = match &e {
             ModelError::UnknownTool { .. } => "arm.end_effector",
-            ModelError::Unsupported { message, .. } if message.contains("locked") => "arm.locked",
+            ModelError::Locked { .. } => "arm.locked",
             _ => "arm.urdf",
         };
         at(field, e.to_string())

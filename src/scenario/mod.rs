@@ -6,10 +6,13 @@
 mod bare;
 mod dist;
 mod load;
+mod task;
 
 pub use crate::sim::Integrator;
+use crate::sim::Sign;
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
+pub use task::{ApproachSpec, ForceProfile, TaskSpec};
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -24,16 +27,22 @@ pub struct InvalidValue(pub String);
 #[serde(try_from = "f64")]
 pub struct Positive(pub f64);
 
+/// `v` when it keeps `sign`, or what was expected.
+pub fn expect_number(v: f64, sign: Sign) -> Result<f64, InvalidValue> {
+    if sign.admits(v) {
+        return Ok(v);
+    }
+    Err(InvalidValue(match sign {
+        Sign::Positive => format!("expected a positive number, found {v}"),
+        Sign::NonNegative => format!("expected a number >= 0, found {v}"),
+        Sign::Any => format!("expected a finite number, found {v}"),
+    }))
+}
+
 impl TryFrom<f64> for Positive {
     type Error = InvalidValue;
     fn try_from(v: f64) -> Result<Self, InvalidValue> {
-        if v.is_finite() && v > 0.0 {
-            Ok(Self(v))
-        } else {
-            Err(InvalidValue(format!(
-                "expected a positive number, found {v}"
-            )))
-        }
+        expect_number(v, Sign::Positive).map(Self)
     }
 }
 
@@ -45,11 +54,7 @@ pub struct NonNegative(pub f64);
 impl TryFrom<f64> for NonNegative {
     type Error = InvalidValue;
     fn try_from(v: f64) -> Result<Self, InvalidValue> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(Self(v))
-        } else {
-            Err(InvalidValue(format!("expected a number >= 0, found {v}")))
-        }
+        expect_number(v, Sign::NonNegative).map(Self)
     }
 }
 
@@ -71,7 +76,7 @@ impl TryFrom<Vec<f64>> for Vec3 {
 }
 
 macro_rules! checked_param {
-    ($name:ident, $positive:expr, $non_negative:expr, $doc:literal) => {
+    ($name:ident, $sign:expr, $doc:literal) => {
         #[doc = $doc]
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
         #[serde(try_from = "Param")]
@@ -80,7 +85,7 @@ macro_rules! checked_param {
         impl TryFrom<Param> for $name {
             type Error = InvalidValue;
             fn try_from(p: Param) -> Result<Self, InvalidValue> {
-                p.validate($positive, $non_negative)?;
+                p.validate($sign)?;
                 Ok(Self(p))
             }
         }
@@ -89,20 +94,17 @@ macro_rules! checked_param {
 
 checked_param!(
     PositiveParam,
-    true,
-    false,
+    Sign::Positive,
     "An uncertain parameter whose values are all positive."
 );
 checked_param!(
     NonNegativeParam,
-    false,
-    true,
+    Sign::NonNegative,
     "An uncertain parameter whose values are all >= 0."
 );
 checked_param!(
     AnyParam,
-    false,
-    false,
+    Sign::Any,
     "An uncertain parameter (finite, consistent bounds)."
 );
 
@@ -413,224 +415,6 @@ pub enum Discretization {
     TustinPrewarp(f64),
     /// Matched pole-zero.
     Matched,
-}
-
-/// What the robot does.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskSpec {
-    /// Simulated time, s.
-    pub duration: Positive,
-    /// Physics time step, s. Default: the control period (`controller.control_rate`).
-    #[serde(default)]
-    pub dt: Option<Positive>,
-    /// How the contact body's spring-damper is integrated (docs/plant.md).
-    #[serde(default)]
-    pub integrator: Integrator,
-    /// Desired force after first contact.
-    pub force: ForceProfile,
-    /// The guarded approach from free space.
-    #[serde(default)]
-    pub approach: ApproachSpec,
-    /// Sensed force above which contact is detected, N.
-    #[serde(default = "default_threshold")]
-    pub contact_threshold: NonNegative,
-    /// Start of the evaluation window, s after first contact.
-    #[serde(default)]
-    pub evaluate_from: NonNegative,
-    /// Settling band, as a fraction of the last desired-force change.
-    #[serde(default = "default_band")]
-    pub settle_band: Positive,
-}
-
-fn default_threshold() -> NonNegative {
-    NonNegative(0.1)
-}
-fn default_band() -> Positive {
-    Positive(0.02)
-}
-
-/// The desired force `f_d`, as a function of the time since first contact.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum ForceProfile {
-    /// `from` until `at`, then `value`, N.
-    Step {
-        /// Final value, N.
-        value: f64,
-        /// Time of the step after contact, s.
-        #[serde(default)]
-        at: f64,
-        /// Value before the step, N.
-        #[serde(default)]
-        from: f64,
-    },
-    /// `from` until `at`, then linearly to `to` over `duration`.
-    Ramp {
-        /// Start value, N.
-        #[serde(default)]
-        from: f64,
-        /// Final value, N.
-        to: f64,
-        /// Start of the ramp after contact, s.
-        #[serde(default)]
-        at: f64,
-        /// Ramp duration, s.
-        duration: Positive,
-    },
-    /// `mean + amplitude sin(2 pi frequency t)`.
-    Sine {
-        /// Mean, N.
-        mean: f64,
-        /// Amplitude, N.
-        amplitude: f64,
-        /// Frequency, Hz.
-        frequency: Positive,
-    },
-    /// Linear interpolation through `(time, force)` points, constant beyond.
-    Piecewise(Vec<(f64, f64)>),
-}
-
-impl ForceProfile {
-    /// `Err` with what is wrong when a number is not finite, a time is negative, or the
-    /// points of a piecewise profile are missing or out of order.
-    pub fn check(&self) -> Result<(), InvalidValue> {
-        let (numbers, times): (Vec<f64>, Vec<f64>) = match self {
-            Self::Step { value, at, from } => (vec![*value, *from], vec![*at]),
-            Self::Ramp { from, to, at, .. } => (vec![*from, *to], vec![*at]),
-            Self::Sine {
-                mean, amplitude, ..
-            } => (vec![*mean, *amplitude], vec![]),
-            Self::Piecewise(points) => {
-                if points.is_empty() {
-                    return Err(InvalidValue(
-                        "expected at least one (time, force) point".into(),
-                    ));
-                }
-                if points.windows(2).any(|w| w[1].0 < w[0].0) {
-                    return Err(InvalidValue("the points' times must not decrease".into()));
-                }
-                points.iter().map(|&(t, f)| (f, t)).unzip()
-            }
-        };
-        if let Some(x) = numbers.iter().chain(&times).find(|x| !x.is_finite()) {
-            return Err(InvalidValue(format!("expected finite numbers, found {x}")));
-        }
-        match times.iter().find(|t| **t < 0.0) {
-            Some(t) => Err(InvalidValue(format!(
-                "a time after contact must be >= 0, found {t}"
-            ))),
-            None => Ok(()),
-        }
-    }
-
-    /// `f_d` at `t` seconds after first contact.
-    pub fn at(&self, t: f64) -> f64 {
-        match self {
-            ForceProfile::Step { value, at, from } => {
-                if t >= *at {
-                    *value
-                } else {
-                    *from
-                }
-            }
-            ForceProfile::Ramp {
-                from,
-                to,
-                at,
-                duration,
-            } => {
-                let s = ((t - at) / duration.0).clamp(0.0, 1.0);
-                from + s * (to - from)
-            }
-            ForceProfile::Sine {
-                mean,
-                amplitude,
-                frequency,
-            } => mean + amplitude * (2.0 * std::f64::consts::PI * frequency.0 * t).sin(),
-            ForceProfile::Piecewise(points) => {
-                let Some(first) = points.first() else {
-                    return 0.0;
-                };
-                if t <= first.0 {
-                    return first.1;
-                }
-                for w in points.windows(2) {
-                    let ((t0, f0), (t1, f1)) = (w[0], w[1]);
-                    if t <= t1 {
-                        return if t1 > t0 {
-                            f0 + (f1 - f0) * (t - t0) / (t1 - t0)
-                        } else {
-                            f1
-                        };
-                    }
-                }
-                points[points.len() - 1].1
-            }
-        }
-    }
-
-    /// The largest `|f_d|` the profile reaches, N.
-    pub fn peak(&self) -> f64 {
-        match self {
-            ForceProfile::Step { value, from, .. } => value.abs().max(from.abs()),
-            ForceProfile::Ramp { from, to, .. } => from.abs().max(to.abs()),
-            ForceProfile::Sine {
-                mean, amplitude, ..
-            } => mean.abs() + amplitude.abs(),
-            ForceProfile::Piecewise(p) => p.iter().map(|x| x.1.abs()).fold(0.0, f64::max),
-        }
-    }
-
-    /// The time of the last change of a step or ramp (for settling), s after contact.
-    pub fn last_change(&self) -> f64 {
-        match self {
-            ForceProfile::Step { at, .. } => *at,
-            ForceProfile::Ramp { at, duration, .. } => at + duration.0,
-            ForceProfile::Sine { .. } => 0.0,
-            ForceProfile::Piecewise(p) => p.last().map_or(0.0, |x| x.0),
-        }
-    }
-
-    /// The size of the last change (the reference for overshoot and the settling band).
-    pub fn last_step_size(&self) -> f64 {
-        match self {
-            ForceProfile::Step { value, from, .. } => (value - from).abs(),
-            ForceProfile::Ramp { from, to, .. } => (to - from).abs(),
-            ForceProfile::Sine {
-                amplitude, mean, ..
-            } => amplitude.abs().max(mean.abs()),
-            ForceProfile::Piecewise(p) => match p.as_slice() {
-                [.., a, b] => (b.1 - a.1).abs(),
-                [a] => a.1.abs(),
-                [] => 0.0,
-            },
-        }
-    }
-}
-
-/// The guarded approach: the tool moves along the inward normal, a quintic over
-/// `duration` covering `gap - margin` and ending at `speed`, then on at `speed` until
-/// contact is detected; there the position target freezes and force control starts.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ApproachSpec {
-    /// Final approach speed, m/s.
-    pub speed: f64,
-    /// Duration of the quintic, s.
-    pub duration: f64,
-    /// Distance before the nominal surface where the quintic ends, m.
-    pub margin: f64,
-}
-
-impl Default for ApproachSpec {
-    fn default() -> Self {
-        Self {
-            speed: 0.02,
-            duration: 0.4,
-            margin: 0.007,
-        }
-    }
 }
 
 /// Number of cases and the seed.

@@ -3,7 +3,7 @@
 
 use crate::io::{AtomicFile, WriteError};
 use crate::run::metrics::Metric;
-use crate::run::params::CaseParams;
+use crate::run::params::Parameter;
 use crate::run::result::CaseResult;
 use std::path::{Path, PathBuf};
 
@@ -24,7 +24,7 @@ fn row(r: &CaseResult) -> Vec<String> {
     let flag = |v: Option<bool>| v.map_or(String::new(), |b| b.to_string());
     let t = &r.theory;
     let mut row: Vec<String> = vec![r.index.to_string()];
-    row.extend(r.params.values().iter().map(f64::to_string));
+    row.extend(r.params.iter().map(|(_, v)| v.to_string()));
     row.extend(Metric::ALL.iter().map(|&m| r.metrics.get(m).to_string()));
     row.extend([
         flag(t.inside_set),
@@ -59,7 +59,7 @@ impl CasesCsv {
     pub fn create(path: &Path) -> Result<Self, WriteError> {
         let mut w = ::csv::Writer::from_writer(AtomicFile::create(path)?);
         let mut header: Vec<&str> = vec!["case"];
-        header.extend(CaseParams::NAMES);
+        header.extend(Parameter::ALL.map(Parameter::name));
         header.extend(Metric::ALL.map(Metric::name));
         header.extend(THEORY);
         header.extend(["pass", "reasons"]);

@@ -2,7 +2,6 @@
 
 use crate::io::{write_atomic_with, AtomicFile, WriteError};
 use crate::run::metrics::short;
-use crate::run::params::CaseParams;
 use crate::run::result::CaseResult;
 use std::path::Path;
 
@@ -73,10 +72,8 @@ impl Junit {
 }
 
 fn write_case(out: &mut dyn std::io::Write, name: &str, r: &CaseResult) -> std::io::Result<()> {
-    let params: Vec<String> = CaseParams::NAMES
-        .iter()
-        .zip(r.params.values())
-        .map(|(n, v)| format!("{n}={}", short(v)))
+    let params: Vec<String> = (r.params.iter())
+        .map(|(n, v)| format!("{}={}", n.name(), short(v)))
         .collect();
     write!(
         out,

@@ -5,15 +5,14 @@
 
 mod csv;
 mod junit;
-mod scan;
+mod merge;
 mod shard;
 mod summary;
 mod table;
 mod trace;
 
-pub use shard::{
-    merge, MergeError, Partial, PartialWriter, Shard, ShardParseError, Shards, PARTIAL_FILE,
-};
+pub use merge::{merge, MergeError, Shards};
+pub use shard::{Line, Partial, PartialWriter, Shard, ShardParseError, PARTIAL_FILE};
 pub use summary::{content_hash, RunInfo};
 pub use table::summary_table;
 pub use trace::TraceWriter;
@@ -34,6 +33,22 @@ pub fn worse_first(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
         (a.passed(), a.metrics.force_rms, a.index),
         (b.passed(), b.metrics.force_rms, b.index),
     )
+}
+
+/// Keeps what `make` gives for case `r` in `kept` (worst first by [`worse_first`], at
+/// most `n`; `case` reads each kept item's case) when `r` is among the `n` worst so far.
+pub fn keep_worst<T>(
+    kept: &mut Vec<T>,
+    n: usize,
+    r: &CaseResult,
+    case: impl Fn(&T) -> &CaseResult,
+    make: impl FnOnce() -> T,
+) {
+    let at = kept.partition_point(|w| worse_first(case(w), r).is_lt());
+    if at < n {
+        kept.insert(at, make());
+        kept.truncate(n);
+    }
 }
 
 /// [`worse_first`] on `(passed, force_rms, index)`.
@@ -65,7 +80,7 @@ pub struct ResultFiles {
 
 impl ResultFiles {
     /// Starts the files of `plan`'s run of `cases` cases in `dir` (created if needed);
-    /// `partial` is the header of a shard's partial result, its results empty.
+    /// `partial` is the header of a shard's partial result.
     pub fn create(
         plan: &Plan,
         cases: usize,

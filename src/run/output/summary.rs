@@ -2,7 +2,6 @@
 //! cases and the robustness section (documented in `docs/scenario.md`).
 
 use crate::run::metrics::Metric;
-use crate::run::params::CaseParams;
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
 use crate::run::robustness::Robustness;
@@ -69,10 +68,8 @@ fn worst_json(worst: &[CaseResult]) -> Vec<Value> {
     worst
         .iter()
         .map(|r| {
-            let params: serde_json::Map<String, Value> = CaseParams::NAMES
-                .iter()
-                .zip(r.params.values())
-                .map(|(n, v)| (n.to_string(), json!(v)))
+            let params: serde_json::Map<String, Value> = (r.params.iter())
+                .map(|(n, v)| (n.name().to_string(), json!(v)))
                 .collect();
             let reasons: Vec<String> = r.failures.iter().map(ToString::to_string).collect();
             json!({"case": r.index, "params": params, "force_rms": json_number(r.metrics.force_rms), "passed": r.passed(), "reasons": reasons})

@@ -3,7 +3,7 @@
 
 use super::summary::distribution;
 use crate::run::metrics::{short, Metric};
-use crate::run::params::CaseParams;
+use crate::run::params::Parameter;
 use crate::run::plan::Plan;
 use crate::run::result::CaseResult;
 use crate::run::robustness::Robustness;
@@ -25,14 +25,15 @@ fn metrics_table(out: &mut String, tally: &Tally) {
 fn worst_table(out: &mut String, worst: &[CaseResult]) {
     let _ = writeln!(out, "\nworst cases:");
     let _ = write!(out, "  {:>5}", "case");
-    for n in &CaseParams::NAMES[..3] {
-        let _ = write!(out, " {n:>10}");
+    const SHOWN: [Parameter; 3] = [Parameter::Stiffness, Parameter::Damping, Parameter::Mass];
+    for n in SHOWN {
+        let _ = write!(out, " {:>10}", n.name());
     }
     let _ = writeln!(out, " {:>10} {:>10}  verdict", "force_rms", "steady");
     for r in worst {
         let _ = write!(out, "  {:>5}", r.index);
-        for v in &r.params.values()[..3] {
-            let _ = write!(out, " {:>10}", short(*v));
+        for n in SHOWN {
+            let _ = write!(out, " {:>10}", short(r.params.get(n)));
         }
         let verdict = if r.passed() {
             "pass".to_string()

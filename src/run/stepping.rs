@@ -1,0 +1,185 @@
+//! What a case's simulation collects step by step: the metric series, the trace, the
+//! state at first contact, and whether the state left its physical bounds.
+
+use super::case::{Case, Tap};
+use super::metrics::{Sample, Series};
+use super::result::{CaseTrace, Divergence, TracePiece, TraceRow};
+use crate::control::{Controller, Phase};
+use crate::sim::Measurement;
+use nalgebra::Vector3;
+use std::time::Instant;
+
+/// Limits beyond which a case is declared diverged.
+const MAX_JOINT_SPEED: f64 = 100.0;
+const MAX_TOOL_SPEED: f64 = 20.0;
+const MAX_FORCE: f64 = 1e5;
+const MAX_DEFLECTION: f64 = 0.1;
+
+/// Why a measured state counts as diverged, if it does.
+pub(super) fn divergence(m: &Measurement) -> Option<Divergence> {
+    if m.q.iter().chain(&m.qd).any(|v| !v.is_finite()) || !m.normal_force.is_finite() {
+        return Some(Divergence::NonFinite);
+    }
+    if let Some(v) = m.qd.iter().find(|v| v.abs() > MAX_JOINT_SPEED) {
+        return Some(Divergence::JointSpeed(*v));
+    }
+    let tool_speed = m.tool_twist.fixed_rows::<3>(0).norm();
+    if tool_speed > MAX_TOOL_SPEED {
+        return Some(Divergence::ToolSpeed(tool_speed));
+    }
+    if m.normal_force.abs() > MAX_FORCE {
+        return Some(Divergence::Force(m.normal_force));
+    }
+    if m.body_displacement.abs() > MAX_DEFLECTION {
+        return Some(Divergence::Deflection(m.body_displacement));
+    }
+    None
+}
+
+/// The state when force control starts, for the linear prediction.
+#[derive(Clone, Copy)]
+pub(super) struct ContactState {
+    /// The physics step at which the controller switched.
+    pub(super) step: usize,
+    /// Depth and depth rate of the tool then (from the previous step's measurement).
+    pub(super) depth: f64,
+    pub(super) speed: f64,
+    /// The frozen position target.
+    pub(super) x_d: f64,
+    /// The sensor's reading the controller switched on.
+    pub(super) sensed: f64,
+    /// The controller's tare then.
+    pub(super) tare: f64,
+}
+
+/// What a simulation collects step by step: the metric series, the trace when kept or
+/// tapped, and the state at first contact.
+pub(super) struct Stepping<'a> {
+    pub(super) series: Series,
+    pub(super) trace: Option<CaseTrace>,
+    /// Whether the whole trace is kept (otherwise only the tap's current piece).
+    pub(super) keep: bool,
+    pub(super) tap: Option<Tap<'a>>,
+    /// Rows of `trace` already given to the tap.
+    pub(super) sent: usize,
+    /// Rows dropped from the front of `trace` after the tap had them.
+    pub(super) dropped: usize,
+    /// When the tap last had a piece (or the case started).
+    pub(super) sent_at: Instant,
+    pub(super) contact: Option<ContactState>,
+    /// Depth at the last two steps.
+    pub(super) last_depth: (f64, f64),
+    /// The sensor's reading at the last step.
+    pub(super) last_sensed: f64,
+    pub(super) start_position: Vector3<f64>,
+    pub(super) inward: Vector3<f64>,
+    pub(super) dt: f64,
+}
+
+impl<'a> Stepping<'a> {
+    pub(super) fn new(case: &Case, steps: usize, keep: bool, tap: Option<Tap<'a>>) -> Self {
+        let s = &case.plan.loaded.scenario;
+        let arm = &case.plan.loaded.arm;
+        let rows = match tap {
+            Some(t) if !keep => t.piece.min(steps),
+            _ => steps,
+        };
+        Self {
+            series: Series::with_capacity(steps),
+            trace: (keep || tap.is_some()).then(|| CaseTrace::with_capacity(rows, arm.dof())),
+            keep,
+            tap,
+            sent: 0,
+            dropped: 0,
+            sent_at: Instant::now(),
+            contact: None,
+            last_depth: (0.0, 0.0),
+            last_sensed: 0.0,
+            start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
+            inward: -case.outward(),
+            dt: s.dt(),
+        }
+    }
+
+    /// Takes the measurement after physics step `step`.
+    pub(super) fn record(&mut self, step: usize, m: &Measurement, controller: &Controller) {
+        let sig = controller.signals();
+        let since = match controller.phase() {
+            Phase::Force { since } => Some(since),
+            Phase::Approach => None,
+        };
+        if since.is_some() && self.contact.is_none() {
+            // the controller switched on the measurement of the previous step
+            let (x, x_prev) = self.last_depth;
+            self.contact = Some(ContactState {
+                step,
+                depth: x,
+                speed: (x - x_prev) / self.dt,
+                x_d: sig.x_d,
+                sensed: self.last_sensed,
+                tare: controller.tare(),
+            });
+        }
+        self.last_sensed = m.sensed_force;
+        let depth = (m.world_from_tool.translation.vector - self.start_position).dot(&self.inward);
+        self.last_depth = (depth, self.last_depth.0);
+        self.series.push(Sample {
+            t: m.time,
+            force: m.normal_force,
+            desired: sig.f_d,
+            in_contact: m.in_contact,
+            deflection: m.body_displacement,
+            force_control_since: since,
+            saturated: m.saturated,
+            too_fast: m.too_fast,
+        });
+        if let Some(trace) = self.trace.as_mut() {
+            trace.rows.push(TraceRow {
+                t: m.time,
+                x: sig.x,
+                x_d: sig.x_d,
+                f_s: m.normal_force,
+                f_sensed: sig.f_s,
+                f_d: sig.f_d,
+                deflection: m.body_displacement,
+                contact_point: m
+                    .in_contact
+                    .then_some(m.contact_point)
+                    .flatten()
+                    .map(|p| p.coords.into()),
+                contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
+            });
+            trace.joints.extend_from_slice(&m.q);
+            let (sent, sent_at) = (self.sent, self.sent_at);
+            let due =
+                |t: Tap| trace.rows.len() - sent >= t.piece && sent_at.elapsed() >= t.interval;
+            if self.tap.is_some_and(due) {
+                self.send_piece();
+            }
+        }
+    }
+
+    /// Gives the tap the rows it has not had yet; drops them when the trace is not kept.
+    pub(super) fn send_piece(&mut self) {
+        let (Some(tap), Some(trace)) = (self.tap, self.trace.as_mut()) else {
+            return;
+        };
+        if trace.rows.len() == self.sent {
+            return;
+        }
+        let dof = trace.dof();
+        (tap.sink)(TracePiece {
+            first_row: self.dropped + self.sent,
+            rows: &trace.rows[self.sent..],
+            joints: &trace.joints[self.sent * dof..],
+        });
+        self.sent_at = Instant::now();
+        if self.keep {
+            self.sent = trace.rows.len();
+        } else {
+            self.dropped += trace.rows.len();
+            trace.rows.clear();
+            trace.joints.clear();
+        }
+    }
+}
