@@ -5,8 +5,8 @@ use std::path::Path;
 use std::process::Command;
 use testbench::lti::{Method, Tf};
 use testbench::robust::requirement::Requirement;
-use testbench::robust::sampled::{ContactStart, LinearLoop, SensorModel};
-use testbench::robust::Environment;
+use testbench::robust::sampled::{ContactStart, ControlLoop, LinearLoop, SensorModel};
+use testbench::robust::{Environment, TargetDynamics};
 use testbench::run::{
     case_indices, run_cases, CaseResult, Metric, Metrics, Plan, RunOptions, Sample, Series,
 };
@@ -131,13 +131,17 @@ fn task(duration: f64) -> TaskSpec {
 fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
     let lp = LinearLoop {
         env: Environment::stiffness(1e5),
-        kp: 1600.0,
-        kv: 80.0,
-        compensator,
-        method: Method::Tustin { prewarp: None },
-        dt: 1e-4,
-        period_steps: 10,
-        delay: false,
+        control: ControlLoop {
+            target: TargetDynamics {
+                kp: 1600.0,
+                kv: 80.0,
+            },
+            compensator,
+            method: Method::Tustin { prewarp: None },
+            dt: 1e-4,
+            period_steps: 10,
+            delay: false,
+        },
         sensor: SensorModel::IDEAL,
     };
     let steps = (duration / 1e-4) as usize;

@@ -49,10 +49,15 @@ fn from_scenario(args: &AnalyzeArgs, path: &std::path::Path) -> Result<Subject, 
         w1,
         w2,
         env: p.nominal,
-        g: p.target,
+        g: p.control.target,
     };
     let ranges = p.search_ranges();
-    Ok((inputs, p.compensator.clone(), p.theory.clone(), ranges))
+    Ok((
+        inputs,
+        p.control.compensator.clone(),
+        p.theory.clone(),
+        ranges,
+    ))
 }
 
 /// `H` from the flags, sampled at `--control-rate`.

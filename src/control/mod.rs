@@ -17,28 +17,17 @@ mod contact;
 pub use approach::Approach;
 pub use contact::ContactDetector;
 
-use crate::lti::{DiscreteTf, Method, SosFilter, Tf};
+use crate::lti::{DiscreteTf, SosFilter};
 use crate::model::Arm;
+use crate::robust::sampled::ControlLoop;
 use crate::sim::Measurement;
 use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
 
 /// Everything the controller is configured with.
 #[derive(Clone, Debug)]
 pub struct ControllerConfig {
-    /// `K_p`, 1/s^2.
-    pub kp: f64,
-    /// `K_v`, 1/s.
-    pub kv: f64,
-    /// The continuous compensator `H(s)`.
-    pub compensator: Tf,
-    /// How `H` is discretised.
-    pub method: Method,
-    /// Physics steps per control period.
-    pub period_steps: usize,
-    /// Physics time step, s.
-    pub dt: f64,
-    /// One control period of delay.
-    pub delay: bool,
+    /// The force loop: `K_p`, `K_v`, `H(s)` and its discretisation, the rates, the delay.
+    pub control: ControlLoop,
     /// Null-space posture gains `(K_p, K_v)`.
     pub posture: (f64, f64),
     /// Factor on the sensed force as the controller reads it (`1 + gain error`).
@@ -113,8 +102,8 @@ impl Controller {
         cfg: ControllerConfig,
         force_profile: Box<dyn Fn(f64) -> f64 + Send>,
     ) -> Self {
-        let control_dt = cfg.dt * cfg.period_steps as f64;
-        let filter = DiscreteTf::from_continuous(&cfg.compensator, control_dt, cfg.method)
+        let c = &cfg.control;
+        let filter = DiscreteTf::from_continuous(&c.compensator, c.period(), c.method)
             .to_sos()
             .filter();
         let rows = task_rows(&model, q0);
@@ -157,9 +146,9 @@ impl Controller {
 
     /// The torque to apply during the coming physics step, given the latest measurement.
     pub fn torque(&mut self, m: &Measurement) -> &[f64] {
-        if self.step.is_multiple_of(self.cfg.period_steps) {
+        if self.step.is_multiple_of(self.cfg.control.period_steps) {
             let fresh = self.compute(m);
-            self.held = if self.cfg.delay {
+            self.held = if self.cfg.control.delay {
                 self.queued
                     .replace(fresh)
                     .unwrap_or_else(|| self.held.clone())
@@ -206,7 +195,7 @@ impl Controller {
                 (self.frozen_depth, 0.0, 0.0, f_d, h_out)
             }
         };
-        let (kp, kv) = (self.cfg.kp, self.cfg.kv);
+        let (kp, kv) = (self.cfg.control.target.kp, self.cfg.control.target.kv);
         // position target: the start pose moved along the inward normal by s_d
         let p_d = self.start.translation.vector + self.inward * s_d;
         let a_lin = self.inward * sdd_d + (self.inward * sd_d - v) * kv + (p_d - p) * kp

@@ -53,21 +53,25 @@ pub fn describe(p: &Plan) -> String {
         "nominal environment: M_E = {} kg, C_E = {} N s/m, K_E = {} N/m",
         n.mass, n.damping, n.stiffness
     );
-    let _ = writeln!(out, "G(s) = s^2 + {} s + {}", p.target.kv, p.target.kp);
-    let _ = writeln!(out, "H(s) = {}", p.compensator);
+    let _ = writeln!(
+        out,
+        "G(s) = s^2 + {} s + {}",
+        p.control.target.kv, p.control.target.kp
+    );
+    let _ = writeln!(out, "H(s) = {}", p.control.compensator);
     design_lines(&mut out, p);
     let dt = s.dt();
     let _ = writeln!(
         out,
         "physics dt = {dt} s, control every {} step(s) ({} Hz), delay {}, {:?}",
-        p.period_steps,
-        1.0 / (dt * p.period_steps as f64),
+        p.control.period_steps,
+        1.0 / (dt * p.control.period_steps as f64),
         if s.controller.delay {
             "one period"
         } else {
             "none"
         },
-        p.method
+        p.control.method
     );
     let r = Resolution::of(&p.loaded);
     let _ = writeln!(

@@ -168,11 +168,22 @@ fn filter_rows(
 pub struct LinearLoop {
     /// The environment.
     pub env: Environment,
-    /// `K_p`.
-    pub kp: f64,
-    /// `K_v`.
-    pub kv: f64,
-    /// The continuous compensator.
+    /// The force loop the controller runs.
+    pub control: ControlLoop,
+    /// What the controller reads of the contact force.
+    pub sensor: SensorModel,
+}
+
+/// The force loop as the controller runs it: the target dynamics `G` (eq 2), the
+/// compensator `H` and its discretisation, the physics step, the control period in
+/// physics steps, and the optional one-period delay. The controller, the linear
+/// prediction ([`LinearLoop`]) and the sampled-data analysis ([`Sampling`]) all read this
+/// one description, which a run resolves once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlLoop {
+    /// `K_p`, `K_v`.
+    pub target: TargetDynamics,
+    /// The continuous compensator `H(s)`.
     pub compensator: Tf,
     /// Its discretisation.
     pub method: Method,
@@ -182,8 +193,23 @@ pub struct LinearLoop {
     pub period_steps: usize,
     /// One control period of delay.
     pub delay: bool,
-    /// What the controller reads of the contact force.
-    pub sensor: SensorModel,
+}
+
+impl ControlLoop {
+    /// The control period, s.
+    pub fn period(&self) -> f64 {
+        self.dt * self.period_steps as f64
+    }
+
+    /// How the loop samples, with the force reading's `sensor` dynamics.
+    pub fn sampling(&self, sensor: SensorLag) -> Sampling {
+        Sampling {
+            period: self.period(),
+            method: self.method,
+            delay: self.delay,
+            sensor,
+        }
+    }
 }
 
 /// What the controller reads of the contact force `f`: `gain` times the sensor's reading,
@@ -203,6 +229,15 @@ pub struct SensorModel {
 }
 
 impl SensorModel {
+    /// What the reading adds to the loop's dynamics, its filter updated `period_steps`
+    /// times a control period (bias and tare move no pole).
+    pub fn lag(&self, period_steps: usize) -> SensorLag {
+        SensorLag {
+            gain: self.gain,
+            filter: self.alpha.map(|a| (a, period_steps)),
+        }
+    }
+
     /// The true force, read exactly.
     pub const IDEAL: Self = Self {
         gain: 1.0,
@@ -249,8 +284,8 @@ impl LinearLoop {
         f_d: impl Fn(f64) -> f64,
         steps: usize,
     ) -> Vec<f64> {
-        let control_dt = self.dt * self.period_steps as f64;
-        let mut filter = DiscreteTf::from_continuous(&self.compensator, control_dt, self.method)
+        let c = &self.control;
+        let mut filter = DiscreteTf::from_continuous(&c.compensator, c.period(), c.method)
             .to_sos()
             .filter();
         let Environment {
@@ -270,19 +305,19 @@ impl LinearLoop {
         };
         let mut out = Vec::with_capacity(steps);
         for n in 0..steps {
-            if n % self.period_steps == 0 {
-                let t = n as f64 * self.dt;
+            if n % c.period_steps == 0 {
+                let t = n as f64 * c.dt;
                 let h = filter.step(sensor.gain * reading - sensor.tare - f_d(t));
-                let fresh = self.kv * (0.0 - v) + self.kp * (start.x_d - x) - h;
-                a = if self.delay {
+                let fresh = c.target.kv * (0.0 - v) + c.target.kp * (start.x_d - x) - h;
+                a = if c.delay {
                     queued.replace(fresh).unwrap_or(a)
                 } else {
                     fresh
                 };
             }
             // the acceleration is held over the step: exact integration
-            x += v * self.dt + 0.5 * a * self.dt * self.dt;
-            v += a * self.dt;
+            x += v * c.dt + 0.5 * a * c.dt * c.dt;
+            v += a * c.dt;
             let f = force(x, v, a);
             reading = match sensor.alpha {
                 Some(alpha) => reading + alpha * (read(f) - reading),
@@ -303,13 +338,17 @@ mod tests {
     fn stiffness_loop(compensator: Tf, delay: bool) -> LinearLoop {
         LinearLoop {
             env: Environment::stiffness(1e5),
-            kp: 1600.0,
-            kv: 80.0,
-            compensator,
-            method: Method::Tustin { prewarp: None },
-            dt: 1e-4,
-            period_steps: 10,
-            delay,
+            control: ControlLoop {
+                target: TargetDynamics {
+                    kp: 1600.0,
+                    kv: 80.0,
+                },
+                compensator,
+                method: Method::Tustin { prewarp: None },
+                dt: 1e-4,
+                period_steps: 10,
+                delay,
+            },
             sensor: SensorModel::IDEAL,
         }
     }
@@ -366,13 +405,17 @@ mod tests {
         let response = |period: f64| {
             let lp = LinearLoop {
                 env,
-                kp: 1600.0,
-                kv: 80.0,
-                compensator: h.clone(),
-                method: Method::Tustin { prewarp: None },
-                dt: period / 10.0,
-                period_steps: 10,
-                delay: false,
+                control: ControlLoop {
+                    target: TargetDynamics {
+                        kp: 1600.0,
+                        kv: 80.0,
+                    },
+                    compensator: h.clone(),
+                    method: Method::Tustin { prewarp: None },
+                    dt: period / 10.0,
+                    period_steps: 10,
+                    delay: false,
+                },
                 sensor: SensorModel::IDEAL,
             };
             lp.force_response(ContactStart::AT_REST, |_| 10.0, 20_000)

@@ -7,11 +7,9 @@ use super::params::CaseParams;
 use super::plan::Plan;
 use super::result::{CaseFailure, CaseTrace, TracePiece};
 use super::stepping::{divergence, ContactState, Stepping};
-use crate::control::{Approach, Controller, ControllerConfig};
+use crate::control::{Controller, ControllerConfig};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
-use crate::sim::{
-    low_pass_alpha, ContactBodySpec, Measurement, PhysicsSpec, Plant, Plants, RigSpec, SimError,
-};
+use crate::sim::{ContactBodySpec, Measurement, Plant, Plants, RigSpec, SimError};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -146,19 +144,6 @@ impl<'a> Case<'a> {
         }
     }
 
-    /// The physics settings of every case of the plan.
-    fn physics(&self) -> PhysicsSpec {
-        let s = &self.plan.loaded.scenario;
-        PhysicsSpec {
-            dt: s.dt(),
-            integrator: s.task.integrator,
-            actuators: s.arm.actuators,
-            mesh_contact: s.arm.mesh_contact,
-            sensor_every: self.plan.refinement,
-            ..PhysicsSpec::default()
-        }
-    }
-
     /// The simulated world.
     pub fn plant(&self) -> Result<Plant, SimError> {
         let s = &self.plan.loaded.scenario;
@@ -166,7 +151,7 @@ impl<'a> Case<'a> {
             &self.plan.loaded.arm,
             &s.arm.q0,
             &self.contact_body(),
-            &self.physics(),
+            &self.plan.physics,
             self.params.sensor(),
             self.seed,
         )
@@ -179,7 +164,7 @@ impl<'a> Case<'a> {
             arm: &self.plan.loaded.arm,
             q0: &s.arm.q0,
             contact: &self.contact_body(),
-            physics: &self.physics(),
+            physics: &self.plan.physics,
             sensor: self.params.sensor(),
             seed: self.seed,
         })
@@ -191,22 +176,11 @@ impl<'a> Case<'a> {
         let plan = self.plan;
         let s = &plan.loaded.scenario;
         let arm = &plan.loaded.arm;
-        let approach = Approach {
-            distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
-            duration: s.task.approach.duration,
-            speed: s.task.approach.speed,
-        };
         let cfg = ControllerConfig {
-            kp: plan.target.kp,
-            kv: plan.target.kv,
-            compensator: plan.compensator.clone(),
-            method: plan.method,
-            period_steps: plan.period_steps,
-            dt: s.dt(),
-            delay: s.controller.delay,
+            control: plan.control.clone(),
             posture: s.controller.posture,
-            force_gain: 1.0 + self.params.force_gain_error,
-            approach,
+            force_gain: self.sensor_model(0.0).gain,
+            approach: plan.approach,
             contact_threshold: s.task.contact_threshold.0,
         };
         let model = arm.with_mass_errors(&vec![self.params.mass_error; arm.dof()]);
@@ -222,16 +196,9 @@ impl<'a> Case<'a> {
 
     /// The linear loop of the case's environment, controlled as the plan says.
     pub fn linear_loop(&self) -> LinearLoop {
-        let plan = self.plan;
         LinearLoop {
             env: self.params.environment(),
-            kp: plan.target.kp,
-            kv: plan.target.kv,
-            compensator: plan.compensator.clone(),
-            method: plan.method,
-            dt: plan.loaded.scenario.dt(),
-            period_steps: plan.period_steps,
-            delay: plan.loaded.scenario.controller.delay,
+            control: self.plan.control.clone(),
             sensor: self.sensor_model(0.0),
         }
     }
@@ -239,14 +206,7 @@ impl<'a> Case<'a> {
     /// What the controller reads of the force: the case's sensor and force-gain error,
     /// and the controller's tare `tare`.
     pub fn sensor_model(&self, tare: f64) -> SensorModel {
-        let sensor = self.params.sensor();
-        let dt = self.plan.loaded.scenario.dt();
-        SensorModel {
-            gain: 1.0 + self.params.force_gain_error,
-            bias: sensor.bias,
-            alpha: sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, dt)),
-            tare,
-        }
+        self.params.sensor_model(self.plan.control.dt, tare)
     }
 
     /// Applies each running case's watch: an interrupted case stops, one past its
@@ -329,7 +289,7 @@ impl<'a> Case<'a> {
         let plan = first.case.plan;
         let s = &plan.loaded.scenario;
         let steps = (s.task.duration.0 / s.dt()).round() as usize;
-        let mut plants = Plants::new(&plan.loaded.arm, &first.case.physics());
+        let mut plants = Plants::new(&plan.loaded.arm, &plan.physics);
         let mut runs: Vec<Result<Together<'a, '_>, Stopped>> = members
             .into_iter()
             .map(|m| {

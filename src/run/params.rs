@@ -1,7 +1,8 @@
 //! The uncertain parameters of one case, by name.
 
+use crate::robust::sampled::SensorModel;
 use crate::robust::Environment;
-use crate::sim::SensorSpec;
+use crate::sim::{low_pass_alpha, SensorSpec};
 use serde::{Deserialize, Serialize};
 use std::ops::Index;
 
@@ -192,6 +193,19 @@ impl CaseParams {
                 .sensor_cutoff_hz
                 .is_finite()
                 .then_some(self.sensor_cutoff_hz),
+        }
+    }
+
+    /// What the controller reads of the force in this case, its filter updated every
+    /// physics step `dt`, less the controller's `tare`: the one place the force-gain error
+    /// and the filter's factor are computed, for the prediction and the analysis alike.
+    pub fn sensor_model(&self, dt: f64, tare: f64) -> SensorModel {
+        let sensor = self.sensor();
+        SensorModel {
+            gain: 1.0 + self.force_gain_error,
+            bias: sensor.bias,
+            alpha: sensor.cutoff_hz.map(|fc| low_pass_alpha(fc, dt)),
+            tare,
         }
     }
 

@@ -4,17 +4,18 @@
 
 use super::metrics::Limits;
 use super::params::{CaseParams, Parameter, PerParameter};
+use crate::control::Approach;
 use crate::lti::{parse_tf, Method, Tf};
 use crate::robust::cover::{cover, Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
 use crate::robust::requirement::Requirement;
-use crate::robust::sampled::{Sampling, SensorLag};
+use crate::robust::sampled::{ControlLoop, Sampling};
 use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
 use crate::scenario::{
     case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, Positive, RequirementSpec,
     ScenarioError, WeightSpec,
 };
-use crate::sim::low_pass_alpha;
+use crate::sim::PhysicsSpec;
 use num_complex::Complex64;
 
 /// A scenario ready to run.
@@ -22,8 +23,15 @@ use num_complex::Complex64;
 pub struct Plan {
     /// The scenario and its arm.
     pub loaded: Loaded,
-    /// The continuous compensator `H(s)`.
-    pub compensator: Tf,
+    /// The force loop every case's controller runs, its linear prediction and the
+    /// sampled-data analysis read: `G`, `H(s)` and its discretisation, the rates, the delay.
+    pub control: ControlLoop,
+    /// The physics settings of every case's world. `physics.sensor_every` is 1, or the
+    /// factor a run's step check ([`Plan::refined`]) divides the scenario's step by: the
+    /// force sensor samples at the scenario's step whatever the physics step.
+    pub physics: PhysicsSpec,
+    /// The guarded approach every case's controller runs before contact.
+    pub approach: Approach,
     /// The synthesis report, when `H` was synthesised.
     pub design: Option<Design>,
     /// The design's weights `(W1, W2)`, when `H` was synthesised.
@@ -32,16 +40,6 @@ pub struct Plan {
     pub cover: Option<Cover>,
     /// The design's nominal environment.
     pub nominal: Environment,
-    /// `G(s)`.
-    pub target: TargetDynamics,
-    /// Discretisation method for `H`.
-    pub method: Method,
-    /// Physics steps per control period.
-    pub period_steps: usize,
-    /// Physics steps per step of the scenario's own `task.dt`: 1, or the factor a run's
-    /// step check ([`Plan::refined`]) divides it by. The force sensor samples at the
-    /// scenario's step whatever the physics step.
-    pub refinement: usize,
     /// Number of cases.
     pub cases: usize,
     /// The uncertain parameters.
@@ -232,18 +230,6 @@ impl CoverRequest {
             margin: margin.or(spec.map(|c| c.margin)).unwrap_or(1.0),
             synthesis,
         })
-    }
-}
-
-/// The loop dynamics of a case's force reading: its gain, and its filter updated every
-/// physics step `dt`, `steps` times a control period.
-fn sensor_lag(params: &CaseParams, dt: f64, steps: usize) -> SensorLag {
-    SensorLag {
-        gain: 1.0 + params.force_gain_error,
-        filter: params
-            .sensor()
-            .cutoff_hz
-            .map(|fc| (low_pass_alpha(fc, dt), steps)),
     }
 }
 
@@ -451,29 +437,43 @@ impl Plan {
             &s.task,
         );
         let centre = CaseParams::from_fn(|p| params[p].centre());
+        let control = ControlLoop {
+            target,
+            compensator,
+            method,
+            dt,
+            period_steps,
+            delay: s.controller.delay,
+        };
         let theory = Theory {
             nominal,
             g: target,
-            h: compensator.clone(),
+            h: control.compensator.clone(),
             w2: weights.as_ref().map(|(_, w2)| w2.clone()),
-            sampling: Sampling {
-                period,
-                method,
-                delay: s.controller.delay,
-                sensor: sensor_lag(&centre, dt, period_steps),
-            },
+            sampling: control.sampling(centre.sensor_model(dt, 0.0).lag(period_steps)),
+        };
+        let physics = PhysicsSpec {
+            dt,
+            integrator: s.task.integrator,
+            actuators: s.arm.actuators,
+            mesh_contact: s.arm.mesh_contact,
+            sensor_every: 1,
+            ..PhysicsSpec::default()
+        };
+        let approach = Approach {
+            distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
+            duration: s.task.approach.duration,
+            speed: s.task.approach.speed,
         };
         Ok(Self {
             theory,
-            compensator,
+            control,
+            physics,
+            approach,
             design,
             weights,
             cover,
             nominal,
-            target,
-            method,
-            period_steps,
-            refinement: 1,
             cases,
             params,
             grid_sizes,
@@ -499,9 +499,10 @@ impl Plan {
     /// How the controller samples case `params`' loop: the plan's rate, discretisation and
     /// delay, with the case's own force-gain error and sensor filter.
     pub fn sampling(&self, params: &CaseParams) -> Sampling {
-        let dt = self.loaded.scenario.dt();
+        let c = &self.control;
+        let sensor = params.sensor_model(c.dt, 0.0).lag(c.period_steps);
         Sampling {
-            sensor: sensor_lag(params, dt, self.period_steps),
+            sensor,
             ..self.theory.sampling
         }
     }
@@ -529,8 +530,10 @@ impl Plan {
         let mut fine = self.clone();
         let dt = self.loaded.scenario.dt() / factor as f64;
         fine.loaded.scenario.task.dt = Some(crate::scenario::Positive(dt));
-        fine.period_steps *= factor;
-        fine.refinement *= factor;
+        fine.control.dt = dt;
+        fine.control.period_steps *= factor;
+        fine.physics.dt = dt;
+        fine.physics.sensor_every *= factor;
         fine
     }
 

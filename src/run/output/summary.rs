@@ -110,7 +110,7 @@ fn summary_json(
         "cases": tally.len(),
         "passed": tally.len() - failed,
         "failed": failed,
-        "compensator": plan.compensator,
+        "compensator": plan.control.compensator,
         "design": plan.design.as_ref().map(|d| json!({
             "lambda_opt": d.lambda_opt,
             "stable": d.analysis.stable,

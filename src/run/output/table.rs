@@ -61,7 +61,7 @@ pub fn summary_table(plan: &Plan, tally: &Tally, robustness: &Robustness) -> Str
         tally.len() - failed,
         failed
     );
-    let _ = writeln!(out, "compensator H = {}", plan.compensator);
+    let _ = writeln!(out, "compensator H = {}", plan.control.compensator);
     metrics_table(&mut out, tally);
     worst_table(&mut out, tally.worst());
     out.push_str(&robustness.text(plan, tally));
