@@ -115,15 +115,18 @@ fn main() {
     measure("model: Jdot qdot", 20000, || {
         black_box(arm.jacobian_dot_qdot(black_box(&q0), black_box(&qd)));
     });
-    let h = testbench::lti::DiscreteTf::from_continuous(&p.compensator, 1e-3, p.method).to_sos();
+    let h =
+        testbench::lti::DiscreteTf::from_continuous(&p.control.compensator, 1e-3, p.control.method)
+            .to_sos();
     let mut filter = h.filter();
     let paper = testbench::lti::parse_tf(
         "2.79141*(s+1.38506)*(s+10)*(s+40)^2/((s-0.01212)*(s+2.28354)*(s+475.35)*(s+1527.2))",
     )
     .expect("paper H");
-    let mut paper_filter = testbench::lti::DiscreteTf::from_continuous(&paper, 1e-3, p.method)
-        .to_sos()
-        .filter();
+    let mut paper_filter =
+        testbench::lti::DiscreteTf::from_continuous(&paper, 1e-3, p.control.method)
+            .to_sos()
+            .filter();
     let mut e = 0.0_f64;
     measure("compensator update (0.05/s)", 200000, || {
         e = black_box(filter.step(black_box(e.sin())));
