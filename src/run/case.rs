@@ -10,7 +10,7 @@ use super::stepping::{divergence, ContactState, Stepping};
 use crate::control::{Controller, ControllerConfig};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::sim::{ContactBodySpec, Measurement, Plant, Plants, RigSpec, SimError};
-use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -103,23 +103,7 @@ impl<'a> Case<'a> {
 
     /// The outward unit normal of the untilted surface.
     pub(super) fn outward(&self) -> Vector3<f64> {
-        Vector3::from(self.plan.loaded.scenario.environment.surface.normal.0).normalize()
-    }
-
-    /// The tool's farthest point along the inward normal at `q0`.
-    fn tool_support(&self) -> Point3<f64> {
-        let arm = &self.plan.loaded.arm;
-        let inward = -self.outward();
-        let frames = arm.frames(&self.plan.loaded.scenario.arm.q0);
-        let carrier = arm
-            .tool
-            .body
-            .map_or(Isometry3::identity(), |b| frames.world_from_body[b]);
-        arm.contact_shapes()
-            .into_iter()
-            .map(|sh| carrier * sh.support(&(carrier.rotation.inverse() * inward)))
-            .max_by(|a, b| a.coords.dot(&inward).total_cmp(&b.coords.dot(&inward)))
-            .unwrap_or_else(|| frames.world_from_tool.translation.vector.into())
+        self.plan.outward
     }
 
     /// The contact body: the scenario's surface, placed `gap - surface_offset` beyond the
@@ -128,7 +112,7 @@ impl<'a> Case<'a> {
         let p = &self.params;
         let surface = &self.plan.loaded.scenario.environment.surface;
         let outward = self.outward();
-        let point = self.tool_support().coords - outward * (surface.gap.0 - p.surface_offset);
+        let point = self.plan.tool_support.coords - outward * (surface.gap.0 - p.surface_offset);
         let tilt = UnitQuaternion::from_axis_angle(
             &Unit::new_normalize(Vector3::from(surface.tilt_axis.0)),
             p.surface_tilt,

@@ -16,6 +16,7 @@ use crate::scenario::{
     ScenarioError, WeightSpec,
 };
 use crate::sim::PhysicsSpec;
+use nalgebra::{Isometry3, Point3, Vector3};
 use num_complex::Complex64;
 
 /// A scenario ready to run.
@@ -32,6 +33,11 @@ pub struct Plan {
     pub physics: PhysicsSpec,
     /// The guarded approach every case's controller runs before contact.
     pub approach: Approach,
+    /// The outward unit normal of the untilted surface.
+    pub outward: Vector3<f64>,
+    /// The tool's farthest point along the inward normal at `q0`, where each case's
+    /// surface is placed from.
+    pub tool_support: Point3<f64>,
     /// The synthesis report, when `H` was synthesised.
     pub design: Option<Design>,
     /// The design's weights `(W1, W2)`, when `H` was synthesised.
@@ -231,6 +237,22 @@ impl CoverRequest {
             synthesis,
         })
     }
+}
+
+/// The tool's farthest point along `inward` at `q0`: of its contact shapes, or its frame
+/// when it has none.
+fn tool_support(loaded: &Loaded, inward: Vector3<f64>) -> Point3<f64> {
+    let arm = &loaded.arm;
+    let frames = arm.frames(&loaded.scenario.arm.q0);
+    let carrier = arm
+        .tool
+        .body
+        .map_or(Isometry3::identity(), |b| frames.world_from_body[b]);
+    arm.contact_shapes()
+        .into_iter()
+        .map(|sh| carrier * sh.support(&(carrier.rotation.inverse() * inward)))
+        .max_by(|a, b| a.coords.dot(&inward).total_cmp(&b.coords.dot(&inward)))
+        .unwrap_or_else(|| frames.world_from_tool.translation.vector.into())
 }
 
 /// The control period: the physics step times the steps per control period.
@@ -465,11 +487,15 @@ impl Plan {
             duration: s.task.approach.duration,
             speed: s.task.approach.speed,
         };
+        let outward = Vector3::from(s.environment.surface.normal.0).normalize();
+        let tool_support = tool_support(&loaded, -outward);
         Ok(Self {
             theory,
             control,
             physics,
             approach,
+            outward,
+            tool_support,
             design,
             weights,
             cover,
