@@ -69,10 +69,11 @@ fn main() {
 
     // a physics step of the closed loop, in contact and holding 10 N
     let mut plant = case.plant().expect("plant");
-    let mut controller = case.controller();
+    let mut controller = case.closed_loop();
     let mut m = plant.measure();
     for _ in 0..1500 {
-        let tau = controller.torque(&m).to_vec();
+        controller.step(&m).expect("the paper's controller");
+        let tau = controller.held().to_vec();
         m = plant.step(&tau);
     }
     assert!(m.in_contact, "the bench state should be in contact");
@@ -85,7 +86,8 @@ fn main() {
             let mut plant_s = 0.0;
             let start = Instant::now();
             for _ in 0..STEPS {
-                let tau = controller.torque(&m).to_vec();
+                controller.step(&m).expect("the paper's controller");
+                let tau = controller.held().to_vec();
                 let step_start = Instant::now();
                 m = black_box(plant.step(black_box(&tau)));
                 plant_s += step_start.elapsed().as_secs_f64();
@@ -98,7 +100,10 @@ fn main() {
         assert!(m.in_contact, "the closed loop keeps the contact");
     }
     measure("controller update (whole law)", 2000, || {
-        black_box(controller.torque(black_box(&m)));
+        controller
+            .step(black_box(&m))
+            .expect("the paper's controller");
+        black_box(controller.held());
     });
     measure("model: frames (FK)", 20000, || {
         black_box(arm.frames(black_box(&q0)));
@@ -115,16 +120,17 @@ fn main() {
     measure("model: Jdot qdot", 20000, || {
         black_box(arm.jacobian_dot_qdot(black_box(&q0), black_box(&qd)));
     });
-    let h =
-        testbench::lti::DiscreteTf::from_continuous(&p.control.compensator, 1e-3, p.control.method)
-            .to_sos();
+    let control = p.control.as_ref().expect("the paper's loop");
+    let theory = p.theory.as_ref().expect("the paper's loop has a theory");
+    let h = testbench::lti::DiscreteTf::from_continuous(&control.compensator, 1e-3, control.method)
+        .to_sos();
     let mut filter = h.filter();
     let paper = testbench::lti::parse_tf(
         "2.79141*(s+1.38506)*(s+10)*(s+40)^2/((s-0.01212)*(s+2.28354)*(s+475.35)*(s+1527.2))",
     )
     .expect("paper H");
     let mut paper_filter =
-        testbench::lti::DiscreteTf::from_continuous(&paper, 1e-3, p.control.method)
+        testbench::lti::DiscreteTf::from_continuous(&paper, 1e-3, control.method)
             .to_sos()
             .filter();
     let mut e = 0.0_f64;
@@ -138,7 +144,7 @@ fn main() {
         black_box(CaseTheory::of(&p, black_box(&params), None));
     });
     let env = params.environment();
-    let (g, h) = (p.theory.g, &p.theory.h);
+    let (g, h) = (theory.g, &theory.h);
     measure("  continuous_stability", 50, || {
         black_box(testbench::robust::envelope::continuous_stability(
             &env, &g, h,
@@ -149,7 +155,7 @@ fn main() {
             &env,
             &g,
             h,
-            &p.theory.sampling,
+            &theory.sampling,
         ));
     });
     measure("world construction (Plant::new)", 200, || {

@@ -160,7 +160,7 @@ pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunErro
         scenario: s.name.clone(),
         cases: p.cases,
         steps_per_case,
-        steps_per_control_period: p.control.period_steps,
+        steps_per_control_period: p.rates.period_steps,
         timings,
         speedup,
         cpu_ratio,

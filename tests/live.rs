@@ -186,7 +186,8 @@ fn cases_stream_while_they_run_with_the_file_recordings_samples() {
     };
     let (streamed, recorded) = (cases(&live), cases(&file));
     assert_eq!(streamed.len(), recorded.len());
-    assert_eq!(streamed.len(), 12 * (9 + 3));
+    // nine force and position series, three joints, the controller's h_out
+    assert_eq!(streamed.len(), 12 * (9 + 3 + 1));
     assert!(
         streamed == recorded,
         "the streamed samples differ from the file's"

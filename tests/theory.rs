@@ -8,12 +8,18 @@ use testbench::robust::requirement::Requirement;
 use testbench::robust::sampled::{ContactStart, ControlLoop, LinearLoop, SensorModel};
 use testbench::robust::{Environment, TargetDynamics};
 use testbench::run::{
-    case_indices, run_cases, CaseResult, Metric, Metrics, Plan, RunOptions, Sample, Series,
+    case_indices, run_cases, CaseResult, CaseTheory, Metric, Metrics, Plan, RunOptions, Sample,
+    Series,
 };
 use testbench::scenario::{ForceProfile, NonNegative, Positive, TaskSpec};
 
 fn plan(path: &str) -> Plan {
     Plan::new(testbench::scenario::load(Path::new(path)).unwrap()).unwrap()
+}
+
+/// What the theory says of a case of the paper's loop (which it always models).
+fn theory(r: &CaseResult) -> CaseTheory {
+    r.theory.expect("the paper's loop has a linear theory")
 }
 
 /// The plan's first case, run.
@@ -31,9 +37,9 @@ fn first_case(p: &Plan) -> CaseResult {
 #[test]
 fn slow_controller_is_predicted_unstable_and_simulated_unstable() {
     let r = &first_case(&plan("scenarios/slow_controller.ron"));
-    assert!(r.theory.continuous.stable, "the continuous loop is stable");
-    assert!(!r.theory.sampled.stable, "the 100 Hz sampled loop is not");
-    assert!(r.theory.sampled.least_damping < 0.0);
+    assert!(theory(r).continuous.stable, "the continuous loop is stable");
+    assert!(!theory(r).sampled.stable, "the 100 Hz sampled loop is not");
+    assert!(theory(r).sampled.least_damping < 0.0);
     assert!(!r.passed());
     assert!(
         r.metrics.contact_losses > 10,
@@ -41,13 +47,13 @@ fn slow_controller_is_predicted_unstable_and_simulated_unstable() {
         r.metrics
     );
     assert!(r.metrics.force_peak > 50.0, "{:?}", r.metrics);
-    assert_eq!(r.theory.predicted_pass, Some(false));
+    assert_eq!(theory(r).predicted_pass, Some(false));
     // the same design at 1 kHz: stable, passing, and the prediction agrees
     let r = &first_case(&plan("scenarios/paper_example.ron"));
-    assert!(r.theory.sampled.stable && r.passed());
-    assert_eq!(r.theory.predicted_pass, Some(true));
+    assert!(theory(r).sampled.stable && r.passed());
+    assert_eq!(theory(r).predicted_pass, Some(true));
     assert_eq!(r.metrics.contact_losses, 0);
-    let pred = r.theory.predicted.unwrap();
+    let pred = theory(r).predicted.unwrap();
     println!(
         "paper_example: force_rms simulated {} N, predicted {} N",
         r.metrics.force_rms, pred.force_rms
@@ -213,7 +219,7 @@ fn every_case_inside_the_uncertainty_set_meets_the_requirement() {
     .unwrap();
     let inside: Vec<&CaseResult> = results
         .iter()
-        .filter(|r| r.theory.inside_set == Some(true))
+        .filter(|r| theory(r).inside_set == Some(true))
         .collect();
     assert!(
         2 * inside.len() >= results.len(),
@@ -264,7 +270,7 @@ fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
         let p = paper_example_with(from, to);
         let step = p.loaded.scenario.task.force.last_step_size();
         let r = first_case(&p);
-        let predicted = r.theory.predicted.unwrap().force_rms;
+        let predicted = theory(&r).predicted.unwrap().force_rms;
         let simulated = r.metrics.force_rms;
         println!("{what}: force_rms simulated {simulated:.4} N, predicted {predicted:.4} N");
         assert!(

@@ -45,19 +45,21 @@ fn from_scenario(args: &AnalyzeArgs, path: &std::path::Path) -> Result<Subject, 
             stable_weight("w2", &args.loop_.w2)?,
         ),
     };
+    let (Some(control), Some(theory)) = (&p.control, &p.theory) else {
+        return Err(Failure::input(format!(
+            "{}: analyze needs the paper's controller (TargetDynamics): the linear theory does not model {}",
+            path.display(),
+            p.controller.describe()
+        )));
+    };
     let inputs = Inputs {
         w1,
         w2,
         env: p.nominal,
-        g: p.control.target,
+        g: control.target,
     };
     let ranges = p.search_ranges();
-    Ok((
-        inputs,
-        p.control.compensator.clone(),
-        p.theory.clone(),
-        ranges,
-    ))
+    Ok((inputs, control.compensator.clone(), theory.clone(), ranges))
 }
 
 /// `H` from the flags, sampled at `--control-rate`.

@@ -15,19 +15,19 @@ pub fn finish(
     dir: &std::path::Path,
 ) -> Result<(Tally, String, Vec<PathBuf>), Failure> {
     let robustness = Robustness::new(plan, files.tally());
-    let tally = files.commit(plan, info, &robustness, check)?;
+    let tally = files.commit(plan, info, robustness.as_ref(), check)?;
     // a run interrupted before its first case finished has nothing to draw
     let figures = if tally.is_empty() {
         Vec::new()
     } else {
-        testbench::plot::run_figures(plan, &tally, &robustness)
+        testbench::plot::run_figures(plan, &tally, robustness.as_ref())
     };
     let written = testbench::plot::write_figures(&figures, &dir.join("plots"))?;
     let pngs = written
         .into_iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))
         .collect();
-    let table = summary_table(plan, &tally, &robustness) + &check.text();
+    let table = summary_table(plan, &tally, robustness.as_ref()) + &check.text();
     Ok((tally, table, pngs))
 }
 

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
+use testbench::control::ControllerKind;
 use testbench::recording::{RecordTarget, Recorder};
 use testbench::run::output::{Partial, ResultFiles, RunInfo, Shard, TraceWriter};
 use testbench::run::{
@@ -157,13 +158,16 @@ impl RunArgs {
 pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     // first of all, so that a Ctrl-C at any moment gives a complete result set
     let stop = interrupt_flag();
-    let p = args.plan()?;
+    let mut p = args.plan()?;
     if let Some(w) = Resolution::of(&p.loaded).warning(&p.loaded) {
         eprintln!("{w}");
     }
     let options = args.options(&stop)?;
     let selection = args.selection(&p)?;
     let dir = args.dir(&p);
+    if let ControllerKind::External(spec) = &mut p.controller {
+        spec.log_dir = Some(dir.join("controller_logs"));
+    }
     let decimate =
         args.decimate
             .map(|d| d as usize)

@@ -45,11 +45,16 @@ impl ContactDetector {
         if calibrated && reading - self.mean > threshold + MARGIN_SIGMAS * self.spread() {
             return true;
         }
+        self.observe(reading);
+        false
+    }
+
+    /// Takes `reading` (raw, N) into the free-space statistics.
+    pub fn observe(&mut self, reading: f64) {
         self.samples += 1;
         let delta = reading - self.mean;
         self.mean += delta / self.samples as f64;
         self.m2 += delta * (reading - self.mean);
-        false
     }
 }
 

@@ -1,302 +1,236 @@
-//! The target-dynamics controller of the paper (eq 2-4; docs/math.md section 2):
+//! Controllers in the loop. A [`Controller`] is one instance per case: reset at the case's
+//! start with what a real controller could know ([`Setup`]), then updated once per control
+//! period with an [`Observation`] (time, joint state, the sensed wrench after the sensor
+//! model, the task's references for the instant) and answering with a command in the
+//! arm's command interface. Between control instants the testbench holds the command
+//! ([`CommandHold`]), as a robot's servo interface does.
 //!
-//! ```text
-//! a   = xdd_d + K_v xd_e + K_p x_e - n (h * (f_s - f_d))     task-space acceleration
-//! qdd = J^+ (a - Jdot qdot) + (I - J^+ J) (posture)           (pseudo-inverse if redundant)
-//! tau = M_hat(q) qdd + v_hat(q, qdot) + J^T F_s                F_s: sensed contact wrench
-//! ```
+//! The task's references and the contact clock are the testbench's, not the controller's
+//! ([`TaskReference`]): the guarded approach path, and the desired force from the moment
+//! the force sensor's stream shows contact. The metrics are timed from that same moment,
+//! whatever a controller believes.
 //!
-//! with `G = s^2 + K_v s + K_p` on every task axis, the force compensator `H` on the
-//! contact normal `n` only, and the sensed wrench cancelled. `H` runs as a discrete
-//! second-order-section filter at the control rate; torques are held between control
-//! instants and optionally delayed by one control period.
+//! Implementations: the paper's target dynamics ([`TargetDynamicsController`], eq 2-4) and a
+//! program in any language over a lock-step protocol ([`external`], docs/controller.md).
 
 mod approach;
 mod contact;
+pub mod external;
+mod hold;
+mod reference;
+mod target_dynamics;
 
 pub use approach::Approach;
 pub use contact::ContactDetector;
+pub use hold::CommandHold;
+pub use reference::{Reference, TaskReference};
+pub use target_dynamics::{task_rows, TargetDynamicsConfig, TargetDynamicsController};
 
-use crate::lti::{DiscreteTf, SosFilter};
 use crate::model::Arm;
 use crate::robust::sampled::ControlLoop;
-use crate::sim::Measurement;
-use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Point3, Vector3, Vector6};
+use std::fmt;
 
-/// Everything the controller is configured with.
+/// A force controller under test: one instance per case.
+pub trait Controller: Send {
+    /// The names of the extra signals it reports with every command (its inner states,
+    /// traced beside the forces).
+    fn signal_names(&self) -> &[String] {
+        &[]
+    }
+
+    /// Starts a case: forget the last one, and take what the case lets a controller know.
+    fn reset(&mut self, setup: Setup) -> Result<(), ControllerFault>;
+
+    /// One control period: writes the command for `obs` into `command` (one value per
+    /// joint, in the arm's command interface) and the extra signals into `signals` (one
+    /// per [`Self::signal_names`]).
+    fn update(
+        &mut self,
+        obs: &Observation<'_>,
+        command: &mut [f64],
+        signals: &mut [f64],
+    ) -> Result<(), ControllerFault>;
+
+    /// The case has ended: how it went. Nothing is expected back.
+    fn end(&mut self, _report: &CaseReport) {}
+}
+
+/// What a controller may know when a case starts: what a real controller could know
+/// before touching an environment it can only estimate.
 #[derive(Clone, Debug)]
-pub struct ControllerConfig {
-    /// The force loop: `K_p`, `K_v`, `H(s)` and its discretisation, the rates, the delay.
-    pub control: ControlLoop,
-    /// Null-space posture gains `(K_p, K_v)`.
-    pub posture: (f64, f64),
-    /// Factor on the sensed force as the controller reads it (`1 + gain error`).
-    pub force_gain: f64,
-    /// The guarded approach.
+pub struct Setup {
+    /// The case's index in its scenario.
+    pub case: usize,
+    /// The arm as the controller knows it: the scenario's model (with its mass error),
+    /// joint names, limits and tool frame.
+    pub model: Arm,
+    /// The joint positions at the start, at rest.
+    pub q0: Vec<f64>,
+    /// The control period, s.
+    pub period: f64,
+    /// The nominal surface's inward unit normal (the direction the tool presses in), world.
+    pub inward: Vector3<f64>,
+    /// A point of the nominal surface, world.
+    pub surface_point: Point3<f64>,
+    /// The nominal environment the design assumes.
+    pub nominal: NominalEnvironment,
+    /// The guarded approach the references follow until contact.
     pub approach: Approach,
-    /// Sensed force above which contact is declared, N.
+    /// The sensed force above which the testbench declares contact, N.
     pub contact_threshold: f64,
 }
 
-/// What the controller knows about the task's progress.
+/// The environment a controller is designed for: `M_E s^2 + C_E s + K_E`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Phase {
-    /// Moving towards the surface under position control.
-    Approach,
-    /// In force control since `since` (simulated time, s).
-    Force {
-        /// Time of first contact.
-        since: f64,
+pub struct NominalEnvironment {
+    /// `K_E`, N/m.
+    pub stiffness: f64,
+    /// `C_E`, N s/m.
+    pub damping: f64,
+    /// `M_E`, kg.
+    pub mass: f64,
+}
+
+/// What a controller sees at one control instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Joint positions, chain order.
+    pub q: &'a [f64],
+    /// Joint velocities.
+    pub qd: &'a [f64],
+    /// The wrench the force/torque sensor reports.
+    pub wrench: SensedWrench,
+    /// The task's references for this instant.
+    pub reference: Reference,
+}
+
+/// The contact wrench the tool applies to the environment, as the force/torque sensor at
+/// the tool reports it, in world axes, moment about the tool origin. The scenario's
+/// sensor model (bias, noise, filter, gain error) acts on the force along the nominal
+/// inward normal; the rest of the wrench is read as it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensedWrench {
+    /// The force along the inward normal, N (positive pushing into the environment).
+    pub normal: f64,
+    /// The force across the normal, N.
+    pub tangential: Vector3<f64>,
+    /// The moment, N m.
+    pub moment: Vector3<f64>,
+}
+
+impl SensedWrench {
+    /// The wrench as one vector, force then moment, world axes, with `inward` the normal
+    /// the sensor's normal force is read along.
+    pub fn in_world(&self, inward: &Vector3<f64>) -> Vector6<f64> {
+        let f = self.tangential + inward * self.normal;
+        Vector6::new(f.x, f.y, f.z, self.moment.x, self.moment.y, self.moment.z)
+    }
+}
+
+/// How a case ended, for [`Controller::end`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseReport {
+    /// The case's index.
+    pub case: usize,
+    /// Its metrics by name (NaN where one does not apply).
+    pub metrics: Vec<(&'static str, f64)>,
+    /// Why it failed: empty when it passed.
+    pub failures: Vec<String>,
+}
+
+/// A controller that failed its case.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum ControllerFault {
+    /// Its program could not be started.
+    Spawn(String),
+    /// Its program exited (or closed its output).
+    Exited(String),
+    /// No answer within the time allowed.
+    Hung {
+        /// What it was asked for.
+        waiting_for: String,
+        /// The time allowed, s.
+        limit: f64,
     },
+    /// A command with the wrong number of values.
+    WrongSize {
+        /// Values expected: one per joint, then one per declared signal.
+        expected: usize,
+        /// Values received.
+        got: usize,
+    },
+    /// A command value that is NaN or infinite.
+    NonFinite {
+        /// Its index in the command (joints first, then signals).
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A message the protocol does not allow here.
+    Protocol(String),
+    /// It wrote to its output when it was not its turn.
+    OutOfTurn,
 }
 
-/// The controller's view of one control instant, for traces.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ControlSignals {
-    /// Desired depth along the inward normal, m (relative to the start).
-    pub x_d: f64,
-    /// Measured depth, m (relative to the start).
-    pub x: f64,
-    /// Desired force, N.
-    pub f_d: f64,
-    /// Force as the controller reads it, N.
-    pub f_s: f64,
-    /// Compensator output `h * (f_s - f_d)`, m/s^2.
-    pub h_out: f64,
-}
-
-/// The running controller.
-pub struct Controller {
-    model: Arm,
-    cfg: ControllerConfig,
-    inward: Vector3<f64>,
-    rows: Vec<usize>,
-    filter: SosFilter,
-    start: Isometry3<f64>,
-    q0: Vec<f64>,
-    phase: Phase,
-    frozen_depth: f64,
-    step: usize,
-    held: DVector<f64>,
-    queued: Option<DVector<f64>>,
-    signals: ControlSignals,
-    force_profile: Box<dyn Fn(f64) -> f64 + Send>,
-    contact: ContactDetector,
-}
-
-/// The rows of the 6 x n Jacobian that the arm can move at `q`: all six for a spatial arm,
-/// x, z and pitch for a planar arm in the x-z plane.
-pub fn task_rows(arm: &Arm, q: &[f64]) -> Vec<usize> {
-    let j = arm.jacobian(q);
-    (0..6).filter(|&r| j.row(r).norm() > 1e-9).collect()
-}
-
-impl Controller {
-    /// A controller for `model` (the arm as the controller knows it), pushing along the
-    /// inward normal `inward`, starting at rest at `q0`; `force_profile` gives `f_d` as a
-    /// function of the time since contact.
-    pub fn new(
-        model: Arm,
-        q0: &[f64],
-        inward: Vector3<f64>,
-        cfg: ControllerConfig,
-        force_profile: Box<dyn Fn(f64) -> f64 + Send>,
-    ) -> Self {
-        let c = &cfg.control;
-        let filter = DiscreteTf::from_continuous(&c.compensator, c.period(), c.method)
-            .to_sos()
-            .filter();
-        let rows = task_rows(&model, q0);
-        let start = model.frames(q0).world_from_tool;
-        let n = model.dof();
-        Self {
-            model,
-            inward: inward.normalize(),
-            rows,
-            filter,
-            start,
-            q0: q0.to_vec(),
-            phase: Phase::Approach,
-            frozen_depth: 0.0,
-            step: 0,
-            held: DVector::zeros(n),
-            queued: None,
-            signals: ControlSignals::default(),
-            force_profile,
-            contact: ContactDetector::default(),
-            cfg,
-        }
-    }
-
-    /// The current phase.
-    pub fn phase(&self) -> Phase {
-        self.phase
-    }
-
-    /// The sensor's tare: its mean reading in free space, subtracted from every reading
-    /// in force control (N).
-    pub fn tare(&self) -> f64 {
-        self.contact.tare()
-    }
-
-    /// The signals of the last control instant.
-    pub fn signals(&self) -> ControlSignals {
-        self.signals
-    }
-
-    /// The torque to apply during the coming physics step, given the latest measurement.
-    pub fn torque(&mut self, m: &Measurement) -> &[f64] {
-        if self.step.is_multiple_of(self.cfg.control.period_steps) {
-            let fresh = self.compute(m);
-            self.held = if self.cfg.control.delay {
-                self.queued
-                    .replace(fresh)
-                    .unwrap_or_else(|| self.held.clone())
-            } else {
-                fresh
-            };
-        }
-        self.step += 1;
-        self.held.as_slice()
-    }
-
-    fn compute(&mut self, m: &Measurement) -> DVector<f64> {
-        let (q, qd) = (&m.q, &m.qd);
-        let n = self.model.dof();
-        let frames = self.model.frames(q);
-        let pose = frames.world_from_tool;
-        let j = self.model.jacobian_at(&frames);
-        let jd_qd = self.model.jacobian_dot_qdot_at(&frames, qd);
-        let qd_v = DVector::from_column_slice(qd);
-        let twist: Vector6<f64> = &j * &qd_v;
-        let (p, v) = (
-            pose.translation.vector,
-            Vector3::new(twist[0], twist[1], twist[2]),
-        );
-        let w = Vector3::new(twist[3], twist[4], twist[5]);
-        let depth = (p - self.start.translation.vector).dot(&self.inward);
-
-        let reading = self.cfg.force_gain * m.sensed_force;
-        if self.phase == Phase::Approach
-            && self.contact.touches(reading, self.cfg.contact_threshold)
-        {
-            self.phase = Phase::Force { since: m.time };
-            self.frozen_depth = self.cfg.approach.depth(m.time);
-        }
-        let f_s = reading - self.contact.tare();
-        let (s_d, sd_d, sdd_d, f_d, h_out) = match self.phase {
-            Phase::Approach => {
-                let (s, sd, sdd) = self.cfg.approach.profile(m.time);
-                (s, sd, sdd, 0.0, 0.0)
+impl fmt::Display for ControllerFault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Spawn(why) => write!(f, "could not start: {why}"),
+            Self::Exited(how) => write!(f, "exited: {how}"),
+            Self::Hung { waiting_for, limit } => {
+                write!(f, "no {waiting_for} within {limit} s (step_timeout)")
             }
-            Phase::Force { since } => {
-                let f_d = (self.force_profile)(m.time - since);
-                let h_out = self.filter.step(f_s - f_d);
-                (self.frozen_depth, 0.0, 0.0, f_d, h_out)
+            Self::WrongSize { expected, got } => write!(
+                f,
+                "command of the wrong size: {got} values, expected {expected} (joints, then signals)"
+            ),
+            Self::NonFinite { index, value } => {
+                write!(f, "command value {index} is {value}")
             }
-        };
-        let (kp, kv) = (self.cfg.control.target.kp, self.cfg.control.target.kv);
-        // position target: the start pose moved along the inward normal by s_d
-        let p_d = self.start.translation.vector + self.inward * s_d;
-        let a_lin = self.inward * sdd_d + (self.inward * sd_d - v) * kv + (p_d - p) * kp
-            - self.inward * h_out;
-        let rot_err: UnitQuaternion<f64> = self.start.rotation * pose.rotation.inverse();
-        let a_ang = rot_err.scaled_axis() * kp - w * kv;
-        let a = Vector6::new(a_lin.x, a_lin.y, a_lin.z, a_ang.x, a_ang.y, a_ang.z) - jd_qd;
-
-        let rows = &self.rows;
-        let jt = DMatrix::from_fn(rows.len(), n, |r, c| j[(rows[r], c)]);
-        let at = DVector::from_iterator(rows.len(), rows.iter().map(|&r| a[r]));
-        let (kpn, kvn) = self.cfg.posture;
-        let posture =
-            DVector::from_iterator(n, (0..n).map(|i| kpn * (self.q0[i] - q[i]) - kvn * qd[i]));
-        let qdd = resolve_redundancy(&jt, &at, &posture);
-
-        // cancel the sensed contact wrench: the normal force from the sensor, the rest of
-        // the wrench as a six-axis sensor sees it
-        let mut wrench = m.wrench_in_world;
-        let f_lin = Vector3::new(wrench[0], wrench[1], wrench[2]);
-        let tangential = f_lin - self.inward * f_lin.dot(&self.inward);
-        let sensed = tangential + self.inward * f_s;
-        wrench[0] = sensed.x;
-        wrench[1] = sensed.y;
-        wrench[2] = sensed.z;
-        // M qdd + v in one Newton-Euler pass
-        let tau =
-            self.model.inverse_dynamics_at(&frames, qd, qdd.as_slice()) + j.transpose() * wrench;
-        self.signals = ControlSignals {
-            x_d: s_d,
-            x: depth,
-            f_d,
-            f_s,
-            h_out,
-        };
-        tau
-    }
-}
-
-/// Joint accelerations that give the task acceleration `a` on the rows `j` of the
-/// Jacobian (rows <= joints) and follow the posture acceleration `p` in the null space:
-/// `J^+ a + (I - J^+ J) p`, computed as `p + J^+ (a - J p)`. `J^+ = J^T (J J^T)^-1` by a
-/// Cholesky factorisation while `J J^T` is well conditioned (the cheap path: one solve,
-/// no matrix inverse), the SVD's pseudo-inverse (singular values under 1e-9 dropped) near
-/// a singularity.
-fn resolve_redundancy(j: &DMatrix<f64>, a: &DVector<f64>, p: &DVector<f64>) -> DVector<f64> {
-    let e = a - j * p;
-    if let Some(c) = (j * j.transpose()).cholesky() {
-        let d = c.l_dirty().diagonal();
-        let (lo, hi) = d
-            .iter()
-            .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
-        // squared diagonal of L bounds the conditioning of J J^T from below
-        if lo > 1e-6 * hi && lo * lo > 1e-18 {
-            return p + j.tr_mul(&c.solve(&e));
+            Self::Protocol(what) => write!(f, "protocol error: {what}"),
+            Self::OutOfTurn => f.write_str("wrote to stdout out of turn"),
         }
     }
-    let pinv = j
-        .clone()
-        .pseudo_inverse(1e-9)
-        .unwrap_or_else(|_| DMatrix::zeros(j.ncols(), j.nrows()));
-    p + pinv * e
 }
 
-#[cfg(test)]
-mod redundancy_tests {
-    use super::resolve_redundancy;
-    use nalgebra::{DMatrix, DVector};
+impl std::error::Error for ControllerFault {}
 
-    /// `J^+ a + (I - J^+ J) p` with the SVD's pseudo-inverse, written out.
-    fn by_svd(j: &DMatrix<f64>, a: &DVector<f64>, p: &DVector<f64>) -> DVector<f64> {
-        let pinv = j.clone().pseudo_inverse(1e-9).unwrap();
-        let null = DMatrix::identity(j.ncols(), j.ncols()) - &pinv * j;
-        &pinv * a + null * p
+/// The controller a scenario runs, from which each case gets its own instance.
+#[derive(Clone, Debug)]
+pub enum ControllerKind {
+    /// The paper's target dynamics with its compensator `H`.
+    TargetDynamics {
+        /// Null-space posture gains `(K_p, K_v)`.
+        posture: (f64, f64),
+    },
+    /// The user's program over the lock-step protocol.
+    External(external::ExternalSpec),
+}
+
+impl ControllerKind {
+    /// What the controller is, in a few words.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::TargetDynamics { .. } => "the paper's target dynamics".to_string(),
+            Self::External(spec) => format!("External: {}", spec.command.join(" ")),
+        }
     }
 
-    #[test]
-    fn cholesky_path_equals_the_svd_pseudo_inverse() {
-        let j = DMatrix::from_row_slice(2, 3, &[0.3, -0.7, 0.2, 0.5, 0.1, -0.9]);
-        let a = DVector::from_column_slice(&[1.5, -0.4]);
-        let p = DVector::from_column_slice(&[0.2, 0.9, -1.1]);
-        let fast = resolve_redundancy(&j, &a, &p);
-        let svd = by_svd(&j, &a, &p);
-        assert!(
-            (&fast - &svd).norm() < 1e-13 * svd.norm(),
-            "{fast} vs {svd}"
-        );
-        // the task is met exactly, the posture only acts in the null space
-        assert!((&j * &fast - &a).norm() < 1e-14);
-    }
-
-    #[test]
-    fn singular_jacobian_falls_back_to_the_svd() {
-        // two parallel rows: rank 1
-        let j = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0]);
-        // a task acceleration the arm can give (in the range of J)
-        let a = &j * DVector::from_column_slice(&[0.5, -1.0, 0.25]);
-        let p = DVector::from_column_slice(&[0.3, 0.1, -0.2]);
-        let qdd = resolve_redundancy(&j, &a, &p);
-        assert!(qdd.iter().all(|v| v.is_finite()));
-        assert!((&j * &qdd - &a).norm() < 1e-12);
-        assert!((&qdd - by_svd(&j, &a, &p)).norm() < 1e-12);
+    /// A fresh instance for one case; the paper's controller runs the force loop
+    /// `control`, which its plan always has.
+    pub fn instance(&self, control: Option<&ControlLoop>) -> Box<dyn Controller> {
+        match self {
+            Self::TargetDynamics { posture } => {
+                let control = control.expect("a plan of the paper's controller has its loop");
+                Box::new(TargetDynamicsController::new(TargetDynamicsConfig {
+                    control: control.clone(),
+                    posture: *posture,
+                }))
+            }
+            Self::External(spec) => Box::new(external::External::new(spec.clone())),
+        }
     }
 }

@@ -118,8 +118,8 @@ fn set_boundary(t: &Theory, w2: &Tf, k_grid: &[f64], fine: &[f64], c_max: f64) -
 
 /// The cases in the stiffness-damping plane coloured by verdict, with the loops'
 /// stability boundaries for the cases' (typical) mass and the `W2` set's boundary.
-fn stiffness_damping(p: &Plan, tally: &Tally) -> Figure {
-    let t = &p.theory;
+fn stiffness_damping(p: &Plan, tally: &Tally) -> Option<Figure> {
+    let t = p.theory.as_ref()?;
     let kc: Vec<(f64, f64)> = tally
         .cases()
         .iter()
@@ -169,7 +169,7 @@ fn stiffness_damping(p: &Plan, tally: &Tally) -> Figure {
         let fine = log_grid(k_lo / 2.0, k_hi * 2.0, 400);
         curves.push(set_boundary(t, w2, &k_grid, &fine, c_max));
     }
-    Figure {
+    Some(Figure {
         name: "stiffness_damping".into(),
         title: format!("{}: cases by verdict", p.loaded.scenario.name),
         x_label: "stiffness K_E, N/m".into(),
@@ -178,7 +178,7 @@ fn stiffness_damping(p: &Plan, tally: &Tally) -> Figure {
         log_y: false,
         x_range: Some((k_lo / 2.0, k_hi * 2.0)),
         curves,
-    }
+    })
 }
 
 /// Simulated against predicted force error RMS, one point per case that made contact.
@@ -248,7 +248,8 @@ fn band(i: &Interval, xs: (f64, f64), (bottom, top): (f64, f64), label: &str, co
 
 /// The theory's intervals along one parameter, when it has them: the `W2` set's and the
 /// sampled-data loop's stability, other parameters nominal.
-fn envelope_of(param: Parameter, r: &Robustness) -> Option<&Envelope> {
+fn envelope_of(param: Parameter, r: Option<&Robustness>) -> Option<&Envelope> {
+    let r = r?;
     match param {
         Parameter::Stiffness => Some(&r.stiffness),
         Parameter::Damping => Some(&r.damping),
@@ -262,7 +263,7 @@ fn envelope_of(param: Parameter, r: &Robustness) -> Option<&Envelope> {
 fn metric_vs_parameter(
     p: &Plan,
     tally: &Tally,
-    r: &Robustness,
+    r: Option<&Robustness>,
     (m, param): (Metric, Parameter),
     xs: &[f64],
 ) -> Figure {
@@ -359,7 +360,7 @@ fn metric_vs_parameter(
 
 /// The figures of a run: each metric the scenario judges (force error RMS when it
 /// judges none) against each parameter that varies.
-pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
+pub fn run_figures(p: &Plan, tally: &Tally, r: Option<&Robustness>) -> Vec<Figure> {
     let varied: Vec<Parameter> = (p.params.iter())
         .filter(|(_, param)| {
             let (lo, hi) = param.range();
@@ -391,7 +392,7 @@ pub fn run_figures(p: &Plan, tally: &Tally, r: &Robustness) -> Vec<Figure> {
     }
     let mut figs: Vec<Figure> = by_metric.into_iter().flatten().collect();
     if varied.contains(&Parameter::Stiffness) && varied.contains(&Parameter::Damping) {
-        figs.push(stiffness_damping(p, tally));
+        figs.extend(stiffness_damping(p, tally));
     }
     figs.extend(simulated_vs_predicted(p, tally));
     figs

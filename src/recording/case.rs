@@ -3,7 +3,7 @@
 
 use super::{color, scene, CaseLabel, SIM_TIME};
 use crate::palette::{Rgb, BLUE, GREEN, GREY, JOINTS, ORANGE, RED};
-use crate::run::{short, Case, CaseResult, Metric, Plan, TracePiece, TraceRow};
+use crate::run::{short, Case, CaseResult, CaseTheory, Metric, Plan, TracePiece, TraceRow};
 use crate::sim::ContactBodySpec;
 use nalgebra::Vector3;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
@@ -68,8 +68,29 @@ fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
             short(m.get(metric))
         );
     }
-    let t = &r.theory;
+    theory_section(&mut md, r.theory.as_ref());
+    if label == &CaseLabel::Nominal {
+        let _ = writeln!(
+            md,
+            "\nThe nominal case is not a Monte-Carlo case: every parameter sits at the centre \
+             of its range ({} cases in the run).",
+            p.cases
+        );
+    }
+    md
+}
+
+/// The theory's verdicts on a case, as the case's Markdown section.
+fn theory_section(md: &mut String, theory: Option<&CaseTheory>) {
+    use std::fmt::Write;
     let _ = writeln!(md, "\n## theory\n");
+    let Some(t) = theory else {
+        let _ = writeln!(
+            md,
+            "- not applicable: the linear theory does not model this controller"
+        );
+        return;
+    };
     if let Some(ratio) = t.set_ratio {
         let _ = writeln!(
             md,
@@ -92,15 +113,6 @@ fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
             if pass { "passes" } else { "fails" }
         );
     }
-    if label == &CaseLabel::Nominal {
-        let _ = writeln!(
-            md,
-            "\nThe nominal case is not a Monte-Carlo case: every parameter sits at the centre \
-             of its range ({} cases in the run).",
-            p.cases
-        );
-    }
-    md
 }
 
 /// The rows of a piece of trace that are recorded (every `decimate`-th row of the whole
@@ -166,8 +178,9 @@ fn log_series_style(rec: &RecordingStream, base: &str, p: &Plan) -> RecordingStr
     Ok(())
 }
 
-/// The force and position series, and each joint's angle; `x0` is the rest surface's
-/// depth and `outward` the surface normal.
+/// The force and position series, each joint's angle, and the controller's extra
+/// signals (`controller/<name>`); `x0` is the rest surface's depth and `outward` the
+/// surface normal.
 fn log_series(
     rec: &RecordingStream,
     base: &str,
@@ -196,6 +209,12 @@ fn log_series(
         let path = format!("{base}/joints/{}", joint.name);
         let angles = s.rows.iter().map(|&i| s.joints(i)[j]);
         send_series(rec, &path, &s.times, angles)?;
+    }
+    let names = s.piece.signal_names;
+    for (k, name) in names.iter().enumerate() {
+        let path = format!("{base}/controller/{name}");
+        let values = s.rows.iter().map(|&i| s.piece.signals[i * names.len() + k]);
+        send_series(rec, &path, &s.times, values)?;
     }
     Ok(())
 }

@@ -238,7 +238,7 @@ impl Recorder {
                 (rec, Some((partial, target.file.clone())))
             }
         };
-        let every = case::Every::of(s.dt(), decimate.unwrap_or(p.control.period_steps));
+        let every = case::Every::of(s.dt(), decimate.unwrap_or(p.rates.period_steps));
         let force_scale = 0.1 / s.task.force.peak().abs().max(1.0);
         let mut warnings = Vec::new();
         let live = match target

@@ -53,25 +53,28 @@ pub fn describe(p: &Plan) -> String {
         "nominal environment: M_E = {} kg, C_E = {} N s/m, K_E = {} N/m",
         n.mass, n.damping, n.stiffness
     );
-    let _ = writeln!(
-        out,
-        "G(s) = s^2 + {} s + {}",
-        p.control.target.kv, p.control.target.kp
-    );
-    let _ = writeln!(out, "H(s) = {}", p.control.compensator);
+    match &p.control {
+        Some(c) => {
+            let _ = writeln!(out, "G(s) = s^2 + {} s + {}", c.target.kv, c.target.kp);
+            let _ = writeln!(out, "H(s) = {}", c.compensator);
+        }
+        None => {
+            let _ = writeln!(out, "controller: {}", p.controller.describe());
+        }
+    }
     design_lines(&mut out, p);
     let dt = s.dt();
+    let r = &p.rates;
+    let method = p
+        .control
+        .as_ref()
+        .map_or(String::new(), |c| format!(", {:?}", c.method));
     let _ = writeln!(
         out,
-        "physics dt = {dt} s, control every {} step(s) ({} Hz), delay {}, {:?}",
-        p.control.period_steps,
-        1.0 / (dt * p.control.period_steps as f64),
-        if s.controller.delay {
-            "one period"
-        } else {
-            "none"
-        },
-        p.control.method
+        "physics dt = {dt} s, control every {} step(s) ({} Hz), delay {}{method}",
+        r.period_steps,
+        1.0 / (dt * r.period_steps as f64),
+        if r.delay { "one period" } else { "none" },
     );
     let r = Resolution::of(&p.loaded);
     let _ = writeln!(

@@ -2,12 +2,14 @@
 //! parameters, simulated step by step, and the linear prediction from its contact state.
 //! No I/O, no global state: the same `(plan, index)` gives the same outcome on any thread.
 
+use super::closed_loop::ClosedLoop;
+use super::metrics::{verdict, Metric};
 use super::metrics::{Metrics, Sample, Series};
 use super::params::CaseParams;
 use super::plan::Plan;
 use super::result::{CaseFailure, CaseTrace, TracePiece};
 use super::stepping::{divergence, ContactState, Stepping};
-use crate::control::{Controller, ControllerConfig};
+use crate::control::{CaseReport, CommandHold, NominalEnvironment, Setup, TaskReference};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::sim::{ContactBodySpec, Measurement, Plant, Plants, RigSpec, SimError};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
@@ -80,6 +82,8 @@ pub struct PredictedForce {
 pub struct Case<'a> {
     /// The plan the case belongs to.
     pub plan: &'a Plan,
+    /// Its index in the plan.
+    pub index: usize,
     /// Its parameters.
     pub params: CaseParams,
     /// The seed of its sensor noise.
@@ -96,6 +100,7 @@ impl<'a> Case<'a> {
     pub fn with_params(plan: &'a Plan, index: usize, params: CaseParams) -> Self {
         Self {
             plan,
+            index,
             params,
             seed: plan.case_seed(index),
         }
@@ -154,43 +159,68 @@ impl<'a> Case<'a> {
         })
     }
 
-    /// The controller: target dynamics with the plan's compensator, its model masses off
-    /// by the case's mass error, its force reading off by the force-gain error.
-    pub fn controller(&self) -> Controller {
+    /// What the case lets its controller know: the arm as the controller models it (its
+    /// masses off by the case's mass error), the start, the rates, the nominal surface and
+    /// environment, the approach.
+    pub fn setup(&self) -> Setup {
         let plan = self.plan;
         let s = &plan.loaded.scenario;
         let arm = &plan.loaded.arm;
-        let cfg = ControllerConfig {
-            control: plan.control.clone(),
-            posture: s.controller.posture,
-            force_gain: self.sensor_model(0.0).gain,
+        let surface = &s.environment.surface;
+        let nominal = &plan.nominal;
+        Setup {
+            case: self.index,
+            model: arm.with_mass_errors(&vec![self.params.mass_error; arm.dof()]),
+            q0: s.arm.q0.clone(),
+            period: plan.rates.period(),
+            inward: -self.outward(),
+            surface_point: (plan.tool_support.coords - self.outward() * surface.gap.0).into(),
+            nominal: NominalEnvironment {
+                stiffness: nominal.stiffness,
+                damping: nominal.damping,
+                mass: nominal.mass,
+            },
             approach: plan.approach,
             contact_threshold: s.task.contact_threshold.0,
-        };
-        let model = arm.with_mass_errors(&vec![self.params.mass_error; arm.dof()]);
+        }
+    }
+
+    /// The case's controller in the loop: a fresh instance of the plan's controller, the
+    /// task's references, the arm's command hold, the force sensor's gain error.
+    pub fn closed_loop(&self) -> ClosedLoop {
+        let plan = self.plan;
+        let s = &plan.loaded.scenario;
         let profile = s.task.force.clone();
-        Controller::new(
-            model,
-            &s.arm.q0,
-            -self.outward(),
-            cfg,
+        let reference = TaskReference::new(
+            plan.approach,
+            s.task.contact_threshold.0,
             Box::new(move |t| profile.at(t)),
+        );
+        let r = &plan.rates;
+        ClosedLoop::new(
+            plan.controller.instance(plan.control.as_ref()),
+            self.setup(),
+            reference,
+            CommandHold::new(plan.loaded.arm.dof(), r.period_steps, r.delay),
+            (-self.outward()).normalize(),
+            self.sensor_model(0.0).gain,
         )
     }
 
-    /// The linear loop of the case's environment, controlled as the plan says.
-    pub fn linear_loop(&self) -> LinearLoop {
-        LinearLoop {
+    /// The linear loop of the case's environment, controlled as the plan says; `None`
+    /// for a controller the linear theory cannot model.
+    pub fn linear_loop(&self) -> Option<LinearLoop> {
+        Some(LinearLoop {
             env: self.params.environment(),
-            control: self.plan.control.clone(),
+            control: self.plan.control.clone()?,
             sensor: self.sensor_model(0.0),
-        }
+        })
     }
 
     /// What the controller reads of the force: the case's sensor and force-gain error,
     /// and the controller's tare `tare`.
     pub fn sensor_model(&self, tare: f64) -> SensorModel {
-        self.params.sensor_model(self.plan.control.dt, tare)
+        self.params.sensor_model(self.plan.rates.dt, tare)
     }
 
     /// Applies each running case's watch: an interrupted case stops, one past its
@@ -280,7 +310,7 @@ impl<'a> Case<'a> {
                 let slot = m.case.add_to(&mut plants).map_err(Stopped::Invalid)?;
                 Ok(Together {
                     slot,
-                    controller: m.case.controller(),
+                    closed_loop: m.case.closed_loop(),
                     run: Stepping::new(&m.case, steps, m.trace, m.tap),
                     m: plants.measure(slot).expect("a plant just added"),
                     ended: None,
@@ -295,9 +325,15 @@ impl<'a> Case<'a> {
             if step % 256 == 0 {
                 Self::watch_all(&mut runs, &mut plants, started);
             }
+            for t in running(&mut runs) {
+                if let Err(fault) = t.closed_loop.step(&t.m) {
+                    let failure = CaseFailure::Controller { t: t.m.time, fault };
+                    t.end(failure, &mut plants);
+                }
+            }
             let mut commands = vec![None; slots];
             for t in running(&mut runs) {
-                commands[t.slot] = Some(t.controller.torque(&t.m));
+                commands[t.slot] = Some(t.closed_loop.held());
             }
             if commands.iter().all(Option::is_none) {
                 break;
@@ -307,14 +343,20 @@ impl<'a> Case<'a> {
                 t.m = measured[t.slot]
                     .take()
                     .expect("a plant in the world is measured");
-                t.run.record(step, &t.m, &t.controller);
+                t.run.record(step, &t.m, &t.closed_loop);
                 if let Some(what) = divergence(&t.m) {
                     t.end(CaseFailure::Diverged { t: t.m.time, what }, &mut plants);
                 }
             }
         }
         runs.into_iter()
-            .map(|r| r.map(|t| t.case.outcome(t.run, t.ended, steps)))
+            .map(|r| {
+                r.map(|mut t| {
+                    let outcome = t.case.outcome(t.run, t.ended, steps);
+                    t.closed_loop.end(&t.case.report(&outcome));
+                    outcome
+                })
+            })
             .collect()
     }
 
@@ -332,7 +374,9 @@ impl<'a> Case<'a> {
             t => (t, None),
         };
         piece.into_iter().for_each(CaseTrace::recycle);
-        let prediction = run.contact.map(|c| (c.step, self.predict(c, steps)));
+        let prediction = run
+            .contact
+            .and_then(|c| Some((c.step, self.predict(c, steps)?)));
         CaseOutcome {
             metrics: run.series.metrics(&s.task),
             predicted: prediction.as_ref().map(|(_, (m, _))| *m),
@@ -347,10 +391,30 @@ impl<'a> Case<'a> {
         }
     }
 
+    /// How the case went, for its controller: its metrics, and its failures when it ran
+    /// to the end.
+    fn report(&self, outcome: &CaseOutcome) -> CaseReport {
+        let failures = match &outcome.ended {
+            Some(why) => vec![why.to_string()],
+            None => verdict(&outcome.metrics, &self.plan.limits)
+                .iter()
+                .map(ToString::to_string)
+                .collect(),
+        };
+        CaseReport {
+            case: self.index,
+            metrics: Metric::ALL
+                .iter()
+                .map(|&m| (m.name(), outcome.metrics.get(m)))
+                .collect(),
+            failures,
+        }
+    }
+
     /// The metrics and the force of the linear prediction from the contact state `c` on:
     /// force `k` is the force after physics step `c.step + k`, the trace's row of that
     /// index.
-    fn predict(&self, c: ContactState, steps: usize) -> (Metrics, Vec<f64>) {
+    fn predict(&self, c: ContactState, steps: usize) -> Option<(Metrics, Vec<f64>)> {
         let s = &self.plan.loaded.scenario;
         let dt = s.dt();
         let start = ContactStart {
@@ -363,7 +427,7 @@ impl<'a> Case<'a> {
         // force control starts at t0 = step dt; output k is the force after k + 1 steps
         let linear = LinearLoop {
             sensor: self.sensor_model(c.tare),
-            ..self.linear_loop()
+            ..self.linear_loop()?
         };
         let forces = linear.force_response(start, |t| s.task.force.at(t), steps - c.step + 1);
         let t0 = c.step as f64 * dt;
@@ -381,7 +445,7 @@ impl<'a> Case<'a> {
                 too_fast: false,
             });
         }
-        (pred.metrics(&s.task), forces)
+        Some((pred.metrics(&s.task), forces))
     }
 }
 
@@ -402,7 +466,7 @@ struct Together<'a, 't> {
     case: Case<'a>,
     watch: Watch,
     slot: usize,
-    controller: Controller,
+    closed_loop: ClosedLoop,
     run: Stepping<'t>,
     /// The last measurement.
     m: Measurement,

@@ -4,6 +4,8 @@
 //! a run from outside (a progress bar, trace files, a recording) is a [`CaseObserver`].
 
 mod case;
+mod closed_loop;
+mod design;
 mod metrics;
 pub mod output;
 mod params;
@@ -17,10 +19,12 @@ mod stepping;
 mod tally;
 
 pub use case::{Case, CaseOutcome, Member, PredictedForce, Stopped, Tap, Watch};
+pub use closed_loop::ClosedLoop;
+pub use design::{CoverRequest, Synthesis};
 pub use metrics::{short, verdict, Limits, Metric, Metrics, Sample, Series};
 pub use output::{keep_worst, worse_first, Shard};
 pub use params::{CaseParams, Parameter, PerParameter};
-pub use plan::{uncertainty, CoverRequest, Plan, Synthesis};
+pub use plan::{uncertainty, Plan};
 pub use resolution::Resolution;
 pub use result::{
     CaseFailure, CaseResult, CaseTheory, CaseTrace, Divergence, TracePiece, TraceRow,

@@ -1,32 +1,39 @@
-//! From a loaded scenario to everything a case needs, resolved once: the compensator
-//! (synthesised here when the scenario asks), its weights, the nominal environment, the
-//! control rate and discretisation, the parameter table and the number of cases.
+//! From a loaded scenario to everything a case needs, resolved once: the controller (the
+//! paper's loop from [`super::design`]), the nominal environment, the control rate, the
+//! requirement and limits, the parameter table and the number of cases.
 
+use super::design::paper_loop;
 use super::metrics::Limits;
 use super::params::{CaseParams, Parameter, PerParameter};
-use crate::control::Approach;
-use crate::lti::{parse_tf, Method, Tf};
-use crate::robust::cover::{cover, Cover, EnvironmentBox, Uncertainty};
+use crate::control::external::ExternalSpec;
+use crate::control::{Approach, ControllerKind};
+use crate::lti::{parse_tf, Tf};
+use crate::robust::cover::{Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
 use crate::robust::requirement::Requirement;
 use crate::robust::sampled::{ControlLoop, Sampling};
-use crate::robust::{synthesize, Design, Environment, Problem, Route, TargetDynamics};
+use crate::robust::{Design, Environment};
 use crate::scenario::{
-    case_rng, locate, CompensatorSpec, Discretization, Loaded, Param, Positive, RequirementSpec,
-    ScenarioError, WeightSpec,
+    case_rng, locate, ControllerSpec, Loaded, Param, RequirementSpec, ScenarioError,
 };
 use crate::sim::PhysicsSpec;
 use nalgebra::{Isometry3, Point3, Vector3};
-use num_complex::Complex64;
 
 /// A scenario ready to run.
 #[derive(Clone)]
 pub struct Plan {
     /// The scenario and its arm.
     pub loaded: Loaded,
-    /// The force loop every case's controller runs, its linear prediction and the
-    /// sampled-data analysis read: `G`, `H(s)` and its discretisation, the rates, the delay.
-    pub control: ControlLoop,
+    /// When every case's controller runs: the physics step, the steps per control period,
+    /// the delay.
+    pub rates: Rates,
+    /// The paper's force loop, which its controller, the linear prediction and the
+    /// sampled-data analysis read: `G`, `H(s)` and its discretisation, at [`Self::rates`].
+    /// `None` for a controller the linear theory cannot model.
+    pub control: Option<ControlLoop>,
+    /// The controller every case runs an instance of (the paper's reads its loop from
+    /// [`Self::control`]).
+    pub controller: ControllerKind,
     /// The physics settings of every case's world. `physics.sensor_every` is 1, or the
     /// factor a run's step check ([`Plan::refined`]) divides the scenario's step by: the
     /// force sensor samples at the scenario's step whatever the physics step.
@@ -52,14 +59,14 @@ pub struct Plan {
     pub params: PerParameter<Param>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
     pub grid_sizes: PerParameter<usize>,
-    /// The theory each case is judged against.
-    pub theory: Theory,
+    /// The theory each case is judged against; `None` for a controller it cannot model.
+    pub theory: Option<Theory>,
     /// The limits each case is judged against.
     pub limits: Limits,
 }
 
 /// An error at a field of the scenario.
-fn at(loaded: &Loaded, field: &str, message: String) -> ScenarioError {
+pub(super) fn at(loaded: &Loaded, field: &str, message: String) -> ScenarioError {
     ScenarioError {
         file: loaded.path.display().to_string(),
         position: locate(&loaded.text, field),
@@ -85,101 +92,23 @@ fn nominal(loaded: &Loaded) -> Environment {
     }
 }
 
-const COMPENSATOR: &str = "controller.compensator";
+/// When a plan's controllers run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rates {
+    /// The physics step, s.
+    pub dt: f64,
+    /// Physics steps per control period.
+    pub period_steps: usize,
+    /// One control period of delay between measurement and command.
+    pub delay: bool,
+}
 
-/// `G(s) = s^2 + K_v s + K_p` of the scenario's controller.
-fn target(loaded: &Loaded) -> TargetDynamics {
-    let c = &loaded.scenario.controller;
-    TargetDynamics {
-        kp: c.kp.0,
-        kv: c.kv.0,
+impl Rates {
+    /// The control period, s.
+    pub fn period(&self) -> f64 {
+        self.dt * self.period_steps as f64
     }
 }
-
-/// A synthesis without its `W2`: the performance weight, the roll-off and the route.
-pub struct Synthesis {
-    /// `W1`.
-    pub w1: Tf,
-    /// Roll-off time constant, s.
-    pub tau: f64,
-    /// Exact or the paper's.
-    pub route: Route,
-}
-
-impl Synthesis {
-    fn of(
-        loaded: &Loaded,
-        w1: &str,
-        tau: Positive,
-        paper_route: bool,
-    ) -> Result<Self, ScenarioError> {
-        Ok(Self {
-            w1: parse_field(loaded, "w1", w1)?,
-            tau: tau.0,
-            route: if paper_route {
-                Route::Paper { cancel_tol: 0.02 }
-            } else {
-                Route::Exact
-            },
-        })
-    }
-
-    /// The design problem with `w2` for `env` and `g`.
-    pub fn problem(&self, w2: Tf, env: Environment, g: TargetDynamics) -> Problem {
-        Problem {
-            w1: self.w1.clone(),
-            w2,
-            env,
-            g,
-            tau: self.tau,
-        }
-    }
-}
-
-fn parse_field(loaded: &Loaded, name: &str, text: &str) -> Result<Tf, ScenarioError> {
-    parse_tf(text).map_err(|e| {
-        at(
-            loaded,
-            &format!("{COMPENSATOR}.{name}"),
-            format!("\"{text}\": {}", e.at_column()),
-        )
-    })
-}
-
-/// A compensator given as zeros and poles; complex roots must come in conjugate pairs.
-fn zpk(
-    loaded: &Loaded,
-    gain: f64,
-    zeros: &[(f64, f64)],
-    poles: &[(f64, f64)],
-) -> Result<Tf, ScenarioError> {
-    let c = |v: &[(f64, f64)]| {
-        v.iter()
-            .map(|&(re, im)| Complex64::new(re, im))
-            .collect::<Vec<_>>()
-    };
-    let (z, p) = (c(zeros), c(poles));
-    for (name, roots) in [("zeros", &z), ("poles", &p)] {
-        let symmetric = roots.iter().all(|r| {
-            r.im == 0.0
-                || roots
-                    .iter()
-                    .any(|q| (q - r.conj()).norm() <= 1e-12 * r.norm())
-        });
-        if !symmetric || roots.iter().any(|r| !r.re.is_finite() || !r.im.is_finite()) {
-            return Err(at(
-                loaded,
-                &format!("{COMPENSATOR}.Zpk.{name}"),
-                "complex roots must come with their conjugates".into(),
-            ));
-        }
-    }
-    Ok(Tf::new(gain, z, p))
-}
-
-/// What a compensator section resolves to: `H`, the design with its weights when `H` is
-/// synthesised (paper section 5), and the cover when `W2` is one.
-type Resolved = (Tf, Option<(Design, (Tf, Tf))>, Option<Cover>);
 
 /// The box of environments the scenario's stiffness, damping and mass ranges span (finite:
 /// the scenario's validation refuses ranges that reach below zero or infinity).
@@ -189,53 +118,6 @@ pub(super) fn environment_box(loaded: &Loaded) -> EnvironmentBox {
         stiffness: env.stiffness.0.range(),
         damping: env.damping.0.range(),
         mass: env.mass.0.range(),
-    }
-}
-
-/// What `testbench cover` needs from a scenario: its box and nominal, the order and
-/// margin (the command's, else the scenario's `Cover`, else order 2 and margin 1), and the
-/// rest of its synthesis problem when it synthesises `H`.
-pub struct CoverRequest {
-    /// The box the ranges span, around the design's nominal, seen through the controller's
-    /// hold and delay.
-    pub uncertainty: Uncertainty,
-    /// Order of the weight.
-    pub order: usize,
-    /// Margin of the weight over the box's relative error.
-    pub margin: f64,
-    /// `G(s)`.
-    pub target: TargetDynamics,
-    /// The scenario's synthesis, when it synthesises `H`.
-    pub synthesis: Option<Synthesis>,
-}
-
-impl CoverRequest {
-    /// Reads the request from a scenario.
-    pub fn new(
-        loaded: &Loaded,
-        order: Option<usize>,
-        margin: Option<f64>,
-    ) -> Result<Self, ScenarioError> {
-        let (mut spec, mut synthesis) = (None, None);
-        if let CompensatorSpec::Synthesize {
-            w1,
-            w2,
-            tau,
-            paper_route,
-        } = &loaded.scenario.controller.compensator
-        {
-            if let WeightSpec::Cover(c) = w2 {
-                spec = Some(*c);
-            }
-            synthesis = Some(Synthesis::of(loaded, w1, *tau, *paper_route)?);
-        }
-        Ok(Self {
-            uncertainty: uncertainty(loaded),
-            target: target(loaded),
-            order: order.or(spec.map(|c| c.order)).unwrap_or(2),
-            margin: margin.or(spec.map(|c| c.margin)).unwrap_or(1.0),
-            synthesis,
-        })
     }
 }
 
@@ -261,7 +143,7 @@ fn control_period(loaded: &Loaded) -> (usize, f64) {
     let dt = s.dt();
     let steps = s
         .controller
-        .control_rate
+        .control_rate()
         .map_or(1, |r| (1.0 / (r.0 * dt)).round() as usize);
     (steps, dt * steps as f64)
 }
@@ -270,7 +152,7 @@ fn control_period(loaded: &Loaded) -> (usize, f64) {
 /// control period) and the scenario's one-period delay when it has one.
 pub fn uncertainty(loaded: &Loaded) -> Uncertainty {
     let (_, period) = control_period(loaded);
-    let delayed = if loaded.scenario.controller.delay {
+    let delayed = if loaded.scenario.controller.delay() {
         period
     } else {
         0.0
@@ -280,67 +162,6 @@ pub fn uncertainty(loaded: &Loaded) -> Uncertainty {
         nominal: nominal(loaded),
         delay: 0.5 * period + delayed,
     }
-}
-
-fn weight(loaded: &Loaded, spec: &WeightSpec) -> Result<(Tf, Option<Cover>), ScenarioError> {
-    match spec {
-        WeightSpec::Text(text) => Ok((parse_field(loaded, "w2", text)?, None)),
-        WeightSpec::Cover(c) => {
-            let fit = cover(&uncertainty(loaded), c.order, c.margin)
-                .map_err(|e| at(loaded, &format!("{COMPENSATOR}.w2"), e.to_string()))?;
-            Ok((fit.w2.clone(), Some(fit)))
-        }
-    }
-}
-
-fn compensator(
-    loaded: &Loaded,
-    nominal: Environment,
-    target: TargetDynamics,
-) -> Result<Resolved, ScenarioError> {
-    let integral = |ki: f64| Tf::new(ki, vec![], vec![Complex64::new(0.0, 0.0)]);
-    let h = match &loaded.scenario.controller.compensator {
-        CompensatorSpec::Synthesize {
-            w1,
-            w2,
-            tau,
-            paper_route,
-        } => {
-            let (w2, cover) = weight(loaded, w2)?;
-            let synthesis = Synthesis::of(loaded, w1, *tau, *paper_route)?;
-            let problem = synthesis.problem(w2, nominal, target);
-            let d = synthesize(&problem, synthesis.route)
-                .map_err(|e| at(loaded, COMPENSATOR, e.to_string()))?;
-            return Ok((d.h.clone(), Some((d, (problem.w1, problem.w2))), cover));
-        }
-        CompensatorSpec::Zpk { gain, zeros, poles } => zpk(loaded, *gain, zeros, poles)?,
-        CompensatorSpec::Tf(text) => parse_field(loaded, "Tf", text)?,
-        CompensatorSpec::Integral(ki) => integral(*ki),
-        CompensatorSpec::Pi { kp, ki } => Tf::constant(*kp).add(&integral(*ki)),
-        CompensatorSpec::None => Tf::constant(0.0),
-    };
-    Ok((h, None, None))
-}
-
-/// The discretisation of `H` at the control period `period`.
-fn method(loaded: &Loaded, period: f64) -> Result<Method, ScenarioError> {
-    Ok(match loaded.scenario.controller.discretization {
-        Discretization::Tustin => Method::Tustin { prewarp: None },
-        Discretization::TustinPrewarp(w) => {
-            let nyquist = std::f64::consts::PI / period;
-            if !(w > 0.0 && w < nyquist) {
-                return Err(at(
-                    loaded,
-                    "controller.discretization",
-                    format!(
-                        "prewarp frequency {w} rad/s must be in (0, {nyquist:.1}) (the Nyquist frequency)"
-                    ),
-                ));
-            }
-            Method::Tustin { prewarp: Some(w) }
-        }
-        Discretization::Matched => Method::Matched,
-    })
 }
 
 const REQUIREMENT: &str = "thresholds.requirement";
@@ -423,7 +244,7 @@ fn param_table(loaded: &Loaded) -> PerParameter<Param> {
         Parameter::SurfaceOffset => env.surface.offset.0.clone(),
         Parameter::SurfaceTilt => env.surface.tilt.0.clone(),
         Parameter::MassError => s.arm.mass_error.0.clone(),
-        Parameter::ForceGainError => s.controller.force_gain_error.0.clone(),
+        Parameter::ForceGainError => s.controller.force_gain_error().0.clone(),
         Parameter::SensorBias => s.sensor.bias.0.clone(),
         Parameter::SensorNoiseStd => s.sensor.noise_std.0.clone(),
         Parameter::SensorCutoffHz => {
@@ -437,43 +258,58 @@ impl Plan {
     pub fn new(loaded: Loaded) -> Result<Self, ScenarioError> {
         let s = &loaded.scenario;
         let nominal = nominal(&loaded);
-        let target = target(&loaded);
-        let (compensator, design, cover) = compensator(&loaded, nominal, target)?;
-        if !compensator.is_proper() {
-            return Err(at(
-                &loaded,
-                COMPENSATOR,
-                format!("the compensator {compensator} is not proper: it cannot run as a filter"),
-            ));
-        }
-        let (period_steps, period) = control_period(&loaded);
+        let (period_steps, _) = control_period(&loaded);
         let dt = s.dt();
-        let method = method(&loaded, period)?;
+        let rates = Rates {
+            dt,
+            period_steps,
+            delay: s.controller.delay(),
+        };
         let params = param_table(&loaded);
         let grid_sizes = params.map(|p| p.grid().map_or(1, |g| g.len()));
         let cases = (s.monte_carlo.cases).unwrap_or(grid_sizes.iter().map(|(_, n)| n).product());
-        let (design, weights) = design.unzip();
+        let centre = CaseParams::from_fn(|p| params[p].centre());
+        let (controller, paper) = match &s.controller {
+            ControllerSpec::TargetDynamics(td) => {
+                let paper = paper_loop(&loaded, td, nominal, rates, &centre)?;
+                let kind = ControllerKind::TargetDynamics {
+                    posture: td.posture,
+                };
+                (kind, Some(paper))
+            }
+            ControllerSpec::External(ext) => {
+                let dir = loaded
+                    .path
+                    .parent()
+                    .filter(|d| !d.as_os_str().is_empty())
+                    .unwrap_or(std::path::Path::new("."))
+                    .to_path_buf();
+                let spec = ExternalSpec::new(
+                    ext.command.clone(),
+                    dir.clone(),
+                    (ext.step_timeout.0, ext.start_timeout.0),
+                    &loaded.arm,
+                    &dir.join(&s.arm.urdf),
+                    rates.period(),
+                );
+                (ControllerKind::External(spec), None)
+            }
+        };
+        let (control, theory, design, weights, cover) = match paper {
+            Some(p) => (
+                Some(p.control),
+                Some(p.theory),
+                p.design,
+                p.weights,
+                p.cover,
+            ),
+            None => (None, None, None, None, None),
+        };
         let limits = Limits::new(
             s.thresholds.clone(),
             requirement(&loaded, weights.as_ref())?,
             &s.task,
         );
-        let centre = CaseParams::from_fn(|p| params[p].centre());
-        let control = ControlLoop {
-            target,
-            compensator,
-            method,
-            dt,
-            period_steps,
-            delay: s.controller.delay,
-        };
-        let theory = Theory {
-            nominal,
-            g: target,
-            h: control.compensator.clone(),
-            w2: weights.as_ref().map(|(_, w2)| w2.clone()),
-            sampling: control.sampling(centre.sensor_model(dt, 0.0).lag(period_steps)),
-        };
         let physics = PhysicsSpec {
             dt,
             integrator: s.task.integrator,
@@ -491,7 +327,9 @@ impl Plan {
         let tool_support = tool_support(&loaded, -outward);
         Ok(Self {
             theory,
+            rates,
             control,
+            controller,
             physics,
             approach,
             outward,
@@ -524,13 +362,13 @@ impl Plan {
 
     /// How the controller samples case `params`' loop: the plan's rate, discretisation and
     /// delay, with the case's own force-gain error and sensor filter.
-    pub fn sampling(&self, params: &CaseParams) -> Sampling {
-        let c = &self.control;
-        let sensor = params.sensor_model(c.dt, 0.0).lag(c.period_steps);
-        Sampling {
+    pub fn sampling(&self, params: &CaseParams) -> Option<Sampling> {
+        let r = &self.rates;
+        let sensor = params.sensor_model(r.dt, 0.0).lag(r.period_steps);
+        Some(Sampling {
             sensor,
-            ..self.theory.sampling
-        }
+            ..self.theory.as_ref()?.sampling
+        })
     }
 
     /// The nominal case: every parameter at the centre of its range.
@@ -556,10 +394,18 @@ impl Plan {
         let mut fine = self.clone();
         let dt = self.loaded.scenario.dt() / factor as f64;
         fine.loaded.scenario.task.dt = Some(crate::scenario::Positive(dt));
-        fine.control.dt = dt;
-        fine.control.period_steps *= factor;
+        fine.rates.dt = dt;
+        fine.rates.period_steps *= factor;
+        if let Some(c) = fine.control.as_mut() {
+            c.dt = dt;
+            c.period_steps = fine.rates.period_steps;
+        }
         fine.physics.dt = dt;
         fine.physics.sensor_every *= factor;
+        // the reruns' stderr would overwrite the cases' own logs
+        if let ControllerKind::External(spec) = &mut fine.controller {
+            spec.log_dir = None;
+        }
         fine
     }
 

@@ -4,6 +4,7 @@
 use super::metrics::{short, verdict, Metric, Metrics};
 use super::params::CaseParams;
 use super::plan::Plan;
+use crate::control::ControllerFault;
 use crate::robust::envelope::{continuous_stability, set_ratio, LoopStability};
 use crate::robust::sampled::sampled_stability;
 use serde::{Deserialize, Serialize};
@@ -62,6 +63,13 @@ pub enum CaseFailure {
         /// The limit, s of wall-clock time.
         limit: f64,
     },
+    /// The controller failed: its program crashed, hung, or broke the protocol.
+    Controller {
+        /// Simulated time, s.
+        t: f64,
+        /// What it did.
+        fault: ControllerFault,
+    },
     /// The testbench itself panicked inside the case (a bug, reported, not hidden).
     Panicked(String),
     /// The case's parameters give physics that cannot run.
@@ -102,6 +110,9 @@ impl fmt::Display for CaseFailure {
                 "timed out at t = {} s: {limit:.1} s of wall-clock time (--case-timeout)",
                 short(*t)
             ),
+            Self::Controller { t, fault } => {
+                write!(f, "controller failed at t = {} s: {fault}", short(*t))
+            }
             Self::Panicked(msg) => write!(f, "testbench error (panic): {msg}"),
             Self::Invalid(msg) => f.write_str(msg),
             Self::NoContact => f.write_str("no contact"),
@@ -136,15 +147,16 @@ pub struct CaseTheory {
 
 impl CaseTheory {
     /// The theory's verdicts on the environment of `params` under `plan`'s design, with
-    /// the linear prediction's metrics when the case made contact.
-    pub fn of(plan: &Plan, params: &CaseParams, predicted: Option<Metrics>) -> Self {
-        let t = &plan.theory;
+    /// the linear prediction's metrics when the case made contact; `None` when the plan's
+    /// controller is one the theory cannot model.
+    pub fn of(plan: &Plan, params: &CaseParams, predicted: Option<Metrics>) -> Option<Self> {
+        let t = plan.theory.as_ref()?;
         let env = params.environment();
         let ratio =
             t.w2.as_ref()
                 .map(|w2| set_ratio(&env, &t.nominal, w2).value);
-        let sampled = sampled_stability(&env, &t.g, &t.h, &plan.sampling(params));
-        Self {
+        let sampled = sampled_stability(&env, &t.g, &t.h, &plan.sampling(params)?);
+        Some(Self {
             inside_set: ratio.map(|r| r <= 1.0),
             set_ratio: ratio,
             continuous: continuous_stability(&env, &t.g, &t.h),
@@ -152,7 +164,7 @@ impl CaseTheory {
             predicted_pass: predicted
                 .map(|m| sampled.stable && verdict(&m, &plan.limits).is_empty()),
             predicted,
-        }
+        })
     }
 }
 
@@ -167,8 +179,9 @@ pub struct CaseResult {
     pub metrics: Metrics,
     /// Why it failed, in the order the checks ran; empty when it passed.
     pub failures: Vec<CaseFailure>,
-    /// The theory's verdicts for the case's environment.
-    pub theory: CaseTheory,
+    /// The theory's verdicts for the case's environment; `None` for a controller the
+    /// linear theory cannot model.
+    pub theory: Option<CaseTheory>,
 }
 
 impl CaseResult {
@@ -225,6 +238,10 @@ pub struct CaseTrace {
     pub rows: Vec<TraceRow>,
     /// The joint angles of every row, row after row (`dof` values each).
     pub joints: Vec<f64>,
+    /// The names of the controller's extra signals.
+    pub signal_names: Vec<String>,
+    /// Their values at every row, row after row (one per name each).
+    pub signals: Vec<f64>,
 }
 
 /// A run of consecutive rows of a case's trace, as it reaches a live observer.
@@ -236,6 +253,10 @@ pub struct TracePiece<'a> {
     pub rows: &'a [TraceRow],
     /// Their joint angles, row after row (`dof` values each).
     pub joints: &'a [f64],
+    /// The names of the controller's extra signals.
+    pub signal_names: &'a [String],
+    /// Their values, row after row (one per name each).
+    pub signals: &'a [f64],
 }
 
 impl TracePiece<'_> {
@@ -258,6 +279,8 @@ impl CaseTrace {
         let mut t = SPARE.take();
         t.rows.clear();
         t.joints.clear();
+        t.signals.clear();
+        t.signal_names.clear();
         t.rows.reserve(rows);
         t.joints.reserve(rows * dof);
         t
@@ -279,6 +302,8 @@ impl CaseTrace {
             first_row: 0,
             rows: &self.rows,
             joints: &self.joints,
+            signal_names: &self.signal_names,
+            signals: &self.signals,
         }
     }
 
@@ -291,6 +316,14 @@ impl CaseTrace {
             joints: self
                 .joints
                 .chunks(dof.max(1))
+                .step_by(every)
+                .flatten()
+                .copied()
+                .collect(),
+            signal_names: self.signal_names.clone(),
+            signals: self
+                .signals
+                .chunks(self.signal_names.len().max(1))
                 .step_by(every)
                 .flatten()
                 .copied()

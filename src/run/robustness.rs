@@ -59,9 +59,11 @@ fn passed_interval(p: &Plan, tally: &Tally, param: Parameter, centre: f64) -> Op
 }
 
 impl Robustness {
-    /// Computes the section for a run's results.
-    pub fn new(p: &Plan, tally: &Tally) -> Self {
-        let has_set = p.theory.w2.is_some();
+    /// Computes the section for a run's results; `None` when the plan's controller is
+    /// one the linear theory cannot model.
+    pub fn new(p: &Plan, tally: &Tally) -> Option<Self> {
+        let theory = p.theory.as_ref()?;
+        let has_set = theory.w2.is_some();
         let cases = tally.cases();
         let inside: Vec<&CaseDigest> = cases
             .iter()
@@ -73,12 +75,18 @@ impl Robustness {
             .count();
         let nominal = p.nominal;
         let search = p.search_ranges();
-        Self {
+        Some(Self {
             inside_set: has_set.then_some(inside.len()),
             inside_passed: has_set.then(|| inside.iter().filter(|c| c.passed).count()),
             outside_passed: has_set.then_some(outside_passed),
-            predicted_unstable: cases.iter().filter(|c| !c.sampled_stable).count(),
-            continuous_unstable: cases.iter().filter(|c| !c.continuous_stable).count(),
+            predicted_unstable: cases
+                .iter()
+                .filter(|c| c.sampled_stable == Some(false))
+                .count(),
+            continuous_unstable: cases
+                .iter()
+                .filter(|c| c.continuous_stable == Some(false))
+                .count(),
             diverged: cases.iter().filter(|c| c.diverged).count(),
             disagreements: cases
                 .iter()
@@ -87,24 +95,39 @@ impl Robustness {
                 .collect(),
             passed_stiffness: passed_interval(p, tally, Parameter::Stiffness, nominal.stiffness),
             passed_damping: passed_interval(p, tally, Parameter::Damping, nominal.damping),
-            stiffness: p.theory.stiffness_envelope(search.stiffness),
-            damping: p.theory.damping_envelope(search.damping),
+            stiffness: theory.stiffness_envelope(search.stiffness),
+            damping: theory.damping_envelope(search.damping),
             search,
+        })
+    }
+
+    /// The robustness lines of the summary table for `robustness`, or what stands in
+    /// for them when the theory does not apply.
+    pub fn text_of(robustness: Option<&Self>, p: &Plan, tally: &Tally) -> String {
+        match robustness {
+            Some(r) => r.text(p, tally),
+            None => {
+                "\nrobustness: not applicable: the linear theory does not model this controller\n"
+                    .to_string()
+            }
         }
     }
 
     /// The robustness lines of the summary table.
-    pub fn text(&self, p: &Plan, tally: &Tally) -> String {
+    fn text(&self, p: &Plan, tally: &Tally) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "\nrobustness (theory against simulation):");
         self.set_lines(&mut out, p, tally);
-        let rate = 1.0 / p.theory.sampling.period;
+        let Some(theory) = p.theory.as_ref() else {
+            return out;
+        };
+        let rate = 1.0 / theory.sampling.period;
         let _ = writeln!(
             out,
             "  linearly unstable: {} sampled-data at {} Hz{}, {} continuous; diverged in simulation: {}",
             self.predicted_unstable,
             short(rate),
-            if p.theory.sampling.delay { " with a one-period delay" } else { "" },
+            if theory.sampling.delay { " with a one-period delay" } else { "" },
             self.continuous_unstable,
             self.diverged
         );
@@ -131,10 +154,9 @@ impl Robustness {
         );
         let mass = p.loaded.scenario.environment.mass.0.range();
         if i == 0 && mass.0 > 0.0 && p.nominal.mass == 0.0 {
-            let w = (p.theory.w2.as_ref().map_or(1.0, |w| w.mag(f64::INFINITY))
-                * p.nominal.stiffness
-                / mass.1)
-                .sqrt();
+            let w2 = p.theory.as_ref().and_then(|t| t.w2.as_ref());
+            let w =
+                (w2.map_or(1.0, |w| w.mag(f64::INFINITY)) * p.nominal.stiffness / mass.1).sqrt();
             let _ = writeln!(
                 out,
                 "  (the simulated body's mass leaves the set of a massless nominal: M_E w^2 / K_E > |W2| above about {} rad/s)",

@@ -273,7 +273,7 @@ fn observed_batch(
             observers.iter().for_each(|o| o.case_started(i));
             let keep = observers.iter().any(|o| o.wants_trace(i));
             let tap = (!f.is_empty()).then_some(Tap {
-                piece: LIVE_PIECE_PERIODS * plan.control.period_steps,
+                piece: LIVE_PIECE_PERIODS * plan.rates.period_steps,
                 interval: LIVE_PIECE_INTERVAL,
                 sink,
             });

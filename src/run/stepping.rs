@@ -2,9 +2,9 @@
 //! state at first contact, and whether the state left its physical bounds.
 
 use super::case::{Case, Tap};
+use super::closed_loop::ClosedLoop;
 use super::metrics::{Sample, Series};
 use super::result::{CaseTrace, Divergence, TracePiece, TraceRow};
-use crate::control::{Controller, Phase};
 use crate::sim::Measurement;
 use nalgebra::Vector3;
 use std::time::Instant;
@@ -102,12 +102,9 @@ impl<'a> Stepping<'a> {
     }
 
     /// Takes the measurement after physics step `step`.
-    pub(super) fn record(&mut self, step: usize, m: &Measurement, controller: &Controller) {
-        let sig = controller.signals();
-        let since = match controller.phase() {
-            Phase::Force { since } => Some(since),
-            Phase::Approach => None,
-        };
+    pub(super) fn record(&mut self, step: usize, m: &Measurement, closed_loop: &ClosedLoop) {
+        let r = closed_loop.reference();
+        let since = r.contact;
         if since.is_some() && self.contact.is_none() {
             // the controller switched on the measurement of the previous step
             let (x, x_prev) = self.last_depth;
@@ -115,9 +112,9 @@ impl<'a> Stepping<'a> {
                 step,
                 depth: x,
                 speed: (x - x_prev) / self.dt,
-                x_d: sig.x_d,
+                x_d: r.depth,
                 sensed: self.last_sensed,
-                tare: controller.tare(),
+                tare: closed_loop.tare(),
             });
         }
         self.last_sensed = m.sensed_force;
@@ -126,7 +123,7 @@ impl<'a> Stepping<'a> {
         self.series.push(Sample {
             t: m.time,
             force: m.normal_force,
-            desired: sig.f_d,
+            desired: r.force,
             in_contact: m.in_contact,
             deflection: m.body_displacement,
             force_control_since: since,
@@ -136,11 +133,11 @@ impl<'a> Stepping<'a> {
         if let Some(trace) = self.trace.as_mut() {
             trace.rows.push(TraceRow {
                 t: m.time,
-                x: sig.x,
-                x_d: sig.x_d,
+                x: depth,
+                x_d: r.depth,
                 f_s: m.normal_force,
-                f_sensed: sig.f_s,
-                f_d: sig.f_d,
+                f_sensed: closed_loop.tared_reading(),
+                f_d: r.force,
                 deflection: m.body_displacement,
                 contact_point: m
                     .in_contact
@@ -150,6 +147,10 @@ impl<'a> Stepping<'a> {
                 contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
             });
             trace.joints.extend_from_slice(&m.q);
+            if trace.signal_names != closed_loop.signal_names() {
+                trace.signal_names = closed_loop.signal_names().to_vec();
+            }
+            trace.signals.extend_from_slice(closed_loop.signals());
             let (sent, sent_at) = (self.sent, self.sent_at);
             let due =
                 |t: Tap| trace.rows.len() - sent >= t.piece && sent_at.elapsed() >= t.interval;
@@ -172,6 +173,8 @@ impl<'a> Stepping<'a> {
             first_row: self.dropped + self.sent,
             rows: &trace.rows[self.sent..],
             joints: &trace.joints[self.sent * dof..],
+            signal_names: &trace.signal_names,
+            signals: &trace.signals[self.sent * trace.signal_names.len()..],
         });
         self.sent_at = Instant::now();
         if self.keep {
@@ -180,6 +183,7 @@ impl<'a> Stepping<'a> {
             self.dropped += trace.rows.len();
             trace.rows.clear();
             trace.joints.clear();
+            trace.signals.clear();
         }
     }
 }

@@ -27,9 +27,9 @@ pub struct CaseDigest {
     /// Whether its environment is in the `W2` set ([`super::CaseTheory::inside_set`]).
     pub inside_set: Option<bool>,
     /// Whether its sampled-data loop is stable by the linear analysis.
-    pub sampled_stable: bool,
+    pub sampled_stable: Option<bool>,
     /// Whether its continuous loop is stable.
-    pub continuous_stable: bool,
+    pub continuous_stable: Option<bool>,
     /// The linear prediction's verdict, when the case made contact.
     pub predicted_pass: Option<bool>,
     /// The linear prediction's force error RMS (NaN without a prediction).
@@ -39,17 +39,19 @@ pub struct CaseDigest {
 impl CaseDigest {
     /// The digest of `r`.
     pub fn of(r: &CaseResult) -> Self {
-        let t = &r.theory;
+        let t = r.theory.as_ref();
         Self {
             index: r.index,
             metrics: r.metrics,
             passed: r.passed(),
             diverged: r.diverged(),
-            inside_set: t.inside_set,
-            sampled_stable: t.sampled.stable,
-            continuous_stable: t.continuous.stable,
-            predicted_pass: t.predicted_pass,
-            predicted_force_rms: t.predicted.map_or(f64::NAN, |m| m.force_rms),
+            inside_set: t.and_then(|t| t.inside_set),
+            sampled_stable: t.map(|t| t.sampled.stable),
+            continuous_stable: t.map(|t| t.continuous.stable),
+            predicted_pass: t.and_then(|t| t.predicted_pass),
+            predicted_force_rms: t
+                .and_then(|t| t.predicted)
+                .map_or(f64::NAN, |m| m.force_rms),
         }
     }
 
@@ -166,14 +168,14 @@ mod tests {
             } else {
                 vec![CaseFailure::NoContact]
             },
-            theory: CaseTheory {
+            theory: Some(CaseTheory {
                 inside_set: None,
                 set_ratio: None,
                 continuous: stab,
                 sampled: stab,
                 predicted: None,
                 predicted_pass: None,
-            },
+            }),
         }
     }
 

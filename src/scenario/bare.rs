@@ -5,24 +5,38 @@
 //! number and parsing again; [`Rewritten`] keeps the insertions so that every later error
 //! is reported at its line and column in the file as the user wrote it.
 
-/// Scenario text with `Fixed(...)` written around some bare numbers.
+/// Scenario text with some words written in: `Fixed(...)` around bare numbers, and the
+/// variant name `TargetDynamics` before a `controller`'s unnamed `(...)`.
 #[derive(Clone, Debug)]
 pub struct Rewritten {
     /// The text parsed.
     pub text: String,
-    /// The wrapped numbers as `(byte offset in the original text, length)`, sorted.
-    wraps: Vec<(usize, usize)>,
+    /// The insertions, sorted by where they are in the original text.
+    edits: Vec<Edit>,
+}
+
+/// Text written around `len` bytes at `origin` of the original text: `open` bytes before
+/// them and `close` after.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Edit {
+    origin: usize,
+    open: usize,
+    len: usize,
+    close: usize,
 }
 
 const OPEN: &str = "Fixed(";
 const CLOSE: &str = ")";
+
+/// The variant name of the paper's controller, the default of a `controller: (...)`.
+pub const DEFAULT_CONTROLLER: &str = "TargetDynamics";
 
 impl Rewritten {
     /// The text as written, nothing inserted.
     pub fn new(text: &str) -> Self {
         Self {
             text: text.to_string(),
-            wraps: Vec::new(),
+            edits: Vec::new(),
         }
     }
 
@@ -33,21 +47,42 @@ impl Rewritten {
         if !self.text[start..].starts_with(number) {
             return None;
         }
-        let end = start + number.len();
-        let mut text = String::with_capacity(self.text.len() + OPEN.len() + CLOSE.len());
+        Some(self.insert(start, OPEN, number.len(), CLOSE))
+    }
+
+    /// Writes the variant name `name` before the `(` at 1-based `(line, col)` of the
+    /// rewritten text. `None` when the text there is not a `(`.
+    pub fn name_variant(&self, at: (usize, usize), name: &str) -> Option<Self> {
+        let start = offset(&self.text, at)?;
+        if !self.text[start..].starts_with('(') {
+            return None;
+        }
+        Some(self.insert(start, name, 0, ""))
+    }
+
+    /// `open` before the `len` bytes at `start` of the rewritten text, `close` after.
+    fn insert(&self, start: usize, open: &str, len: usize, close: &str) -> Self {
+        let end = start + len;
+        let mut text = String::with_capacity(self.text.len() + open.len() + close.len());
         text.push_str(&self.text[..start]);
-        text.push_str(OPEN);
-        text.push_str(number);
-        text.push_str(CLOSE);
+        text.push_str(open);
+        text.push_str(&self.text[start..end]);
+        text.push_str(close);
         text.push_str(&self.text[end..]);
-        let mut wraps = self.wraps.clone();
-        wraps.push((self.original_offset(start), number.len()));
-        wraps.sort_unstable();
-        Some(Self { text, wraps })
+        let mut edits = self.edits.clone();
+        edits.push(Edit {
+            origin: self.original_offset(start),
+            open: open.len(),
+            len,
+            close: close.len(),
+        });
+        edits.sort_unstable();
+        Self { text, edits }
     }
 
     /// The 1-based `(line, col)` in the original text `original` of a position in the
-    /// rewritten text; a position in or just after `Fixed(x)` maps to the number `x`.
+    /// rewritten text; a position in or just after an insertion maps to where it was made
+    /// (`Fixed(x)` to the number `x`).
     pub fn original_position(&self, original: &str, at: (usize, usize)) -> (usize, usize) {
         offset(&self.text, at)
             .map(|m| position(original, self.original_offset(m)))
@@ -55,17 +90,16 @@ impl Rewritten {
     }
 
     fn original_offset(&self, rewritten: usize) -> usize {
-        let added = OPEN.len() + CLOSE.len();
         let mut shift = 0;
-        for &(origin, len) in &self.wraps {
-            let start = origin + shift;
+        for e in &self.edits {
+            let start = e.origin + shift;
             if rewritten < start {
                 break;
             }
-            if rewritten <= start + len + added {
-                return origin;
+            if rewritten <= start + e.open + e.len + e.close {
+                return e.origin;
             }
-            shift += added;
+            shift += e.open + e.close;
         }
         rewritten - shift
     }
@@ -94,7 +128,7 @@ fn offset(text: &str, (line, col): (usize, usize)) -> Option<usize> {
 }
 
 /// The 1-based `(line, col)` of byte offset `at`.
-fn position(text: &str, at: usize) -> (usize, usize) {
+pub(super) fn position(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = &text[..at];
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
@@ -124,6 +158,27 @@ mod tests {
         }
         assert_eq!(r.original_position(original, (2, 18)), (2, 11));
         assert_eq!(r.original_position(original, (1, 2)), (1, 2));
+    }
+
+    #[test]
+    fn a_named_variant_maps_back_to_its_parenthesis() {
+        let original = "S(\n  controller: (kp: x),\n  b: 1e5)";
+        let r = Rewritten::new(original)
+            .name_variant((2, 15), DEFAULT_CONTROLLER)
+            .unwrap();
+        assert_eq!(
+            r.text,
+            "S(\n  controller: TargetDynamics(kp: x),\n  b: 1e5)"
+        );
+        // `x` is at 2:20 as written, 2:34 rewritten
+        assert_eq!(r.original_position(original, (2, 34)), (2, 20));
+        assert_eq!(r.original_position(original, (2, 15)), (2, 15));
+        let r = r.wrap((3, 6), "1e5").unwrap();
+        assert_eq!(r.original_position(original, (3, 6)), (3, 6));
+        assert_eq!(r.original_position(original, (2, 34)), (2, 20));
+        assert!(Rewritten::new(original)
+            .name_variant((2, 14), "T")
+            .is_none());
     }
 
     #[test]

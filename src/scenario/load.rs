@@ -168,19 +168,47 @@ fn parse_once(text: &str) -> Result<Scenario, Failure> {
         position: (s.span.start.line, s.span.start.col),
         field,
     };
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let options = ron::Options::default().with_default_extension(
+        ron::extensions::Extensions::IMPLICIT_SOME
+            | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+    );
     let mut de = ron::Deserializer::from_str_with_options(text, &options)
         .map_err(|e| failure(e, String::new()))?;
     let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let field = e.path().to_string();
-        let field = if field == "." { String::new() } else { field };
+        let field = without_variants(&e.path().to_string());
         let code = e.into_inner();
         failure(de.span_error(code), field)
     })?;
     de.end()
         .map_err(|e| failure(de.span_error(e), String::new()))?;
     Ok(scenario)
+}
+
+/// Where `controller: (` opens the paper's controller written without its variant name,
+/// as a 1-based `(line, col)`.
+fn unnamed_controller(text: &str) -> Option<(usize, usize)> {
+    const KEY: &str = "controller";
+    let (line, col) = locate(text, KEY)?;
+    let line_start = match line {
+        1 => 0,
+        _ => text.match_indices('\n').nth(line - 2)?.0 + 1,
+    };
+    let rest = text.get(line_start + col - 1 + KEY.len()..)?.trim_start();
+    let rest = rest.strip_prefix(':')?.trim_start();
+    rest.starts_with('(')
+        .then(|| bare::position(text, text.len() - rest.len()))
+}
+
+/// A serde path as the user wrote the fields: the controller's variant names, which a
+/// user may leave out, dropped (`controller.TargetDynamics.kp` is `controller.kp`).
+fn without_variants(path: &str) -> String {
+    if path == "." {
+        return String::new();
+    }
+    path.split('.')
+        .filter(|k| !matches!(*k, "TargetDynamics" | "External"))
+        .collect::<Vec<_>>()
+        .join(".")
 }
 
 /// The number RON rejected where a variant name belongs (`stiffness: 1e5`), if any.
@@ -197,6 +225,11 @@ fn rejected_number(code: &ron::Error) -> Option<&str> {
 /// field is an error naming the variants expected.
 fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     let mut source = bare::Rewritten::new(text);
+    if let Some(named) =
+        unnamed_controller(text).and_then(|at| source.name_variant(at, bare::DEFAULT_CONTROLLER))
+    {
+        source = named;
+    }
     let mut wrapped: Option<((usize, usize), String)> = None;
     loop {
         let failure = match parse_once(&source.text) {
@@ -245,7 +278,7 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             ),
         ));
     }
-    if s.task.dt.is_none() && s.controller.control_rate.is_none() {
+    if s.task.dt.is_none() && s.controller.control_rate().is_none() {
         return Err(at(
             "task",
             "no dt: give the physics step, or controller.control_rate (the step is then its period)"
@@ -259,7 +292,7 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             format!("{duration} s is shorter than one time step dt = {dt} s"),
         ));
     }
-    if let Some(rate) = s.controller.control_rate {
+    if let Some(rate) = s.controller.control_rate() {
         let ratio = 1.0 / (rate.0 * dt);
         if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
             return Err(at(
@@ -269,6 +302,15 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
                     rate.0,
                     1.0 / dt
                 ),
+            ));
+        }
+    }
+    if let crate::scenario::ControllerSpec::External(e) = &s.controller {
+        if e.command.first().is_none_or(|p| p.is_empty()) {
+            return Err(at(
+                "controller.command",
+                "expected the program to run, then its arguments: [\"python3\", \"my_controller.py\"]"
+                    .into(),
             ));
         }
     }

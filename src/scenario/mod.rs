@@ -4,12 +4,17 @@
 //! so an error names the file, line, column and field.
 
 mod bare;
+mod controller;
 mod dist;
 mod load;
 mod task;
 
 pub use crate::sim::Integrator;
 use crate::sim::Sign;
+pub use controller::{
+    CompensatorSpec, ControllerSpec, CoverSpec, Discretization, ExternalControllerSpec,
+    TargetDynamicsSpec, WeightSpec,
+};
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
 pub use task::{ApproachSpec, ForceProfile, TaskSpec};
@@ -128,7 +133,8 @@ pub struct Scenario {
     pub arm: ArmSpec,
     /// The uncertain contact environment and the nominal one the design assumes.
     pub environment: EnvironmentSpec,
-    /// The target-dynamics controller and its force compensator.
+    /// The controller under test: the paper's target dynamics and its force
+    /// compensator, or the user's program.
     pub controller: ControllerSpec,
     /// What the robot does, and the physics settings.
     pub task: TaskSpec,
@@ -151,7 +157,7 @@ impl Scenario {
     /// The physics time step, s: `task.dt`, or else the control period. A scenario
     /// without either does not load.
     pub fn dt(&self) -> f64 {
-        match (self.task.dt, self.controller.control_rate) {
+        match (self.task.dt, self.controller.control_rate()) {
             (Some(dt), _) => dt.0,
             (None, Some(rate)) => 1.0 / rate.0,
             (None, None) => unreachable!("the loader refuses a scenario with neither"),
@@ -279,142 +285,6 @@ pub struct SurfaceSpec {
     /// Half extents of the contact body's box (tangent, tangent, normal), m.
     #[serde(default = "default_half_extents")]
     pub half_extents: Vec3,
-}
-
-fn default_posture() -> (f64, f64) {
-    (100.0, 20.0)
-}
-
-/// The target-dynamics controller (eq 2-4).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// `K_p` of `G(s) = s^2 + K_v s + K_p`, 1/s^2.
-    pub kp: Positive,
-    /// `K_v`, 1/s.
-    pub kv: Positive,
-    /// The force compensator `H(s)` on the contact normal.
-    pub compensator: CompensatorSpec,
-    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
-    #[serde(default)]
-    pub control_rate: Option<Positive>,
-    /// One control period of delay between measurement and torque (real controllers have it).
-    #[serde(default)]
-    pub delay: bool,
-    /// How `H` is discretised for the control rate.
-    #[serde(default)]
-    pub discretization: Discretization,
-    /// Relative error of the force sensor's gain as the controller sees it.
-    #[serde(default = "zero")]
-    pub force_gain_error: AnyParam,
-    /// Null-space posture gains `(K_p, K_v)` for redundant arms.
-    #[serde(default = "default_posture")]
-    pub posture: (f64, f64),
-}
-
-/// The force compensators a scenario can name.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum CompensatorSpec {
-    /// Synthesised at load time by the modified problem (section 5) for the nominal
-    /// environment.
-    Synthesize {
-        /// `W_1(s)` as text.
-        w1: String,
-        /// `W_2(s)` as text, or `Cover(order: n, margin: m)`: the smallest weight of order
-        /// `n` that covers the environment box the scenario's ranges span, times `m`.
-        w2: WeightSpec,
-        /// Roll-off time constant, s.
-        #[serde(default = "default_tau")]
-        tau: Positive,
-        /// Use the paper's simplification (`--paper-route`).
-        #[serde(default)]
-        paper_route: bool,
-    },
-    /// Zero-pole-gain: `gain prod(s - z)/prod(s - p)`, roots as `(re, im)`.
-    Zpk {
-        /// Gain.
-        gain: f64,
-        /// Zeros.
-        zeros: Vec<(f64, f64)>,
-        /// Poles.
-        poles: Vec<(f64, f64)>,
-    },
-    /// A transfer function as text, e.g. `"0.05/s"`.
-    Tf(String),
-    /// `H = ki / s`: integral force control.
-    Integral(f64),
-    /// `H = kp + ki / s`.
-    Pi {
-        /// Proportional gain.
-        kp: f64,
-        /// Integral gain.
-        ki: f64,
-    },
-    /// `H = 0`: pure impedance control.
-    None,
-}
-
-/// The uncertainty weight of a synthesis.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum WeightSpec {
-    /// A transfer function as text, e.g. `"(1.2s+1)/(s+10)"`.
-    Text(String),
-    /// The cover of the scenario's stiffness, damping and mass ranges (`robust::cover`).
-    Cover(CoverSpec),
-}
-
-/// `Cover(order: n, margin: m)`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CoverSpec {
-    /// Order of the weight (0 to 6).
-    pub order: usize,
-    /// Factor by which the weight stays above the box's relative error (>= 1).
-    #[serde(default = "one")]
-    pub margin: f64,
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-impl<'de> Deserialize<'de> for WeightSpec {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct Visit;
-        impl<'de> serde::de::Visitor<'de> for Visit {
-            type Value = WeightSpec;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a transfer function as text or Cover(order: n, margin: m)")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<WeightSpec, E> {
-                Ok(WeightSpec::Text(v.to_string()))
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<WeightSpec, A::Error> {
-                let d = serde::de::value::MapAccessDeserializer::new(a);
-                Ok(WeightSpec::Cover(CoverSpec::deserialize(d)?))
-            }
-        }
-        // RON hands a named struct `Cover(...)` to `visit_map` without its name
-        d.deserialize_any(Visit)
-    }
-}
-
-fn default_tau() -> Positive {
-    Positive(0.001)
-}
-
-/// Discretisation of `H` for the control rate.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub enum Discretization {
-    /// Bilinear transform.
-    #[default]
-    Tustin,
-    /// Bilinear transform prewarped at this frequency, rad/s.
-    TustinPrewarp(f64),
-    /// Matched pole-zero.
-    Matched,
 }
 
 /// Number of cases and the seed.

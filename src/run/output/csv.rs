@@ -19,25 +19,29 @@ const THEORY: [&str; 8] = [
     "predicted_pass",
 ];
 
+/// A theory column of a controller the linear theory cannot model.
+const NOT_APPLICABLE: &str = "n/a";
+
 fn row(r: &CaseResult) -> Vec<String> {
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
     let flag = |v: Option<bool>| v.map_or(String::new(), |b| b.to_string());
-    let t = &r.theory;
     let mut row: Vec<String> = vec![r.index.to_string()];
     row.extend(r.params.iter().map(|(_, v)| v.to_string()));
     row.extend(Metric::ALL.iter().map(|&m| r.metrics.get(m).to_string()));
-    row.extend([
-        flag(t.inside_set),
-        opt(t.set_ratio),
-        t.continuous.stable.to_string(),
-        t.sampled.stable.to_string(),
-        t.sampled.least_damping.to_string(),
-        opt(t.predicted.map(|m| m.force_rms)),
-        opt(t.predicted.map(|m| m.settle_time)),
-        flag(t.predicted_pass),
-        r.passed().to_string(),
-        r.reasons(),
-    ]);
+    match &r.theory {
+        Some(t) => row.extend([
+            flag(t.inside_set),
+            opt(t.set_ratio),
+            t.continuous.stable.to_string(),
+            t.sampled.stable.to_string(),
+            t.sampled.least_damping.to_string(),
+            opt(t.predicted.map(|m| m.force_rms)),
+            opt(t.predicted.map(|m| m.settle_time)),
+            flag(t.predicted_pass),
+        ]),
+        None => row.extend(THEORY.map(|_| NOT_APPLICABLE.to_string())),
+    }
+    row.extend([r.passed().to_string(), r.reasons()]);
     row
 }
 

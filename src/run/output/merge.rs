@@ -382,14 +382,14 @@ mod tests {
                     limit: 3.0,
                 },
             ],
-            theory: crate::run::CaseTheory {
+            theory: Some(crate::run::CaseTheory {
                 inside_set: Some(false),
                 set_ratio: Some(1.0000000000000002),
                 continuous: stab,
                 sampled: stab,
                 predicted: Some(m),
                 predicted_pass: None,
-            },
+            }),
         };
         let header = Partial {
             shard: Shard { index: 0, count: 1 },
@@ -452,7 +452,8 @@ mod tests {
                         .collect::<Vec<_>>()
                 );
                 assert_eq!(b.failures, r.failures);
-                assert_eq!(b.theory.set_ratio, r.theory.set_ratio);
+                // bit for bit, NaN included
+                assert_eq!(format!("{:?}", b.theory), format!("{:?}", r.theory));
             }
         }
         // a file cut short is an error, not a shorter run

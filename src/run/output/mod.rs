@@ -118,7 +118,7 @@ impl ResultFiles {
         mut self,
         plan: &Plan,
         info: &RunInfo,
-        robustness: &Robustness,
+        robustness: Option<&Robustness>,
         check: &StepCheck,
     ) -> Result<Tally, WriteError> {
         self.cases.commit()?;

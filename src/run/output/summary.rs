@@ -82,7 +82,7 @@ fn summary_json(
     plan: &Plan,
     tally: &Tally,
     info: &RunInfo,
-    robustness: &Robustness,
+    robustness: Option<&Robustness>,
     check: &StepCheck,
 ) -> Value {
     let s = &plan.loaded.scenario;
@@ -110,7 +110,8 @@ fn summary_json(
         "cases": tally.len(),
         "passed": tally.len() - failed,
         "failed": failed,
-        "compensator": plan.control.compensator,
+        "compensator": plan.control.as_ref().map(|c| &c.compensator),
+        "controller": plan.controller.describe(),
         "design": plan.design.as_ref().map(|d| json!({
             "lambda_opt": d.lambda_opt,
             "stable": d.analysis.stable,
@@ -143,7 +144,7 @@ impl<'a> Summary<'a> {
         plan: &Plan,
         tally: &'a Tally,
         info: &RunInfo,
-        robustness: &Robustness,
+        robustness: Option<&Robustness>,
         check: &StepCheck,
     ) -> Self {
         let doc = match summary_json(plan, tally, info, robustness, check) {

@@ -50,7 +50,7 @@ fn worst_table(out: &mut String, worst: &[CaseResult]) {
 }
 
 /// The summary printed after a run.
-pub fn summary_table(plan: &Plan, tally: &Tally, robustness: &Robustness) -> String {
+pub fn summary_table(plan: &Plan, tally: &Tally, robustness: Option<&Robustness>) -> String {
     let failed = tally.failed().count();
     let mut out = String::new();
     let _ = writeln!(
@@ -61,10 +61,17 @@ pub fn summary_table(plan: &Plan, tally: &Tally, robustness: &Robustness) -> Str
         tally.len() - failed,
         failed
     );
-    let _ = writeln!(out, "compensator H = {}", plan.control.compensator);
+    match &plan.control {
+        Some(c) => {
+            let _ = writeln!(out, "compensator H = {}", c.compensator);
+        }
+        None => {
+            let _ = writeln!(out, "controller: {}", plan.controller.describe());
+        }
+    }
     metrics_table(&mut out, tally);
     worst_table(&mut out, tally.worst());
-    out.push_str(&robustness.text(plan, tally));
+    out.push_str(&Robustness::text_of(robustness, plan, tally));
     if failed > 0 {
         let listed: Vec<String> = tally.failed().take(LISTED).map(|i| i.to_string()).collect();
         let more = match failed - listed.len() {

@@ -7,7 +7,8 @@ use crate::run::runner::{CaseObserver, ObserverError};
 use std::path::PathBuf;
 
 /// Writes each case's trace as `case_NNNN.csv` in its folder: time, depth, forces and
-/// deflection, then one column per joint angle (`q_<joint name>`, rad or m).
+/// deflection, one column per joint angle (`q_<joint name>`, rad or m), then one per
+/// extra signal of the controller (`c_<name>`).
 pub struct TraceWriter<'a> {
     /// The folder.
     pub dir: PathBuf,
@@ -26,11 +27,19 @@ impl TraceWriter<'_> {
                 .map(String::from)
                 .to_vec();
             header.extend(self.arm.joints.iter().map(|j| format!("q_{}", j.name)));
+            header.extend(trace.signal_names.iter().map(|n| format!("c_{n}")));
             w.write_record(&header)?;
             let dof = self.arm.dof().max(1);
-            for (r, q) in trace.rows.iter().zip(trace.joints.chunks_exact(dof)) {
+            let m = trace.signal_names.len();
+            for (i, (r, q)) in trace
+                .rows
+                .iter()
+                .zip(trace.joints.chunks_exact(dof))
+                .enumerate()
+            {
                 let values = [r.t, r.x, r.x_d, r.f_s, r.f_sensed, r.f_d, r.deflection];
-                w.write_record(values.iter().chain(q).map(f64::to_string))?;
+                let signals = trace.signals.get(i * m..(i + 1) * m).unwrap_or(&[]);
+                w.write_record(values.iter().chain(q).chain(signals).map(f64::to_string))?;
             }
             w.flush()
         })

@@ -1,0 +1,170 @@
+"""The testbench's lock-step controller protocol, for a controller written in Python.
+
+No dependencies beyond the standard library. Write a class with ``reset`` and
+``update`` and hand an instance to :func:`run`::
+
+    import testbench_client as tb
+
+    class Hold(tb.Controller):
+        def update(self, obs):
+            return obs.bias            # gravity and Coriolis compensation only
+
+    tb.run(Hold())
+
+The testbench starts the program, greets it (``hello``), then for every case sends a
+``reset`` and one observation per control period, each answered by a command: one value
+per joint in the arm's command interface, then one per name in ``signals``. The framing is
+documented byte by byte in docs/controller.md: a 4-byte little-endian length, a kind byte,
+then the body (JSON for hello, reset and end; little-endian doubles for observations and
+commands). Anything written to stdout other than the protocol breaks it: print to stderr.
+"""
+
+import json
+import math
+import struct
+import sys
+
+PROTOCOL = 1
+
+
+class Observation:
+    """One control instant, as the testbench sends it (see docs/controller.md).
+
+    Attributes: ``t``; ``q``, ``qd`` (lists, chain order); ``wrench`` (force then moment
+    the tool applies to the environment, tool axes, N and N m); ``depth``, ``speed``,
+    ``acceleration`` (the approach reference along the inward normal, from the start
+    pose); ``f_d`` (desired force, N); ``contact_time`` (None before the testbench
+    declares contact); ``tool_position``; ``tool_rotation`` (3 rows, world from tool);
+    ``tool_twist`` (linear then angular, world); ``jacobian`` (6 rows of ``dof``, world);
+    ``bias`` (the model's Coriolis, centrifugal and gravity torques).
+    """
+
+    def __init__(self, layout, values):
+        at = 0
+        fields = {}
+        for name, n in layout:
+            fields[name] = values[at:at + n]
+            at += n
+        self.t = fields["t"][0]
+        self.q = fields["q"]
+        self.qd = fields["qd"]
+        self.wrench = fields["wrench"]
+        r = fields["reference"]
+        self.depth, self.speed, self.acceleration, self.f_d = r[0], r[1], r[2], r[3]
+        self.contact_time = None if math.isnan(r[4]) else r[4]
+        self.tool_position = fields["tool_position"]
+        rot = fields["tool_rotation"]
+        self.tool_rotation = [rot[0:3], rot[3:6], rot[6:9]]
+        self.tool_twist = fields["tool_twist"]
+        jac = fields["jacobian"]
+        dof = len(self.q)
+        self.jacobian = [jac[i * dof:(i + 1) * dof] for i in range(6)]
+        self.bias = fields["bias"]
+
+    def force_world(self):
+        """The force the tool applies to the environment, world axes."""
+        f = self.wrench[:3]
+        return [sum(self.tool_rotation[i][k] * f[k] for k in range(3)) for i in range(3)]
+
+    def rotation_error(self, target):
+        """The small rotation, world axes, that turns the tool to ``target`` (3 rows,
+        world from tool): ``0.5 sum_k r_k x t_k`` over the columns."""
+        r, t = self.tool_rotation, target
+        return [
+            0.5 * sum(r[(i + 1) % 3][k] * t[(i + 2) % 3][k] - r[(i + 2) % 3][k] * t[(i + 1) % 3][k]
+                      for k in range(3))
+            for i in range(3)
+        ]
+
+    def jacobian_transpose(self, wrench):
+        """``J^T wrench``: the joint torques that apply ``wrench`` (force then moment,
+        world axes) at the tool."""
+        dof = len(self.q)
+        return [sum(self.jacobian[r][j] * wrench[r] for r in range(6)) for j in range(dof)]
+
+
+class Controller:
+    """Override ``update``; ``reset`` and ``end`` are optional; ``signals`` names the
+    extra values ``update`` returns after the command."""
+
+    signals = []
+
+    def hello(self, info):
+        """The testbench's greeting: ``dof``, ``joints`` (name, kind, limits), ``period``,
+        ``interface``, ``urdf``, ``end_effector``."""
+
+    def reset(self, case):
+        """A case starts: ``case``, ``q0``, ``period``, ``inward``, ``surface_point``,
+        ``nominal`` (stiffness, damping, mass), ``approach``, ``contact_threshold``,
+        ``link_masses``."""
+
+    def update(self, obs):
+        """The command for ``obs``: a list of one value per joint, or a pair (command,
+        signals)."""
+        raise NotImplementedError
+
+    def end(self, report):
+        """A case ended: ``case``, ``passed``, ``failures``, ``metrics``."""
+
+
+def _read_exact(stream, n):
+    data = b""
+    while len(data) < n:
+        chunk = stream.read(n - len(data))
+        if not chunk:
+            return None
+        data += chunk
+    return data
+
+
+def _read_frame(stream):
+    header = _read_exact(stream, 5)
+    if header is None:
+        return None, None
+    n, kind = struct.unpack("<IB", header)
+    body = _read_exact(stream, n) if n else b""
+    if body is None:
+        return None, None
+    return chr(kind), body
+
+
+def _write_frame(stream, kind, body):
+    stream.write(struct.pack("<IB", len(body), ord(kind)) + body)
+    stream.flush()
+
+
+def run(controller, stdin=None, stdout=None):
+    """Serves ``controller`` until the testbench closes the input."""
+    stdin = stdin or sys.stdin.buffer
+    stdout = stdout or sys.stdout.buffer
+    kind, body = _read_frame(stdin)
+    if kind != "H":
+        raise SystemExit("testbench_client: expected the testbench's hello")
+    info = json.loads(body)
+    if info["protocol"] != PROTOCOL:
+        raise SystemExit("testbench_client: the testbench speaks protocol %s" % info["protocol"])
+    layout = [(name, n) for name, n in info["observation"]]
+    count = sum(n for _, n in layout)
+    unpack = struct.Struct("<%dd" % count).unpack
+    signals = list(controller.signals)
+    pack = struct.Struct("<%dd" % (info["dof"] + len(signals))).pack
+    controller.hello(info)
+    _write_frame(stdout, "h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
+    while True:
+        kind, body = _read_frame(stdin)
+        if kind is None:
+            return
+        if kind == "O":
+            result = controller.update(Observation(layout, unpack(body)))
+            if isinstance(result, tuple):
+                command, extra = result
+            else:
+                command, extra = result, []
+            _write_frame(stdout, "C", pack(*command, *extra))
+        elif kind == "R":
+            controller.reset(json.loads(body))
+            _write_frame(stdout, "r", b"")
+        elif kind == "E":
+            controller.end(json.loads(body))
+        else:
+            raise SystemExit("testbench_client: unexpected frame kind %r" % kind)

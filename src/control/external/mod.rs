@@ -1,0 +1,382 @@
+//! A controller in any language: the user's program, spoken to over its stdin and stdout
+//! in lock step (docs/controller.md). One program per case in flight, reused across a
+//! worker thread's cases with a reset message; a program that misbehaves (crashes, hangs,
+//! sends a wrong command, breaks the protocol, writes out of turn) fails its case with
+//! the reason and is replaced by a fresh one for the next.
+
+mod process;
+pub mod protocol;
+
+use super::{CaseReport, Controller, ControllerFault, Observation, Setup};
+use crate::model::{Arm, JointKind};
+use nalgebra::Vector3;
+use process::Process;
+use protocol::Kind;
+use serde_json::json;
+use std::cell::RefCell;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How a scenario's external controller is started and spoken to.
+#[derive(Clone, Debug)]
+pub struct ExternalSpec {
+    /// The program and its arguments.
+    pub command: Vec<String>,
+    /// The folder it starts in (the scenario's).
+    pub dir: PathBuf,
+    /// The time allowed for each command, s.
+    pub step_timeout: f64,
+    /// The time allowed for the hello reply and for each reset, s.
+    pub start_timeout: f64,
+    /// The hello message's body (the arm, the rates, the interface).
+    pub hello: Arc<Vec<u8>>,
+    /// Where each case's stderr goes (`case_NNNN.log`), when it is kept.
+    pub log_dir: Option<PathBuf>,
+}
+
+impl ExternalSpec {
+    /// A spec for `command` in `dir` controlling `arm` (described by `urdf`, its tool at
+    /// `end_effector`) every `period` seconds.
+    pub fn new(
+        command: Vec<String>,
+        dir: PathBuf,
+        (step_timeout, start_timeout): (f64, f64),
+        arm: &Arm,
+        urdf: &std::path::Path,
+        period: f64,
+    ) -> Self {
+        let joints: Vec<_> = arm
+            .joints
+            .iter()
+            .map(|j| {
+                json!({
+                    "name": j.name,
+                    "kind": match j.kind {
+                        JointKind::Revolute => "revolute",
+                        JointKind::Prismatic => "prismatic",
+                    },
+                    "lower": j.limits.map(|l| l.0),
+                    "upper": j.limits.map(|l| l.1),
+                    "velocity": j.velocity,
+                    "effort": j.effort,
+                })
+            })
+            .collect();
+        let n = arm.dof();
+        let hello = json!({
+            "protocol": protocol::VERSION,
+            "dof": n,
+            "joints": joints,
+            "period": period,
+            "interface": "effort",
+            "urdf": urdf,
+            "end_effector": arm.tool.link,
+            "observation": observation_layout(n),
+        });
+        Self {
+            command,
+            dir,
+            step_timeout,
+            start_timeout,
+            hello: Arc::new(serde_json::to_vec(&hello).expect("JSON")),
+            log_dir: None,
+        }
+    }
+}
+
+/// The observation's fields, in order, with their lengths for `n` joints.
+pub fn observation_layout(n: usize) -> Vec<(&'static str, usize)> {
+    vec![
+        ("t", 1),
+        ("q", n),
+        ("qd", n),
+        ("wrench", 6),
+        ("reference", 5),
+        ("tool_position", 3),
+        ("tool_rotation", 9),
+        ("tool_twist", 6),
+        ("jacobian", 6 * n),
+        ("bias", n),
+    ]
+}
+
+/// A program between cases, with the hello it was greeted with.
+struct Idle {
+    hello: Arc<Vec<u8>>,
+    greeted: Greeted,
+}
+
+thread_local! {
+    /// This thread's programs between cases.
+    static IDLE: RefCell<Vec<Idle>> = const { RefCell::new(Vec::new()) };
+}
+
+/// A program greeted and ready for cases.
+struct Greeted {
+    process: Process,
+    signal_names: Vec<String>,
+}
+
+impl Greeted {
+    /// One of this thread's idle programs for `spec`, or a new one greeted.
+    fn take(spec: &ExternalSpec) -> Result<Self, ControllerFault> {
+        let idle = IDLE.with_borrow_mut(|idle| {
+            let i = idle.iter().position(|Idle { hello, .. }| {
+                Arc::ptr_eq(hello, &spec.hello) || **hello == *spec.hello
+            })?;
+            Some(idle.swap_remove(i))
+        });
+        if let Some(Idle { greeted, .. }) = idle {
+            return Ok(greeted);
+        }
+        let mut process = Process::spawn(&spec.command, &spec.dir)?;
+        let mut out = Vec::new();
+        protocol::frame(&mut out, Kind::Hello, &spec.hello);
+        let deadline = Instant::now() + Duration::from_secs_f64(spec.start_timeout);
+        process.send(&out, deadline, spec.start_timeout)?;
+        let reply = process.receive(Kind::HelloReply, deadline, spec.start_timeout)?;
+        let reply: serde_json::Value = serde_json::from_slice(&reply)
+            .map_err(|e| ControllerFault::Protocol(format!("the hello reply is not JSON: {e}")))?;
+        let version = reply.get("protocol").and_then(serde_json::Value::as_u64);
+        if version != Some(protocol::VERSION) {
+            return Err(ControllerFault::Protocol(format!(
+                "the hello reply's protocol is {}, the testbench speaks {}",
+                reply.get("protocol").unwrap_or(&serde_json::Value::Null),
+                protocol::VERSION
+            )));
+        }
+        let signal_names = match reply.get("signals") {
+            None => Vec::new(),
+            Some(v) => serde_json::from_value(v.clone()).map_err(|_| {
+                ControllerFault::Protocol(
+                    "the hello reply's signals are not a list of names".into(),
+                )
+            })?,
+        };
+        Ok(Self {
+            process,
+            signal_names,
+        })
+    }
+}
+
+/// The user's program as a case's controller.
+pub struct External {
+    spec: ExternalSpec,
+    greeted: Option<Greeted>,
+    /// Whether the program may serve another case.
+    healthy: bool,
+    case: usize,
+    model: Option<Arm>,
+    inward: Vector3<f64>,
+    signal_names: Vec<String>,
+    values: Vec<f64>,
+    out: Vec<u8>,
+    body: Vec<u8>,
+}
+
+impl External {
+    /// A controller for `spec`; its program is started (or taken from this thread's idle
+    /// ones) when the case resets it.
+    pub fn new(spec: ExternalSpec) -> Self {
+        Self {
+            spec,
+            greeted: None,
+            healthy: false,
+            case: 0,
+            model: None,
+            inward: Vector3::zeros(),
+            signal_names: Vec::new(),
+            values: Vec::new(),
+            out: Vec::new(),
+            body: Vec::new(),
+        }
+    }
+
+    /// Runs `exchange` on the program; a fault makes it unfit for another case.
+    fn with_process<T>(
+        &mut self,
+        exchange: impl FnOnce(&mut Process, &mut Vec<u8>, &mut Vec<u8>) -> Result<T, ControllerFault>,
+    ) -> Result<T, ControllerFault> {
+        let g = self
+            .greeted
+            .as_mut()
+            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+        let r = exchange(&mut g.process, &mut self.out, &mut self.body);
+        if r.is_err() {
+            self.healthy = false;
+        }
+        r
+    }
+}
+
+impl Controller for External {
+    fn signal_names(&self) -> &[String] {
+        &self.signal_names
+    }
+
+    fn reset(&mut self, setup: Setup) -> Result<(), ControllerFault> {
+        if self.greeted.is_none() {
+            self.greeted = Some(Greeted::take(&self.spec)?);
+        }
+        self.healthy = true;
+        self.signal_names = self
+            .greeted
+            .as_ref()
+            .map(|g| g.signal_names.clone())
+            .unwrap_or_default();
+        let a = setup.approach;
+        let nominal = setup.nominal;
+        let reset = json!({
+            "case": setup.case,
+            "q0": setup.q0,
+            "period": setup.period,
+            "inward": setup.inward.normalize().as_slice(),
+            "surface_point": setup.surface_point.coords.as_slice(),
+            "nominal": {
+                "stiffness": nominal.stiffness,
+                "damping": nominal.damping,
+                "mass": nominal.mass,
+            },
+            "approach": {"distance": a.distance, "duration": a.duration, "speed": a.speed},
+            "contact_threshold": setup.contact_threshold,
+            "link_masses": setup.model.joints.iter().map(|j| j.inertia.mass).collect::<Vec<_>>(),
+        });
+        self.case = setup.case;
+        self.inward = setup.inward.normalize();
+        self.model = Some(setup.model);
+        let limit = self.spec.start_timeout;
+        self.with_process(|p, out, _| {
+            p.take_stderr();
+            out.clear();
+            protocol::frame(out, Kind::Reset, &serde_json::to_vec(&reset).expect("JSON"));
+            let deadline = Instant::now() + Duration::from_secs_f64(limit);
+            p.check_quiet()?;
+            p.send(out, deadline, limit)?;
+            let ready = p.receive(Kind::Ready, deadline, limit)?;
+            if ready.is_empty() {
+                Ok(())
+            } else {
+                Err(ControllerFault::Protocol(
+                    "the ready frame must be empty".into(),
+                ))
+            }
+        })
+    }
+
+    fn update(
+        &mut self,
+        obs: &Observation<'_>,
+        command: &mut [f64],
+        signals: &mut [f64],
+    ) -> Result<(), ControllerFault> {
+        let model = self
+            .model
+            .as_ref()
+            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+        let v = &mut self.values;
+        v.clear();
+        observation(model, obs, &self.inward, v);
+        let limit = self.spec.step_timeout;
+        let (n, m) = (command.len(), signals.len());
+        let mut reply = std::mem::take(&mut self.values);
+        let r = self.with_process(|p, out, body| {
+            out.clear();
+            protocol::frame_f64(out, Kind::Observation, &reply);
+            let deadline = Instant::now() + Duration::from_secs_f64(limit);
+            p.check_quiet()?;
+            p.send(out, deadline, limit)?;
+            p.receive_into(Kind::Command, deadline, limit, body)?;
+            reply.resize(n + m, 0.0);
+            protocol::command(body, &mut reply)?;
+            command.copy_from_slice(&reply[..n]);
+            signals.copy_from_slice(&reply[n..]);
+            Ok(())
+        });
+        self.values = reply;
+        r
+    }
+
+    fn end(&mut self, report: &CaseReport) {
+        let metrics: serde_json::Map<String, serde_json::Value> = report
+            .metrics
+            .iter()
+            .map(|(name, v)| (name.to_string(), json!(v.is_finite().then_some(*v))))
+            .collect();
+        let end = json!({
+            "case": report.case,
+            "passed": report.failures.is_empty(),
+            "failures": report.failures,
+            "metrics": metrics,
+        });
+        let healthy = self.healthy;
+        let limit = self.spec.step_timeout;
+        let sent = self.with_process(|p, out, _| {
+            if healthy {
+                out.clear();
+                protocol::frame(out, Kind::End, &serde_json::to_vec(&end).expect("JSON"));
+                let deadline = Instant::now() + Duration::from_secs_f64(limit);
+                p.send(out, deadline, limit)?;
+            }
+            Ok(p.take_stderr())
+        });
+        if let (Ok(log), Some(dir)) = (sent, &self.spec.log_dir) {
+            if !log.is_empty() {
+                let path = dir.join(format!("case_{:04}.log", report.case));
+                let _ = crate::io::create_dir(dir)
+                    .and_then(|()| crate::io::write_atomic(&path, log.as_bytes()));
+            }
+        }
+    }
+}
+
+impl Drop for External {
+    /// A program that served its case well waits on this thread for the next one.
+    fn drop(&mut self) {
+        if let (true, Some(g)) = (self.healthy, self.greeted.take()) {
+            IDLE.with_borrow_mut(|idle| {
+                idle.push(Idle {
+                    hello: Arc::clone(&self.spec.hello),
+                    greeted: g,
+                })
+            });
+        }
+    }
+}
+
+/// The observation's values ([`observation_layout`]) for `obs`, computed with the
+/// controller's `model`: the wrench in tool axes, the tool's pose and twist, the
+/// Jacobian and the bias torques `v(q, qd)` a robot's model interface gives.
+fn observation(model: &Arm, obs: &Observation<'_>, inward: &Vector3<f64>, v: &mut Vec<f64>) {
+    let frames = model.frames(obs.q);
+    let pose = frames.world_from_tool;
+    let r = pose.rotation.to_rotation_matrix();
+    let w = obs.wrench.in_world(inward);
+    let f_tool = r.transpose() * Vector3::new(w[0], w[1], w[2]);
+    let m_tool = r.transpose() * Vector3::new(w[3], w[4], w[5]);
+    let j = model.jacobian_at(&frames);
+    let twist = &j * nalgebra::DVector::from_column_slice(obs.qd);
+    let bias = model.bias_at(&frames, obs.qd);
+    let reference = obs.reference;
+    v.push(obs.time);
+    v.extend_from_slice(obs.q);
+    v.extend_from_slice(obs.qd);
+    v.extend(f_tool.iter().chain(m_tool.iter()));
+    v.extend([
+        reference.depth,
+        reference.speed,
+        reference.acceleration,
+        reference.force,
+        reference.contact.unwrap_or(f64::NAN),
+    ]);
+    v.extend(pose.translation.vector.iter());
+    for row in 0..3 {
+        v.extend((0..3).map(|c| r[(row, c)]));
+    }
+    v.extend(twist.iter());
+    for row in 0..6 {
+        v.extend((0..j.ncols()).map(|c| j[(row, c)]));
+    }
+    v.extend(bias.iter());
+}

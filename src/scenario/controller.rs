@@ -1,0 +1,217 @@
+//! The controller section of a scenario: the paper's target dynamics with its force
+//! compensator `H` (given, or synthesised from weights), or the user's own program over
+//! the lock-step protocol (docs/controller.md).
+
+use super::{zero, AnyParam, Positive};
+use serde::{Deserialize, Serialize};
+
+fn default_posture() -> (f64, f64) {
+    (100.0, 20.0)
+}
+
+/// The controller under test. A scenario's `controller: (kp: ..., ...)` is the paper's
+/// (`TargetDynamics`); `External(command: [...])` runs the user's program.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum ControllerSpec {
+    /// The paper's target dynamics with its force compensator `H`.
+    TargetDynamics(TargetDynamicsSpec),
+    /// A program in any language over the lock-step protocol (docs/controller.md).
+    External(ExternalControllerSpec),
+}
+
+impl ControllerSpec {
+    /// The control rate, Hz, when given.
+    pub fn control_rate(&self) -> Option<Positive> {
+        match self {
+            Self::TargetDynamics(c) => c.control_rate,
+            Self::External(c) => c.control_rate,
+        }
+    }
+
+    /// Whether commands apply one control period late.
+    pub fn delay(&self) -> bool {
+        match self {
+            Self::TargetDynamics(c) => c.delay,
+            Self::External(c) => c.delay,
+        }
+    }
+
+    /// The relative error of the force sensor's gain as the controller reads it.
+    pub fn force_gain_error(&self) -> &AnyParam {
+        match self {
+            Self::TargetDynamics(c) => &c.force_gain_error,
+            Self::External(c) => &c.force_gain_error,
+        }
+    }
+
+    /// The paper's controller's settings, when it is the one.
+    pub fn target_dynamics(&self) -> Option<&TargetDynamicsSpec> {
+        match self {
+            Self::TargetDynamics(c) => Some(c),
+            Self::External(_) => None,
+        }
+    }
+}
+
+/// A controller program spoken to over its stdin and stdout.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalControllerSpec {
+    /// The program and its arguments, started in the scenario's folder.
+    pub command: Vec<String>,
+    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
+    #[serde(default)]
+    pub control_rate: Option<Positive>,
+    /// One control period of delay between measurement and command.
+    #[serde(default)]
+    pub delay: bool,
+    /// Relative error of the force sensor's gain as the controller sees it.
+    #[serde(default = "zero")]
+    pub force_gain_error: AnyParam,
+    /// The time the program is given for each command, s.
+    #[serde(default = "default_step_timeout")]
+    pub step_timeout: Positive,
+    /// The time it is given to start (its hello reply) and for each reset, s.
+    #[serde(default = "default_start_timeout")]
+    pub start_timeout: Positive,
+}
+
+fn default_step_timeout() -> Positive {
+    Positive(2.0)
+}
+
+fn default_start_timeout() -> Positive {
+    Positive(30.0)
+}
+
+/// The target-dynamics controller (eq 2-4).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetDynamicsSpec {
+    /// `K_p` of `G(s) = s^2 + K_v s + K_p`, 1/s^2.
+    pub kp: Positive,
+    /// `K_v`, 1/s.
+    pub kv: Positive,
+    /// The force compensator `H(s)` on the contact normal.
+    pub compensator: CompensatorSpec,
+    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
+    #[serde(default)]
+    pub control_rate: Option<Positive>,
+    /// One control period of delay between measurement and torque (real controllers have it).
+    #[serde(default)]
+    pub delay: bool,
+    /// How `H` is discretised for the control rate.
+    #[serde(default)]
+    pub discretization: Discretization,
+    /// Relative error of the force sensor's gain as the controller sees it.
+    #[serde(default = "zero")]
+    pub force_gain_error: AnyParam,
+    /// Null-space posture gains `(K_p, K_v)` for redundant arms.
+    #[serde(default = "default_posture")]
+    pub posture: (f64, f64),
+}
+
+/// The force compensators a scenario can name.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum CompensatorSpec {
+    /// Synthesised at load time by the modified problem (section 5) for the nominal
+    /// environment.
+    Synthesize {
+        /// `W_1(s)` as text.
+        w1: String,
+        /// `W_2(s)` as text, or `Cover(order: n, margin: m)`: the smallest weight of order
+        /// `n` that covers the environment box the scenario's ranges span, times `m`.
+        w2: WeightSpec,
+        /// Roll-off time constant, s.
+        #[serde(default = "default_tau")]
+        tau: Positive,
+        /// Use the paper's simplification (`--paper-route`).
+        #[serde(default)]
+        paper_route: bool,
+    },
+    /// Zero-pole-gain: `gain prod(s - z)/prod(s - p)`, roots as `(re, im)`.
+    Zpk {
+        /// Gain.
+        gain: f64,
+        /// Zeros.
+        zeros: Vec<(f64, f64)>,
+        /// Poles.
+        poles: Vec<(f64, f64)>,
+    },
+    /// A transfer function as text, e.g. `"0.05/s"`.
+    Tf(String),
+    /// `H = ki / s`: integral force control.
+    Integral(f64),
+    /// `H = kp + ki / s`.
+    Pi {
+        /// Proportional gain.
+        kp: f64,
+        /// Integral gain.
+        ki: f64,
+    },
+    /// `H = 0`: pure impedance control.
+    None,
+}
+
+/// The uncertainty weight of a synthesis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum WeightSpec {
+    /// A transfer function as text, e.g. `"(1.2s+1)/(s+10)"`.
+    Text(String),
+    /// The cover of the scenario's stiffness, damping and mass ranges (`robust::cover`).
+    Cover(CoverSpec),
+}
+
+/// `Cover(order: n, margin: m)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoverSpec {
+    /// Order of the weight (0 to 6).
+    pub order: usize,
+    /// Factor by which the weight stays above the box's relative error (>= 1).
+    #[serde(default = "one")]
+    pub margin: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl<'de> Deserialize<'de> for WeightSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = WeightSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a transfer function as text or Cover(order: n, margin: m)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<WeightSpec, E> {
+                Ok(WeightSpec::Text(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<WeightSpec, A::Error> {
+                let d = serde::de::value::MapAccessDeserializer::new(a);
+                Ok(WeightSpec::Cover(CoverSpec::deserialize(d)?))
+            }
+        }
+        // RON hands a named struct `Cover(...)` to `visit_map` without its name
+        d.deserialize_any(Visit)
+    }
+}
+
+fn default_tau() -> Positive {
+    Positive(0.001)
+}
+
+/// Discretisation of `H` for the control rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Discretization {
+    /// Bilinear transform.
+    #[default]
+    Tustin,
+    /// Bilinear transform prewarped at this frequency, rad/s.
+    TustinPrewarp(f64),
+    /// Matched pole-zero.
+    Matched,
+}

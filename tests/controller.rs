@@ -1,0 +1,207 @@
+//! The user's own controller in the loop: the bundled Python example over the lock-step
+//! protocol, judged and traced like the paper's; and programs that misbehave in every way
+//! the protocol names, each failing its own case with its reason while the run goes on.
+
+mod common;
+
+use common::{scratch, testbench};
+use std::path::Path;
+
+/// The cases' rows of a `cases.csv`: header, then one map per row.
+fn cases(dir: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(dir.join("cases.csv")).unwrap();
+    let header = r.headers().unwrap().clone();
+    r.records()
+        .map(|row| {
+            let row = row.unwrap();
+            header
+                .iter()
+                .zip(row.iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_python_example_is_traced_with_its_signals_and_no_theory() {
+    let out = scratch("python-example");
+    let (code, _, err) = testbench(&[
+        "run",
+        "scenarios/python_force_pi.ron",
+        "--case",
+        "3",
+        "--traces",
+        "--no-verify-step",
+        "--quiet",
+        "--record",
+        "None",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let dir = out.join("python_force_pi/case_0003");
+    let rows = cases(&dir);
+    assert_eq!(rows.len(), 1);
+    for column in [
+        "inside_set",
+        "predicted_stable",
+        "sampled_stable",
+        "predicted_pass",
+    ] {
+        assert_eq!(rows[0][column], "n/a", "{column}");
+    }
+    // the controller's own signal beside the forces, and the force it reached
+    let mut trace = csv::Reader::from_path(dir.join("traces/case_0003.csv")).unwrap();
+    let header = trace.headers().unwrap().clone();
+    assert_eq!(header.iter().next_back(), Some("c_integral"));
+    let last = trace.records().last().unwrap().unwrap();
+    let f_s: f64 = last[header.iter().position(|h| h == "f_s").unwrap()]
+        .parse()
+        .unwrap();
+    assert!((f_s - 10.0).abs() < 0.2, "final force {f_s} N");
+    let integral: f64 = last[header.len() - 1].parse().unwrap();
+    assert!(integral.is_finite());
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn an_external_controller_gives_the_same_cases_at_one_and_two_threads() {
+    let out = scratch("python-threads");
+    let mut tables = Vec::new();
+    for threads in ["1", "2"] {
+        let dir = out.join(threads);
+        let (code, _, err) = testbench(&[
+            "run",
+            "scenarios/python_force_pi.ron",
+            "--cases",
+            "6",
+            "--threads",
+            threads,
+            "--no-verify-step",
+            "--quiet",
+            "--record",
+            "None",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        tables.push(std::fs::read(dir.join("python_force_pi/cases.csv")).unwrap());
+    }
+    assert_eq!(
+        tables[0], tables[1],
+        "cases.csv differs between 1 and 2 threads"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// Runs three short cases with `tests/controllers/misbehave.py MODE` (case 1 misbehaves)
+/// on one thread, and gives back the cases' rows and the output folder.
+fn misbehaving(
+    mode: &str,
+) -> (
+    Vec<std::collections::HashMap<String, String>>,
+    std::path::PathBuf,
+) {
+    let out = scratch(&format!("misbehave-{mode}"));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/misbehave.py");
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
+    let scenario = out.join("misbehave.ron");
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"Scenario(
+    name: "misbehave",
+    arm: (urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966]),
+    environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
+    controller: External(
+        command: ["python3", {script:?}, "{mode}"],
+        control_rate: 1000.0,
+        step_timeout: 0.5,
+    ),
+    task: (duration: 0.3, force: Step(value: 10.0), evaluate_from: 0.1),
+    monte_carlo: (cases: 3, seed: 1),
+    thresholds: (force_rms: 1.0),
+)"#
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = testbench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--no-verify-step",
+        "--quiet",
+        "--record",
+        "None",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "the cases fail, the run does not: {err}");
+    let dir = out.join("misbehave");
+    (cases(&dir), dir)
+}
+
+#[test]
+fn a_controller_that_misbehaves_fails_its_own_case_with_the_reason() {
+    for (mode, reason) in [
+        (
+            "crash",
+            "exited: exit code 1; its stderr ends: RuntimeError: the controller gave up",
+        ),
+        ("hang", "no command within 0.5 s (step_timeout)"),
+        (
+            "wrong_size",
+            "command of the wrong size: 3 values, expected 4",
+        ),
+        ("nan", "command value 0 is NaN"),
+        ("print", "print to stderr"),
+        ("out_of_turn", "wrote to stdout out of turn"),
+    ] {
+        let (rows, dir) = misbehaving(mode);
+        assert_eq!(rows.len(), 3, "{mode}: every case has its row");
+        let failed = &rows[1]["reasons"];
+        assert!(
+            failed.starts_with("controller failed at t = 0.0") && failed.contains(reason),
+            "{mode}: case 1 says {failed:?}"
+        );
+        for i in [0, 2] {
+            assert!(
+                !rows[i]["reasons"].contains("controller"),
+                "{mode}: case {i} ran to its end: {:?}",
+                rows[i]["reasons"]
+            );
+            // each case's stderr in a log of its own
+            let log = std::fs::read_to_string(dir.join(format!("controller_logs/case_000{i}.log")))
+                .unwrap_or_default();
+            assert!(
+                log.contains(&format!("reset case {i}")),
+                "{mode}: log {i}: {log:?}"
+            );
+        }
+        std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+    }
+}
+
+#[test]
+fn a_controller_that_cannot_start_fails_every_case() {
+    for (mode, reason) in [
+        (
+            "bad_version",
+            "the hello reply's protocol is 99, the testbench speaks 1",
+        ),
+        ("exit_at_start", "exited: exit code 3"),
+    ] {
+        let (rows, dir) = misbehaving(mode);
+        assert_eq!(rows.len(), 3);
+        for row in &rows {
+            assert!(
+                row["reasons"].contains(reason),
+                "{mode}: {:?}",
+                row["reasons"]
+            );
+        }
+        std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+    }
+}

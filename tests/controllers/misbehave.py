@@ -1,0 +1,56 @@
+"""A controller that holds the arm (gravity compensation and joint damping) and, in case 1
+only, misbehaves in the way its argument names, 50 control periods into the case. The
+other cases must run to the end in a fresh program."""
+
+import math
+import os
+import struct
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python"))
+import testbench_client as tb
+
+MODE = sys.argv[1]
+
+
+class Misbehave(tb.Controller):
+    signals = ["steps"]
+
+    def reset(self, case):
+        self.case, self.steps = case["case"], 0
+        print("reset case %d" % self.case, file=sys.stderr, flush=True)
+
+    def update(self, obs):
+        self.steps += 1
+        tau = [b - 2.0 * qd for b, qd in zip(obs.bias, obs.qd)]
+        if self.case == 1 and self.steps == 50:
+            if MODE == "crash":
+                raise RuntimeError("the controller gave up")
+            if MODE == "hang":
+                time.sleep(3600)
+            if MODE == "wrong_size":
+                # past the client, which would refuse to pack it: one torque short
+                short = tau[:-1] + [self.steps]
+                tb._write_frame(sys.stdout.buffer, "C", struct.pack("<%dd" % len(short), *short))
+                sys.stdin.buffer.read()
+                sys.exit(0)
+            if MODE == "nan":
+                tau[0] = math.nan
+            if MODE == "print":
+                print("debugging on stdout")
+                sys.stdout.flush()
+            if MODE == "out_of_turn":
+                # a whole extra command before the one asked for
+                tb._write_frame(sys.stdout.buffer, "C", struct.pack("<%dd" % (len(tau) + 1), *tau, 0.0))
+        return tau, [self.steps]
+
+
+if MODE == "bad_version":
+    tb._read_frame(sys.stdin.buffer)
+    tb._write_frame(sys.stdout.buffer, "h", b'{"protocol": 99}')
+    sys.stdin.buffer.read()
+elif MODE == "exit_at_start":
+    sys.exit(3)
+else:
+    tb.run(Misbehave())
