@@ -63,7 +63,7 @@ fn main() {
     let mut external = plan("python_force_pi.ron");
     match &mut external.controller {
         ControllerKind::External(spec) => spec.command = vec![client.display().to_string()],
-        ControllerKind::TargetDynamics { .. } => unreachable!("the example is external"),
+        _ => unreachable!("the example is external"),
     }
     let paper = plan("stiffness_sweep.ron");
     println!("median time per control period, {BATCHES} batches of {STEPS}:");

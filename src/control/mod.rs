@@ -10,19 +10,23 @@
 //! the force sensor's stream shows contact. The metrics are timed from that same moment,
 //! whatever a controller believes.
 //!
-//! Implementations: the paper's target dynamics ([`TargetDynamicsController`], eq 2-4) and a
-//! program in any language over a lock-step protocol ([`external`], docs/controller.md).
+//! Implementations: the paper's target dynamics ([`TargetDynamicsController`], eq 2-4), a
+//! Cartesian impedance controller ([`ImpedanceController`], Franka's example controller's
+//! law), and a program in any language over a lock-step protocol ([`external`],
+//! docs/controller.md).
 
 mod approach;
 mod contact;
 pub mod external;
 mod hold;
+mod impedance;
 mod reference;
 mod target_dynamics;
 
 pub use approach::Approach;
 pub use contact::ContactDetector;
 pub use hold::CommandHold;
+pub use impedance::{ImpedanceConfig, ImpedanceController};
 pub use reference::{Reference, TaskReference};
 pub use target_dynamics::{task_rows, TargetDynamicsConfig, TargetDynamicsController};
 
@@ -206,6 +210,8 @@ pub enum ControllerKind {
         /// Null-space posture gains `(K_p, K_v)`.
         posture: (f64, f64),
     },
+    /// A Cartesian impedance controller.
+    Impedance(ImpedanceConfig),
     /// The user's program over the lock-step protocol.
     External(external::ExternalSpec),
 }
@@ -215,6 +221,16 @@ impl ControllerKind {
     pub fn describe(&self) -> String {
         match self {
             Self::TargetDynamics { .. } => "the paper's target dynamics".to_string(),
+            Self::Impedance(c) => format!(
+                "Cartesian impedance: K {} N/m, {} N m/rad{}",
+                c.translational_stiffness,
+                c.rotational_stiffness,
+                if c.force_feedforward {
+                    ", force feed-forward"
+                } else {
+                    ""
+                }
+            ),
             Self::External(spec) => format!("External: {}", spec.command.join(" ")),
         }
     }
@@ -230,6 +246,7 @@ impl ControllerKind {
                     posture: *posture,
                 }))
             }
+            Self::Impedance(c) => Box::new(ImpedanceController::new(*c)),
             Self::External(spec) => Box::new(external::External::new(spec.clone())),
         }
     }

@@ -27,9 +27,7 @@ pub fn target_dynamics<'a>(
         at(
             loaded,
             "controller",
-            format!(
-                "{needed_by} needs the paper's controller (TargetDynamics), not an External one"
-            ),
+            format!("{needed_by} needs the paper's controller (TargetDynamics), not this one"),
         )
     })
 }

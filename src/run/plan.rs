@@ -6,7 +6,7 @@ use super::design::paper_loop;
 use super::metrics::Limits;
 use super::params::{CaseParams, Parameter, PerParameter};
 use crate::control::external::ExternalSpec;
-use crate::control::{Approach, ControllerKind};
+use crate::control::{Approach, ControllerKind, ImpedanceConfig};
 use crate::lti::{parse_tf, Tf};
 use crate::robust::cover::{Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
@@ -276,6 +276,24 @@ impl Plan {
                     posture: td.posture,
                 };
                 (kind, Some(paper))
+            }
+            ControllerSpec::CartesianImpedance(c) => {
+                let damping = |d: Option<crate::scenario::Positive>, k: f64| {
+                    d.map_or(2.0 * k.sqrt(), |d| d.0)
+                };
+                let k_ns = c.nullspace_stiffness.0;
+                let cfg = ImpedanceConfig {
+                    translational_stiffness: c.translational_stiffness.0,
+                    rotational_stiffness: c.rotational_stiffness.0,
+                    translational_damping: damping(
+                        c.translational_damping,
+                        c.translational_stiffness.0,
+                    ),
+                    rotational_damping: damping(c.rotational_damping, c.rotational_stiffness.0),
+                    force_feedforward: c.force_feedforward,
+                    nullspace: (k_ns, 2.0 * k_ns.sqrt()),
+                };
+                (ControllerKind::Impedance(cfg), None)
             }
             ControllerSpec::External(ext) => {
                 let dir = loaded

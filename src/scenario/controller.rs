@@ -1,6 +1,7 @@
 //! The controller section of a scenario: the paper's target dynamics with its force
-//! compensator `H` (given, or synthesised from weights), or the user's own program over
-//! the lock-step protocol (docs/controller.md).
+//! compensator `H` (given, or synthesised from weights), a Cartesian impedance
+//! controller, or the user's own program over the lock-step protocol
+//! (docs/controller.md).
 
 use super::{zero, AnyParam, Positive};
 use serde::{Deserialize, Serialize};
@@ -15,6 +16,8 @@ fn default_posture() -> (f64, f64) {
 pub enum ControllerSpec {
     /// The paper's target dynamics with its force compensator `H`.
     TargetDynamics(TargetDynamicsSpec),
+    /// A Cartesian impedance controller on the torque interface.
+    CartesianImpedance(ImpedanceSpec),
     /// A program in any language over the lock-step protocol (docs/controller.md).
     External(ExternalControllerSpec),
 }
@@ -24,6 +27,7 @@ impl ControllerSpec {
     pub fn control_rate(&self) -> Option<Positive> {
         match self {
             Self::TargetDynamics(c) => c.control_rate,
+            Self::CartesianImpedance(c) => c.control_rate,
             Self::External(c) => c.control_rate,
         }
     }
@@ -32,6 +36,7 @@ impl ControllerSpec {
     pub fn delay(&self) -> bool {
         match self {
             Self::TargetDynamics(c) => c.delay,
+            Self::CartesianImpedance(c) => c.delay,
             Self::External(c) => c.delay,
         }
     }
@@ -40,6 +45,7 @@ impl ControllerSpec {
     pub fn force_gain_error(&self) -> &AnyParam {
         match self {
             Self::TargetDynamics(c) => &c.force_gain_error,
+            Self::CartesianImpedance(c) => &c.force_gain_error,
             Self::External(c) => &c.force_gain_error,
         }
     }
@@ -48,9 +54,52 @@ impl ControllerSpec {
     pub fn target_dynamics(&self) -> Option<&TargetDynamicsSpec> {
         match self {
             Self::TargetDynamics(c) => Some(c),
-            Self::External(_) => None,
+            Self::CartesianImpedance(_) | Self::External(_) => None,
         }
     }
+}
+
+/// A Cartesian impedance controller (Franka's example controller's law): a spring and
+/// damper from the tool to its reference pose, the desired force as a feed-forward in
+/// contact, a posture spring in the null space.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpedanceSpec {
+    /// Translational stiffness, N/m.
+    pub translational_stiffness: Positive,
+    /// Rotational stiffness, N m/rad.
+    pub rotational_stiffness: Positive,
+    /// Translational damping, N s/m (default: `2 sqrt(K)`, as Franka's).
+    #[serde(default)]
+    pub translational_damping: Option<Positive>,
+    /// Rotational damping, N m s/rad (default: `2 sqrt(K)`).
+    #[serde(default)]
+    pub rotational_damping: Option<Positive>,
+    /// The desired force as a wrench along the normal in contact (default); `false`
+    /// moves the spring's target `f_d / K` beyond the pose at contact instead.
+    #[serde(default = "yes")]
+    pub force_feedforward: bool,
+    /// Null-space stiffness toward `q0`, N m/rad (damping `2 sqrt` of it).
+    #[serde(default = "default_nullspace")]
+    pub nullspace_stiffness: Positive,
+    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
+    #[serde(default)]
+    pub control_rate: Option<Positive>,
+    /// One control period of delay between measurement and torque.
+    #[serde(default)]
+    pub delay: bool,
+    /// Relative error of the force sensor's gain as the controller sees it (the
+    /// controller reads the sensor only through the contact clock).
+    #[serde(default = "zero")]
+    pub force_gain_error: AnyParam,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_nullspace() -> Positive {
+    Positive(10.0)
 }
 
 /// A controller program spoken to over its stdin and stdout.

@@ -206,7 +206,7 @@ fn without_variants(path: &str) -> String {
         return String::new();
     }
     path.split('.')
-        .filter(|k| !matches!(*k, "TargetDynamics" | "External"))
+        .filter(|k| !matches!(*k, "TargetDynamics" | "CartesianImpedance" | "External"))
         .collect::<Vec<_>>()
         .join(".")
 }

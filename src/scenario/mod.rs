@@ -13,7 +13,7 @@ pub use crate::sim::Integrator;
 use crate::sim::Sign;
 pub use controller::{
     CompensatorSpec, ControllerSpec, CoverSpec, Discretization, ExternalControllerSpec,
-    TargetDynamicsSpec, WeightSpec,
+    ImpedanceSpec, TargetDynamicsSpec, WeightSpec,
 };
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
