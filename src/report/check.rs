@@ -1,7 +1,31 @@
 //! What `testbench check` prints: the scenario as resolved into a plan.
 
-use crate::run::{short, Plan, Resolution};
+use crate::run::{short, Metric, Plan, Resolution};
+use crate::scenario::{RequirementSpec, Thresholds};
 use std::fmt::Write;
+
+/// The scenario's thresholds as a user wrote them: the requirement's source, then each
+/// explicit limit.
+fn thresholds(th: &Thresholds) -> String {
+    let requirement = th.requirement.as_ref().map(|r| match r {
+        RequirementSpec::FromDesign => "requirement FromDesign (the design's W1)".to_string(),
+        RequirementSpec::W1(text) => format!("requirement W1(\"{text}\")"),
+    });
+    let limits = Metric::ALL.iter().filter_map(|m| {
+        let l = m.limit(th)?;
+        Some(
+            format!("{} <= {} {}", m.name(), short(l), m.unit())
+                .trim_end()
+                .to_string(),
+        )
+    });
+    let all: Vec<String> = requirement.into_iter().chain(limits).collect();
+    if all.is_empty() {
+        "none".to_string()
+    } else {
+        all.join(", ")
+    }
+}
 
 /// The design line of a synthesised compensator, and its warnings.
 fn design_lines(out: &mut String, p: &Plan) {
@@ -120,7 +144,7 @@ pub fn describe(p: &Plan) -> String {
         let _ = writeln!(out, "  {:<17} {param:?}", name.name());
     }
     let _ = writeln!(out, "force profile: {:?}", s.task.force);
-    let _ = writeln!(out, "thresholds: {:?}", s.thresholds);
+    let _ = writeln!(out, "thresholds: {}", thresholds(&s.thresholds));
     if let Some(r) = &p.limits.requirement {
         let _ = writeln!(
             out,
