@@ -205,3 +205,57 @@ fn a_controller_that_cannot_start_fails_every_case() {
         std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
     }
 }
+
+#[allow(dead_code)] // its main is the example's, not the test's
+#[path = "../examples/rust_controller.rs"]
+mod rust_controller;
+
+#[test]
+fn the_python_example_and_its_rust_port_give_the_same_metrics() {
+    use testbench::run::{case_indices, run_cases, Metric, RunOptions};
+    // the Python program sees the model only through the protocol's observation (the
+    // tool's pose and twist, the Jacobian and the bias torques the testbench computes);
+    // the port computes them from the library's model: the same law, the same numbers to
+    // 1e-9 (relative, or absolute in N and m below 1; the summation orders differ)
+    let mut rust = rust_controller::plan();
+    rust.cases = 3;
+    let mut python = testbench::run::Plan::new(
+        testbench::scenario::load(Path::new("scenarios/python_force_pi.ron")).unwrap(),
+    )
+    .unwrap();
+    python.cases = 3;
+    let run = |p: &testbench::run::Plan| {
+        run_cases(p, &case_indices(p, None, None), &RunOptions::default(), &[]).unwrap()
+    };
+    let (a, b) = (run(&python), run(&rust));
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.passed() && y.passed(), "case {}", x.index);
+        for m in [
+            Metric::ForceRms,
+            Metric::SteadyState,
+            Metric::FinalForce,
+            Metric::Penetration,
+        ] {
+            let (u, v) = (x.metrics.get(m), y.metrics.get(m));
+            assert!(
+                (u - v).abs() <= 1e-9 * u.abs().max(1.0),
+                "case {}: {} {u} (Python) against {v} (Rust)",
+                x.index,
+                m.name()
+            );
+        }
+        for m in [
+            Metric::FirstContact,
+            Metric::SettleTime,
+            Metric::ContactLosses,
+        ] {
+            assert_eq!(
+                x.metrics.get(m),
+                y.metrics.get(m),
+                "case {}: {}",
+                x.index,
+                m.name()
+            );
+        }
+    }
+}

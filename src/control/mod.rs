@@ -34,6 +34,7 @@ use crate::model::Arm;
 use crate::robust::sampled::ControlLoop;
 use nalgebra::{Point3, Vector3, Vector6};
 use std::fmt;
+use std::sync::Arc;
 
 /// A force controller under test: one instance per case.
 pub trait Controller: Send {
@@ -214,6 +215,25 @@ pub enum ControllerKind {
     Impedance(ImpedanceConfig),
     /// The user's program over the lock-step protocol.
     External(external::ExternalSpec),
+    /// A controller written against this library, in process
+    /// (`examples/rust_controller.rs`).
+    Custom(Custom),
+}
+
+/// A controller of the library user's own: its name, and how to make one instance per
+/// case.
+#[derive(Clone)]
+pub struct Custom {
+    /// What it is, for the run's summary.
+    pub name: String,
+    /// Makes a fresh instance; called once per case, from any worker thread.
+    pub make: Arc<dyn Fn() -> Box<dyn Controller> + Send + Sync>,
+}
+
+impl fmt::Debug for Custom {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Custom").field("name", &self.name).finish()
+    }
 }
 
 impl ControllerKind {
@@ -232,6 +252,7 @@ impl ControllerKind {
                 }
             ),
             Self::External(spec) => format!("External: {}", spec.command.join(" ")),
+            Self::Custom(c) => format!("{} (in process)", c.name),
         }
     }
 
@@ -248,6 +269,7 @@ impl ControllerKind {
             }
             Self::Impedance(c) => Box::new(ImpedanceController::new(*c)),
             Self::External(spec) => Box::new(external::External::new(spec.clone())),
+            Self::Custom(c) => (c.make)(),
         }
     }
 }

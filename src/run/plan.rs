@@ -427,6 +427,16 @@ impl Plan {
         fine
     }
 
+    /// The same plan with another controller in every case. The linear theory models only
+    /// the paper's loop, so the plan keeps no loop and no theory: the cases' theory
+    /// columns read n/a. The scenario's limits and requirement stay.
+    pub fn with_controller(mut self, controller: ControllerKind) -> Self {
+        self.controller = controller;
+        self.control = None;
+        self.theory = None;
+        self
+    }
+
     /// The stiffness and damping ranges the envelopes are searched over: the sampled
     /// ranges, widened around the nominal ([`SearchRanges::around`]).
     pub fn search_ranges(&self) -> SearchRanges {
