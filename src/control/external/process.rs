@@ -56,6 +56,7 @@ impl Process {
         let stdout = child.stdout.take().expect("piped");
         let mut stderr = child.stderr.take().expect("piped");
         set_nonblocking(stdin.as_raw_fd());
+        set_nonblocking(stdout.as_raw_fd());
         let collected: Arc<Collected> = Arc::default();
         let sink = Arc::clone(&collected);
         std::thread::spawn(move || {
@@ -167,16 +168,23 @@ impl Process {
     }
 
     /// Reads until `need` bytes are buffered: `Err(None)` when the deadline passes first.
+    /// It first polls the pipe for [`SPIN`] without sleeping (a quick answer then costs no
+    /// wake-up of this thread), then sleeps in `poll` until the deadline.
     fn fill(&mut self, need: usize, deadline: Instant) -> Result<(), Option<ControllerFault>> {
         let mut buf = [0u8; 8192];
+        let spin_until = Instant::now() + SPIN;
         while self.input.len() < need {
-            if !ready(self.stdout.as_raw_fd(), libc::POLLIN, deadline) {
-                return Err(None);
-            }
             match self.stdout.read(&mut buf) {
                 Ok(0) => return Err(Some(ControllerFault::Exited(self.how_it_ended()))),
                 Ok(n) => self.input.extend_from_slice(&buf[..n]),
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+                Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                    if Instant::now() < spin_until {
+                        std::thread::yield_now();
+                    } else if !ready(self.stdout.as_raw_fd(), libc::POLLIN, deadline) {
+                        return Err(None);
+                    }
+                }
                 Err(e) => return Err(Some(ControllerFault::Exited(e.to_string()))),
             }
         }
@@ -252,6 +260,9 @@ impl Drop for Process {
         let _ = self.child.wait();
     }
 }
+
+/// How long [`Process::fill`] waits for an answer without sleeping.
+const SPIN: Duration = Duration::from_micros(50);
 
 /// Whether `fd` is ready for `events` (or has hung up) by `deadline`.
 fn ready(fd: RawFd, events: i16, deadline: Instant) -> bool {
