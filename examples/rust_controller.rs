@@ -77,10 +77,7 @@ impl Controller for ForcePi {
         command: &mut [f64],
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
-        let run = self
-            .case
-            .as_mut()
-            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+        let run = self.case.as_mut().ok_or_else(ControllerFault::not_reset)?;
         let frames = run.model.frames(obs.q);
         let pose = frames.world_from_tool;
         let (p, r) = (

@@ -94,10 +94,7 @@ impl Controller for ImpedanceController {
         command: &mut [f64],
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
-        let run = self
-            .case
-            .as_ref()
-            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+        let run = self.case.as_ref().ok_or_else(ControllerFault::not_reset)?;
         let c = &self.cfg;
         let (q, qd) = (obs.q, obs.qd);
         let n = run.model.dof();

@@ -201,6 +201,13 @@ impl fmt::Display for ControllerFault {
     }
 }
 
+impl ControllerFault {
+    /// A controller asked for a command before its case's reset.
+    pub fn not_reset() -> Self {
+        Self::Protocol("an update before a reset".into())
+    }
+}
+
 impl std::error::Error for ControllerFault {}
 
 /// The controller a scenario runs, from which each case gets its own instance.

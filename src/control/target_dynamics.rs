@@ -93,10 +93,7 @@ impl Controller for TargetDynamicsController {
         command: &mut [f64],
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
-        let run = self
-            .case
-            .as_mut()
-            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+        let run = self.case.as_mut().ok_or_else(ControllerFault::not_reset)?;
         let (q, qd) = (obs.q, obs.qd);
         let n = run.model.dof();
         let frames = run.model.frames(q);

@@ -202,7 +202,7 @@ impl External {
         let g = self
             .greeted
             .as_mut()
-            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+            .ok_or_else(ControllerFault::not_reset)?;
         let r = exchange(&mut g.process, &mut self.out, &mut self.body);
         if r.is_err() {
             self.healthy = false;
@@ -271,10 +271,7 @@ impl Controller for External {
         command: &mut [f64],
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
-        let model = self
-            .model
-            .as_ref()
-            .ok_or_else(|| ControllerFault::Protocol("an update before a reset".into()))?;
+        let model = self.model.as_ref().ok_or_else(ControllerFault::not_reset)?;
         let v = &mut self.values;
         v.clear();
         observation(model, obs, &self.inward, v);
