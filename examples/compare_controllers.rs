@@ -1,15 +1,16 @@
-//! Three force controllers across the same sixteen environments: the paper's target
+//! Four force controllers across the same sixteen environments: the paper's target
 //! dynamics with its synthesised `H` (`stiffness_sweep`, its first 16 cases), the
-//! Cartesian impedance controller (`impedance_sweep`) and the Python integral force
-//! controller over the protocol (`python_force_pi`). The three scenarios draw the same
-//! stiffnesses (K_E log-uniform 3e4..1e6 N/m, seed 7) and state the same requirement.
+//! Cartesian impedance controller (`impedance_sweep`), the admittance controller on a
+//! position servo (`admittance_sweep`) and the Python integral force controller over the
+//! protocol (`python_force_pi`). The four scenarios draw the same stiffnesses (K_E
+//! log-uniform 3e4..1e6 N/m, seed 7) and state the same requirement.
 //!
 //! `cargo run --release --example compare_controllers -- OUT` prints a Markdown table of
 //! each controller's metrics over the cases and writes `OUT/controllers.svg` and `.png`:
 //! each case's RMS force error against its stiffness, with the requirement's limit.
 
 use std::path::{Path, PathBuf};
-use testbench::palette::{BLUE, GREEN, GREY, ORANGE};
+use testbench::palette::{BLUE, GREEN, GREY, ORANGE, RED};
 use testbench::plot::{write_figures, Curve, Figure, Style};
 use testbench::run::{case_indices, run_cases, CaseResult, Metric, Plan, RunOptions};
 
@@ -44,6 +45,7 @@ fn main() {
     let controllers = [
         ("paper's, synthesised H", "stiffness_sweep.ron", BLUE),
         ("impedance, K = 1000 N/m", "impedance_sweep.ron", ORANGE),
+        ("admittance on a 20 Hz servo", "admittance_sweep.ron", RED),
         ("Python force PI", "python_force_pi.ron", GREEN),
     ];
     println!("| controller | passed | force_rms, N | steady_state, N | settle_time, s |");
@@ -88,7 +90,7 @@ fn main() {
     }
     let figure = Figure {
         name: "controllers".into(),
-        title: "RMS force error of three controllers, 16 environments".into(),
+        title: "RMS force error of four controllers, 16 environments".into(),
         x_label: "environment stiffness K_E, N/m".into(),
         y_label: "force_rms: RMS of f_d - f_s from 1 s after contact, N".into(),
         log_x: true,

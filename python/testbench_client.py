@@ -91,7 +91,9 @@ class Controller:
 
     def hello(self, info):
         """The testbench's greeting: ``dof``, ``joints`` (name, kind, limits), ``period``,
-        ``interface``, ``urdf``, ``end_effector``."""
+        ``interface`` (``"effort"``, ``"position"`` or ``"velocity"``: what ``update``'s
+        command is), ``servo`` (the robot's servo for the last two), ``urdf``,
+        ``end_effector``."""
 
     def reset(self, case):
         """A case starts: ``case``, ``q0``, ``period``, ``inward``, ``surface_point``,

@@ -4,23 +4,12 @@
 
 mod common;
 
-use common::{scratch, testbench};
+use common::{csv_rows, scratch, testbench};
 use std::path::Path;
 
-/// The cases' rows of a `cases.csv`: header, then one map per row.
+/// The cases' rows of a `cases.csv`.
 fn cases(dir: &Path) -> Vec<std::collections::HashMap<String, String>> {
-    let mut r = csv::Reader::from_path(dir.join("cases.csv")).unwrap();
-    let header = r.headers().unwrap().clone();
-    r.records()
-        .map(|row| {
-            let row = row.unwrap();
-            header
-                .iter()
-                .zip(row.iter())
-                .map(|(h, v)| (h.to_string(), v.to_string()))
-                .collect()
-        })
-        .collect()
+    csv_rows(&dir.join("cases.csv"))
 }
 
 #[test]

@@ -6,55 +6,23 @@
 
 mod common;
 
-use common::{scratch, testbench};
+use common::{rest_of_case, scratch};
 use std::collections::HashMap;
-use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The translational stiffness of `scenarios/impedance_sweep.ron`, N/m.
 const K: f64 = 1000.0;
 
-/// The last row of case `case`'s trace, by column, from `scenarios/impedance_sweep.ron`
-/// with `edit` applied (a `(from, to)` replacement).
+/// The last row of case `case`'s trace from `scenarios/impedance_sweep.ron` with `edit`
+/// applied (a `(from, to)` replacement).
 fn rest(case: usize, edit: (&str, &str)) -> HashMap<String, f64> {
     static RUNS: AtomicUsize = AtomicUsize::new(0);
     let out = scratch(&format!(
         "impedance-{}",
         RUNS.fetch_add(1, Ordering::Relaxed)
     ));
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let urdf = root.join("assets/planar3.urdf");
-    let text = std::fs::read_to_string(root.join("scenarios/impedance_sweep.ron"))
-        .unwrap()
-        .replace(edit.0, edit.1)
-        .replace("\"../assets/planar3.urdf\"", &format!("{urdf:?}"));
-    let scenario = out.join("impedance.ron");
-    std::fs::write(&scenario, text).unwrap();
-    let (code, _, err) = testbench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--case",
-        &case.to_string(),
-        "--traces",
-        "--no-verify-step",
-        "--quiet",
-        "--record",
-        "None",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let trace = out.join(format!(
-        "impedance_sweep/case_{case:04}/traces/case_{case:04}.csv"
-    ));
-    let mut r = csv::Reader::from_path(trace).unwrap();
-    let header = r.headers().unwrap().clone();
-    let last = r.records().last().unwrap().unwrap();
-    let row = header
-        .iter()
-        .zip(last.iter())
-        .map(|(h, v)| (h.to_string(), v.parse().unwrap()))
-        .collect();
+    let edits: &[(&str, &str)] = if edit.0.is_empty() { &[] } else { &[edit] };
+    let row = rest_of_case("impedance_sweep", edits, case, &out);
     std::fs::remove_dir_all(&out).unwrap();
     row
 }

@@ -12,9 +12,11 @@
 //!
 //! Implementations: the paper's target dynamics ([`TargetDynamicsController`], eq 2-4), a
 //! Cartesian impedance controller ([`ImpedanceController`], Franka's example controller's
-//! law), and a program in any language over a lock-step protocol ([`external`],
-//! docs/controller.md).
+//! law), both on joint torques, an admittance controller ([`AdmittanceController`],
+//! ros2_control's) on joint positions, and a program in any language over a lock-step
+//! protocol ([`external`], docs/controller.md).
 
+mod admittance;
 mod approach;
 mod contact;
 pub mod external;
@@ -23,6 +25,8 @@ mod impedance;
 mod reference;
 mod target_dynamics;
 
+pub(crate) use admittance::{damped_inverse, pose_error};
+pub use admittance::{AdmittanceConfig, AdmittanceController};
 pub use approach::Approach;
 pub use contact::ContactDetector;
 pub use hold::CommandHold;
@@ -32,6 +36,7 @@ pub use target_dynamics::{task_rows, TargetDynamicsConfig, TargetDynamicsControl
 
 use crate::model::Arm;
 use crate::robust::sampled::ControlLoop;
+use crate::sim::CommandInterface;
 use nalgebra::{Point3, Vector3, Vector6};
 use std::fmt;
 use std::sync::Arc;
@@ -84,6 +89,8 @@ pub struct Setup {
     pub approach: Approach,
     /// The sensed force above which the testbench declares contact, N.
     pub contact_threshold: f64,
+    /// What a command means: joint torques, or targets for the robot's servo.
+    pub interface: CommandInterface,
 }
 
 /// The environment a controller is designed for: `M_E s^2 + C_E s + K_E`.
@@ -220,6 +227,8 @@ pub enum ControllerKind {
     },
     /// A Cartesian impedance controller.
     Impedance(ImpedanceConfig),
+    /// An admittance controller (ros2_control's semantics) on the position interface.
+    Admittance(AdmittanceConfig),
     /// The user's program over the lock-step protocol.
     External(external::ExternalSpec),
     /// A controller written against this library, in process
@@ -258,6 +267,10 @@ impl ControllerKind {
                     ""
                 }
             ),
+            Self::Admittance(c) => format!(
+                "admittance: M {:?}, K {:?}, damping ratio {:?}",
+                c.mass, c.stiffness, c.damping_ratio
+            ),
             Self::External(spec) => format!("External: {}", spec.command.join(" ")),
             Self::Custom(c) => format!("{} (in process)", c.name),
         }
@@ -275,6 +288,7 @@ impl ControllerKind {
                 }))
             }
             Self::Impedance(c) => Box::new(ImpedanceController::new(*c)),
+            Self::Admittance(c) => Box::new(AdmittanceController::new(*c)),
             Self::External(spec) => Box::new(external::External::new(spec.clone())),
             Self::Custom(c) => (c.make)(),
         }

@@ -1,6 +1,7 @@
 //! The paper's sections 3-5: the contact loop, its sensitivity functions, the robustness
 //! conditions, and the synthesis of the force compensator by the modified problem.
 
+pub mod admittance;
 pub mod analysis;
 pub mod conditions;
 pub mod cover;

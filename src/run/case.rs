@@ -135,28 +135,27 @@ impl<'a> Case<'a> {
 
     /// The simulated world.
     pub fn plant(&self) -> Result<Plant, SimError> {
+        Plant::of(&self.rig(&self.contact_body()))
+    }
+
+    /// The case's plant as built: the arm at `q0` in its command interface, `contact`,
+    /// the plan's physics, the case's sensor.
+    fn rig<'c>(&'c self, contact: &'c ContactBodySpec) -> RigSpec<'c> {
         let s = &self.plan.loaded.scenario;
-        Plant::new(
-            &self.plan.loaded.arm,
-            &s.arm.q0,
-            &self.contact_body(),
-            &self.plan.physics,
-            self.params.sensor(),
-            self.seed,
-        )
+        RigSpec {
+            arm: &self.plan.loaded.arm,
+            q0: &s.arm.q0,
+            contact,
+            physics: &self.plan.physics,
+            sensor: self.params.sensor(),
+            seed: self.seed,
+            interface: s.arm.interface,
+        }
     }
 
     /// Adds the case's plant to `plants`, a world of its plan's cases.
     fn add_to(&self, plants: &mut Plants) -> Result<usize, SimError> {
-        let s = &self.plan.loaded.scenario;
-        plants.add(&RigSpec {
-            arm: &self.plan.loaded.arm,
-            q0: &s.arm.q0,
-            contact: &self.contact_body(),
-            physics: &self.plan.physics,
-            sensor: self.params.sensor(),
-            seed: self.seed,
-        })
+        plants.add(&self.rig(&self.contact_body()))
     }
 
     /// What the case lets its controller know: the arm as the controller models it (its
@@ -182,6 +181,7 @@ impl<'a> Case<'a> {
             },
             approach: plan.approach,
             contact_threshold: s.task.contact_threshold.0,
+            interface: s.arm.interface,
         }
     }
 
@@ -425,11 +425,21 @@ impl<'a> Case<'a> {
             sensed: c.sensed,
         };
         // force control starts at t0 = step dt; output k is the force after k + 1 steps
-        let linear = LinearLoop {
-            sensor: self.sensor_model(c.tare),
-            ..self.linear_loop()?
+        let f_d = |t| s.task.force.at(t);
+        let n = steps - c.step + 1;
+        let sensor = self.sensor_model(c.tare);
+        let forces = match (self.linear_loop(), &self.plan.admittance) {
+            (Some(paper), _) => LinearLoop { sensor, ..paper }.force_response(start, f_d, n),
+            (None, Some(a)) => a
+                .at(
+                    self.params.environment(),
+                    sensor,
+                    &self.plan.rates,
+                    self.plan.physics.integrator,
+                )
+                .force_response(start, f_d, n),
+            (None, None) => return None,
         };
-        let forces = linear.force_response(start, |t| s.task.force.at(t), steps - c.step + 1);
         let t0 = c.step as f64 * dt;
         let mut pred = Series::with_capacity(forces.len());
         for (k, f) in forces.iter().enumerate() {

@@ -3,6 +3,7 @@
 //! [`output`] files. Data flows one way: plan, cases, results, outputs; whatever watches
 //! a run from outside (a progress bar, trace files, a recording) is a [`CaseObserver`].
 
+mod admittance;
 mod case;
 mod closed_loop;
 mod design;
@@ -18,6 +19,7 @@ mod step_check;
 mod stepping;
 mod tally;
 
+pub use admittance::AdmittanceModel;
 pub use case::{Case, CaseOutcome, Member, PredictedForce, Stopped, Tap, Watch};
 pub use closed_loop::ClosedLoop;
 pub use design::{CoverRequest, Synthesis};

@@ -2,11 +2,12 @@
 //! paper's loop from [`super::design`]), the nominal environment, the control rate, the
 //! requirement and limits, the parameter table and the number of cases.
 
+use super::admittance::AdmittanceModel;
 use super::design::paper_loop;
 use super::metrics::Limits;
 use super::params::{CaseParams, Parameter, PerParameter};
 use crate::control::external::ExternalSpec;
-use crate::control::{Approach, ControllerKind, ImpedanceConfig};
+use crate::control::{AdmittanceConfig, Approach, ControllerKind, ImpedanceConfig};
 use crate::lti::{parse_tf, Tf};
 use crate::robust::cover::{Cover, EnvironmentBox, Uncertainty};
 use crate::robust::envelope::{SearchRanges, Theory};
@@ -61,6 +62,9 @@ pub struct Plan {
     pub grid_sizes: PerParameter<usize>,
     /// The theory each case is judged against; `None` for a controller it cannot model.
     pub theory: Option<Theory>,
+    /// The linear loop of an admittance controller on the position interface, which each
+    /// case is predicted with; `None` for the other controllers.
+    pub admittance: Option<AdmittanceModel>,
     /// The limits each case is judged against.
     pub limits: Limits,
 }
@@ -295,6 +299,20 @@ impl Plan {
                 };
                 (ControllerKind::Impedance(cfg), None)
             }
+            ControllerSpec::Admittance(a) => {
+                // six values each: checked at load
+                let six = |v: &[f64]| std::array::from_fn(|i| v[i]);
+                let cfg = AdmittanceConfig {
+                    mass: six(&a.mass),
+                    damping_ratio: six(&a.damping_ratio),
+                    stiffness: six(&a.stiffness),
+                    selected_axes: std::array::from_fn(|i| a.selected_axes[i]),
+                    joint_damping: a.joint_damping,
+                    filter_coefficient: a.filter_coefficient,
+                    alpha: a.alpha,
+                };
+                (ControllerKind::Admittance(cfg), None)
+            }
             ControllerSpec::External(ext) => {
                 let dir = loaded
                     .path
@@ -309,6 +327,7 @@ impl Plan {
                     &loaded.arm,
                     &dir.join(&s.arm.urdf),
                     rates.period(),
+                    s.arm.interface,
                 );
                 (ControllerKind::External(spec), None)
             }
@@ -343,8 +362,20 @@ impl Plan {
         };
         let outward = Vector3::from(s.environment.surface.normal.0).normalize();
         let tool_support = tool_support(&loaded, -outward);
+        let admittance = match &controller {
+            ControllerKind::Admittance(cfg) => AdmittanceModel::new(
+                cfg,
+                s.arm.interface,
+                &loaded.arm,
+                &s.arm.q0,
+                &outward,
+                s.environment.surface.gap.0,
+            ),
+            _ => None,
+        };
         Ok(Self {
             theory,
+            admittance,
             rates,
             control,
             controller,
@@ -427,13 +458,14 @@ impl Plan {
         fine
     }
 
-    /// The same plan with another controller in every case. The linear theory models only
-    /// the paper's loop, so the plan keeps no loop and no theory: the cases' theory
-    /// columns read n/a. The scenario's limits and requirement stay.
+    /// The same plan with another controller in every case. The linear theory models
+    /// only the built-in controllers' loops, so the plan keeps no loop and no theory: the
+    /// cases' theory columns read n/a. The scenario's limits and requirement stay.
     pub fn with_controller(mut self, controller: ControllerKind) -> Self {
         self.controller = controller;
         self.control = None;
         self.theory = None;
+        self.admittance = None;
         self
     }
 

@@ -150,8 +150,23 @@ impl CaseTheory {
     /// the linear prediction's metrics when the case made contact; `None` when the plan's
     /// controller is one the theory cannot model.
     pub fn of(plan: &Plan, params: &CaseParams, predicted: Option<Metrics>) -> Option<Self> {
-        let t = plan.theory.as_ref()?;
         let env = params.environment();
+        let Some(t) = plan.theory.as_ref() else {
+            // the admittance controller's loop: no W2 set, its own stability
+            let r = &plan.rates;
+            let sensor = params.sensor_model(r.dt, 0.0);
+            let lp = plan.admittance?.at(env, sensor, r, plan.physics.integrator);
+            let sampled = lp.sampled_stability();
+            return Some(Self {
+                inside_set: None,
+                set_ratio: None,
+                continuous: lp.continuous_stability(),
+                sampled,
+                predicted_pass: predicted
+                    .map(|m| sampled.stable && verdict(&m, &plan.limits).is_empty()),
+                predicted,
+            });
+        };
         let ratio =
             t.w2.as_ref()
                 .map(|w2| set_ratio(&env, &t.nominal, w2).value);

@@ -106,6 +106,7 @@ impl Robustness {
     pub fn text_of(robustness: Option<&Self>, p: &Plan, tally: &Tally) -> String {
         match robustness {
             Some(r) => r.text(p, tally),
+            None if p.admittance.is_some() => admittance_lines(tally, p),
             None => {
                 "\nrobustness: not applicable: the linear theory does not model this controller\n"
                     .to_string()
@@ -131,7 +132,7 @@ impl Robustness {
             self.continuous_unstable,
             self.diverged
         );
-        self.disagreement_lines(&mut out, p, tally);
+        disagreement_lines(&mut out, &self.disagreements, p, tally);
         self.envelope_lines(&mut out);
         out
     }
@@ -161,41 +162,6 @@ impl Robustness {
                 out,
                 "  (the simulated body's mass leaves the set of a massless nominal: M_E w^2 / K_E > |W2| above about {} rad/s)",
                 short(w)
-            );
-        }
-    }
-
-    /// The cases where the linear prediction's verdict differs from the simulation's.
-    fn disagreement_lines(&self, out: &mut String, p: &Plan, tally: &Tally) {
-        if self.disagreements.is_empty() {
-            let _ = writeln!(
-                out,
-                "  linear prediction and simulation agree on every case's verdict"
-            );
-            return;
-        }
-        let _ = writeln!(
-            out,
-            "  linear prediction and simulation disagree on {} cases:",
-            self.disagreements.len()
-        );
-        for c in tally
-            .cases()
-            .iter()
-            .filter(|c| self.disagreements.binary_search(&c.index).is_ok())
-            .take(10)
-        {
-            let params = p.case_params(c.index);
-            let _ = writeln!(
-                out,
-                "    case {}: K_E {} N/m, C_E {} N s/m: simulated {} (force_rms {} N), predicted {} (force_rms {} N)",
-                c.index,
-                short(params.stiffness),
-                short(params.damping),
-                if c.passed { "pass" } else { "fail" },
-                short(c.metrics.force_rms),
-                if c.predicted_pass == Some(true) { "pass" } else { "fail" },
-                short(c.predicted_force_rms)
             );
         }
     }
@@ -250,4 +216,65 @@ impl Robustness {
             short(self.search.damping.1)
         );
     }
+}
+
+/// The cases where the linear prediction's verdict differs from the simulation's.
+fn disagreement_lines(out: &mut String, disagreements: &[usize], p: &Plan, tally: &Tally) {
+    if disagreements.is_empty() {
+        let _ = writeln!(
+            out,
+            "  linear prediction and simulation agree on every case's verdict"
+        );
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "  linear prediction and simulation disagree on {} cases:",
+        disagreements.len()
+    );
+    for c in tally
+        .cases()
+        .iter()
+        .filter(|c| disagreements.binary_search(&c.index).is_ok())
+        .take(10)
+    {
+        let params = p.case_params(c.index);
+        let _ = writeln!(
+            out,
+            "    case {}: K_E {} N/m, C_E {} N s/m: simulated {} (force_rms {} N), predicted {} (force_rms {} N)",
+            c.index,
+            short(params.stiffness),
+            short(params.damping),
+            if c.passed { "pass" } else { "fail" },
+            short(c.metrics.force_rms),
+            if c.predicted_pass == Some(true) { "pass" } else { "fail" },
+            short(c.predicted_force_rms)
+        );
+    }
+}
+
+/// The robustness lines for an admittance controller: no `W2` set or envelopes (they are
+/// the paper's design's), its own loop's stability and prediction case by case.
+fn admittance_lines(tally: &Tally, p: &Plan) -> String {
+    let cases = tally.cases();
+    let count = |f: &dyn Fn(&CaseDigest) -> bool| cases.iter().filter(|c| f(c)).count();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\nrobustness (the admittance loop along the normal against simulation; the paper's W2 set and envelopes do not apply):"
+    );
+    let _ = writeln!(
+        out,
+        "  linear loop unstable for {} of {} cases (sampled), {} (continuous)",
+        count(&|c| c.sampled_stable == Some(false)),
+        cases.len(),
+        count(&|c| c.continuous_stable == Some(false)),
+    );
+    let disagreements: Vec<usize> = cases
+        .iter()
+        .filter(|c| c.disagrees())
+        .map(|c| c.index)
+        .collect();
+    disagreement_lines(&mut out, &disagreements, p, tally);
+    out
 }

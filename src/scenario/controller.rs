@@ -18,6 +18,8 @@ pub enum ControllerSpec {
     TargetDynamics(TargetDynamicsSpec),
     /// A Cartesian impedance controller on the torque interface.
     CartesianImpedance(ImpedanceSpec),
+    /// An admittance controller (ros2_control's) on the position interface.
+    Admittance(AdmittanceSpec),
     /// A program in any language over the lock-step protocol (docs/controller.md).
     External(ExternalControllerSpec),
 }
@@ -28,6 +30,7 @@ impl ControllerSpec {
         match self {
             Self::TargetDynamics(c) => c.control_rate,
             Self::CartesianImpedance(c) => c.control_rate,
+            Self::Admittance(c) => c.control_rate,
             Self::External(c) => c.control_rate,
         }
     }
@@ -37,6 +40,7 @@ impl ControllerSpec {
         match self {
             Self::TargetDynamics(c) => c.delay,
             Self::CartesianImpedance(c) => c.delay,
+            Self::Admittance(c) => c.delay,
             Self::External(c) => c.delay,
         }
     }
@@ -46,6 +50,7 @@ impl ControllerSpec {
         match self {
             Self::TargetDynamics(c) => &c.force_gain_error,
             Self::CartesianImpedance(c) => &c.force_gain_error,
+            Self::Admittance(c) => &c.force_gain_error,
             Self::External(c) => &c.force_gain_error,
         }
     }
@@ -54,7 +59,7 @@ impl ControllerSpec {
     pub fn target_dynamics(&self) -> Option<&TargetDynamicsSpec> {
         match self {
             Self::TargetDynamics(c) => Some(c),
-            Self::CartesianImpedance(_) | Self::External(_) => None,
+            Self::CartesianImpedance(_) | Self::Admittance(_) | Self::External(_) => None,
         }
     }
 }
@@ -96,6 +101,121 @@ pub struct ImpedanceSpec {
 
 fn yes() -> bool {
     true
+}
+
+/// An admittance controller with ros2_control's `admittance_controller` parameters: per
+/// Cartesian axis (x, y, z, rx, ry, rz, world axes at the tool) a virtual mass, damping
+/// ratio and stiffness; the wrench error moves the servo's joint targets through the
+/// Jacobian. Runs on `arm.interface: Position(...)`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdmittanceSpec {
+    /// Virtual mass per axis, kg (kg m^2 for the rotations); each positive.
+    pub mass: Vec<f64>,
+    /// Damping ratio per axis: the damping is `2 zeta sqrt(M K)`; each >= 0.
+    pub damping_ratio: Vec<f64>,
+    /// Stiffness per axis, N/m (N m/rad); each >= 0.
+    pub stiffness: Vec<f64>,
+    /// The axes the wrench acts on (default: all six).
+    #[serde(default = "all_axes")]
+    pub selected_axes: Vec<bool>,
+    /// Damping of the admittance's joint motion, 1/s (ros2_control's default 5).
+    #[serde(default = "default_joint_damping")]
+    pub joint_damping: f64,
+    /// Coefficient of the exponential filter on the wrench, in (0, 1]; 1 does not smooth
+    /// (ros2_control's default 0.05).
+    #[serde(default = "default_filter_coefficient")]
+    pub filter_coefficient: f64,
+    /// Damping of the Jacobian's pseudo-inverse (ros2_control's `kinematics.alpha`, 0.01).
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
+    #[serde(default)]
+    pub control_rate: Option<Positive>,
+    /// One control period of delay between measurement and command.
+    #[serde(default)]
+    pub delay: bool,
+    /// Relative error of the force sensor's gain as the controller sees it.
+    #[serde(default = "zero")]
+    pub force_gain_error: AnyParam,
+}
+
+fn all_axes() -> Vec<bool> {
+    vec![true; 6]
+}
+
+fn default_joint_damping() -> f64 {
+    5.0
+}
+
+fn default_filter_coefficient() -> f64 {
+    0.05
+}
+
+fn default_alpha() -> f64 {
+    0.01
+}
+
+impl AdmittanceSpec {
+    /// The first setting out of range: its field and why.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let each = |name: &'static str, v: &[f64], positive: bool| {
+            if v.len() != 6 {
+                return Err((
+                    name,
+                    format!(
+                        "expected six values (x, y, z, rx, ry, rz), found {}",
+                        v.len()
+                    ),
+                ));
+            }
+            let bad = v
+                .iter()
+                .find(|x| !(x.is_finite() && (**x > 0.0 || (!positive && **x == 0.0))));
+            match bad {
+                Some(x) => Err((
+                    name,
+                    format!(
+                        "expected six {} numbers, found {x}",
+                        if positive { "positive" } else { "non-negative" }
+                    ),
+                )),
+                None => Ok(()),
+            }
+        };
+        each("mass", &self.mass, true)?;
+        each("damping_ratio", &self.damping_ratio, false)?;
+        each("stiffness", &self.stiffness, false)?;
+        if self.selected_axes.len() != 6 {
+            return Err((
+                "selected_axes",
+                format!(
+                    "expected six values (x, y, z, rx, ry, rz), found {}",
+                    self.selected_axes.len()
+                ),
+            ));
+        }
+        if !(self.joint_damping.is_finite() && self.joint_damping >= 0.0) {
+            return Err((
+                "joint_damping",
+                format!("expected a number >= 0, found {}", self.joint_damping),
+            ));
+        }
+        let f = self.filter_coefficient;
+        if !(f > 0.0 && f <= 1.0) {
+            return Err((
+                "filter_coefficient",
+                format!("expected a number in (0, 1], found {f}"),
+            ));
+        }
+        if !(self.alpha.is_finite() && self.alpha >= 0.0) {
+            return Err((
+                "alpha",
+                format!("expected a number >= 0, found {}", self.alpha),
+            ));
+        }
+        Ok(())
+    }
 }
 
 fn default_nullspace() -> Positive {

@@ -206,7 +206,17 @@ fn without_variants(path: &str) -> String {
         return String::new();
     }
     path.split('.')
-        .filter(|k| !matches!(*k, "TargetDynamics" | "CartesianImpedance" | "External"))
+        .filter(|k| {
+            !matches!(
+                *k,
+                "TargetDynamics"
+                    | "CartesianImpedance"
+                    | "Admittance"
+                    | "External"
+                    | "Position"
+                    | "Velocity"
+            )
+        })
         .collect::<Vec<_>>()
         .join(".")
 }
@@ -314,6 +324,7 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             ));
         }
     }
+    check_interface(s, at)?;
     if s.monte_carlo.cases == Some(0) {
         return Err(at("monte_carlo.cases", "expected at least one case".into()));
     }
@@ -328,6 +339,49 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             "expected three positive numbers".into(),
         )),
         Ok(()) => Ok(()),
+    }
+}
+
+/// The arm's command interface: a servo that runs at the physics step, and the one the
+/// controller commands in.
+fn check_interface(
+    s: &Scenario,
+    at: &dyn Fn(&str, String) -> ScenarioError,
+) -> Result<(), ScenarioError> {
+    use crate::scenario::ControllerSpec;
+    use crate::sim::CommandInterface;
+    let interface = s.arm.interface;
+    interface
+        .check(s.dt())
+        .map_err(|e| at("arm.interface", e))?;
+    if let ControllerSpec::Admittance(a) = &s.controller {
+        a.check()
+            .map_err(|(field, e)| at(&format!("controller.{field}"), e))?;
+    }
+    let needs = match &s.controller {
+        ControllerSpec::TargetDynamics(_) => Some(("the paper's target dynamics", "Effort")),
+        ControllerSpec::CartesianImpedance(_) => Some(("CartesianImpedance", "Effort")),
+        ControllerSpec::Admittance(_) => Some(("Admittance", "Position(bandwidth: ...)")),
+        ControllerSpec::External(_) => None,
+    };
+    let fits = match &s.controller {
+        ControllerSpec::Admittance(_) => matches!(interface, CommandInterface::Position(_)),
+        ControllerSpec::External(_) => true,
+        _ => interface == CommandInterface::Effort,
+    };
+    match needs {
+        // the default interface is not written: the arm section is where it goes
+        Some((controller, wanted)) if !fits => Err(at(
+            match interface {
+                CommandInterface::Effort => "arm",
+                _ => "arm.interface",
+            },
+            format!(
+                "{controller} commands the {wanted} interface, not {}: set arm.interface: {wanted}",
+                interface.name()
+            ),
+        )),
+        _ => Ok(()),
     }
 }
 

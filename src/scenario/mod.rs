@@ -12,8 +12,8 @@ mod task;
 pub use crate::sim::Integrator;
 use crate::sim::Sign;
 pub use controller::{
-    CompensatorSpec, ControllerSpec, CoverSpec, Discretization, ExternalControllerSpec,
-    ImpedanceSpec, TargetDynamicsSpec, WeightSpec,
+    AdmittanceSpec, CompensatorSpec, ControllerSpec, CoverSpec, Discretization,
+    ExternalControllerSpec, ImpedanceSpec, TargetDynamicsSpec, WeightSpec,
 };
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
@@ -212,6 +212,11 @@ pub struct ArmSpec {
     /// What the tool's collision meshes collide as (docs/plant.md).
     #[serde(default)]
     pub mesh_contact: crate::sim::MeshContact,
+    /// What the controller commands: `Effort` (joint torques, the default), or targets
+    /// for the robot's own joint servo, `Position(bandwidth: Hz, damping_ratio: 1.0)` or
+    /// `Velocity(bandwidth: Hz)` (docs/controller.md).
+    #[serde(default)]
+    pub interface: crate::sim::CommandInterface,
     /// Start configuration, one value per movable joint (rad or m), at rest.
     pub q0: Vec<f64>,
     /// Relative error of the controller's model masses and inertias: `M_hat`, `v_hat` use

@@ -30,6 +30,9 @@ pub enum SimError {
         /// What it is.
         value: f64,
     },
+    /// The robot's joint servo cannot run as set.
+    #[error("arm.interface: {0}")]
+    Servo(String),
     /// The contact normal has no direction.
     #[error("the contact normal must be a nonzero vector")]
     ZeroNormal,

@@ -9,6 +9,7 @@ mod measurement;
 mod plant;
 mod rig;
 mod sensor;
+mod servo;
 mod spec;
 
 pub use build::MAX_PLANTS_PER_WORLD;
@@ -16,6 +17,7 @@ pub use error::SimError;
 pub use measurement::Measurement;
 pub use plant::{Plant, Plants};
 pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};
+pub use servo::{CommandInterface, PositionServo, VelocityServo, MAX_GAIN_PER_STEP};
 pub use spec::{
     check_surface, Actuators, ContactBodySpec, Integrator, MeshContact, PhysicsSpec, RigSpec, Sign,
 };

@@ -6,6 +6,7 @@ use super::error::SimError;
 use super::measurement::Measurement;
 use super::rig::Rig;
 use super::sensor::SensorSpec;
+use super::servo::CommandInterface;
 use super::spec::{ContactBodySpec, PhysicsSpec, RigSpec};
 use super::MAX_PLANTS_PER_WORLD;
 use crate::model::Arm;
@@ -123,7 +124,7 @@ pub struct Plant(Plants);
 const ONLY: usize = 0;
 
 impl Plant {
-    /// Builds the world with the arm at rest at `q0`.
+    /// Builds the world with the arm at rest at `q0`, commanded in joint torques.
     pub fn new(
         arm: &Arm,
         q0: &[f64],
@@ -132,15 +133,21 @@ impl Plant {
         sensor: SensorSpec,
         seed: u64,
     ) -> Result<Self, SimError> {
-        let mut plants = Plants::new(arm, physics);
-        plants.add(&RigSpec {
+        Self::of(&RigSpec {
             arm,
             q0,
             contact,
             physics,
             sensor,
             seed,
-        })?;
+            interface: CommandInterface::Effort,
+        })
+    }
+
+    /// Builds the world of `spec` alone.
+    pub fn of(spec: &RigSpec) -> Result<Self, SimError> {
+        let mut plants = Plants::new(spec.arm, spec.physics);
+        plants.add(spec)?;
         Ok(Self(plants))
     }
 
@@ -168,8 +175,9 @@ impl Plant {
         self.0.measure(ONLY).expect("a plant keeps its slot")
     }
 
-    /// Advances the world by one time step with joint torques `command` (N m, or N for
-    /// prismatic joints) and returns the measurement after it.
+    /// Advances the world by one time step with `command` (joint torques, N m or N, or the
+    /// servo's targets, in the plant's command interface) and returns the measurement
+    /// after it.
     pub fn step(&mut self, command: &[f64]) -> Measurement {
         let mut after = self.0.step(&[Some(command)]);
         after.pop().flatten().expect("a plant keeps its slot")

@@ -7,6 +7,7 @@ use super::convert::{pose_from_rapier, vec_from_rapier, vec_to_rapier};
 use super::error::SimError;
 use super::measurement::Measurement;
 use super::sensor::ForceSensor;
+use super::servo::CommandInterface;
 use super::spec::{Actuators, ContactBodySpec, RigSpec};
 use crate::model::{Arm, JointKind};
 use nalgebra::{Point3, Vector3, Vector6};
@@ -40,6 +41,8 @@ pub struct Rig {
     switching: bool,
     /// The actuator properties modelled.
     actuators: Actuators,
+    /// What a command means: torques, or the servo's targets.
+    interface: CommandInterface,
 }
 
 impl Rig {
@@ -97,6 +100,7 @@ impl Rig {
             limit_on: arm.joints.iter().map(|j| j.limits.is_some()).collect(),
             switching: true,
             actuators: physics.actuators,
+            interface: spec.interface,
         };
         rig.switch_limits(world);
         Ok(rig)
@@ -151,12 +155,26 @@ impl Rig {
         m
     }
 
-    /// Readies the world's next step for joint torques `command` (N m, or N for prismatic
-    /// joints): the torques cut to the effort limits, onto the links, and the environment's
-    /// spring-damper onto the contact body.
+    /// Readies the world's next step for `command` in the rig's command interface: the
+    /// joint torques (the command itself, or the servo's for its targets at the state
+    /// the step starts from) cut to the effort limits, onto the links, and the
+    /// environment's spring-damper onto the contact body.
     pub fn before_step(&mut self, world: &mut PhysicsWorld, command: &[f64]) -> Torques {
-        assert_eq!(command.len(), self.arm.dof(), "one torque per joint");
-        let tau: Vec<f64> = command
+        assert_eq!(command.len(), self.arm.dof(), "one command per joint");
+        let servo_torques;
+        let demanded = match self.interface {
+            CommandInterface::Effort => command,
+            servo => {
+                if self.last.is_none() {
+                    self.last = Some(self.read(world));
+                }
+                let m = self.last.as_ref().expect("read just now");
+                servo_torques =
+                    servo.torques(&self.arm, &m.q, &m.qd, command, self.actuators.velocity);
+                &servo_torques
+            }
+        };
+        let tau: Vec<f64> = demanded
             .iter()
             .zip(&self.arm.joints)
             .map(|(&t, j)| match j.effort {
@@ -164,7 +182,7 @@ impl Rig {
                 _ => t,
             })
             .collect();
-        let saturated = tau.iter().zip(command).any(|(a, c)| a != c);
+        let saturated = tau.iter().zip(demanded).any(|(a, c)| a != c);
         for (i, j) in self.arm.joints.iter().enumerate() {
             // the joint frame's axis in world coordinates, from the parent body's pose (the
             // base is fixed at the world origin)

@@ -3,6 +3,7 @@
 
 use super::error::SimError;
 use super::sensor::SensorSpec;
+use super::servo::CommandInterface;
 use crate::model::Arm;
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::IntegrationParameters;
@@ -50,9 +51,15 @@ pub enum Integrator {
 impl Integrator {
     /// The mass the plant gives the contact body so that its step is this integrator's.
     pub fn body_mass(self, c: &ContactBodySpec, h: f64) -> f64 {
+        self.step_mass(c.mass, c.damping, c.stiffness, h)
+    }
+
+    /// [`Self::body_mass`] of a body of mass `mass` on the spring-damper `stiffness`,
+    /// `damping`.
+    pub fn step_mass(self, mass: f64, damping: f64, stiffness: f64, h: f64) -> f64 {
         match self {
-            Self::Trapezoidal => c.mass + c.stiffness * h * h / 4.0 + c.damping * h / 2.0,
-            Self::Explicit => c.mass,
+            Self::Trapezoidal => mass + stiffness * h * h / 4.0 + damping * h / 2.0,
+            Self::Explicit => mass,
         }
     }
 
@@ -227,6 +234,8 @@ pub struct RigSpec<'a> {
     pub sensor: SensorSpec,
     /// The sensor noise's seed.
     pub seed: u64,
+    /// What the controller's command means: torques, or targets for the robot's servo.
+    pub interface: CommandInterface,
 }
 
 impl RigSpec<'_> {
@@ -259,6 +268,7 @@ impl RigSpec<'_> {
             }
         }
         check_surface(c.normal, c.half_extents)?;
+        self.interface.check(p.dt).map_err(SimError::Servo)?;
         // the explicit spring-damper (symplectic Euler): its update x+ = x + h v+,
         // v+ = v - h (K x + C v)/M is stable only when K h^2/M < 4 - 2 C h/M
         let (kh, ch) = (

@@ -27,3 +27,64 @@ pub fn scratch(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The rows of a CSV file, each a map from its header's names to its values.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn csv_rows(path: &std::path::Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().clone();
+    r.records()
+        .map(|row| {
+            let row = row.unwrap();
+            header
+                .iter()
+                .zip(row.iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+/// Runs case `case` of the bundled `scenarios/<name>.ron` with each `(from, to)` of
+/// `edits` applied to its text, in scratch folder `out`, and gives back the last row of
+/// its trace, as numbers.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn rest_of_case(
+    name: &str,
+    edits: &[(&str, &str)],
+    case: usize,
+    out: &std::path::Path,
+) -> std::collections::HashMap<String, f64> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut text = std::fs::read_to_string(root.join(format!("scenarios/{name}.ron"))).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "'{from}' is in {name}.ron");
+        text = text.replace(from, to);
+    }
+    let urdf = root.join("assets/planar3.urdf");
+    let text = text.replace("\"../assets/planar3.urdf\"", &format!("{urdf:?}"));
+    let scenario = out.join(format!("{name}.ron"));
+    std::fs::write(&scenario, text).unwrap();
+    let (code, _, err) = testbench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--case",
+        &case.to_string(),
+        "--traces",
+        "--no-verify-step",
+        "--quiet",
+        "--record",
+        "None",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let trace = out.join(format!("{name}/case_{case:04}/traces/case_{case:04}.csv"));
+    let last = csv_rows(&trace).pop().expect("a trace row");
+    last.into_iter()
+        .map(|(k, v)| {
+            let value = v.parse().unwrap_or_else(|_| panic!("{k}: {v}"));
+            (k, value)
+        })
+        .collect()
+}

@@ -9,6 +9,7 @@ pub mod protocol;
 
 use super::{CaseReport, Controller, ControllerFault, Observation, Setup};
 use crate::model::{Arm, JointKind};
+use crate::sim::CommandInterface;
 use nalgebra::Vector3;
 use process::Process;
 use protocol::Kind;
@@ -37,7 +38,7 @@ pub struct ExternalSpec {
 
 impl ExternalSpec {
     /// A spec for `command` in `dir` controlling `arm` (described by `urdf`, its tool at
-    /// `end_effector`) every `period` seconds.
+    /// `end_effector`) every `period` seconds in `interface`.
     pub fn new(
         command: Vec<String>,
         dir: PathBuf,
@@ -45,6 +46,7 @@ impl ExternalSpec {
         arm: &Arm,
         urdf: &std::path::Path,
         period: f64,
+        interface: CommandInterface,
     ) -> Self {
         let joints: Vec<_> = arm
             .joints
@@ -69,7 +71,15 @@ impl ExternalSpec {
             "dof": n,
             "joints": joints,
             "period": period,
-            "interface": "effort",
+            "interface": interface.name(),
+            "servo": match interface {
+                CommandInterface::Effort => serde_json::Value::Null,
+                CommandInterface::Position(p) => json!({
+                    "bandwidth": p.bandwidth,
+                    "damping_ratio": p.damping_ratio,
+                }),
+                CommandInterface::Velocity(v) => json!({ "bandwidth": v.bandwidth }),
+            },
             "urdf": urdf,
             "end_effector": arm.tool.link,
             "observation": observation_layout(n),
