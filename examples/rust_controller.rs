@@ -1,17 +1,25 @@
 //! A controller written in Rust against the library: the integral force controller of
-//! `examples/controllers/force_pi.py`, ported line for line, run in process on that
-//! example's scenario in place of the Python program and judged the same way.
+//! `examples/controllers/force_pi.py`, ported line for line, in a binary with testbench's
+//! own command line (`testbench::cli::main_with`): every scenario it runs, checks or
+//! benches has this controller in place of the scenario's, judged the same way.
 //!
-//! `cargo run --release --example rust_controller` prints each case's verdict and metrics.
-//! `tests/controller.rs` checks that it and the Python program over the protocol give the
-//! same metrics: the protocol's observation carries what the library's model computes.
+//! `cargo run --release --example rust_controller -- run scenarios/python_force_pi.ron`
+//! runs the Python example's scenario with it, writing the same output files as
+//! `testbench run`. `tests/controller.rs` checks that it and the Python program over the
+//! protocol give the same metrics: the protocol's observation carries what the library's
+//! model computes.
 
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 use std::path::Path;
+use std::process::ExitCode;
 use std::sync::Arc;
 use testbench::control::{Controller, ControllerFault, ControllerKind, Custom, Observation, Setup};
 use testbench::model::Arm;
-use testbench::run::{case_indices, run_cases, CaseResult, Plan, RunOptions};
+use testbench::run::Plan;
+
+/// testbench's allocator (Rapier allocates and frees its solver buffers every step).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// The pose's spring and damper: N/m, N s/m, N m/rad, N m s/rad.
 const K: f64 = 2000.0;
@@ -111,38 +119,22 @@ impl Controller for ForcePi {
     }
 }
 
+/// This controller, for every case.
+pub fn controller() -> Custom {
+    Custom {
+        name: "ForcePi, Rust".to_string(),
+        make: Arc::new(|| Box::new(ForcePi::new())),
+    }
+}
+
 /// The Python example's scenario with this controller in every case.
 pub fn plan() -> Plan {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/python_force_pi.ron");
     let plan =
         Plan::new(testbench::scenario::load(&path).expect("a bundled scenario")).expect("it plans");
-    plan.with_controller(ControllerKind::Custom(Custom {
-        name: "ForcePi, Rust".to_string(),
-        make: Arc::new(|| Box::new(ForcePi::new())),
-    }))
+    plan.with_controller(ControllerKind::Custom(controller()))
 }
 
-fn main() {
-    let plan = plan();
-    let indices = case_indices(&plan, None, None);
-    let results: Vec<CaseResult> =
-        run_cases(&plan, &indices, &RunOptions::default(), &[]).expect("the cases run");
-    println!(
-        "{}: {}",
-        plan.loaded.scenario.name,
-        plan.controller.describe()
-    );
-    for r in &results {
-        println!(
-            "case {:>2}  K_E {:>9.0} N/m  force_rms {:.4e} N  settle {:.3} s  {}",
-            r.index,
-            r.params.stiffness,
-            r.metrics.force_rms,
-            r.metrics.settle_time,
-            if r.passed() { "pass" } else { "FAIL" }
-        );
-    }
-    let passed = results.iter().filter(|r| r.passed()).count();
-    println!("{passed} of {} passed", results.len());
-    std::process::exit(i32::from(passed < results.len()));
+fn main() -> ExitCode {
+    testbench::cli::main_with(controller())
 }

@@ -3,13 +3,13 @@
 
 use super::design::verdict;
 use super::{parse_arg, plan, print_report, stable_weight, Failure, LoopArgs};
+use crate::lti::{Method, Tf};
+use crate::report::{self, Inputs};
+use crate::robust::envelope::{SearchRanges, Theory};
+use crate::robust::sampled::{Sampling, SensorLag};
+use crate::robust::Analysis;
 use clap::Args;
 use std::path::PathBuf;
-use testbench::lti::{Method, Tf};
-use testbench::report::{self, Inputs};
-use testbench::robust::envelope::{SearchRanges, Theory};
-use testbench::robust::sampled::{Sampling, SensorLag};
-use testbench::robust::Analysis;
 
 /// Arguments of `testbench analyze`.
 #[derive(Args)]

@@ -1,10 +1,10 @@
 //! `testbench arm`: a URDF's chain, tool pose, Jacobian, mass matrix and bias forces.
 
 use super::{print_report, Failure, Format};
+use crate::model::Arm;
+use crate::report::arm::{arm_json, arm_text};
 use clap::Args;
 use std::path::PathBuf;
-use testbench::model::Arm;
-use testbench::report::arm::{arm_json, arm_text};
 
 /// Arguments of `testbench arm`.
 #[derive(Args)]

@@ -34,7 +34,7 @@ pub fn bench(args: &BenchArgs) -> Result<u8, Failure> {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
-    let report = testbench::bench::bench(&p, &threads, args.reps)?;
-    print_report(args.format, || testbench::bench::text(&report), || &report)?;
+    let report = crate::bench::bench(&p, &threads, args.reps)?;
+    print_report(args.format, || crate::bench::text(&report), || &report)?;
     Ok(0)
 }

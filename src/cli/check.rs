@@ -15,6 +15,6 @@ pub struct CheckArgs {
 /// Runs the command.
 pub fn check(args: &CheckArgs) -> Result<u8, Failure> {
     let p = plan(&args.scenario, None)?;
-    print!("{}", testbench::report::describe(&p));
+    print!("{}", crate::report::describe(&p));
     Ok(0)
 }

@@ -3,12 +3,12 @@
 //! for it.
 
 use super::Failure;
+use crate::report::cover::CoverReport;
+use crate::robust::cover::{cover as fit, performance_limit};
+use crate::robust::synthesize;
+use crate::run::CoverRequest;
 use clap::Args;
 use std::path::PathBuf;
-use testbench::report::cover::CoverReport;
-use testbench::robust::cover::{cover as fit, performance_limit};
-use testbench::robust::synthesize;
-use testbench::run::CoverRequest;
 
 /// Arguments of `testbench cover`.
 #[derive(Args)]
@@ -27,7 +27,7 @@ pub struct CoverArgs {
 /// Runs the command: 0 when the cover's design meets robust performance (or the scenario
 /// does not synthesise), 1 when it does not or cannot.
 pub fn cover(args: &CoverArgs) -> Result<u8, Failure> {
-    let loaded = testbench::scenario::load(&args.scenario)?;
+    let loaded = crate::scenario::load(&args.scenario)?;
     let order = args.order.map(|n| n as usize);
     let request = CoverRequest::new(&loaded, order, args.margin)?;
     let u = &request.uncertainty;

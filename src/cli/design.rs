@@ -1,9 +1,9 @@
 //! `testbench design`: synthesise `H(s)` by the modified problem (paper section 5).
 
 use super::{print_report, Failure, LoopArgs};
+use crate::report;
+use crate::robust::{synthesize, Analysis, Problem, Route};
 use clap::Args;
-use testbench::report;
-use testbench::robust::{synthesize, Analysis, Problem, Route};
 
 /// Arguments of `testbench design`.
 #[derive(Args)]

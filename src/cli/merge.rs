@@ -2,10 +2,10 @@
 //! run of every case writes.
 
 use super::{outputs, Failure};
+use crate::run::output::{merge as merge_shards, ResultFiles, RunInfo};
+use crate::run::{RunOptions, StepCheck};
 use clap::Args;
 use std::path::PathBuf;
-use testbench::run::output::{merge as merge_shards, ResultFiles, RunInfo};
-use testbench::run::{RunOptions, StepCheck};
 
 /// Arguments of `testbench merge`.
 #[derive(Args)]

@@ -1,24 +1,149 @@
-//! The commands of the `testbench` binary, one module each, and the one place where an
-//! error becomes a message and an exit code (0: all good, 1: a verdict failed, 2: bad
-//! input or an I/O error, 130: interrupted).
+//! The command line of the `testbench` binary ([`main`]), one module per command, and the
+//! one place where an error becomes a message and an exit code (0: all good, 1: a verdict
+//! failed, 2: bad input or an I/O error, 130: interrupted).
+//!
+//! [`main_with`] gives a controller written against the library the same command line: a
+//! binary of yours whose `main` calls it runs, checks and benches every scenario with your
+//! controller in place of the scenario's (`examples/rust_controller.rs`).
 
-pub mod analyze;
-pub mod arm;
-pub mod bench;
-pub mod check;
-pub mod cover;
-pub mod design;
-pub mod merge;
+mod analyze;
+mod arm;
+mod bench;
+mod check;
+mod cover;
+mod design;
+mod merge;
 mod outputs;
 mod progress;
-pub mod run;
+mod run;
 
-use clap::{Args, ValueEnum};
+use crate::control::{ControllerKind, Custom};
+use crate::lti::{parse_tf, Tf};
+use crate::report::Inputs;
+use crate::robust::{Environment, TargetDynamics};
+use crate::run::Plan;
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::Path;
-use testbench::lti::{parse_tf, Tf};
-use testbench::report::Inputs;
-use testbench::robust::{Environment, TargetDynamics};
-use testbench::run::Plan;
+use std::process::ExitCode;
+use std::sync::OnceLock;
+
+#[derive(Parser)]
+#[command(
+    name = "testbench",
+    version = concat!(env!("CARGO_PKG_VERSION"), " (rapier3d-f64 ", env!("TESTBENCH_RAPIER_VERSION"),
+        ", writes rerun ", env!("TESTBENCH_RERUN_VERSION"), " recordings)"),
+    about = "Design, analyse and test robust force controllers against uncertain contact environments"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Synthesise the force compensator H(s) by the modified problem (paper section 5).
+    Design(design::DesignArgs),
+    /// Analyse a given force compensator H(s) in the nominal loop.
+    Analyze(analyze::AnalyzeArgs),
+    /// Load a URDF and print its chain, tool pose, Jacobian, mass matrix and bias forces.
+    Arm(arm::ArmArgs),
+    /// Run a scenario's Monte-Carlo cases and judge each against its thresholds.
+    Run(run::RunArgs),
+    /// Validate a scenario without running it, and print what it resolves to.
+    Check(check::CheckArgs),
+    /// Fit the smallest uncertainty weight W2 that covers a scenario's environment box.
+    Cover(cover::CoverArgs),
+    /// Combine the partial results of `run --shard K/N` into one run's results.
+    Merge(merge::MergeArgs),
+    /// Time a scenario's cases on one thread and on all threads (nothing is written).
+    Bench(bench::BenchArgs),
+}
+
+/// A panic inside a case is caught at the case boundary and reported in its results;
+/// anywhere else it is a bug, reported on one line (never a "panicked at" trace).
+fn quiet_panics() {
+    std::panic::set_hook(Box::new(|info| {
+        if crate::run::in_case() {
+            return;
+        }
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let at = info
+            .location()
+            .map(|l| format!(" ({}:{})", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!("testbench: internal error: {msg}{at}");
+    }));
+}
+
+/// Transparent huge pages off for this process. The allocator asks for them on its
+/// arenas, and every first touch of a 2 MiB page then zeroes all of it: on stiffness_sweep
+/// that was 0.36 s of kernel time of a 2.6 s run, and 1.0 s with its recording
+/// (docs/performance.md).
+fn no_transparent_huge_pages() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: PR_SET_THP_DISABLE takes integer arguments and changes only this process's
+    // memory policy.
+    unsafe {
+        libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+    }
+}
+
+/// The library controller [`main_with`] runs in place of each scenario's.
+static LIBRARY_CONTROLLER: OnceLock<Custom> = OnceLock::new();
+
+/// The `testbench` command line, as the `testbench` binary runs it: parses the process's
+/// arguments, runs the command, and gives its exit code.
+pub fn main() -> ExitCode {
+    run_from(std::env::args_os(), None)
+}
+
+/// [`main`] with `controller` in every case of every scenario in place of the scenario's
+/// controller (its control rate, delay, force-gain error and requirement stay): the same
+/// commands, output files, step check and exit codes. The linear theory does not model a
+/// library controller: its columns read n/a.
+pub fn main_with(controller: Custom) -> ExitCode {
+    run_from(std::env::args_os(), Some(controller))
+}
+
+/// The command line on `args` (the program's name first), with `controller` in place of
+/// every scenario's when given. Once per process: the interrupt handler, the panic hook
+/// and the library controller are the process's.
+pub fn run_from<I, T>(args: I, controller: Option<Custom>) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    no_transparent_huge_pages();
+    quiet_panics();
+    if let Some(c) = controller {
+        if LIBRARY_CONTROLLER.set(c).is_err() {
+            eprintln!("error: a library controller is set once per process");
+            return ExitCode::from(2);
+        }
+    }
+    let result = match &Cli::parse_from(args).command {
+        Command::Design(a) => design::design(a),
+        Command::Analyze(a) => analyze::analyze(a),
+        Command::Arm(a) => arm::arm(a),
+        Command::Run(a) => run::run(a),
+        Command::Check(a) => check::check(a),
+        Command::Cover(a) => cover::cover(a),
+        Command::Merge(a) => merge::merge(a),
+        Command::Bench(a) => bench::bench(a),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
 
 /// An error for the user: the message, and the exit code it maps to.
 pub struct Failure {
@@ -50,14 +175,14 @@ macro_rules! exit_2 {
 }
 
 exit_2!(
-    testbench::scenario::ScenarioError,
-    testbench::model::ModelError,
-    testbench::io::WriteError,
-    testbench::plot::PlotError,
-    testbench::recording::RecordingError,
-    testbench::run::RunError,
-    testbench::run::output::MergeError,
-    testbench::robust::SynthesisError,
+    crate::scenario::ScenarioError,
+    crate::model::ModelError,
+    crate::io::WriteError,
+    crate::plot::PlotError,
+    crate::recording::RecordingError,
+    crate::run::RunError,
+    crate::run::output::MergeError,
+    crate::robust::SynthesisError,
     serde_json::Error
 );
 
@@ -149,18 +274,18 @@ impl LoopArgs {
 
     /// Writes the figures and the recording of the loop with compensator `h`, as asked.
     fn write_plots(&self, inputs: &Inputs, h: &Tf) -> Result<(), Failure> {
-        let loop_ = testbench::robust::Sensitivities::new(&inputs.env.tf(), &inputs.g.tf(), h);
+        let loop_ = crate::robust::Sensitivities::new(&inputs.env.tf(), &inputs.g.tf(), h);
         let mut rrd = self.rrd.clone();
         if let Some(dir) = &self.plots {
             let weights = Some((&inputs.w1, &inputs.w2));
-            let figures = testbench::plot::design_figures(&loop_, weights, "H(jw)");
-            for p in testbench::plot::write_figures(&figures, dir)? {
+            let figures = crate::plot::design_figures(&loop_, weights, "H(jw)");
+            for p in crate::plot::write_figures(&figures, dir)? {
                 eprintln!("wrote {}", p.display());
             }
             rrd = rrd.or_else(|| Some(dir.join("design.rrd")));
         }
         if let Some(file) = rrd {
-            testbench::recording::record_design(&file, "design", &loop_, &inputs.w1, &inputs.w2)?;
+            crate::recording::record_design(&file, "design", &loop_, &inputs.w1, &inputs.w2)?;
             eprintln!("wrote {}", file.display());
         }
         Ok(())
@@ -169,9 +294,13 @@ impl LoopArgs {
 
 /// Loads and plans a scenario, with the seed overridden when given.
 fn plan(path: &Path, seed: Option<u64>) -> Result<Plan, Failure> {
-    let mut loaded = testbench::scenario::load(path)?;
+    let mut loaded = crate::scenario::load(path)?;
     if let Some(seed) = seed {
         loaded.scenario.monte_carlo.seed = seed;
     }
-    Ok(Plan::new(loaded)?)
+    let plan = Plan::new(loaded)?;
+    Ok(match LIBRARY_CONTROLLER.get() {
+        Some(c) => plan.with_controller(ControllerKind::Custom(c.clone())),
+        None => plan,
+    })
 }

@@ -1,9 +1,9 @@
 //! What `run` and `merge` both leave behind: the result files, the figures, the summary.
 
 use super::Failure;
+use crate::run::output::{summary_table, ResultFiles, RunInfo};
+use crate::run::{Plan, Robustness, StepCheck, Tally};
 use std::path::PathBuf;
-use testbench::run::output::{summary_table, ResultFiles, RunInfo};
-use testbench::run::{Plan, Robustness, StepCheck, Tally};
 
 /// Completes the result files (`summary.json` with them) and writes `plots/` beside
 /// them; returns the cases, the summary table and the PNG figures written.
@@ -20,9 +20,9 @@ pub fn finish(
     let figures = if tally.is_empty() {
         Vec::new()
     } else {
-        testbench::plot::run_figures(plan, &tally, robustness.as_ref())
+        crate::plot::run_figures(plan, &tally, robustness.as_ref())
     };
-    let written = testbench::plot::write_figures(&figures, &dir.join("plots"))?;
+    let written = crate::plot::write_figures(&figures, &dir.join("plots"))?;
     let pngs = written
         .into_iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))

@@ -1,7 +1,7 @@
 //! The progress bar of a run, on stderr, as a [`CaseObserver`].
 
+use crate::run::{CaseObserver, CaseResult, CaseTrace, ObserverError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use testbench::run::{CaseObserver, CaseResult, CaseTrace, ObserverError};
 
 /// Counts finished cases; hidden when quiet.
 pub struct Progress(ProgressBar);

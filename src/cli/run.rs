@@ -2,18 +2,18 @@
 
 use super::progress::Progress;
 use super::{outputs, plan, Failure};
+use crate::control::ControllerKind;
+use crate::recording::{RecordTarget, Recorder};
+use crate::run::output::{Partial, ResultFiles, RunInfo, Shard, TraceWriter};
+use crate::run::{
+    case_indices, stream_cases, CaseObserver, Plan, Resolution, RunOptions, StepCheck,
+};
+use crate::scenario::RecordCases;
 use clap::Args;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use testbench::control::ControllerKind;
-use testbench::recording::{RecordTarget, Recorder};
-use testbench::run::output::{Partial, ResultFiles, RunInfo, Shard, TraceWriter};
-use testbench::run::{
-    case_indices, stream_cases, CaseObserver, Plan, Resolution, RunOptions, StepCheck,
-};
-use testbench::scenario::RecordCases;
 
 /// Arguments of `testbench run`.
 #[derive(Args)]
@@ -58,7 +58,7 @@ pub struct RunArgs {
     /// Stream every case live to a running rerun viewer while it simulates, with the
     /// run's status (default URL: the viewer's own, rerun+http://127.0.0.1:9876/proxy).
     #[arg(long, value_name = "URL", num_args = 0..=1,
-          default_missing_value = testbench::recording::DEFAULT_CONNECT_URL)]
+          default_missing_value = crate::recording::DEFAULT_CONNECT_URL)]
     connect: Option<String>,
     /// Do not simulate the worst cases again at a finer physics step to check that the
     /// verdicts have converged (the scenario's `step_check` section sets the check).
