@@ -92,7 +92,19 @@ fn misbehaving(
     Vec<std::collections::HashMap<String, String>>,
     std::path::PathBuf,
 ) {
+    misbehaving_with(mode, &[])
+}
+
+/// [`misbehaving`] with `args` after the mode.
+fn misbehaving_with(
+    mode: &str,
+    args: &[&str],
+) -> (
+    Vec<std::collections::HashMap<String, String>>,
+    std::path::PathBuf,
+) {
     let out = scratch(&format!("misbehave-{mode}"));
+    let args: String = args.iter().map(|a| format!(", {a:?}")).collect();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/misbehave.py");
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
     let scenario = out.join("misbehave.ron");
@@ -104,7 +116,7 @@ fn misbehaving(
     arm: (urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966]),
     environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
     controller: External(
-        command: ["python3", {script:?}, "{mode}"],
+        command: ["python3", {script:?}, "{mode}"{args}],
         control_rate: 1000.0,
         step_timeout: 0.5,
     ),
@@ -130,6 +142,32 @@ fn misbehaving(
     assert_eq!(code, 1, "the cases fail, the run does not: {err}");
     let dir = out.join("misbehave");
     (cases(&dir), dir)
+}
+
+#[test]
+fn the_cases_of_a_world_get_their_observations_before_any_answer_is_awaited() {
+    // each program answers its first observation only once all three have had theirs:
+    // a testbench that awaited each answer before the next case's observation would time
+    // out (step_timeout 0.5 s) on the first case
+    let folder = scratch("rendezvous-marks");
+    let (rows, dir) = misbehaving_with("rendezvous", &[folder.to_str().unwrap(), "3"]);
+    assert_eq!(std::fs::read_dir(&folder).unwrap().count(), 3);
+    for r in &rows {
+        assert!(
+            !r["reasons"].contains("controller"),
+            "case {}: {}",
+            r["case"],
+            r["reasons"]
+        );
+        assert!(
+            !r["reasons"].contains("within"),
+            "case {}: {}",
+            r["case"],
+            r["reasons"]
+        );
+    }
+    std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+    std::fs::remove_dir_all(&folder).unwrap();
 }
 
 #[test]

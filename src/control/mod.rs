@@ -52,6 +52,14 @@ pub trait Controller: Send {
     /// Starts a case: forget the last one, and take what the case lets a controller know.
     fn reset(&mut self, setup: Setup) -> Result<(), ControllerFault>;
 
+    /// Hands over the observation of a control period ahead of [`Self::update`], which
+    /// follows with the same observation. A controller that computes elsewhere (a
+    /// program) sends it here, so that the cases of a shared world compute at once and
+    /// their answers are then collected; the default does nothing, and `update` does all.
+    fn post(&mut self, _obs: &Observation<'_>) -> Result<(), ControllerFault> {
+        Ok(())
+    }
+
     /// One control period: writes the command for `obs` into `command` (one value per
     /// joint, in the arm's command interface) and the extra signals into `signals` (one
     /// per [`Self::signal_names`]).

@@ -325,6 +325,13 @@ impl<'a> Case<'a> {
             if step % 256 == 0 {
                 Self::watch_all(&mut runs, &mut plants, started);
             }
+            // every case's observation out before any answer is awaited
+            for t in running(&mut runs) {
+                if let Err(fault) = t.closed_loop.post(&t.m) {
+                    let failure = CaseFailure::Controller { t: t.m.time, fault };
+                    t.end(failure, &mut plants);
+                }
+            }
             for t in running(&mut runs) {
                 if let Err(fault) = t.closed_loop.step(&t.m) {
                     let failure = CaseFailure::Controller { t: t.m.time, fault };

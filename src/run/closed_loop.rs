@@ -1,7 +1,7 @@
 //! A case's controller in the loop: at each control instant the testbench's references
-//! ([`TaskReference`]) and the sensed wrench make the [`Observation`], the controller
-//! answers with a command, and the [`CommandHold`] applies it over the physics steps to
-//! the next instant.
+//! ([`TaskReference`]) and the sensed wrench make the [`Observation`], the controller is
+//! handed it ([`ClosedLoop::post`]) and answers with a command ([`ClosedLoop::step`]), and
+//! the [`CommandHold`] applies it over the physics steps to the next instant.
 
 use crate::control::{
     CaseReport, CommandHold, Controller, ControllerFault, Observation, Reference, SensedWrench,
@@ -27,6 +27,8 @@ pub struct ClosedLoop {
     reading: f64,
     /// The controller's extra signals at the last control instant.
     signals: Vec<f64>,
+    /// Whether this control instant's observation was posted.
+    posted: bool,
 }
 
 impl ClosedLoop {
@@ -51,39 +53,60 @@ impl ClosedLoop {
             now: Reference::default(),
             reading: 0.0,
             signals: Vec::new(),
+            posted: false,
         }
     }
 
-    /// Moves the loop on by one physics step after measurement `m`: at a control instant
-    /// the controller is asked for a command (reset first, at the case's first instant).
-    /// [`Self::held`] is then the command for the step.
-    pub fn step(&mut self, m: &Measurement) -> Result<(), ControllerFault> {
+    /// Readies the physics step after measurement `m`: at a control instant the
+    /// references move on and the controller is handed its observation (reset first, at
+    /// the case's first instant), ahead of [`Self::step`]. The cases of a shared world all
+    /// post before any steps, so that controllers in other processes compute at once.
+    pub fn post(&mut self, m: &Measurement) -> Result<(), ControllerFault> {
         if let Some(setup) = self.setup.take() {
             self.controller.reset(setup)?;
             self.signals = vec![0.0; self.controller.signal_names().len()];
         }
-        if self.hold.due() {
+        if self.hold.due() && !self.posted {
             self.reading = self.force_gain * m.sensed_force;
             self.now = self.reference.update(m.time, self.reading);
-            let w = &m.wrench_in_world;
-            let f = Vector3::new(w[0], w[1], w[2]);
-            let obs = Observation {
-                time: m.time,
-                q: &m.q,
-                qd: &m.qd,
-                wrench: SensedWrench {
-                    normal: self.reading,
-                    tangential: f - self.inward * f.dot(&self.inward),
-                    moment: Vector3::new(w[3], w[4], w[5]),
-                },
-                reference: self.now,
-            };
+            self.posted = true;
+            let obs = self.observation(m);
+            self.controller.post(&obs)?;
+        }
+        Ok(())
+    }
+
+    /// Moves the loop on by one physics step after measurement `m`: at a control instant
+    /// the controller answers its observation ([`Self::post`] first, if it was not).
+    /// [`Self::held`] is then the command for the step.
+    pub fn step(&mut self, m: &Measurement) -> Result<(), ControllerFault> {
+        self.post(m)?;
+        if self.hold.due() {
+            self.posted = false;
+            let obs = self.observation(m);
             self.controller
                 .update(&obs, self.hold.fresh(), &mut self.signals)?;
             self.hold.take();
         }
         self.hold.advance();
         Ok(())
+    }
+
+    /// What the controller sees of measurement `m` at this control instant.
+    fn observation<'m>(&self, m: &'m Measurement) -> Observation<'m> {
+        let w = &m.wrench_in_world;
+        let f = Vector3::new(w[0], w[1], w[2]);
+        Observation {
+            time: m.time,
+            q: &m.q,
+            qd: &m.qd,
+            wrench: SensedWrench {
+                normal: self.reading,
+                tangential: f - self.inward * f.dot(&self.inward),
+                moment: Vector3::new(w[3], w[4], w[5]),
+            },
+            reference: self.now,
+        }
     }
 
     /// The command for the current physics step.

@@ -1,6 +1,10 @@
 """A controller that holds the arm (gravity compensation and joint damping) and, in case 1
 only, misbehaves in the way its argument names, 50 control periods into the case. The
-other cases must run to the end in a fresh program."""
+other cases must run to the end in a fresh program.
+
+`rendezvous DIR CASES` misbehaves in no way: at its first observation each case's program
+leaves a file in DIR and answers only once every one of CASES cases has, which it can only
+when the testbench hands every case of a world its observation before awaiting any answer."""
 
 import math
 import os
@@ -23,6 +27,12 @@ class Misbehave(tb.Controller):
 
     def update(self, obs):
         self.steps += 1
+        if MODE == "rendezvous" and self.steps == 1:
+            folder, cases = sys.argv[2], int(sys.argv[3])
+            open(os.path.join(folder, "case_%d" % self.case), "w").close()
+            deadline = time.monotonic() + 30.0
+            while len(os.listdir(folder)) < cases and time.monotonic() < deadline:
+                time.sleep(0.001)
         tau = [b - 2.0 * qd for b, qd in zip(obs.bias, obs.qd)]
         if self.case == 1 and self.steps == 50:
             if MODE == "crash":

@@ -184,6 +184,8 @@ pub struct External {
     values: Vec<f64>,
     out: Vec<u8>,
     body: Vec<u8>,
+    /// When the posted observation's answer is due, until it is read.
+    posted: Option<Instant>,
 }
 
 impl External {
@@ -201,6 +203,7 @@ impl External {
             values: Vec::new(),
             out: Vec::new(),
             body: Vec::new(),
+            posted: None,
         }
     }
 
@@ -275,25 +278,42 @@ impl Controller for External {
         })
     }
 
+    /// Sends the observation: the program computes while the other cases' are sent.
+    fn post(&mut self, obs: &Observation<'_>) -> Result<(), ControllerFault> {
+        let model = self.model.as_ref().ok_or_else(ControllerFault::not_reset)?;
+        let v = &mut self.values;
+        v.clear();
+        observation(model, obs, &self.inward, v);
+        let limit = self.spec.step_timeout;
+        let values = std::mem::take(&mut self.values);
+        let r = self.with_process(|p, out, _| {
+            out.clear();
+            protocol::frame_f64(out, Kind::Observation, &values);
+            let deadline = Instant::now() + Duration::from_secs_f64(limit);
+            p.check_quiet()?;
+            p.send(out, deadline, limit)?;
+            Ok(deadline)
+        });
+        self.values = values;
+        self.posted = Some(r?);
+        Ok(())
+    }
+
+    /// Reads the command for the posted observation (posting it first, if it was not).
     fn update(
         &mut self,
         obs: &Observation<'_>,
         command: &mut [f64],
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
-        let model = self.model.as_ref().ok_or_else(ControllerFault::not_reset)?;
-        let v = &mut self.values;
-        v.clear();
-        observation(model, obs, &self.inward, v);
+        if self.posted.is_none() {
+            self.post(obs)?;
+        }
+        let deadline = self.posted.take().ok_or_else(ControllerFault::not_reset)?;
         let limit = self.spec.step_timeout;
         let (n, m) = (command.len(), signals.len());
         let mut reply = std::mem::take(&mut self.values);
-        let r = self.with_process(|p, out, body| {
-            out.clear();
-            protocol::frame_f64(out, Kind::Observation, &reply);
-            let deadline = Instant::now() + Duration::from_secs_f64(limit);
-            p.check_quiet()?;
-            p.send(out, deadline, limit)?;
+        let r = self.with_process(|p, _, body| {
             p.receive_into(Kind::Command, deadline, limit, body)?;
             reply.resize(n + m, 0.0);
             protocol::command(body, &mut reply)?;
