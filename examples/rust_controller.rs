@@ -9,12 +9,12 @@
 //! protocol give the same metrics: the protocol's observation carries what the library's
 //! model computes.
 
-use nalgebra::{DVector, Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
 use testbench::control::{Controller, ControllerFault, ControllerKind, Custom, Observation, Setup};
-use testbench::model::Arm;
+use testbench::model::{Arm, ToolMotion};
 use testbench::run::Plan;
 
 /// testbench's allocator (Rapier allocates and frees its solver buffers every step).
@@ -86,14 +86,16 @@ impl Controller for ForcePi {
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
         let run = self.case.as_mut().ok_or_else(ControllerFault::not_reset)?;
-        let frames = run.model.frames(obs.q);
+        let ToolMotion {
+            frames,
+            jacobian: j,
+            twist,
+        } = run.model.tool_motion(obs.q, obs.qd);
         let pose = frames.world_from_tool;
         let (p, r) = (
             pose.translation.vector,
             *pose.rotation.to_rotation_matrix().matrix(),
         );
-        let j = run.model.jacobian_at(&frames);
-        let twist: Vector6<f64> = &j * DVector::from_column_slice(obs.qd);
         let (v, w) = (twist.fixed_rows::<3>(0), twist.fixed_rows::<3>(3));
         let n = run.n;
         let (p0, r0) = *run.start.get_or_insert((p, r));

@@ -22,7 +22,7 @@
 //! controller reads the force sensor only through the references' contact clock.
 
 use super::{task_rows, Controller, ControllerFault, Observation, Setup};
-use crate::model::Arm;
+use crate::model::{Arm, ToolMotion};
 use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
 
 /// The impedance controller's settings.
@@ -98,10 +98,12 @@ impl Controller for ImpedanceController {
         let c = &self.cfg;
         let (q, qd) = (obs.q, obs.qd);
         let n = run.model.dof();
-        let frames = run.model.frames(q);
+        let ToolMotion {
+            frames,
+            jacobian: j,
+            twist,
+        } = run.model.tool_motion(q, qd);
         let pose = frames.world_from_tool;
-        let j = run.model.jacobian_at(&frames);
-        let twist: Vector6<f64> = &j * DVector::from_column_slice(qd);
         let v = twist.fixed_rows::<3>(0).into_owned();
         let w = twist.fixed_rows::<3>(3).into_owned();
 

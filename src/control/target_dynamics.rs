@@ -13,7 +13,7 @@
 
 use super::{ContactDetector, Controller, ControllerFault, Observation, Setup};
 use crate::lti::{DiscreteTf, SosFilter};
-use crate::model::Arm;
+use crate::model::{Arm, ToolMotion};
 use crate::robust::sampled::ControlLoop;
 use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
 
@@ -96,12 +96,13 @@ impl Controller for TargetDynamicsController {
         let run = self.case.as_mut().ok_or_else(ControllerFault::not_reset)?;
         let (q, qd) = (obs.q, obs.qd);
         let n = run.model.dof();
-        let frames = run.model.frames(q);
+        let ToolMotion {
+            frames,
+            jacobian: j,
+            twist,
+        } = run.model.tool_motion(q, qd);
         let pose = frames.world_from_tool;
-        let j = run.model.jacobian_at(&frames);
         let jd_qd = run.model.jacobian_dot_qdot_at(&frames, qd);
-        let qd_v = DVector::from_column_slice(qd);
-        let twist: Vector6<f64> = &j * &qd_v;
         let (p, v) = (
             pose.translation.vector,
             Vector3::new(twist[0], twist[1], twist[2]),

@@ -2,9 +2,32 @@
 
 use super::spatial::{bottom, cross_motion, top};
 use super::{Arm, Frames};
-use nalgebra::{Matrix6xX, Vector6};
+use nalgebra::{DVector, Matrix6xX, Vector6};
+
+/// The tool's motion at one joint state: what a controller's update starts from.
+#[derive(Clone, Debug)]
+pub struct ToolMotion {
+    /// The arm's frames at `q`.
+    pub frames: Frames,
+    /// The tool's Jacobian there ([`Arm::jacobian_at`]).
+    pub jacobian: Matrix6xX<f64>,
+    /// The tool's twist `J qd`: linear velocity of its origin, then angular, world axes.
+    pub twist: Vector6<f64>,
+}
 
 impl Arm {
+    /// The tool's frames, Jacobian and twist at joint positions `q` and velocities `qd`.
+    pub fn tool_motion(&self, q: &[f64], qd: &[f64]) -> ToolMotion {
+        let frames = self.frames(q);
+        let jacobian = self.jacobian_at(&frames);
+        let twist = &jacobian * DVector::from_column_slice(qd);
+        ToolMotion {
+            frames,
+            jacobian,
+            twist,
+        }
+    }
+
     /// The 6 x n Jacobian of the tool frame: rows linear velocity of the tool origin, then
     /// angular velocity, both in world axes.
     pub fn jacobian(&self, q: &[f64]) -> Matrix6xX<f64> {

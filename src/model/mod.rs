@@ -15,6 +15,7 @@ mod rnea;
 mod spatial;
 mod urdf;
 
+pub use jacobian::ToolMotion;
 pub use kinematics::Frames;
 pub use mesh::{MeshError, MeshPaths, TriangleMesh};
 pub use urdf::ModelError;

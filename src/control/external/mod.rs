@@ -8,7 +8,7 @@ mod process;
 pub mod protocol;
 
 use super::{CaseReport, Controller, ControllerFault, Observation, Setup};
-use crate::model::{Arm, JointKind};
+use crate::model::{Arm, JointKind, ToolMotion};
 use crate::sim::CommandInterface;
 use nalgebra::Vector3;
 use process::Process;
@@ -376,14 +376,16 @@ impl Drop for External {
 /// controller's `model`: the wrench in tool axes, the tool's pose and twist, the
 /// Jacobian and the bias torques `v(q, qd)` a robot's model interface gives.
 fn observation(model: &Arm, obs: &Observation<'_>, inward: &Vector3<f64>, v: &mut Vec<f64>) {
-    let frames = model.frames(obs.q);
+    let ToolMotion {
+        frames,
+        jacobian: j,
+        twist,
+    } = model.tool_motion(obs.q, obs.qd);
     let pose = frames.world_from_tool;
     let r = pose.rotation.to_rotation_matrix();
     let w = obs.wrench.in_world(inward);
     let f_tool = r.transpose() * Vector3::new(w[0], w[1], w[2]);
     let m_tool = r.transpose() * Vector3::new(w[3], w[4], w[5]);
-    let j = model.jacobian_at(&frames);
-    let twist = &j * nalgebra::DVector::from_column_slice(obs.qd);
     let bias = model.bias_at(&frames, obs.qd);
     let reference = obs.reference;
     v.push(obs.time);
