@@ -286,3 +286,62 @@ fn the_python_example_and_its_rust_port_give_the_same_metrics() {
         }
     }
 }
+
+#[test]
+fn an_external_controller_commands_the_position_interface_it_is_greeted_with() {
+    // the program holds q0 as the servo's target: no contact (the cases fail by their
+    // thresholds, not their controller), the arm held against gravity by the servo
+    let out = scratch("hold-position");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/hold_position.py");
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
+    let scenario = out.join("hold.ron");
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"Scenario(
+    name: "hold",
+    arm: (
+        urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966],
+        interface: Position(bandwidth: 10.0),
+    ),
+    environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
+    controller: External(command: ["python3", {script:?}], control_rate: 1000.0),
+    task: (duration: 0.5, force: Step(value: 10.0)),
+    monte_carlo: (cases: 2, seed: 1),
+    thresholds: (force_rms: 1.0),
+)"#
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = testbench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--traces",
+        "--no-verify-step",
+        "--quiet",
+        "--record",
+        "None",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let dir = out.join("hold");
+    for r in cases(&dir) {
+        assert!(r["reasons"].contains("no contact"), "{}", r["reasons"]);
+        assert!(!r["reasons"].contains("controller"), "{}", r["reasons"]);
+    }
+    let q0 = [-0.3, 1.2, 0.6707963267948966];
+    for row in csv_rows(&dir.join("traces/case_0000.csv")) {
+        for (i, q) in q0.iter().enumerate() {
+            let value: f64 = row[&format!("q_j{}", i + 1)].parse().unwrap();
+            assert!(
+                (value - q).abs() < 1e-6,
+                "t = {}: joint {} at {value}",
+                row["t"],
+                i + 1
+            );
+        }
+        assert_eq!(row["c_target_0"], "-0.3");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
