@@ -1,7 +1,8 @@
 //! The lock-step protocol's cost per control period: one observation out and one command
-//! back with the smallest compiled controller (examples/minimal_controller.rs), on the
-//! bundled Python example's scenario with its program replaced; beside it, the paper's
-//! controller's whole update on its own scenario.
+//! back with the smallest compiled controller (examples/minimal_controller.rs, blocking on
+//! its input, then polling it with `--poll`), on the bundled Python example's scenario with
+//! its program replaced; beside it, the paper's controller's whole update on its own
+//! scenario.
 //!
 //! `cargo build --release --example minimal_controller && cargo bench --bench protocol`
 //! prints the median (and min-max) per control period over 11 batches of 2000.
@@ -60,15 +61,26 @@ fn main() {
         "{} is missing: cargo build --release --example minimal_controller first",
         client.display()
     );
-    let mut external = plan("python_force_pi.ron");
-    match &mut external.controller {
-        ControllerKind::External(spec) => spec.command = vec![client.display().to_string()],
-        _ => unreachable!("the example is external"),
-    }
+    let external = |args: &[&str]| {
+        let mut p = plan("python_force_pi.ron");
+        match &mut p.controller {
+            ControllerKind::External(spec) => {
+                spec.command = std::iter::once(client.display().to_string())
+                    .chain(args.iter().map(|a| a.to_string()))
+                    .collect();
+            }
+            _ => unreachable!("the example is external"),
+        }
+        p
+    };
     let paper = plan("stiffness_sweep.ron");
     println!("median time per control period, {BATCHES} batches of {STEPS}:");
     for (name, p) in [
-        ("protocol round trip (minimal client)", &external),
+        ("protocol round trip (minimal client)", &external(&[])),
+        (
+            "round trip, client polling (--poll)",
+            &external(&["--poll"]),
+        ),
         ("paper's controller (in process)", &paper),
     ] {
         let (median, lo, hi) = per_period(p);

@@ -1,12 +1,68 @@
 //! The smallest controller that speaks the testbench's protocol (docs/controller.md), in
-//! Rust with the standard library only: it answers every observation with the model's
-//! bias torques (gravity and Coriolis compensated, nothing else). `benches/protocol.rs`
-//! times the protocol's round trip with it.
+//! Rust with the standard library (and `libc` for `--poll`): it answers every observation
+//! with the model's bias torques (gravity and Coriolis compensated, nothing else).
+//! `benches/protocol.rs` times the protocol's round trip with it.
 //!
 //! `cargo build --release --example minimal_controller`, then in a scenario:
 //! `controller: External(command: ["../target/release/examples/minimal_controller"])`.
+//!
+//! It blocks on its stdin between observations. With `--poll` it reads stdin without
+//! blocking for up to [`SPIN`] before it sleeps in `poll`: a process woken from sleep costs
+//! about 10 us on this machine, more than the rest of the round trip, but a program per
+//! case spinning on a machine's few cores takes them from the testbench in a whole run
+//! (docs/performance.md).
 
 use std::io::{self, BufWriter, Read, Write};
+use std::os::fd::{AsRawFd, RawFd};
+use std::time::{Duration, Instant};
+
+/// How long a read polls its pipe before it sleeps.
+const SPIN: Duration = Duration::from_micros(200);
+
+/// Stdin, read without blocking: polled for [`SPIN`], then waited for in `poll`.
+struct SpinningStdin {
+    fd: RawFd,
+}
+
+impl SpinningStdin {
+    fn new() -> Self {
+        let fd = io::stdin().as_raw_fd();
+        // SAFETY: fcntl on a valid descriptor with integer arguments.
+        unsafe {
+            let flags = libc::fcntl(fd, libc::F_GETFL);
+            libc::fcntl(fd, libc::F_SETFL, flags | libc::O_NONBLOCK);
+        }
+        Self { fd }
+    }
+}
+
+impl Read for SpinningStdin {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let spin_until = Instant::now() + SPIN;
+        loop {
+            // SAFETY: reads at most buf.len() bytes into buf.
+            let n = unsafe { libc::read(self.fd, buf.as_mut_ptr().cast(), buf.len()) };
+            if n >= 0 {
+                return Ok(n as usize);
+            }
+            let e = io::Error::last_os_error();
+            match e.kind() {
+                io::ErrorKind::WouldBlock if Instant::now() < spin_until => std::hint::spin_loop(),
+                io::ErrorKind::WouldBlock => {
+                    let mut p = libc::pollfd {
+                        fd: self.fd,
+                        events: libc::POLLIN,
+                        revents: 0,
+                    };
+                    // SAFETY: one valid pollfd.
+                    unsafe { libc::poll(&mut p, 1, -1) };
+                }
+                io::ErrorKind::Interrupted => {}
+                _ => return Err(e),
+            }
+        }
+    }
+}
 
 fn read_frame(input: &mut impl Read, body: &mut Vec<u8>) -> io::Result<Option<u8>> {
     let mut header = [0u8; 5];
@@ -41,7 +97,16 @@ fn dof(hello: &[u8]) -> Option<usize> {
 }
 
 fn main() -> io::Result<()> {
-    let (mut input, mut output) = (io::stdin().lock(), BufWriter::new(io::stdout().lock()));
+    if std::env::args().any(|a| a == "--poll") {
+        serve(io::BufReader::new(SpinningStdin::new()))
+    } else {
+        serve(io::stdin().lock())
+    }
+}
+
+/// Answers the testbench on `input` until it closes it.
+fn serve(mut input: impl Read) -> io::Result<()> {
+    let mut output = BufWriter::new(io::stdout().lock());
     let mut body = Vec::new();
     if read_frame(&mut input, &mut body)? != Some(b'H') {
         return Err(io::Error::other("expected the testbench's hello"));

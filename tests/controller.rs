@@ -345,3 +345,47 @@ fn an_external_controller_commands_the_position_interface_it_is_greeted_with() {
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn a_program_between_cases_serves_only_the_command_it_was_started_with() {
+    // two plans of one scenario and one hello, two programs: a case of the second on the
+    // same thread gets a program of its own command, not the first's idle one
+    use testbench::control::ControllerKind;
+    use testbench::run::{Case, Plan, Watch};
+    let plan = |command: Vec<String>| {
+        let mut p = Plan::new(
+            testbench::scenario::load(Path::new("scenarios/python_force_pi.ron")).unwrap(),
+        )
+        .unwrap();
+        match &mut p.controller {
+            ControllerKind::External(spec) => spec.command = command,
+            _ => unreachable!("the example is external"),
+        }
+        p
+    };
+    let script = |name: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(name)
+            .display()
+            .to_string()
+    };
+    let good = plan(vec![
+        "python3".into(),
+        script("examples/controllers/force_pi.py"),
+    ]);
+    let crashing = plan(vec![
+        "python3".into(),
+        script("tests/controllers/misbehave.py"),
+        "crash".into(),
+    ]);
+    let first = Case::new(&good, 1)
+        .simulate(false, &Watch::default(), None)
+        .unwrap();
+    assert!(first.ended.is_none(), "{:?}", first.ended);
+    // case 1 of misbehave.py crashes 50 control periods in
+    let second = Case::new(&crashing, 1)
+        .simulate(false, &Watch::default(), None)
+        .unwrap();
+    let why = second.ended.map(|e| e.to_string()).unwrap_or_default();
+    assert!(why.contains("the controller gave up"), "{why}");
+}

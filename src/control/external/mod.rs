@@ -113,8 +113,20 @@ pub fn observation_layout(n: usize) -> Vec<(&'static str, usize)> {
 
 /// A program between cases, with the hello it was greeted with.
 struct Idle {
+    /// The program and the folder it was started with.
+    command: Vec<String>,
+    dir: PathBuf,
     hello: Arc<Vec<u8>>,
     greeted: Greeted,
+}
+
+impl Idle {
+    /// Whether it is the program `spec` starts, greeted as `spec` greets it.
+    fn serves(&self, spec: &ExternalSpec) -> bool {
+        self.command == spec.command
+            && self.dir == spec.dir
+            && (Arc::ptr_eq(&self.hello, &spec.hello) || *self.hello == *spec.hello)
+    }
 }
 
 thread_local! {
@@ -132,9 +144,7 @@ impl Greeted {
     /// One of this thread's idle programs for `spec`, or a new one greeted.
     fn take(spec: &ExternalSpec) -> Result<Self, ControllerFault> {
         let idle = IDLE.with_borrow_mut(|idle| {
-            let i = idle.iter().position(|Idle { hello, .. }| {
-                Arc::ptr_eq(hello, &spec.hello) || **hello == *spec.hello
-            })?;
+            let i = idle.iter().position(|i| i.serves(spec))?;
             Some(idle.swap_remove(i))
         });
         if let Some(Idle { greeted, .. }) = idle {
@@ -364,6 +374,8 @@ impl Drop for External {
         if let (true, Some(g)) = (self.healthy, self.greeted.take()) {
             IDLE.with_borrow_mut(|idle| {
                 idle.push(Idle {
+                    command: self.spec.command.clone(),
+                    dir: self.spec.dir.clone(),
                     hello: Arc::clone(&self.spec.hello),
                     greeted: g,
                 })
