@@ -249,3 +249,96 @@ fn real_hands_press_at_the_default_step_with_converged_verdicts() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The admittance controller on the position interface, with the robot's 20 Hz servo in
+/// the plant, on the Panda (fingers locked, as shipped) and the UR5 as shipped: every case
+/// meets the requirement, its linear loop along the normal agrees with every verdict, and
+/// the step check finds the verdicts converged.
+#[test]
+fn the_admittance_controller_presses_with_real_arms_on_their_servos() {
+    let Some(root) = example_robot_data() else {
+        return;
+    };
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    let robots = [
+        (
+            "panda",
+            "robots/panda_description/urdf/panda.urdf",
+            "panda_hand_tcp",
+            vec![
+                0.0,
+                -FRAC_PI_4,
+                0.0,
+                -3.0 * FRAC_PI_4,
+                0.0,
+                FRAC_PI_2,
+                FRAC_PI_4,
+            ],
+        ),
+        (
+            "ur5",
+            "robots/ur_description/urdf/ur5_robot.urdf",
+            "tool0",
+            vec![0.0, -1.2, 1.6, -1.97, -FRAC_PI_2, 0.0],
+        ),
+    ];
+    let dir = std::env::temp_dir().join(format!("testbench-admittance-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, urdf, tool, q0) in robots {
+        let text = press(&root, urdf, tool, &q0, 4)
+            .replace(
+                "package_paths:",
+                "interface: Position(bandwidth: 20.0), package_paths:",
+            )
+            .replace(
+                r#"controller: (
+        kp: 1600.0, kv: 80.0, control_rate: 1000.0,
+        compensator: Synthesize(w1: "(0.5s+0.5)/(s+0.01)", w2: "(1.2s+1)/(s+10)", tau: 0.001, paper_route: true),
+    ),"#,
+                "controller: Admittance(
+        mass: [50.0, 50.0, 50.0, 5.0, 5.0, 5.0],
+        damping_ratio: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+        stiffness: [5000.0, 5000.0, 0.0, 500.0, 500.0, 500.0],
+        joint_damping: 50.0, filter_coefficient: 1.0, control_rate: 1000.0,
+    ),",
+            )
+            .replace(
+                "requirement: FromDesign",
+                r#"requirement: W1("(0.5s+0.5)/(s+0.01)")"#,
+            );
+        assert!(
+            text.contains("Admittance(") && text.contains("W1(\""),
+            "{text}"
+        );
+        let file = dir.join(format!("{name}.ron"));
+        std::fs::write(&file, text).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_testbench"))
+            .args(["run", file.to_str().unwrap(), "--quiet", "--record", "None"])
+            .arg("--out")
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let results = dir.join(name).join("press");
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["passed"], 4, "{name}");
+        assert_eq!(summary["step_check"]["converged"], true, "{name}");
+        let cases = std::fs::read_to_string(results.join("cases.csv")).unwrap();
+        let mut rows = cases.lines();
+        let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+        for row in rows {
+            let v: Vec<&str> = row.split(',').collect();
+            assert_eq!(v[col("sampled_stable")], "true", "{name}: {row}");
+            assert_eq!(v[col("predicted_pass")], "true", "{name}: {row}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
