@@ -160,3 +160,17 @@ fn outside_its_stable_set_the_plant_bounces_off_where_the_linear_loop_barely_hol
         "{stdout}"
     );
 }
+
+#[test]
+fn check_names_the_command_interface() {
+    let (code, out, err) = common::testbench(&["check", "scenarios/admittance_sweep.ron"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("command interface: joint positions, the robot's servo at 20 Hz, damping ratio 1 (Position)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("controller: admittance: M [50.0, 50.0, 50.0,"),
+        "{out}"
+    );
+}

@@ -2,6 +2,7 @@
 
 use crate::run::{short, Metric, Plan, Resolution};
 use crate::scenario::{RequirementSpec, Thresholds};
+use crate::sim::CommandInterface;
 use std::fmt::Write;
 
 /// The scenario's thresholds as a user wrote them: the requirement's source, then each
@@ -70,6 +71,21 @@ pub fn describe(p: &Plan) -> String {
         a.dof(),
         a.tool.link,
         s.arm.q0
+    );
+    let _ = writeln!(
+        out,
+        "command interface: {}",
+        match s.arm.interface {
+            CommandInterface::Effort => "joint torques (Effort)".to_string(),
+            CommandInterface::Position(servo) => format!(
+                "joint positions, the robot's servo at {} Hz, damping ratio {} (Position)",
+                servo.bandwidth, servo.damping_ratio
+            ),
+            CommandInterface::Velocity(servo) => format!(
+                "joint velocities, the robot's servo at {} Hz (Velocity)",
+                servo.bandwidth
+            ),
+        }
     );
     let n = &p.nominal;
     let _ = writeln!(
