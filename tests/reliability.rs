@@ -2,6 +2,7 @@
 //! divergence, a forced panic, an interrupted run, a timed-out case, and thread-count
 //! invariance while another process loads the CPU.
 
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
@@ -160,13 +161,12 @@ fn a_panicking_case_is_reported_and_the_run_completes() {
 #[test]
 fn ctrl_c_writes_the_finished_cases_and_exits_130() {
     let d = scratch("interrupt");
-    let child = bin()
+    let mut child = bin()
         .args([
             "run",
             "scenarios/stiffness_sweep.ron",
             "--threads",
             "1",
-            "--quiet",
             "--out",
             d.to_str().unwrap(),
         ])
@@ -174,30 +174,35 @@ fn ctrl_c_writes_the_finished_cases_and_exits_130() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // the run's output folder appears once the interrupt handler is in place and the
-    // cases are about to start: interrupt then, whatever the machine's speed
-    let folder = d.join("stiffness_sweep");
-    let started = std::time::Instant::now();
-    while !folder.is_dir() {
-        assert!(
-            started.elapsed() < std::time::Duration::from_secs(600),
-            "the run never created {}",
-            folder.display()
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
+    // the run says on stderr when its interrupt handler is in place and the cases start:
+    // interrupt at that line, whatever the machine's speed
+    let (lines, stderr) = std::sync::mpsc::channel();
+    let pipe = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+            let _ = lines.send(line);
+        }
+    });
+    let mut said = Vec::new();
+    loop {
+        let line = stderr
+            .recv_timeout(std::time::Duration::from_secs(600))
+            .unwrap_or_else(|e| panic!("the run never said it started ({e}): {said:?}"));
+        let starting = line.contains("cases, results in");
+        said.push(line);
+        if starting {
+            break;
+        }
     }
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(130),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let status = child.wait().unwrap();
+    reader.join().unwrap();
+    said.extend(stderr.try_iter());
+    assert_eq!(status.code(), Some(130), "{}", said.join("\n"));
     let summary: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(d.join("stiffness_sweep/summary.json")).unwrap(),
     )

@@ -188,6 +188,15 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         cases: p.cases,
     });
     let mut files = ResultFiles::create(&p, indices.len(), &dir, partial.as_ref())?;
+    if !args.quiet {
+        // the cases start now: where their results go, and how to stop them
+        eprintln!(
+            "{}: {} cases, results in {} (Ctrl-C stops and keeps the cases finished)",
+            p.loaded.scenario.name,
+            indices.len(),
+            dir.display()
+        );
+    }
     {
         let progress = Progress::new(indices.len(), args.quiet);
         let traces = args.traces.then(|| TraceWriter {
