@@ -6,21 +6,14 @@
 
 mod common;
 
-use common::{rest_of_case, scratch};
+use common::{edited_scenario, rest_of_case, scratch};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The last row of case `case`'s trace from `scenarios/admittance_sweep.ron` with
 /// `edits` applied.
 fn rest(case: usize, edits: &[(&str, &str)]) -> HashMap<String, f64> {
-    static RUNS: AtomicUsize = AtomicUsize::new(0);
-    let out = scratch(&format!(
-        "admittance-{}",
-        RUNS.fetch_add(1, Ordering::Relaxed)
-    ));
-    let row = rest_of_case("admittance_sweep", edits, case, &out);
-    std::fs::remove_dir_all(&out).unwrap();
-    row
+    rest_of_case("admittance_sweep", edits, case)
 }
 
 #[test]
@@ -79,16 +72,7 @@ fn sweep_with_summary(edits: &[(&str, &str)]) -> (Vec<HashMap<String, String>>, 
         "admittance-sweep-{}",
         RUNS.fetch_add(1, Ordering::Relaxed)
     ));
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut text = std::fs::read_to_string(root.join("scenarios/admittance_sweep.ron")).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "{from}");
-        text = text.replace(from, to);
-    }
-    let urdf = root.join("assets/planar3.urdf");
-    let text = text.replace("\"../assets/planar3.urdf\"", &format!("{urdf:?}"));
-    let scenario = out.join("admittance.ron");
-    std::fs::write(&scenario, text).unwrap();
+    let scenario = edited_scenario("admittance_sweep", edits, &out);
     let (code, stdout, err) = common::testbench(&[
         "run",
         scenario.to_str().unwrap(),

@@ -106,22 +106,38 @@ fn misbehaving_with(
     let out = scratch(&format!("misbehave-{mode}"));
     let args: String = args.iter().map(|a| format!(", {a:?}")).collect();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/misbehave.py");
+    let controller = format!(
+        r#"External(command: ["python3", {script:?}, "{mode}"{args}], control_rate: 1000.0, step_timeout: 0.5)"#
+    );
+    let task = "(duration: 0.3, force: Step(value: 10.0), evaluate_from: 0.1)";
+    let dir = short_run(&out, "misbehave", "", &controller, task, 3);
+    (cases(&dir), dir)
+}
+
+/// Runs scenario `name` in `out`: `cases` cases on the planar arm (`arm` added to its
+/// section) with `controller` and `task`, on one thread with traces and no step check;
+/// the cases fail by their thresholds, the run does not (exit 1). Gives back the results
+/// folder.
+fn short_run(
+    out: &Path,
+    name: &str,
+    arm: &str,
+    controller: &str,
+    task: &str,
+    cases: usize,
+) -> std::path::PathBuf {
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
-    let scenario = out.join("misbehave.ron");
+    let scenario = out.join(format!("{name}.ron"));
     std::fs::write(
         &scenario,
         format!(
             r#"Scenario(
-    name: "misbehave",
-    arm: (urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966]),
+    name: "{name}",
+    arm: (urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966], {arm}),
     environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
-    controller: External(
-        command: ["python3", {script:?}, "{mode}"{args}],
-        control_rate: 1000.0,
-        step_timeout: 0.5,
-    ),
-    task: (duration: 0.3, force: Step(value: 10.0), evaluate_from: 0.1),
-    monte_carlo: (cases: 3, seed: 1),
+    controller: {controller},
+    task: {task},
+    monte_carlo: (cases: {cases}, seed: 1),
     thresholds: (force_rms: 1.0),
 )"#
         ),
@@ -132,6 +148,7 @@ fn misbehaving_with(
         scenario.to_str().unwrap(),
         "--threads",
         "1",
+        "--traces",
         "--no-verify-step",
         "--quiet",
         "--record",
@@ -140,8 +157,7 @@ fn misbehaving_with(
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "the cases fail, the run does not: {err}");
-    let dir = out.join("misbehave");
-    (cases(&dir), dir)
+    out.join(name)
 }
 
 #[test]
@@ -293,39 +309,14 @@ fn an_external_controller_commands_the_position_interface_it_is_greeted_with() {
     // thresholds, not their controller), the arm held against gravity by the servo
     let out = scratch("hold-position");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/hold_position.py");
-    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
-    let scenario = out.join("hold.ron");
-    std::fs::write(
-        &scenario,
-        format!(
-            r#"Scenario(
-    name: "hold",
-    arm: (
-        urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966],
-        interface: Position(bandwidth: 10.0),
-    ),
-    environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
-    controller: External(command: ["python3", {script:?}], control_rate: 1000.0),
-    task: (duration: 0.5, force: Step(value: 10.0)),
-    monte_carlo: (cases: 2, seed: 1),
-    thresholds: (force_rms: 1.0),
-)"#
-        ),
-    )
-    .unwrap();
-    let (code, _, err) = testbench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--traces",
-        "--no-verify-step",
-        "--quiet",
-        "--record",
-        "None",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 1, "{err}");
-    let dir = out.join("hold");
+    let dir = short_run(
+        &out,
+        "hold",
+        "interface: Position(bandwidth: 10.0)",
+        &format!(r#"External(command: ["python3", {script:?}], control_rate: 1000.0)"#),
+        "(duration: 0.5, force: Step(value: 10.0))",
+        2,
+    );
     for r in cases(&dir) {
         assert!(r["reasons"].contains("no contact"), "{}", r["reasons"]);
         assert!(!r["reasons"].contains("controller"), "{}", r["reasons"]);

@@ -6,9 +6,8 @@
 
 mod common;
 
-use common::{rest_of_case, scratch};
+use common::rest_of_case;
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The translational stiffness of `scenarios/impedance_sweep.ron`, N/m.
 const K: f64 = 1000.0;
@@ -16,15 +15,8 @@ const K: f64 = 1000.0;
 /// The last row of case `case`'s trace from `scenarios/impedance_sweep.ron` with `edit`
 /// applied (a `(from, to)` replacement).
 fn rest(case: usize, edit: (&str, &str)) -> HashMap<String, f64> {
-    static RUNS: AtomicUsize = AtomicUsize::new(0);
-    let out = scratch(&format!(
-        "impedance-{}",
-        RUNS.fetch_add(1, Ordering::Relaxed)
-    ));
     let edits: &[(&str, &str)] = if edit.0.is_empty() { &[] } else { &[edit] };
-    let row = rest_of_case("impedance_sweep", edits, case, &out);
-    std::fs::remove_dir_all(&out).unwrap();
-    row
+    rest_of_case("impedance_sweep", edits, case)
 }
 
 #[test]

@@ -2,6 +2,9 @@
 //! agreement of the Rapier multibody with the model, determinism. Margins are printed
 //! (`cargo test --test plant -- --nocapture`).
 
+mod common;
+
+use common::far_body;
 use nalgebra::{DVector, Vector3};
 use std::path::Path;
 use testbench::model::{Arm, Shape};
@@ -316,19 +319,6 @@ fn model_and_plant_agree(arm: &Arm, q0: &[f64]) {
     }
     println!("{}: worst |qdd_rapier - qdd_cmd| = {worst:.3e} rad/s^2, {:.2e} of the largest command {scale:.2}", arm.name, worst / scale);
     assert!(worst <= 0.01 * scale, "{}: {worst} vs {scale}", arm.name);
-}
-
-/// The contact body out of reach.
-fn far_body() -> ContactBodySpec {
-    ContactBodySpec {
-        mass: 1.0,
-        damping: 0.0,
-        stiffness: 1e4,
-        surface_point: [10.0, 10.0, -10.0],
-        normal: [0.0, 0.0, 1.0],
-        half_extents: [0.05, 0.05, 0.02],
-        friction: 0.0,
-    }
 }
 
 /// `(q, qd)` after every step.

@@ -186,6 +186,44 @@ fn press(root: &std::path::Path, urdf: &str, tool: &str, q0: &[f64], cases: usiz
     )
 }
 
+/// Franka's ready pose.
+fn panda_ready() -> Vec<f64> {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    vec![
+        0.0,
+        -FRAC_PI_4,
+        0.0,
+        -3.0 * FRAC_PI_4,
+        0.0,
+        FRAC_PI_2,
+        FRAC_PI_4,
+    ]
+}
+
+/// Runs the scenario `text` as `dir/name.ron` into `dir/name`: it must exit 0. Gives back
+/// its summary and its results folder.
+fn run_press(dir: &std::path::Path, name: &str, text: &str) -> (Value, std::path::PathBuf) {
+    let file = dir.join(format!("{name}.ron"));
+    std::fs::write(&file, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_testbench"))
+        .args(["run", file.to_str().unwrap(), "--quiet", "--record", "None"])
+        .arg("--out")
+        .arg(dir.join(name))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{name}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let results = dir.join(name).join("press");
+    let summary =
+        serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap())
+            .unwrap();
+    (summary, results)
+}
+
 /// The Panda pressing with its two fingertips (hand and fingers as shipped, locked) and
 /// the Kinova with its non-convex two-finger hand, at the default step: every case meets
 /// the design's requirement, as at a ten times finer step (docs/plant.md gives both), and
@@ -200,19 +238,7 @@ fn real_hands_press_at_the_default_step_with_converged_verdicts() {
             "panda",
             "robots/panda_description/urdf/panda.urdf",
             "panda_hand_tcp",
-            {
-                use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-                // Franka's ready pose
-                vec![
-                    0.0,
-                    -FRAC_PI_4,
-                    0.0,
-                    -3.0 * FRAC_PI_4,
-                    0.0,
-                    FRAC_PI_2,
-                    FRAC_PI_4,
-                ]
-            },
+            panda_ready(),
         ),
         (
             "kinova",
@@ -224,25 +250,8 @@ fn real_hands_press_at_the_default_step_with_converged_verdicts() {
     let dir = std::env::temp_dir().join(format!("testbench-hands-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for (name, urdf, tool, q0) in robots {
-        let file = dir.join(format!("{name}.ron"));
-        std::fs::write(&file, press(&root, urdf, tool, &q0, 4)).unwrap();
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_testbench"))
-            .args(["run", file.to_str().unwrap(), "--quiet", "--record", "None"])
-            .arg("--out")
-            .arg(dir.join(name))
-            .output()
-            .unwrap();
-        let summary: Value = serde_json::from_str(
-            &std::fs::read_to_string(dir.join(name).join("press/summary.json")).unwrap(),
-        )
-        .unwrap();
+        let (summary, _) = run_press(&dir, name, &press(&root, urdf, tool, &q0, 4));
         println!("{name}: {}", summary["step_check"]);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         assert_eq!(summary["passed"], 4, "{name}");
         assert_eq!(summary["step_check"]["status"], "ran", "{name}");
         assert_eq!(summary["step_check"]["converged"], true, "{name}");
@@ -259,27 +268,18 @@ fn the_admittance_controller_presses_with_real_arms_on_their_servos() {
     let Some(root) = example_robot_data() else {
         return;
     };
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
     let robots = [
         (
             "panda",
             "robots/panda_description/urdf/panda.urdf",
             "panda_hand_tcp",
-            vec![
-                0.0,
-                -FRAC_PI_4,
-                0.0,
-                -3.0 * FRAC_PI_4,
-                0.0,
-                FRAC_PI_2,
-                FRAC_PI_4,
-            ],
+            panda_ready(),
         ),
         (
             "ur5",
             "robots/ur_description/urdf/ur5_robot.urdf",
             "tool0",
-            vec![0.0, -1.2, 1.6, -1.97, -FRAC_PI_2, 0.0],
+            vec![0.0, -1.2, 1.6, -1.97, -std::f64::consts::FRAC_PI_2, 0.0],
         ),
     ];
     let dir = std::env::temp_dir().join(format!("testbench-admittance-{}", std::process::id()));
@@ -310,24 +310,7 @@ fn the_admittance_controller_presses_with_real_arms_on_their_servos() {
             text.contains("Admittance(") && text.contains("W1(\""),
             "{text}"
         );
-        let file = dir.join(format!("{name}.ron"));
-        std::fs::write(&file, text).unwrap();
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_testbench"))
-            .args(["run", file.to_str().unwrap(), "--quiet", "--record", "None"])
-            .arg("--out")
-            .arg(dir.join(name))
-            .output()
-            .unwrap();
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let results = dir.join(name).join("press");
-        let summary: Value =
-            serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap())
-                .unwrap();
+        let (summary, results) = run_press(&dir, name, &text);
         assert_eq!(summary["passed"], 4, "{name}");
         assert_eq!(summary["step_check"]["converged"], true, "{name}");
         let cases = std::fs::read_to_string(results.join("cases.csv")).unwrap();

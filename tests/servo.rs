@@ -2,31 +2,21 @@
 //! plant at the physics rate: each joint follows the second-order (first-order) response
 //! of its bandwidth on the Rapier multibody, gravity and the joints' coupling included.
 
+mod common;
+
+use common::far_body;
 use std::f64::consts::TAU;
 use std::path::Path;
 use testbench::model::Arm;
 use testbench::sim::{
-    Actuators, CommandInterface, ContactBodySpec, PhysicsSpec, Plant, PositionServo, RigSpec,
-    SensorSpec, VelocityServo,
+    Actuators, CommandInterface, PhysicsSpec, Plant, PositionServo, RigSpec, SensorSpec,
+    VelocityServo,
 };
 
 const Q0: [f64; 3] = [-0.3, 1.2, std::f64::consts::FRAC_PI_2 - 0.9];
 
 fn planar3() -> Arm {
     Arm::from_urdf_file(Path::new("assets/planar3.urdf"), None).unwrap()
-}
-
-/// A contact body out of the arm's reach.
-fn far_body() -> ContactBodySpec {
-    ContactBodySpec {
-        mass: 1.0,
-        damping: 0.0,
-        stiffness: 1e4,
-        surface_point: [10.0, 10.0, -10.0],
-        normal: [0.0, 0.0, 1.0],
-        half_extents: [0.05, 0.05, 0.02],
-        friction: 0.0,
-    }
 }
 
 /// `arm` at rest at `Q0` in `interface`, at physics step `dt`, its joints without friction.

@@ -151,30 +151,25 @@ impl CaseTheory {
     /// controller is one the theory cannot model.
     pub fn of(plan: &Plan, params: &CaseParams, predicted: Option<Metrics>) -> Option<Self> {
         let env = params.environment();
-        let Some(t) = plan.theory.as_ref() else {
+        let (ratio, continuous, sampled) = match plan.theory.as_ref() {
+            Some(t) => (
+                t.w2.as_ref()
+                    .map(|w2| set_ratio(&env, &t.nominal, w2).value),
+                continuous_stability(&env, &t.g, &t.h),
+                sampled_stability(&env, &t.g, &t.h, &plan.sampling(params)?),
+            ),
             // the admittance controller's loop: no W2 set, its own stability
-            let r = &plan.rates;
-            let sensor = params.sensor_model(r.dt, 0.0);
-            let lp = plan.admittance?.at(env, sensor, r, plan.physics.integrator);
-            let sampled = lp.sampled_stability();
-            return Some(Self {
-                inside_set: None,
-                set_ratio: None,
-                continuous: lp.continuous_stability(),
-                sampled,
-                predicted_pass: predicted
-                    .map(|m| sampled.stable && verdict(&m, &plan.limits).is_empty()),
-                predicted,
-            });
+            None => {
+                let r = &plan.rates;
+                let sensor = params.sensor_model(r.dt, 0.0);
+                let lp = plan.admittance?.at(env, sensor, r, plan.physics.integrator);
+                (None, lp.continuous_stability(), lp.sampled_stability())
+            }
         };
-        let ratio =
-            t.w2.as_ref()
-                .map(|w2| set_ratio(&env, &t.nominal, w2).value);
-        let sampled = sampled_stability(&env, &t.g, &t.h, &plan.sampling(params)?);
         Some(Self {
             inside_set: ratio.map(|r| r <= 1.0),
             set_ratio: ratio,
-            continuous: continuous_stability(&env, &t.g, &t.h),
+            continuous,
             sampled,
             predicted_pass: predicted
                 .map(|m| sampled.stable && verdict(&m, &plan.limits).is_empty()),

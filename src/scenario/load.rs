@@ -358,31 +358,30 @@ fn check_interface(
         a.check()
             .map_err(|(field, e)| at(&format!("controller.{field}"), e))?;
     }
-    let needs = match &s.controller {
-        ControllerSpec::TargetDynamics(_) => Some(("the paper's target dynamics", "Effort")),
-        ControllerSpec::CartesianImpedance(_) => Some(("CartesianImpedance", "Effort")),
-        ControllerSpec::Admittance(_) => Some(("Admittance", "Position(bandwidth: ...)")),
-        ControllerSpec::External(_) => None,
+    // a built-in controller's name, the interface it commands, and whether the arm's is it
+    let torques = interface == CommandInterface::Effort;
+    let (controller, wanted, fits) = match &s.controller {
+        ControllerSpec::TargetDynamics(_) => ("the paper's target dynamics", "Effort", torques),
+        ControllerSpec::CartesianImpedance(_) => ("CartesianImpedance", "Effort", torques),
+        ControllerSpec::Admittance(_) => (
+            "Admittance",
+            "Position(bandwidth: ...)",
+            matches!(interface, CommandInterface::Position(_)),
+        ),
+        ControllerSpec::External(_) => return Ok(()),
     };
-    let fits = match &s.controller {
-        ControllerSpec::Admittance(_) => matches!(interface, CommandInterface::Position(_)),
-        ControllerSpec::External(_) => true,
-        _ => interface == CommandInterface::Effort,
-    };
-    match needs {
-        // the default interface is not written: the arm section is where it goes
-        Some((controller, wanted)) if !fits => Err(at(
-            match interface {
-                CommandInterface::Effort => "arm",
-                _ => "arm.interface",
-            },
-            format!(
-                "{controller} commands the {wanted} interface, not {}: set arm.interface: {wanted}",
-                interface.name()
-            ),
-        )),
-        _ => Ok(()),
+    if fits {
+        return Ok(());
     }
+    // the default interface is not written: the arm section is where it goes
+    let field = if torques { "arm" } else { "arm.interface" };
+    Err(at(
+        field,
+        format!(
+            "{controller} commands the {wanted} interface, not {}: set arm.interface: {wanted}",
+            interface.name()
+        ),
+    ))
 }
 
 /// The numbers that serde reads as plain floats (the pass/fail limits, the approach and

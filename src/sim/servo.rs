@@ -79,23 +79,32 @@ impl CommandInterface {
 
     /// Why its settings cannot run at physics step `dt`, if they cannot.
     pub fn check(&self, dt: f64) -> Result<(), String> {
-        let (bandwidth, zeta) = match self {
+        // the velocity loop's gain is `2 zeta omega` (position) or `omega` (velocity)
+        let (bandwidth, factor, lower) = match self {
             Self::Effort => return Ok(()),
-            Self::Position(p) => (p.bandwidth, p.damping_ratio),
-            Self::Velocity(v) => (v.bandwidth, 0.5),
+            Self::Position(p) => {
+                let zeta = p.damping_ratio;
+                if !(zeta.is_finite() && zeta > 0.0) {
+                    return Err(format!("damping_ratio must be positive, found {zeta}"));
+                }
+                (
+                    p.bandwidth,
+                    2.0 * zeta,
+                    "the bandwidth or the damping ratio",
+                )
+            }
+            Self::Velocity(v) => (v.bandwidth, 1.0, "the bandwidth"),
         };
         if !(bandwidth.is_finite() && bandwidth > 0.0) {
             return Err(format!("bandwidth must be positive, found {bandwidth}"));
         }
-        if !(zeta.is_finite() && zeta > 0.0) {
-            return Err(format!("damping_ratio must be positive, found {zeta}"));
-        }
-        let gain = 2.0 * zeta * TAU * bandwidth * dt;
+        let per_second = factor * TAU * bandwidth;
+        let gain = per_second * dt;
         if gain > MAX_GAIN_PER_STEP {
             return Err(format!(
                 "the servo's gain per physics step, {gain:.3}, is over {MAX_GAIN_PER_STEP}: \
-                 lower the bandwidth or the damping ratio, or use a physics step below {:.3e} s",
-                MAX_GAIN_PER_STEP / (2.0 * zeta * TAU * bandwidth)
+                 lower {lower}, or use a physics step below {:.3e} s",
+                MAX_GAIN_PER_STEP / per_second
             ));
         }
         Ok(())

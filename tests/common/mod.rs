@@ -45,16 +45,14 @@ pub fn csv_rows(path: &std::path::Path) -> Vec<std::collections::HashMap<String,
         .collect()
 }
 
-/// Runs case `case` of the bundled `scenarios/<name>.ron` with each `(from, to)` of
-/// `edits` applied to its text, in scratch folder `out`, and gives back the last row of
-/// its trace, as numbers.
+/// The bundled `scenarios/<name>.ron` with each `(from, to)` of `edits` applied to its
+/// text (each must apply), its planar arm's URDF made absolute, written into `out`.
 #[allow(dead_code)] // not every test binary that includes this module needs it
-pub fn rest_of_case(
+pub fn edited_scenario(
     name: &str,
     edits: &[(&str, &str)],
-    case: usize,
     out: &std::path::Path,
-) -> std::collections::HashMap<String, f64> {
+) -> std::path::PathBuf {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut text = std::fs::read_to_string(root.join(format!("scenarios/{name}.ron"))).unwrap();
     for (from, to) in edits {
@@ -65,6 +63,22 @@ pub fn rest_of_case(
     let text = text.replace("\"../assets/planar3.urdf\"", &format!("{urdf:?}"));
     let scenario = out.join(format!("{name}.ron"));
     std::fs::write(&scenario, text).unwrap();
+    scenario
+}
+
+/// Runs case `case` of the bundled `scenarios/<name>.ron` with `edits` applied
+/// ([`edited_scenario`]) in a scratch folder of its own, and gives back the last row of
+/// its trace, as numbers.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn rest_of_case(
+    name: &str,
+    edits: &[(&str, &str)],
+    case: usize,
+) -> std::collections::HashMap<String, f64> {
+    static RUNS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let run = RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out = scratch(&format!("{name}-rest-{run}"));
+    let scenario = edited_scenario(name, edits, &out);
     let (code, _, err) = testbench(&[
         "run",
         scenario.to_str().unwrap(),
@@ -81,10 +95,25 @@ pub fn rest_of_case(
     assert_eq!(code, 0, "{err}");
     let trace = out.join(format!("{name}/case_{case:04}/traces/case_{case:04}.csv"));
     let last = csv_rows(&trace).pop().expect("a trace row");
+    std::fs::remove_dir_all(&out).unwrap();
     last.into_iter()
         .map(|(k, v)| {
             let value = v.parse().unwrap_or_else(|_| panic!("{k}: {v}"));
             (k, value)
         })
         .collect()
+}
+
+/// A contact body out of the arm's reach: a plant in free space.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn far_body() -> testbench::sim::ContactBodySpec {
+    testbench::sim::ContactBodySpec {
+        mass: 1.0,
+        damping: 0.0,
+        stiffness: 1e4,
+        surface_point: [10.0, 10.0, -10.0],
+        normal: [0.0, 0.0, 1.0],
+        half_extents: [0.05, 0.05, 0.02],
+        friction: 0.0,
+    }
 }
