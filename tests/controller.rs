@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{csv_rows, scratch, testbench};
+use common::{csv_rows, planar_scenario, scratch, testbench};
 use std::path::Path;
 
 /// The cases' rows of a `cases.csv`.
@@ -92,13 +92,14 @@ fn misbehaving(
     Vec<std::collections::HashMap<String, String>>,
     std::path::PathBuf,
 ) {
-    misbehaving_with(mode, &[])
+    misbehaving_with(mode, &[], 0.5)
 }
 
-/// [`misbehaving`] with `args` after the mode.
+/// [`misbehaving`] with `args` after the mode and `step_timeout` s for each command.
 fn misbehaving_with(
     mode: &str,
     args: &[&str],
+    step_timeout: f64,
 ) -> (
     Vec<std::collections::HashMap<String, String>>,
     std::path::PathBuf,
@@ -107,7 +108,7 @@ fn misbehaving_with(
     let args: String = args.iter().map(|a| format!(", {a:?}")).collect();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/misbehave.py");
     let controller = format!(
-        r#"External(command: ["python3", {script:?}, "{mode}"{args}], control_rate: 1000.0, step_timeout: 0.5)"#
+        r#"External(command: ["python3", {script:?}, "{mode}"{args}], control_rate: 1000.0, step_timeout: {step_timeout:?})"#
     );
     let task = "(duration: 0.3, force: Step(value: 10.0), evaluate_from: 0.1)";
     let dir = short_run(&out, "misbehave", "", &controller, task, 3);
@@ -126,23 +127,7 @@ fn short_run(
     task: &str,
     cases: usize,
 ) -> std::path::PathBuf {
-    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
-    let scenario = out.join(format!("{name}.ron"));
-    std::fs::write(
-        &scenario,
-        format!(
-            r#"Scenario(
-    name: "{name}",
-    arm: (urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966], {arm}),
-    environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
-    controller: {controller},
-    task: {task},
-    monte_carlo: (cases: {cases}, seed: 1),
-    thresholds: (force_rms: 1.0),
-)"#
-        ),
-    )
-    .unwrap();
+    let scenario = planar_scenario(out, name, arm, controller, task, cases);
     let (code, _, err) = testbench(&[
         "run",
         scenario.to_str().unwrap(),
@@ -162,11 +147,11 @@ fn short_run(
 
 #[test]
 fn the_cases_of_a_world_get_their_observations_before_any_answer_is_awaited() {
-    // each program answers its first observation only once all three have had theirs:
-    // a testbench that awaited each answer before the next case's observation would time
-    // out (step_timeout 0.5 s) on the first case
+    // each program answers its first observation only once all three have had theirs
+    // (or after 30 s): a testbench that awaited each answer before the next case's
+    // observation would time out (step_timeout 5 s, room for a busy machine) on the first
     let folder = scratch("rendezvous-marks");
-    let (rows, dir) = misbehaving_with("rendezvous", &[folder.to_str().unwrap(), "3"]);
+    let (rows, dir) = misbehaving_with("rendezvous", &[folder.to_str().unwrap(), "3"], 5.0);
     assert_eq!(std::fs::read_dir(&folder).unwrap().count(), 3);
     for r in &rows {
         assert!(

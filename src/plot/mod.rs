@@ -7,7 +7,7 @@ mod render;
 mod run;
 
 pub use design::design_figures;
-pub use render::{draw_svg, svg_to_png};
+pub use render::{draw_svg, svg_to_png, NOTHING_TO_DRAW};
 pub use run::run_figures;
 
 use crate::io::{create_dir, write_atomic, WriteError};
@@ -17,9 +17,6 @@ use std::path::{Path, PathBuf};
 /// Why a figure cannot be made.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
-    /// No curve has a point that can be drawn on the figure's axes.
-    #[error("{0}: nothing to plot")]
-    Empty(String),
     /// Drawing or rendering failed.
     #[error("figure {figure}: {message}")]
     Render {

@@ -5,6 +5,7 @@ use crate::palette::Rgb;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::HashSet;
 use std::fmt::Write;
 
@@ -80,7 +81,8 @@ fn drawable(fig: &Figure, (x, y): (f64, f64)) -> bool {
 }
 
 impl Frame {
-    fn fit(fig: &Figure) -> Result<Self, PlotError> {
+    /// The axes fitted to the figure's drawable points; `None` when it has none.
+    fn fit(fig: &Figure) -> Option<Self> {
         let finite: Vec<(f64, f64)> = fig
             .curves
             .iter()
@@ -88,7 +90,7 @@ impl Frame {
             .filter(|&p| drawable(fig, p))
             .collect();
         if finite.is_empty() {
-            return Err(PlotError::Empty(fig.name.clone()));
+            return None;
         }
         let (mut x0, mut x1) = finite.iter().fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
             (a.min(*x), b.max(*x))
@@ -128,12 +130,31 @@ impl Frame {
             y0 -= pad;
             y1 += pad;
         }
-        Ok(Self {
+        Some(Self {
             x: (x0, x1),
             y: (y0, y1),
         })
     }
+
+    /// The axes of a figure with nothing to draw: its x range if it sets one, else one
+    /// decade (log) or the unit interval (linear), on each axis.
+    fn empty(fig: &Figure) -> Self {
+        let unit = |log: bool| if log { (1.0, 10.0) } else { (0.0, 1.0) };
+        let x = fig
+            .x_range
+            .filter(|r| r.0.is_finite() && r.1.is_finite() && r.1 > r.0)
+            .filter(|r| !fig.log_x || r.0 > 0.0)
+            .unwrap_or(unit(fig.log_x));
+        Self {
+            x,
+            y: unit(fig.log_y),
+        }
+    }
 }
+
+/// What a figure says in place of its points when none can be drawn (every case failed
+/// before contact, say, so no metric is finite).
+pub const NOTHING_TO_DRAW: &str = "nothing to draw: no case has a finite value here";
 
 /// A drawing error of figure `fig`.
 fn render_error(fig: &Figure) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
@@ -200,11 +221,12 @@ fn draw_curve<X: Axis, Y: Axis>(
     Ok(())
 }
 
-/// Draws the mesh, the curves and the legend into a chart with axes `X`, `Y`.
+/// Draws the mesh, the curves and the legend into a chart with axes `X`, `Y`, and
+/// [`NOTHING_TO_DRAW`] in the middle when the figure is `empty`.
 fn draw_chart<'a, 'b: 'a, X: Axis, Y: Axis>(
     mut chart: Chart<'a, 'b, X, Y>,
     fig: &Figure,
-    frame: Frame,
+    (frame, empty): (Frame, bool),
     markers: &mut Vec<String>,
 ) -> Result<(), PlotError> {
     let err = render_error(fig);
@@ -228,6 +250,22 @@ fn draw_chart<'a, 'b: 'a, X: Axis, Y: Axis>(
         .map_err(|e| err(&e))?;
     for c in &fig.curves {
         draw_curve(&mut chart, fig, c, frame, markers)?;
+    }
+    if empty {
+        let centre = |(a, b): (f64, f64), log: bool| {
+            if log {
+                (a * b).sqrt()
+            } else {
+                0.5 * (a + b)
+            }
+        };
+        let at = (centre(frame.x, fig.log_x), centre(frame.y, fig.log_y));
+        let style = TextStyle::from(("sans-serif", 20).into_font())
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        chart
+            .draw_series(std::iter::once(Text::new(NOTHING_TO_DRAW, at, style)))
+            .map_err(|e| err(&e))?;
     }
     chart
         .configure_series_labels()
@@ -279,10 +317,13 @@ fn legend_corner(fig: &Figure, frame: Frame) -> SeriesLabelPosition {
     .map_or(SeriesLabelPosition::LowerRight, |(p, _, _)| p)
 }
 
-/// The figure as SVG text, 800 x 520 pixels.
+/// The figure as SVG text, 800 x 520 pixels; a figure with no drawable point gets its
+/// axes, its legend and [`NOTHING_TO_DRAW`].
 pub fn draw_svg(fig: &Figure) -> Result<String, PlotError> {
     let err = render_error(fig);
-    let frame = Frame::fit(fig)?;
+    let fitted = Frame::fit(fig);
+    let empty = fitted.is_none();
+    let frame = fitted.unwrap_or_else(|| Frame::empty(fig));
     let mut svg = String::new();
     let mut markers = Vec::new();
     {
@@ -307,19 +348,19 @@ pub fn draw_svg(fig: &Figure) -> Result<String, PlotError> {
         match (fig.log_x, fig.log_y) {
             (true, true) => {
                 let c = builder.build_cartesian_2d(log(x0, x1), log(y0, y1));
-                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+                draw_chart(c.map_err(|e| err(&e))?, fig, (frame, empty), &mut markers)?
             }
             (true, false) => {
                 let c = builder.build_cartesian_2d(log(x0, x1), linear(y0, y1));
-                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+                draw_chart(c.map_err(|e| err(&e))?, fig, (frame, empty), &mut markers)?
             }
             (false, true) => {
                 let c = builder.build_cartesian_2d(linear(x0, x1), log(y0, y1));
-                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+                draw_chart(c.map_err(|e| err(&e))?, fig, (frame, empty), &mut markers)?
             }
             (false, false) => {
                 let c = builder.build_cartesian_2d(linear(x0, x1), linear(y0, y1));
-                draw_chart(c.map_err(|e| err(&e))?, fig, frame, &mut markers)?
+                draw_chart(c.map_err(|e| err(&e))?, fig, (frame, empty), &mut markers)?
             }
         }
         root.present().map_err(|e| err(&e))?;
@@ -469,6 +510,29 @@ mod tests {
         // two legend markers, one path of dots (the first series')
         assert_eq!(svg.matches("<circle").count(), 2);
         assert_eq!(svg.matches("stroke-linecap=\"round\"").count(), 1);
+    }
+
+    #[test]
+    fn a_figure_with_nothing_finite_says_so_in_place_of_its_points() {
+        let mut fig = scatter(20);
+        for p in &mut fig.curves[0].points {
+            p.1 = f64::NAN;
+        }
+        fig.curves[0].points.push((0.0, 1.0)); // off a log axis
+        let svg = draw_svg(&fig).unwrap();
+        assert!(svg.contains(NOTHING_TO_DRAW), "the note is drawn");
+        assert!(svg.contains(">\npassed\n</text>"), "the legend stays");
+        assert!(!svg.contains("stroke-linecap=\"round\""), "no dots");
+        // and it renders: the note's pixels are dark in the middle of the plot
+        let png = svg_to_png(&svg, "scatter").unwrap();
+        let pixmap = resvg::tiny_skia::Pixmap::decode_png(&png).unwrap();
+        let dark = (300..500)
+            .flat_map(|x| (240..290).map(move |y| (x, y)))
+            .filter(|&(x, y)| pixmap.pixel(x, y).unwrap().red() < 100)
+            .count();
+        assert!(dark > 100, "{dark} dark pixels where the note is");
+        // a figure with a drawable point does not say it
+        assert!(!draw_svg(&scatter(20)).unwrap().contains(NOTHING_TO_DRAW));
     }
 
     #[test]

@@ -117,3 +117,35 @@ pub fn far_body() -> testbench::sim::ContactBodySpec {
         friction: 0.0,
     }
 }
+
+/// Scenario `name` written into `out`: `cases` cases of the planar arm (`arm` added to its
+/// section) with `controller` and `task` on a stiff, light body 3 cm below the tool,
+/// judged on force_rms 1 N.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn planar_scenario(
+    out: &std::path::Path,
+    name: &str,
+    arm: &str,
+    controller: &str,
+    task: &str,
+    cases: usize,
+) -> std::path::PathBuf {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/planar3.urdf");
+    let scenario = out.join(format!("{name}.ron"));
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"Scenario(
+    name: "{name}",
+    arm: (urdf: {urdf:?}, end_effector: "ee", q0: [-0.3, 1.2, 0.6707963267948966], {arm}),
+    environment: (stiffness: 1e5, damping: 0.0, mass: 0.1, surface: (gap: 0.03)),
+    controller: {controller},
+    task: {task},
+    monte_carlo: (cases: {cases}, seed: 1),
+    thresholds: (force_rms: 1.0),
+)"#
+        ),
+    )
+    .unwrap();
+    scenario
+}

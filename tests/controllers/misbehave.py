@@ -2,9 +2,17 @@
 only, misbehaves in the way its argument names, 50 control periods into the case. The
 other cases must run to the end in a fresh program.
 
+With MISBEHAVE_EVERY_CASE=1 in its environment every case misbehaves, at its first
+observation (before contact).
+
 `rendezvous DIR CASES` misbehaves in no way: at its first observation each case's program
 leaves a file in DIR and answers only once every one of CASES cases has, which it can only
-when the testbench hands every case of a world its observation before awaiting any answer."""
+when the testbench hands every case of a world its observation before awaiting any answer.
+
+`fork_child DIR` forks a child that holds the program's stdout open and sleeps, leaving
+its pid in DIR, and exits; `background_child DIR` forks such a child when it starts and
+then serves its cases well. `duplicate_signals` names a signal twice in its hello reply.
+`stderr_flood` writes 64 KiB to stderr every control period and serves its cases well."""
 
 import math
 import os
@@ -16,10 +24,20 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python")
 import testbench_client as tb
 
 MODE = sys.argv[1]
+EVERY_CASE = os.environ.get("MISBEHAVE_EVERY_CASE") == "1"
+
+
+def leave_a_child():
+    """Forks a child that sleeps with this program's stdout; it leaves its pid in a file."""
+    pid = os.fork()
+    if pid == 0:
+        time.sleep(3600)
+        os._exit(0)
+    open(os.path.join(sys.argv[2], "child_%d" % pid), "w").close()
 
 
 class Misbehave(tb.Controller):
-    signals = ["steps"]
+    signals = ["i", "i"] if MODE == "duplicate_signals" else ["steps"]
 
     def reset(self, case):
         self.case, self.steps = case["case"], 0
@@ -34,7 +52,9 @@ class Misbehave(tb.Controller):
             while len(os.listdir(folder)) < cases and time.monotonic() < deadline:
                 time.sleep(0.001)
         tau = [b - 2.0 * qd for b, qd in zip(obs.bias, obs.qd)]
-        if self.case == 1 and self.steps == 50:
+        if MODE == "stderr_flood":
+            sys.stderr.write("x" * 65535 + "\n")
+        if (self.case, self.steps) == (1, 50) or (EVERY_CASE and self.steps == 1):
             if MODE == "crash":
                 raise RuntimeError("the controller gave up")
             if MODE == "hang":
@@ -50,6 +70,9 @@ class Misbehave(tb.Controller):
             if MODE == "print":
                 print("debugging on stdout")
                 sys.stdout.flush()
+            if MODE == "fork_child":
+                leave_a_child()
+                os._exit(0)
             if MODE == "out_of_turn":
                 # a whole extra command before the one asked for
                 tb._write_frame(sys.stdout.buffer, "C", struct.pack("<%dd" % (len(tau) + 1), *tau, 0.0))
@@ -63,4 +86,6 @@ if MODE == "bad_version":
 elif MODE == "exit_at_start":
     sys.exit(3)
 else:
+    if MODE == "background_child":
+        leave_a_child()
     tb.run(Misbehave())
