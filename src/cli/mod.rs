@@ -93,6 +93,18 @@ fn no_transparent_huge_pages() {
     }
 }
 
+/// This process as the subreaper of what it starts: a child that a controller program
+/// forks and leaves behind becomes this process's when the program exits, so that the
+/// program's whole group is reaped when it ends (docs/controller.md).
+fn reap_orphans() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: PR_SET_CHILD_SUBREAPER takes integer arguments and changes only whose
+    // child an orphaned descendant of this process becomes.
+    unsafe {
+        libc::prctl(libc::PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0);
+    }
+}
+
 /// The library controller [`main_with`] runs in place of each scenario's.
 static LIBRARY_CONTROLLER: OnceLock<Custom> = OnceLock::new();
 
@@ -119,6 +131,7 @@ where
     T: Into<std::ffi::OsString> + Clone,
 {
     no_transparent_huge_pages();
+    reap_orphans();
     quiet_panics();
     if let Some(c) = controller {
         if LIBRARY_CONTROLLER.set(c).is_err() {

@@ -76,6 +76,7 @@ fn interrupt_flag() -> Arc<AtomicBool> {
     let flag = stop.clone();
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::SeqCst) {
+            crate::control::external::end_all_groups();
             std::process::exit(130);
         }
         eprintln!("\ninterrupted: writing the cases finished so far (Ctrl-C again to quit now)");

@@ -174,6 +174,8 @@ pub enum ControllerFault {
         waiting_for: String,
         /// The time allowed, s.
         limit: f64,
+        /// The scenario's field that sets it.
+        setting: String,
     },
     /// A command with the wrong number of values.
     WrongSize {
@@ -200,9 +202,11 @@ impl fmt::Display for ControllerFault {
         match self {
             Self::Spawn(why) => write!(f, "could not start: {why}"),
             Self::Exited(how) => write!(f, "exited: {how}"),
-            Self::Hung { waiting_for, limit } => {
-                write!(f, "no {waiting_for} within {limit} s (step_timeout)")
-            }
+            Self::Hung {
+                waiting_for,
+                limit,
+                setting,
+            } => write!(f, "no {waiting_for} within {limit} s ({setting})"),
             Self::WrongSize { expected, got } => write!(
                 f,
                 "command of the wrong size: {got} values, expected {expected} (joints, then signals)"

@@ -91,11 +91,17 @@ impl RunOptions {
 }
 
 /// Runs `work` on `threads` workers, or on rayon's global pool of one worker per core (kept
-/// warm from one call to the next) when `threads` is `None`.
+/// warm from one call to the next) when `threads` is `None`; then ends the controller
+/// programs the workers keep between cases, so that none outlives the work.
 pub fn on_threads<R: Send>(
     threads: Option<usize>,
     work: impl FnOnce() -> R + Send,
 ) -> Result<R, RunError> {
+    let work = || {
+        let r = work();
+        rayon::broadcast(|_| crate::control::external::end_idle_programs());
+        r
+    };
     match threads {
         None => Ok(work()),
         Some(t) => Ok(rayon::ThreadPoolBuilder::new()

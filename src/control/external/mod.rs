@@ -4,20 +4,24 @@
 //! sends a wrong command, breaks the protocol, writes out of turn) fails its case with
 //! the reason and is replaced by a fresh one for the next.
 
+mod log;
 mod process;
 pub mod protocol;
+
+pub use log::KEPT as LOG_KEPT;
+pub use process::end_all_groups;
 
 use super::{CaseReport, Controller, ControllerFault, Observation, Setup};
 use crate::model::{Arm, JointKind, ToolMotion};
 use crate::sim::CommandInterface;
 use nalgebra::Vector3;
-use process::Process;
+use process::{Allowed, Process};
 use protocol::Kind;
 use serde_json::json;
 use std::cell::RefCell;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// How a scenario's external controller is started and spoken to.
 #[derive(Clone, Debug)]
@@ -37,6 +41,22 @@ pub struct ExternalSpec {
 }
 
 impl ExternalSpec {
+    /// The time allowed for each command.
+    fn step(&self) -> Allowed {
+        Allowed {
+            seconds: self.step_timeout,
+            setting: "step_timeout",
+        }
+    }
+
+    /// The time allowed for the hello reply and for each reset.
+    fn start(&self) -> Allowed {
+        Allowed {
+            seconds: self.start_timeout,
+            setting: "start_timeout",
+        }
+    }
+
     /// A spec for `command` in `dir` controlling `arm` (described by `urdf`, its tool at
     /// `end_effector`) every `period` seconds in `interface`.
     pub fn new(
@@ -134,6 +154,12 @@ thread_local! {
     static IDLE: RefCell<Vec<Idle>> = const { RefCell::new(Vec::new()) };
 }
 
+/// Ends this thread's programs between cases, each with its process group: what a run
+/// does on every worker when its cases are done, so that nothing it started outlives it.
+pub fn end_idle_programs() {
+    drop(IDLE.take());
+}
+
 /// A program greeted and ready for cases.
 struct Greeted {
     process: Process,
@@ -153,9 +179,10 @@ impl Greeted {
         let mut process = Process::spawn(&spec.command, &spec.dir)?;
         let mut out = Vec::new();
         protocol::frame(&mut out, Kind::Hello, &spec.hello);
-        let deadline = Instant::now() + Duration::from_secs_f64(spec.start_timeout);
-        process.send(&out, deadline, spec.start_timeout)?;
-        let reply = process.receive(Kind::HelloReply, deadline, spec.start_timeout)?;
+        let limit = spec.start();
+        let deadline = limit.deadline();
+        process.send(&out, deadline, limit)?;
+        let reply = process.receive(Kind::HelloReply, deadline, limit)?;
         let reply: serde_json::Value = serde_json::from_slice(&reply)
             .map_err(|e| ControllerFault::Protocol(format!("the hello reply is not JSON: {e}")))?;
         let version = reply.get("protocol").and_then(serde_json::Value::as_u64);
@@ -168,17 +195,30 @@ impl Greeted {
         }
         let signal_names = match reply.get("signals") {
             None => Vec::new(),
-            Some(v) => serde_json::from_value(v.clone()).map_err(|_| {
-                ControllerFault::Protocol(
-                    "the hello reply's signals are not a list of names".into(),
-                )
-            })?,
+            Some(v) => signal_names(v)?,
         };
         Ok(Self {
             process,
             signal_names,
         })
     }
+}
+
+/// The hello reply's `signals`: a list of distinct, non-empty names.
+fn signal_names(v: &serde_json::Value) -> Result<Vec<String>, ControllerFault> {
+    let names: Vec<String> = serde_json::from_value(v.clone()).map_err(|_| {
+        ControllerFault::Protocol("the hello reply's signals are not a list of names".into())
+    })?;
+    let bad = |what: String| ControllerFault::Protocol(format!("the hello reply's signals {what}"));
+    if let Some(i) = names.iter().position(|n| n.trim().is_empty()) {
+        return Err(bad(format!("have an empty name (signal {i})")));
+    }
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(bad(format!("name \"{n}\" twice")));
+        }
+    }
+    Ok(names)
 }
 
 /// The user's program as a case's controller.
@@ -269,12 +309,12 @@ impl Controller for External {
         self.case = setup.case;
         self.inward = setup.inward.normalize();
         self.model = Some(setup.model);
-        let limit = self.spec.start_timeout;
+        let limit = self.spec.start();
         self.with_process(|p, out, _| {
             p.take_stderr();
             out.clear();
             protocol::frame(out, Kind::Reset, &serde_json::to_vec(&reset).expect("JSON"));
-            let deadline = Instant::now() + Duration::from_secs_f64(limit);
+            let deadline = limit.deadline();
             p.check_quiet()?;
             p.send(out, deadline, limit)?;
             let ready = p.receive(Kind::Ready, deadline, limit)?;
@@ -294,12 +334,12 @@ impl Controller for External {
         let v = &mut self.values;
         v.clear();
         observation(model, obs, &self.inward, v);
-        let limit = self.spec.step_timeout;
+        let limit = self.spec.step();
         let values = std::mem::take(&mut self.values);
         let r = self.with_process(|p, out, _| {
             out.clear();
             protocol::frame_f64(out, Kind::Observation, &values);
-            let deadline = Instant::now() + Duration::from_secs_f64(limit);
+            let deadline = limit.deadline();
             p.check_quiet()?;
             p.send(out, deadline, limit)?;
             Ok(deadline)
@@ -320,7 +360,7 @@ impl Controller for External {
             self.post(obs)?;
         }
         let deadline = self.posted.take().ok_or_else(ControllerFault::not_reset)?;
-        let limit = self.spec.step_timeout;
+        let limit = self.spec.step();
         let (n, m) = (command.len(), signals.len());
         let mut reply = std::mem::take(&mut self.values);
         let r = self.with_process(|p, _, body| {
@@ -348,12 +388,12 @@ impl Controller for External {
             "metrics": metrics,
         });
         let healthy = self.healthy;
-        let limit = self.spec.step_timeout;
+        let limit = self.spec.step();
         let sent = self.with_process(|p, out, _| {
             if healthy {
                 out.clear();
                 protocol::frame(out, Kind::End, &serde_json::to_vec(&end).expect("JSON"));
-                let deadline = Instant::now() + Duration::from_secs_f64(limit);
+                let deadline = limit.deadline();
                 p.send(out, deadline, limit)?;
             }
             Ok(p.take_stderr())
