@@ -69,7 +69,12 @@ fn a_step_too_coarse_for_its_verdicts_is_flagged_with_the_step_that_converges() 
     assert!(table.contains("NOT CONVERGED"), "{table}");
     assert!(table.contains("set task.dt = 5e-4"), "{table}");
     assert!(junit.contains("name=\"step_check\""), "{junit}");
-    assert!(junit.contains("tests=\"7\" failures=\"7\""), "{junit}");
+    // five cases fail at both steps, the sixth flips; and the check itself
+    assert!(junit.contains("tests=\"7\" failures=\"6\""), "{junit}");
+    assert!(
+        table.contains("case 4 (stiffest contact): pass at 2e-3 s, FAIL at 5e-4 s"),
+        "{table}"
+    );
 }
 
 #[test]
@@ -79,7 +84,7 @@ fn no_verify_step_skips_the_check_and_keeps_the_verdicts() {
         &["--no-verify-step"],
         "skipped",
     );
-    // every case fails its probe limits; without the check that is exit 1
+    // five of the six cases fail their probe limits; without the check that is exit 1
     assert_eq!(code, Some(1));
     assert_eq!(summary["step_check"]["status"], "skipped");
     assert_eq!(summary["step_check"]["reason"], "--no-verify-step");
@@ -94,4 +99,46 @@ fn a_converged_step_says_so_and_leaves_junit_as_it_was() {
     assert_eq!(summary["step_check"]["cases"].as_array().unwrap().len(), 2);
     assert!(table.contains("every verdict holds"), "{table}");
     assert!(!junit.contains("step_check"));
+}
+
+#[test]
+fn cases_that_fail_at_both_steps_keep_exit_1_and_their_moves_are_a_warning() {
+    // coarse_step.ron with limits every case fails at both steps, by far: the stiffest
+    // contact's impact peak still moves by 27% of its limit between the steps
+    let text = std::fs::read_to_string("tests/scenarios/coarse_step.ron").unwrap();
+    let urdf = format!("{}/assets/planar3.urdf", env!("CARGO_MANIFEST_DIR"));
+    let failing = text.replace("../../assets/planar3.urdf", &urdf).replace(
+        "thresholds: (force_rms: 10.0, force_peak: 4.0)",
+        "thresholds: (force_rms: 2.0, force_peak: 6.0)",
+    );
+    assert_ne!(failing, text);
+    let dir = std::env::temp_dir().join(format!(
+        "testbench-step-failing-scenario-{}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("failing.ron");
+    std::fs::write(&scenario, failing).unwrap();
+    let (code, table, summary, junit) = run(scenario.to_str().unwrap(), &[], "both");
+    assert_eq!(code, Some(1), "{table}");
+    let check = &summary["step_check"];
+    assert_eq!(check["converged"], true);
+    assert_eq!(summary["failed"], 6);
+    // the move is still reported, in the table and in summary.json
+    assert!(
+        table
+            .contains("warning: case 4 (stiffest contact) fails at both steps, but its force_peak"),
+        "{table}"
+    );
+    let moved = check["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|c| c["moves"].as_array().unwrap().iter())
+        .filter(|m| m["metric"] == "force_peak")
+        .filter_map(|m| m["moved"].as_f64())
+        .fold(0.0, f64::max);
+    assert!(moved > 0.1, "{moved}");
+    assert!(!junit.contains("step_check"), "{junit}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

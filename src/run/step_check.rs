@@ -84,14 +84,28 @@ pub struct Compared {
 }
 
 impl Compared {
-    /// The largest move.
+    /// The largest move of a metric that has a value at either step (one that applies
+    /// at neither, a case without contact say, did not move).
     pub fn largest(&self) -> Option<&Move> {
-        self.moves.iter().max_by(|a, b| a.moved.total_cmp(&b.moved))
+        self.moves
+            .iter()
+            .filter(|m| !(m.coarse.is_nan() && m.fine.is_nan()))
+            .max_by(|a, b| a.moved.total_cmp(&b.moved))
     }
 
-    /// Whether the verdict holds and no metric moved by more than `tolerance`.
+    /// Whether the verdict holds at both steps, and, for a case that passes, no judged
+    /// metric moved by more than `tolerance` while near its limit. A case that fails at
+    /// both steps agrees however far its metrics moved: its verdict does not depend on
+    /// the step ([`Self::moved_while_failing`] says whether they moved).
     pub fn agrees(&self, tolerance: f64) -> bool {
-        self.passed == self.fine_passed && self.moves.iter().all(|m| !m.too_far(tolerance))
+        self.passed == self.fine_passed
+            && (!self.passed || self.moves.iter().all(|m| !m.too_far(tolerance)))
+    }
+
+    /// Whether the case fails at both steps with a metric that moved by more than
+    /// `tolerance` near its limit: a warning, not a verdict that depends on the step.
+    pub fn moved_while_failing(&self, tolerance: f64) -> bool {
+        !self.passed && !self.fine_passed && self.moves.iter().any(|m| m.too_far(tolerance))
     }
 }
 
@@ -261,6 +275,18 @@ impl StepCheck {
                 );
             }
             out.push('\n');
+            for k in c
+                .cases
+                .iter()
+                .filter(|k| k.moved_while_failing(c.tolerance))
+            {
+                out += &format!(
+                    "  warning: case {} ({}) fails at both steps, but its {}: its metrics, not its verdict, depend on the step\n",
+                    k.case,
+                    k.picked.describe(),
+                    moved_parts(k, c.tolerance).join("; ")
+                );
+            }
             return out;
         }
         out += &format!(
@@ -280,14 +306,7 @@ impl StepCheck {
                     step(c.fine_dt)
                 ));
             }
-            parts.extend(k.moves.iter().filter(|m| m.too_far(c.tolerance)).map(|m| {
-                format!(
-                    "{} ({} of its limit {})",
-                    describe_move(m),
-                    percent(m.moved),
-                    format!("{} {}", short(m.limit), m.metric.unit()).trim_end()
-                )
-            }));
+            parts.extend(moved_parts(k, c.tolerance));
             out += &parts.join("; ");
             out.push('\n');
         }
@@ -310,6 +329,23 @@ impl StepCheck {
         }
         out
     }
+}
+
+/// Each of case `k`'s metrics that moved by more than `tolerance` near its limit:
+/// `steady_state 0.1 -> 0.15 N (31.2% of its limit 0.16 N)`.
+fn moved_parts(k: &Compared, tolerance: f64) -> Vec<String> {
+    k.moves
+        .iter()
+        .filter(|m| m.too_far(tolerance))
+        .map(|m| {
+            format!(
+                "{} ({} of its limit {})",
+                describe_move(m),
+                percent(m.moved),
+                format!("{} {}", short(m.limit), m.metric.unit()).trim_end()
+            )
+        })
+        .collect()
 }
 
 /// `force_rms 1.366 -> 1.371 N`.
@@ -495,5 +531,36 @@ mod tests {
         // a small move near the limit
         assert!(!m(0.15, 0.155).too_far(0.1));
         assert!(m(0.10, 0.15).too_far(0.1));
+    }
+
+    #[test]
+    fn only_a_passing_case_that_moves_or_a_flipped_verdict_disagrees() {
+        let steady = |coarse: f64, fine: f64| Move {
+            metric: Metric::SteadyState,
+            limit: 0.16,
+            coarse,
+            fine,
+            moved: moved(coarse, fine, 0.16),
+        };
+        let case = |passed: bool, fine_passed: bool| Compared {
+            case: 3,
+            picked: Picked::Worst,
+            passed,
+            fine_passed,
+            moves: vec![steady(0.10, 0.15)],
+        };
+        // fails at both steps (on another metric), steady_state moved: agrees, warned
+        assert!(case(false, false).agrees(0.1));
+        assert!(case(false, false).moved_while_failing(0.1));
+        // passes at both with the same move: the verdict could depend on the step
+        assert!(!case(true, true).agrees(0.1));
+        assert!(!case(true, true).moved_while_failing(0.1));
+        // a flipped verdict, either way
+        assert!(!case(true, false).agrees(0.1));
+        assert!(!case(false, true).agrees(0.1));
+        // a failing case whose metrics hold: no warning
+        let mut still = case(false, false);
+        still.moves = vec![steady(0.10, 0.101)];
+        assert!(still.agrees(0.1) && !still.moved_while_failing(0.1));
     }
 }
