@@ -3,8 +3,9 @@
 //! a time on two threads, with the same samples as the file recording; a viewer that goes
 //! away mid-run leaves the run to finish.
 //!
-//! `RERUN_VIEWER` names the viewer (`rerun` of rerun-sdk 0.36.3); `.ci/run` installs it.
-//! Without it the tests say they were skipped, and fail under CI.
+//! `RERUN_VIEWER` names the viewer (`rerun` of rerun-sdk 0.36.3). The tests are ignored
+//! by a plain `cargo test`; `.ci/run` installs the viewer and runs them with `--ignored`,
+//! where a missing viewer fails them.
 
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -17,16 +18,11 @@ use common::scratch;
 
 const QUICK: &str = "tests/scenarios/quick.ron";
 
-fn viewer_command() -> Option<PathBuf> {
-    let viewer = std::env::var_os("RERUN_VIEWER").map(PathBuf::from);
-    if viewer.is_none() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must set RERUN_VIEWER (.ci/run installs rerun-sdk)"
-        );
-        println!("skipped: RERUN_VIEWER is not set (pip install rerun-sdk==0.36.3; see .ci/run)");
-    }
-    viewer
+/// The viewer's command; the test fails where it is not installed.
+fn viewer_command() -> PathBuf {
+    std::env::var_os("RERUN_VIEWER")
+        .map(PathBuf::from)
+        .expect("RERUN_VIEWER must name rerun-sdk 0.36.3's rerun (pip install rerun-sdk==0.36.3; see .ci/run)")
 }
 
 /// A viewer saving what it receives to `file`, listening on a free port, in a process
@@ -102,10 +98,9 @@ fn run(args: &[&str]) -> Child {
 }
 
 #[test]
+#[ignore = "needs RERUN_VIEWER (pip install rerun-sdk==0.36.3; .ci/run runs it)"]
 fn cases_stream_while_they_run_with_the_file_recordings_samples() {
-    let Some(command) = viewer_command() else {
-        return;
-    };
+    let command = viewer_command();
     let d = scratch("live");
     // quick.ron's cases, 5 s long: a case streams a piece every 50 ms of wall time at most
     let text = std::fs::read_to_string(QUICK).unwrap();
@@ -201,10 +196,9 @@ fn cases_stream_while_they_run_with_the_file_recordings_samples() {
 }
 
 #[test]
+#[ignore = "needs RERUN_VIEWER (pip install rerun-sdk==0.36.3; .ci/run runs it)"]
 fn a_viewer_that_goes_away_leaves_the_run_to_finish() {
-    let Some(command) = viewer_command() else {
-        return;
-    };
+    let command = viewer_command();
     let d = scratch("live-gone");
     let saved = d.join("live.rrd");
     let viewer = SavingViewer::start(&command, &saved);
@@ -232,10 +226,9 @@ fn a_viewer_that_goes_away_leaves_the_run_to_finish() {
 }
 
 #[test]
+#[ignore = "needs RERUN_VIEWER (pip install rerun-sdk==0.36.3; .ci/run runs it)"]
 fn record_none_with_connect_streams_and_writes_no_file() {
-    let Some(command) = viewer_command() else {
-        return;
-    };
+    let command = viewer_command();
     let d = scratch("live-none");
     let saved = d.join("live.rrd");
     let viewer = SavingViewer::start(&command, &saved);

@@ -4,8 +4,9 @@
 //! equal Pinocchio's (`tests/fixtures/pinocchio_robots.json`, written by
 //! `scripts/pinocchio_reference.py`) to 1e-9.
 //!
-//! `EXAMPLE_ROBOT_DATA` names the package's folder (`.../share/example-robot-data`);
-//! `.ci/run` installs it. Without it the test says it was skipped, and fails under CI.
+//! `EXAMPLE_ROBOT_DATA` names the package's folder (`.../share/example-robot-data`). The
+//! tests are ignored by a plain `cargo test`; `.ci/run` installs the package and runs
+//! them with `--ignored`, where a missing package fails them.
 
 use nalgebra::DMatrix;
 use serde_json::Value;
@@ -27,27 +28,17 @@ fn worst(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).abs().max()
 }
 
-/// example-robot-data's folder, or `None` (and a line saying the test was skipped) where
-/// it is not installed; under CI it must be.
-fn example_robot_data() -> Option<PathBuf> {
-    let root = std::env::var_os("EXAMPLE_ROBOT_DATA").map(PathBuf::from);
-    if root.is_none() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must set EXAMPLE_ROBOT_DATA (.ci/run installs example-robot-data)"
-        );
-        println!(
-            "skipped: EXAMPLE_ROBOT_DATA is not set (pip install example-robot-data; see .ci/run)"
-        );
-    }
-    root
+/// example-robot-data's folder; the test fails where it is not installed.
+fn example_robot_data() -> PathBuf {
+    std::env::var_os("EXAMPLE_ROBOT_DATA")
+        .map(PathBuf::from)
+        .expect("EXAMPLE_ROBOT_DATA must name example-robot-data's share folder (pip install example-robot-data; see .ci/run)")
 }
 
 #[test]
+#[ignore = "needs EXAMPLE_ROBOT_DATA (pip install example-robot-data; .ci/run runs it)"]
 fn panda_and_ur5_as_shipped_match_pinocchio() {
-    let Some(root) = example_robot_data() else {
-        return;
-    };
+    let root = example_robot_data();
     let fixture: Value = serde_json::from_str(
         &std::fs::read_to_string("tests/fixtures/pinocchio_robots.json").unwrap(),
     )
@@ -229,10 +220,9 @@ fn run_press(dir: &std::path::Path, name: &str, text: &str) -> (Value, std::path
 /// the design's requirement, as at a ten times finer step (docs/plant.md gives both), and
 /// the run's own step check finds its verdicts converged.
 #[test]
+#[ignore = "needs EXAMPLE_ROBOT_DATA (pip install example-robot-data; .ci/run runs it)"]
 fn real_hands_press_at_the_default_step_with_converged_verdicts() {
-    let Some(root) = example_robot_data() else {
-        return;
-    };
+    let root = example_robot_data();
     let robots = [
         (
             "panda",
@@ -264,10 +254,9 @@ fn real_hands_press_at_the_default_step_with_converged_verdicts() {
 /// meets the requirement, its linear loop along the normal agrees with every verdict, and
 /// the step check finds the verdicts converged.
 #[test]
+#[ignore = "needs EXAMPLE_ROBOT_DATA (pip install example-robot-data; .ci/run runs it)"]
 fn the_admittance_controller_presses_with_real_arms_on_their_servos() {
-    let Some(root) = example_robot_data() else {
-        return;
-    };
+    let root = example_robot_data();
     let robots = [
         (
             "panda",
