@@ -120,8 +120,8 @@ fn main() {
     measure("model: Jdot qdot", 20000, || {
         black_box(arm.jacobian_dot_qdot(black_box(&q0), black_box(&qd)));
     });
-    let control = p.control.as_ref().expect("the paper's loop");
-    let theory = p.theory.as_ref().expect("the paper's loop has a theory");
+    let control = p.control().expect("the paper's loop");
+    let theory = p.theory().expect("the paper's loop has a theory");
     let h = testbench::lti::DiscreteTf::from_continuous(&control.compensator, 1e-3, control.method)
         .to_sos();
     let mut filter = h.filter();

@@ -7,7 +7,7 @@
 //! too while they spin before sleeping, so with few cases per thread "cores busy"
 //! overstates the work done. Peak memory is the process's high-water mark.
 
-use crate::run::{case_indices, run_cases, Plan, RunError, RunOptions, StepCheck, Tally};
+use crate::run::{case_indices, check_step, run_cases, Plan, RunError, RunOptions, Tally};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -51,7 +51,7 @@ pub struct Report {
     /// Median CPU time on all threads over the median on one thread: 1 when running in
     /// parallel costs no extra work (`None` where unknown).
     pub cpu_ratio: Option<f64>,
-    /// The run's step check ([`StepCheck`]) after the cases on all threads: its wall time
+    /// The run's step check ([`check_step`]) after the cases on all threads: its wall time
     /// each repetition and their median, s (empty when the scenario switches it off).
     pub step_check_s: Vec<f64>,
     /// Its median over the median of the cases on all threads.
@@ -124,7 +124,7 @@ pub fn bench(p: &Plan, threads: &[usize], reps: usize) -> Result<Report, RunErro
                 let mut tally = Tally::with_capacity(results.len());
                 results.iter().for_each(|r| tally.add(r));
                 let start = Instant::now();
-                std::hint::black_box(StepCheck::run(p, &tally, &options)?);
+                std::hint::black_box(check_step(p, &tally, &options)?);
                 step_check_s.push(start.elapsed().as_secs_f64());
             }
             std::hint::black_box(results);

@@ -22,9 +22,9 @@ fn the_cover_matches_a_brute_force_maximum_over_the_box() {
     let u = testbench::run::uncertainty(&loaded);
     assert_eq!(u.delay, 0.5e-3, "half of the 1 ms control period");
     let p = Plan::new(loaded).unwrap();
-    let cover = p.cover.as_ref().expect("the scenario asks for a cover");
+    let cover = p.cover().expect("the scenario asks for a cover");
     assert_eq!(
-        &p.weights.as_ref().unwrap().1,
+        &p.weights().unwrap().1,
         &cover.w2,
         "the design uses the cover"
     );

@@ -170,8 +170,9 @@ fn worst_cases_and_the_nominal_case_by_default() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// `Worst(n)` keeps the worst cases' traces from the run: the recorder simulates the
-/// nominal case (not one of the run's) and nothing else.
+/// `Worst(n)` keeps the worst cases' traces from the run, and the recorder simulates
+/// nothing: the nominal case (not one of the run's) is the run's to simulate, for an
+/// observer that wants it.
 #[test]
 fn worst_cases_are_not_simulated_twice() {
     use testbench::recording::{CaseLabel, RecordTarget, Recorder};
@@ -190,25 +191,20 @@ fn worst_cases_are_not_simulated_twice() {
     let stream = recorder.observer(&p);
     let observers: Vec<&dyn CaseObserver> = vec![&stream];
     let results = run_cases(&p, &indices, &RunOptions::default(), &observers);
+    assert!(stream.wants_nominal());
     let finished = recorder
-        .finish(
-            &p,
-            &results.unwrap().iter().collect(),
-            &[],
-            &RunOptions::default(),
-        )
+        .finish(&p, &results.unwrap().iter().collect(), &[])
         .unwrap();
-    assert_eq!(finished.simulated, vec![CaseLabel::Nominal]);
     let rec = decode(finished.file.as_ref().unwrap());
-    assert_eq!(
-        rec.entities
-            .iter()
-            .filter(|e| e.ends_with("/force/f_s"))
-            .count(),
-        3,
-        "two worst cases and the nominal: {:?}",
-        rec.entities
-    );
+    let traced: Vec<&String> = rec
+        .entities
+        .iter()
+        .filter(|e| e.ends_with("/force/f_s"))
+        .collect();
+    assert_eq!(traced.len(), 2, "the two worst cases alone: {traced:?}");
+    assert!(!traced
+        .iter()
+        .any(|e| e.contains(&CaseLabel::Nominal.to_string())));
     std::fs::remove_dir_all(&d).unwrap();
 }
 

@@ -207,7 +207,7 @@ fn the_steady_state_limit_is_the_dc_sensitivity_bound() {
 #[test]
 fn every_case_inside_the_uncertainty_set_meets_the_requirement() {
     let p = plan("scenarios/robust_guarantee.ron");
-    let psi = p.design.as_ref().unwrap().analysis.conditions.psi.value;
+    let psi = p.design().unwrap().analysis.conditions.psi.value;
     assert!(psi < 1.0, "robust performance: Psi = {psi}");
     assert!(p.limits.requirement.is_some(), "judged against W1");
     let results = run_cases(

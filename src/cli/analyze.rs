@@ -2,7 +2,7 @@
 //! the stiffness and damping envelopes of the continuous and sampled-data loops.
 
 use super::design::verdict;
-use super::{parse_arg, plan, print_report, stable_weight, Failure, LoopArgs};
+use super::{parse_arg, print_report, stable_weight, Failure, LoopArgs, Planner};
 use crate::lti::{Method, Tf};
 use crate::report::{self, Inputs};
 use crate::robust::envelope::{SearchRanges, Theory};
@@ -36,16 +36,20 @@ type Subject = (Inputs, Tf, Theory, SearchRanges);
 
 /// A scenario's design: its weights (or the flags' when `H` was given), nominal, `H`,
 /// sampling, and the ranges `run` searches.
-fn from_scenario(args: &AnalyzeArgs, path: &std::path::Path) -> Result<Subject, Failure> {
-    let p = plan(path, None)?;
-    let (w1, w2) = match &p.weights {
+fn from_scenario(
+    args: &AnalyzeArgs,
+    path: &std::path::Path,
+    planner: Planner,
+) -> Result<Subject, Failure> {
+    let p = planner.plan(path, None)?;
+    let (w1, w2) = match p.weights() {
         Some(w) => w.clone(),
         None => (
             stable_weight("w1", &args.loop_.w1)?,
             stable_weight("w2", &args.loop_.w2)?,
         ),
     };
-    let (Some(control), Some(theory)) = (&p.control, &p.theory) else {
+    let (Some(control), Some(theory)) = (p.control(), p.theory()) else {
         return Err(Failure::input(format!(
             "{}: analyze needs the paper's controller (TargetDynamics): the linear theory does not model {}",
             path.display(),
@@ -97,9 +101,9 @@ fn from_flags(args: &AnalyzeArgs) -> Result<Subject, Failure> {
 }
 
 /// Runs the command.
-pub fn analyze(args: &AnalyzeArgs) -> Result<u8, Failure> {
+pub fn analyze(args: &AnalyzeArgs, planner: Planner) -> Result<u8, Failure> {
     let (inputs, h, theory, ranges) = match &args.scenario {
-        Some(path) => from_scenario(args, path)?,
+        Some(path) => from_scenario(args, path, planner)?,
         None => from_flags(args)?,
     };
     let a = Analysis::new(&h, &inputs.w1, &inputs.w2, &inputs.env, &inputs.g);

@@ -1,6 +1,6 @@
 //! `testbench bench`: time a scenario's cases on one thread and on all threads.
 
-use super::{plan, print_report, Failure, Format};
+use super::{print_report, Failure, Format, Planner};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -24,8 +24,8 @@ pub struct BenchArgs {
 }
 
 /// Runs the command.
-pub fn bench(args: &BenchArgs) -> Result<u8, Failure> {
-    let mut p = plan(&args.scenario, None)?;
+pub fn bench(args: &BenchArgs, planner: Planner) -> Result<u8, Failure> {
+    let mut p = planner.plan(&args.scenario, None)?;
     if let Some(n) = args.cases {
         p.cases = n as usize;
     }

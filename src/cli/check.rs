@@ -1,7 +1,7 @@
 //! `testbench check`: validate a scenario without running it, and print what it resolves
 //! to.
 
-use super::{plan, Failure};
+use super::{Failure, Planner};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -13,8 +13,8 @@ pub struct CheckArgs {
 }
 
 /// Runs the command.
-pub fn check(args: &CheckArgs) -> Result<u8, Failure> {
-    let p = plan(&args.scenario, None)?;
+pub fn check(args: &CheckArgs, planner: Planner) -> Result<u8, Failure> {
+    let p = planner.plan(&args.scenario, None)?;
     print!("{}", crate::report::describe(&p));
     Ok(0)
 }

@@ -1,9 +1,9 @@
 //! `testbench merge`: combine the partial results of `run --shard K/N` into the files one
 //! run of every case writes.
 
-use super::{outputs, Failure};
-use crate::run::output::{merge as merge_shards, ResultFiles, RunInfo};
-use crate::run::{RunOptions, StepCheck};
+use super::{Failure, Planner};
+use crate::run::output::merge as merge_shards;
+use crate::run::{pipeline, Cases, RunOptions, Settings};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -25,32 +25,20 @@ pub struct MergeArgs {
 }
 
 /// Runs the command.
-pub fn merge(args: &MergeArgs) -> Result<u8, Failure> {
+pub fn merge(args: &MergeArgs, planner: Planner) -> Result<u8, Failure> {
     let mut shards = merge_shards(&args.dirs)?;
-    let interrupted = shards.interrupted;
-    let dir = args.out.join(&shards.plan.loaded.scenario.name);
-    let info = RunInfo {
+    let plan = planner.apply(shards.plan.clone());
+    let dir = args.out.join(&plan.loaded.scenario.name);
+    let settings = Settings {
+        options: &RunOptions::default(),
+        dir: &dir,
+        verify_step: !args.no_verify_step,
         command_line: std::env::args().collect(),
-        threads: rayon::current_num_threads(),
-        interrupted,
     };
-    let mut files = ResultFiles::create(&shards.plan, shards.plan.cases, &dir, None)?;
-    shards.cases(&mut |r| files.add(&r))?;
-    let plan = &shards.plan;
-    let check = if interrupted {
-        StepCheck::skipped("a shard was interrupted")
-    } else if args.no_verify_step {
-        StepCheck::skipped("--no-verify-step")
-    } else if !plan.loaded.scenario.step_check.enabled {
-        StepCheck::skipped("step_check.enabled is false")
-    } else {
-        StepCheck::run(plan, files.tally(), &RunOptions::default())?
-            .unwrap_or_else(|| StepCheck::skipped("the run was interrupted"))
-    };
-    let (tally, table, _) = outputs::finish(plan, files, &info, &check, &dir)?;
+    let ran = pipeline::run(&plan, Cases::Merge(&mut shards), &settings)?;
     if !args.quiet {
-        print!("{table}");
+        print!("{}", ran.table);
         println!("merged {} shards into {}", args.dirs.len(), dir.display());
     }
-    Ok(outputs::exit_code(interrupted, &tally, &check))
+    Ok(ran.status.code())
 }

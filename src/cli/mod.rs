@@ -1,6 +1,6 @@
 //! The command line of the `testbench` binary ([`main`]), one module per command, and the
-//! one place where an error becomes a message and an exit code (0: all good, 1: a verdict
-//! failed, 2: bad input or an I/O error, 130: interrupted).
+//! one place where an error becomes a message and an exit code (2: bad input or an I/O
+//! error; a run's own status, [`crate::run::ExitStatus`], gives 0, 1, 3 or 130).
 //!
 //! [`main_with`] gives a controller written against the library the same command line: a
 //! binary of yours whose `main` calls it runs, checks and benches every scenario with your
@@ -13,7 +13,6 @@ mod check;
 mod cover;
 mod design;
 mod merge;
-mod outputs;
 mod progress;
 mod run;
 
@@ -25,7 +24,6 @@ use crate::run::Plan;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::Path;
 use std::process::ExitCode;
-use std::sync::OnceLock;
 
 #[derive(Parser)]
 #[command(
@@ -105,9 +103,6 @@ fn reap_orphans() {
     }
 }
 
-/// The library controller [`main_with`] runs in place of each scenario's.
-static LIBRARY_CONTROLLER: OnceLock<Custom> = OnceLock::new();
-
 /// The `testbench` command line, as the `testbench` binary runs it: parses the process's
 /// arguments, runs the command, and gives its exit code.
 pub fn main() -> ExitCode {
@@ -123,8 +118,8 @@ pub fn main_with(controller: Custom) -> ExitCode {
 }
 
 /// The command line on `args` (the program's name first), with `controller` in place of
-/// every scenario's when given. Once per process: the interrupt handler, the panic hook
-/// and the library controller are the process's.
+/// every scenario's when given. Once per process: the interrupt handler and the panic hook
+/// are the process's.
 pub fn run_from<I, T>(args: I, controller: Option<Custom>) -> ExitCode
 where
     I: IntoIterator<Item = T>,
@@ -133,21 +128,18 @@ where
     no_transparent_huge_pages();
     reap_orphans();
     quiet_panics();
-    if let Some(c) = controller {
-        if LIBRARY_CONTROLLER.set(c).is_err() {
-            eprintln!("error: a library controller is set once per process");
-            return ExitCode::from(2);
-        }
-    }
+    let planner = Planner {
+        controller: controller.as_ref(),
+    };
     let result = match &Cli::parse_from(args).command {
         Command::Design(a) => design::design(a),
-        Command::Analyze(a) => analyze::analyze(a),
+        Command::Analyze(a) => analyze::analyze(a, planner),
         Command::Arm(a) => arm::arm(a),
-        Command::Run(a) => run::run(a),
-        Command::Check(a) => check::check(a),
+        Command::Run(a) => run::run(a, planner),
+        Command::Check(a) => check::check(a, planner),
         Command::Cover(a) => cover::cover(a),
-        Command::Merge(a) => merge::merge(a),
-        Command::Bench(a) => bench::bench(a),
+        Command::Merge(a) => merge::merge(a, planner),
+        Command::Bench(a) => bench::bench(a, planner),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -194,6 +186,7 @@ exit_2!(
     crate::plot::PlotError,
     crate::recording::RecordingError,
     crate::run::RunError,
+    crate::run::PipelineError,
     crate::run::output::MergeError,
     crate::robust::SynthesisError,
     serde_json::Error
@@ -305,15 +298,28 @@ impl LoopArgs {
     }
 }
 
-/// Loads and plans a scenario, with the seed overridden when given.
-fn plan(path: &Path, seed: Option<u64>) -> Result<Plan, Failure> {
-    let mut loaded = crate::scenario::load(path)?;
-    if let Some(seed) = seed {
-        loaded.scenario.monte_carlo.seed = seed;
+/// How the commands plan a scenario: with its own controller, or with a library
+/// controller in its place ([`main_with`]).
+#[derive(Clone, Copy)]
+pub struct Planner<'a> {
+    controller: Option<&'a Custom>,
+}
+
+impl Planner<'_> {
+    /// Loads and plans a scenario, with the seed overridden when given.
+    fn plan(self, path: &Path, seed: Option<u64>) -> Result<Plan, Failure> {
+        let mut loaded = crate::scenario::load(path)?;
+        if let Some(seed) = seed {
+            loaded.scenario.monte_carlo.seed = seed;
+        }
+        Ok(self.apply(Plan::new(loaded)?))
     }
-    let plan = Plan::new(loaded)?;
-    Ok(match LIBRARY_CONTROLLER.get() {
-        Some(c) => plan.with_controller(ControllerKind::Custom(c.clone())),
-        None => plan,
-    })
+
+    /// `plan` with the library controller in place of its own, when there is one.
+    fn apply(self, plan: Plan) -> Plan {
+        match self.controller {
+            Some(c) => plan.with_controller(ControllerKind::Custom(c.clone())),
+            None => plan,
+        }
+    }
 }

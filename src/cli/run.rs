@@ -1,16 +1,15 @@
 //! `testbench run`: a scenario's Monte-Carlo cases, each judged against its thresholds.
 
 use super::progress::Progress;
-use super::{outputs, plan, Failure};
+use super::{Failure, Planner};
 use crate::control::ControllerKind;
 use crate::recording::{RecordTarget, Recorder};
-use crate::run::output::{Partial, ResultFiles, RunInfo, Shard, TraceWriter};
-use crate::run::{
-    case_indices, stream_cases, CaseObserver, Plan, Resolution, RunOptions, StepCheck,
-};
+use crate::run::output::{Partial, TraceWriter};
+use crate::run::{case_indices, pipeline, CaseObserver, Cases, Plan, Resolution, RunOptions};
+use crate::run::{Settings, Shard};
 use crate::scenario::RecordCases;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -86,8 +85,8 @@ fn interrupt_flag() -> Arc<AtomicBool> {
 
 impl RunArgs {
     /// The plan with the command line's overrides, checked against them.
-    fn plan(&self) -> Result<Plan, Failure> {
-        let mut p = plan(&self.scenario, self.seed)?;
+    fn plan(&self, planner: Planner) -> Result<Plan, Failure> {
+        let mut p = planner.plan(&self.scenario, self.seed)?;
         if let Some(n) = self.cases {
             p.cases = n as usize;
         }
@@ -131,19 +130,6 @@ impl RunArgs {
         }
     }
 
-    /// Why the run does not check its step, if it does not.
-    fn check_skipped(&self, p: &Plan) -> Option<&'static str> {
-        if self.no_verify_step {
-            Some("--no-verify-step")
-        } else if !p.loaded.scenario.step_check.enabled {
-            Some("step_check.enabled is false")
-        } else if self.shard.is_some() {
-            Some("a shard leaves it to testbench merge")
-        } else {
-            None
-        }
-    }
-
     fn options(&self, stop: &Arc<AtomicBool>) -> Result<RunOptions, Failure> {
         Ok(RunOptions {
             threads: self.threads.map(|t| t as usize),
@@ -153,32 +139,42 @@ impl RunArgs {
             fault_panic_case: self.inject_panic,
         })
     }
+
+    /// The recording of the run, when it has one.
+    fn recorder(
+        &self,
+        p: &Plan,
+        indices: &[usize],
+        dir: &Path,
+    ) -> Result<Option<Recorder>, Failure> {
+        let selection = self.selection(p)?;
+        let decimate =
+            self.decimate
+                .map(|d| d as usize)
+                .or(p.loaded.scenario.record.decimate.map(|d| d.0));
+        let target = RecordTarget {
+            file: dir.join("recording.rrd"),
+            connect: self.connect.clone(),
+        };
+        Ok(Recorder::open(p, (&selection, indices), decimate, &target)?)
+    }
 }
 
 /// Runs the command.
-pub fn run(args: &RunArgs) -> Result<u8, Failure> {
+pub fn run(args: &RunArgs, planner: Planner) -> Result<u8, Failure> {
     // first of all, so that a Ctrl-C at any moment gives a complete result set
     let stop = interrupt_flag();
-    let mut p = args.plan()?;
+    let mut p = args.plan(planner)?;
     if let Some(w) = Resolution::of(&p.loaded).warning(&p.loaded) {
         eprintln!("{w}");
     }
     let options = args.options(&stop)?;
-    let selection = args.selection(&p)?;
     let dir = args.dir(&p);
     if let ControllerKind::External(spec) = &mut p.controller {
         spec.log_dir = Some(dir.join("controller_logs"));
     }
-    let decimate =
-        args.decimate
-            .map(|d| d as usize)
-            .or(p.loaded.scenario.record.decimate.map(|d| d.0));
-    let target = RecordTarget {
-        file: dir.join("recording.rrd"),
-        connect: args.connect.clone(),
-    };
     let indices = case_indices(&p, args.case, args.shard);
-    let recorder = Recorder::open(&p, (&selection, &indices), decimate, &target)?;
+    let recorder = args.recorder(&p, &indices, &dir)?;
     let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
     recorder.iter().for_each(warn);
     let partial = args.shard.map(|shard| Partial {
@@ -188,7 +184,6 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         seed: p.loaded.scenario.monte_carlo.seed,
         cases: p.cases,
     });
-    let mut files = ResultFiles::create(&p, indices.len(), &dir, partial.as_ref())?;
     if !args.quiet {
         // the cases start now: where their results go, and how to stop them
         eprintln!(
@@ -198,7 +193,13 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             dir.display()
         );
     }
-    {
+    let settings = Settings {
+        options: &options,
+        dir: &dir,
+        verify_step: !args.no_verify_step,
+        command_line: std::env::args().collect(),
+    };
+    let ran = {
         let progress = Progress::new(indices.len(), args.quiet);
         let traces = args.traces.then(|| TraceWriter {
             dir: dir.join("traces"),
@@ -208,48 +209,27 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         let mut observers: Vec<&dyn CaseObserver> = vec![&progress];
         observers.extend(traces.as_ref().map(|t| t as &dyn CaseObserver));
         observers.extend(stream.as_ref().map(|s| s as &dyn CaseObserver));
-        stream_cases(&p, &indices, &options, &observers, &mut |r| {
-            Ok(files.add(&r)?)
-        })?;
-    }
-    let stopped = || {
-        options
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst))
+        let cases = Cases::Simulate {
+            indices: &indices,
+            observers: &observers,
+            partial,
+        };
+        pipeline::run(&p, cases, &settings)?
     };
-    let check = if stopped() {
-        StepCheck::skipped("the run was interrupted")
-    } else if let Some(reason) = args.check_skipped(&p) {
-        StepCheck::skipped(reason)
-    } else {
-        if !args.quiet {
-            eprintln!("checking the physics step on a few cases ...");
-        }
-        StepCheck::run(&p, files.tally(), &options)?
-            .unwrap_or_else(|| StepCheck::skipped("the run was interrupted"))
-    };
-    let interrupted = stopped();
-    let info = RunInfo {
-        command_line: std::env::args().collect(),
-        threads: options.threads.unwrap_or_else(rayon::current_num_threads),
-        interrupted,
-    };
-    let (tally, table, figures) = outputs::finish(&p, files, &info, &check, &dir)?;
     let recording = match recorder {
         Some(r) => {
-            let finished = r.finish(&p, &tally, &figures, &options)?;
+            let finished = r.finish(&p, &ran.tally, &ran.figures)?;
             finished.warnings.iter().for_each(|w| eprintln!("{w}"));
             finished.file
         }
         None => None,
     };
     if !args.quiet {
-        print!("{table}");
+        print!("{}", ran.table);
         println!("results in {}", dir.display());
         if let Some(file) = recording {
             println!("recording: rerun {}", file.display());
         }
     }
-    Ok(outputs::exit_code(interrupted, &tally, &check))
+    Ok(ran.status.code())
 }

@@ -27,11 +27,10 @@
 //! K_n)`, whatever the servo (tests/admittance.rs). With `K_n = 0` it integrates the force
 //! error, damped by the joint damping alone (`D = 0` there, as in ros2_control).
 
+use super::task_space::{damped_inverse, pose_error};
 use super::{ContactDetector, Controller, ControllerFault, Observation, Setup};
 use crate::model::Arm;
-use nalgebra::{
-    DMatrix, DVector, Dyn, Isometry3, Matrix6xX, OMatrix, UnitQuaternion, Vector3, Vector6, U6,
-};
+use nalgebra::{DVector, Isometry3, Vector3, Vector6};
 
 /// The admittance controller's settings, ros2_control's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,28 +92,6 @@ impl AdmittanceController {
             case: None,
         }
     }
-}
-
-/// `(J^T J + a I)^-1 J^T`, the damped least-squares inverse of `j`.
-pub(crate) fn damped_inverse(j: &Matrix6xX<f64>, a: f64) -> OMatrix<f64, Dyn, U6> {
-    let n = j.ncols();
-    let jt = j.transpose();
-    let normal: DMatrix<f64> = &jt * j + DMatrix::identity(n, n) * a;
-    match normal.clone().cholesky() {
-        Some(c) => c.solve(&jt),
-        None => normal
-            .pseudo_inverse(1e-12)
-            .map(|p| p * &jt)
-            .unwrap_or_else(|_| OMatrix::<f64, Dyn, U6>::zeros(n)),
-    }
-}
-
-/// The pose error `a - b`: translation, then the rotation vector of `R_a R_b^T`.
-pub(crate) fn pose_error(a: &Isometry3<f64>, b: &Isometry3<f64>) -> Vector6<f64> {
-    let p = a.translation.vector - b.translation.vector;
-    let r: UnitQuaternion<f64> = a.rotation * b.rotation.inverse();
-    let w = r.scaled_axis();
-    Vector6::new(p.x, p.y, p.z, w.x, w.y, w.z)
 }
 
 impl Controller for AdmittanceController {

@@ -21,9 +21,10 @@
 //! spring's target moved `f_d / K_n` beyond the pose at contact (tests/impedance.rs). The
 //! controller reads the force sensor only through the references' contact clock.
 
-use super::{task_rows, Controller, ControllerFault, Observation, Setup};
+use super::task_space::{orientation_error, posture, task_jacobian, task_rows};
+use super::{Controller, ControllerFault, Observation, Setup};
 use crate::model::{Arm, ToolMotion};
-use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, Isometry3, Vector3, Vector6};
 
 /// The impedance controller's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,16 +119,14 @@ impl Controller for ImpedanceController {
         let spring = (p_d - pose.translation.vector) * c.translational_stiffness
             - (v - inward * r.speed) * c.translational_damping;
         let f = spring + inward * feedforward;
-        let rot_err: UnitQuaternion<f64> = run.start.rotation * pose.rotation.inverse();
-        let m = rot_err.scaled_axis() * c.rotational_stiffness - w * c.rotational_damping;
+        let m = orientation_error(&run.start.rotation, &pose.rotation) * c.rotational_stiffness
+            - w * c.rotational_damping;
         let wrench = Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
 
         // the posture spring, projected into the null space of the task rows
         let rows = &run.rows;
-        let jt = DMatrix::from_fn(rows.len(), n, |r, col| j[(rows[r], col)]);
-        let (k_ns, d_ns) = c.nullspace;
-        let posture =
-            DVector::from_iterator(n, (0..n).map(|i| k_ns * (run.q0[i] - q[i]) - d_ns * qd[i]));
+        let jt = task_jacobian(&j, rows);
+        let posture = posture(&run.q0, q, qd, c.nullspace);
         let jt_pinv = jt
             .transpose()
             .pseudo_inverse(1e-9)

@@ -24,18 +24,18 @@ mod hold;
 mod impedance;
 mod reference;
 mod target_dynamics;
+mod task_space;
 
-pub(crate) use admittance::{damped_inverse, pose_error};
 pub use admittance::{AdmittanceConfig, AdmittanceController};
 pub use approach::Approach;
 pub use contact::ContactDetector;
 pub use hold::CommandHold;
 pub use impedance::{ImpedanceConfig, ImpedanceController};
 pub use reference::{Reference, TaskReference};
-pub use target_dynamics::{task_rows, TargetDynamicsConfig, TargetDynamicsController};
+pub use target_dynamics::{TargetDynamicsConfig, TargetDynamicsController};
+pub use task_space::{damped_inverse, pose_error, task_rows};
 
 use crate::model::Arm;
-use crate::robust::sampled::ControlLoop;
 use crate::sim::CommandInterface;
 use nalgebra::{Point3, Vector3, Vector6};
 use std::fmt;
@@ -232,11 +232,8 @@ impl std::error::Error for ControllerFault {}
 /// The controller a scenario runs, from which each case gets its own instance.
 #[derive(Clone, Debug)]
 pub enum ControllerKind {
-    /// The paper's target dynamics with its compensator `H`.
-    TargetDynamics {
-        /// Null-space posture gains `(K_p, K_v)`.
-        posture: (f64, f64),
-    },
+    /// The paper's target dynamics with its force loop (compensator `H`).
+    TargetDynamics(TargetDynamicsConfig),
     /// A Cartesian impedance controller.
     Impedance(ImpedanceConfig),
     /// An admittance controller (ros2_control's semantics) on the position interface.
@@ -268,7 +265,7 @@ impl ControllerKind {
     /// What the controller is, in a few words.
     pub fn describe(&self) -> String {
         match self {
-            Self::TargetDynamics { .. } => "the paper's target dynamics".to_string(),
+            Self::TargetDynamics(_) => "the paper's target dynamics".to_string(),
             Self::Impedance(c) => format!(
                 "Cartesian impedance: K {} N/m, {} N m/rad{}",
                 c.translational_stiffness,
@@ -288,17 +285,10 @@ impl ControllerKind {
         }
     }
 
-    /// A fresh instance for one case; the paper's controller runs the force loop
-    /// `control`, which its plan always has.
-    pub fn instance(&self, control: Option<&ControlLoop>) -> Box<dyn Controller> {
+    /// A fresh instance for one case.
+    pub fn instance(&self) -> Box<dyn Controller> {
         match self {
-            Self::TargetDynamics { posture } => {
-                let control = control.expect("a plan of the paper's controller has its loop");
-                Box::new(TargetDynamicsController::new(TargetDynamicsConfig {
-                    control: control.clone(),
-                    posture: *posture,
-                }))
-            }
+            Self::TargetDynamics(c) => Box::new(TargetDynamicsController::new(c.clone())),
             Self::Impedance(c) => Box::new(ImpedanceController::new(*c)),
             Self::Admittance(c) => Box::new(AdmittanceController::new(*c)),
             Self::External(spec) => Box::new(external::External::new(spec.clone())),

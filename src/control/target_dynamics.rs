@@ -11,11 +11,12 @@
 //! second-order-section filter at the control rate, from the testbench's contact on; the
 //! position target is the task's reference. It commands joint torques (`Effort`).
 
+use super::task_space::{orientation_error, posture, task_jacobian, task_rows};
 use super::{ContactDetector, Controller, ControllerFault, Observation, Setup};
 use crate::lti::{DiscreteTf, SosFilter};
 use crate::model::{Arm, ToolMotion};
 use crate::robust::sampled::ControlLoop;
-use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
 /// The paper's controller's own settings.
 #[derive(Clone, Debug)]
@@ -43,13 +44,6 @@ struct Running {
     q0: Vec<f64>,
     /// The sensor's free-space statistics, for its tare.
     free_space: ContactDetector,
-}
-
-/// The rows of the 6 x n Jacobian that the arm can move at `q`: all six for a spatial arm,
-/// x, z and pitch for a planar arm in the x-z plane.
-pub fn task_rows(arm: &Arm, q: &[f64]) -> Vec<usize> {
-    let j = arm.jacobian(q);
-    (0..6).filter(|&r| j.row(r).norm() > 1e-9).collect()
 }
 
 impl TargetDynamicsController {
@@ -95,7 +89,6 @@ impl Controller for TargetDynamicsController {
     ) -> Result<(), ControllerFault> {
         let run = self.case.as_mut().ok_or_else(ControllerFault::not_reset)?;
         let (q, qd) = (obs.q, obs.qd);
-        let n = run.model.dof();
         let ToolMotion {
             frames,
             jacobian: j,
@@ -125,16 +118,13 @@ impl Controller for TargetDynamicsController {
         let p_d = run.start.translation.vector + inward * r.depth;
         let a_lin =
             inward * r.acceleration + (inward * r.speed - v) * kv + (p_d - p) * kp - inward * h_out;
-        let rot_err: UnitQuaternion<f64> = run.start.rotation * pose.rotation.inverse();
-        let a_ang = rot_err.scaled_axis() * kp - w * kv;
+        let a_ang = orientation_error(&run.start.rotation, &pose.rotation) * kp - w * kv;
         let a = Vector6::new(a_lin.x, a_lin.y, a_lin.z, a_ang.x, a_ang.y, a_ang.z) - jd_qd;
 
         let rows = &run.rows;
-        let jt = DMatrix::from_fn(rows.len(), n, |r, c| j[(rows[r], c)]);
+        let jt = task_jacobian(&j, rows);
         let at = DVector::from_iterator(rows.len(), rows.iter().map(|&r| a[r]));
-        let (kpn, kvn) = self.cfg.posture;
-        let posture =
-            DVector::from_iterator(n, (0..n).map(|i| kpn * (run.q0[i] - q[i]) - kvn * qd[i]));
+        let posture = posture(&run.q0, q, qd, self.cfg.posture);
         let qdd = resolve_redundancy(&jt, &at, &posture);
 
         // cancel the sensed contact wrench: the normal force tared, the rest as read

@@ -1,14 +1,13 @@
 //! Figures drawn as SVG with plotters and rendered to PNG with resvg and the bundled
 //! DejaVu Sans font, so the output is the same on every machine: the paper's Figs. 2-5 of
-//! a design ([`design_figures`]) and the figures of a run ([`run_figures`]).
+//! a design ([`design_figures`]); a run's are drawn by its output
+//! ([`crate::run::output::run_figures`]).
 
 mod design;
 mod render;
-mod run;
 
 pub use design::design_figures;
 pub use render::{draw_svg, svg_to_png, NOTHING_TO_DRAW};
-pub use run::run_figures;
 
 use crate::io::{create_dir, write_atomic, WriteError};
 use crate::palette::Rgb;

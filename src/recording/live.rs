@@ -273,6 +273,51 @@ impl Live {
     }
 }
 
+/// Why streaming to a viewer cannot start.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub(super) struct Unreachable(String);
+
+/// How long a run waits for a viewer to answer: `rerun & testbench run --connect` starts
+/// the run before the viewer listens.
+pub(super) const VIEWER_WAIT: Duration = Duration::from_secs(3);
+
+/// The viewer's address, when something accepts connections at the host and port of a
+/// `rerun+http://host:port/proxy` URL within `wait` (asked every 100 ms).
+pub(super) fn viewer_at(
+    url: &str,
+    wait: Duration,
+) -> Result<rerun::external::re_uri::ProxyUri, Unreachable> {
+    use std::net::ToSocketAddrs;
+    let rest = url.split_once("://").map(|(_, r)| r).ok_or_else(|| {
+        Unreachable(format!(
+            "'{url}' is not a URL like {}",
+            rerun::DEFAULT_CONNECT_URL
+        ))
+    })?;
+    let host_port = rest.split('/').next().unwrap_or(rest);
+    let addrs: Vec<_> = host_port
+        .to_socket_addrs()
+        .map_err(|e| Unreachable(format!("{host_port}: {e}")))?
+        .collect();
+    let asked = std::time::Instant::now();
+    let answers = || {
+        addrs
+            .iter()
+            .any(|a| std::net::TcpStream::connect_timeout(a, Duration::from_millis(100)).is_ok())
+    };
+    while !answers() {
+        if asked.elapsed() >= wait {
+            return Err(Unreachable(format!(
+                "no viewer answers at {host_port} within {} s",
+                wait.as_secs_f64()
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    url.parse().map_err(|e| Unreachable(format!("{url}: {e}")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,5 +341,28 @@ mod tests {
         assert!(!s.due(false, later(50)), "held back by the rate limit");
         assert!(s.due(false, later(100)));
         assert!(s.due(true, later(1)), "the final status always goes out");
+    }
+
+    #[test]
+    fn a_viewer_that_starts_listening_late_is_waited_for() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .unwrap()
+            .port();
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        let late = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(400));
+            let l = std::net::TcpListener::bind(("127.0.0.1", port)).unwrap();
+            let _ = l.accept();
+        });
+        assert!(viewer_at(&url, Duration::from_secs(5)).is_ok());
+        late.join().unwrap();
+        let e = viewer_at(&url, Duration::from_millis(300)).unwrap_err();
+        assert!(
+            e.0.starts_with("no viewer answers at 127.0.0.1:"),
+            "{}",
+            e.0
+        );
+        assert!(viewer_at("not a url", Duration::ZERO).is_err());
     }
 }

@@ -13,12 +13,9 @@ pub use observer::CaseStream;
 
 use crate::io::WriteError;
 use crate::palette::Rgb;
-use crate::run::{
-    keep_worst, on_threads, run_case, Case, CaseResult, CaseTrace, Plan, RunError, RunOptions,
-    Tally, Watch,
-};
+use crate::run::{keep_worst, Case, CaseResult, CaseTrace, Plan, Tally};
 use crate::scenario::RecordCases;
-use live::Live;
+use live::{viewer_at, Live, VIEWER_WAIT};
 use rayon::prelude::*;
 use rerun::RecordingStream;
 use std::collections::BTreeSet;
@@ -46,9 +43,6 @@ pub enum RecordingError {
     /// The `.rrd` file or its folder could not be written.
     #[error(transparent)]
     Write(#[from] WriteError),
-    /// The worst cases could not be run again.
-    #[error(transparent)]
-    Run(#[from] RunError),
 }
 
 /// A palette colour as rerun's.
@@ -131,48 +125,6 @@ pub struct Recorder(Arc<Inner>);
 
 /// The default viewer address (`rerun` started without arguments listens there).
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
-
-/// Why streaming to a viewer cannot start.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-struct Unreachable(String);
-
-/// How long a run waits for a viewer to answer: `rerun & testbench run --connect` starts
-/// the run before the viewer listens.
-const VIEWER_WAIT: Duration = Duration::from_secs(3);
-
-/// The viewer's address, when something accepts connections at the host and port of a
-/// `rerun+http://host:port/proxy` URL within `wait` (asked every 100 ms).
-fn viewer_at(url: &str, wait: Duration) -> Result<rerun::external::re_uri::ProxyUri, Unreachable> {
-    use std::net::ToSocketAddrs;
-    let rest = url.split_once("://").map(|(_, r)| r).ok_or_else(|| {
-        Unreachable(format!(
-            "'{url}' is not a URL like {}",
-            rerun::DEFAULT_CONNECT_URL
-        ))
-    })?;
-    let host_port = rest.split('/').next().unwrap_or(rest);
-    let addrs: Vec<_> = host_port
-        .to_socket_addrs()
-        .map_err(|e| Unreachable(format!("{host_port}: {e}")))?
-        .collect();
-    let asked = std::time::Instant::now();
-    let answers = || {
-        addrs
-            .iter()
-            .any(|a| std::net::TcpStream::connect_timeout(a, Duration::from_millis(100)).is_ok())
-    };
-    while !answers() {
-        if asked.elapsed() >= wait {
-            return Err(Unreachable(format!(
-                "no viewer answers at {host_port} within {} s",
-                wait.as_secs_f64()
-            )));
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    url.parse().map_err(|e| Unreachable(format!("{url}: {e}")))
-}
 
 /// The recording of a run of `p`: application `testbench_<scenario>`, and a recording id
 /// of the scenario's content hash, seed and number of cases, then `suffix`.
@@ -392,69 +344,52 @@ impl Recorder {
         );
     }
 
-    /// Records the `Worst(n)` cases kept during the run, and the nominal case, which is
-    /// not one of the run's cases and is simulated here while the kept cases are logged,
-    /// on the run's threads. Returns the labels it simulated.
-    fn record_worst(&self, p: &Plan, options: &RunOptions) -> Result<Vec<CaseLabel>, RunError> {
+    /// Records the `Worst(n)` cases kept during the run, on the run's threads.
+    fn record_worst(&self, p: &Plan) {
         let kept = self
             .0
             .worst
             .lock()
             .map(|mut k| std::mem::take(&mut *k))
             .unwrap_or_default();
-        let log_kept = || {
-            kept.par_iter().for_each(|(result, trace)| {
-                let label = CaseLabel::Index(result.index);
-                let every = self.0.every.of_decimated();
-                let record = CaseRecord {
-                    label: &label,
-                    result,
-                    trace: Some(trace),
-                    every,
-                };
-                self.log_case(&self.0.rec, p, record);
-            })
-        };
-        let label = CaseLabel::Nominal;
-        let nominal = || {
-            let watch = Watch {
-                stop: options.stop.clone(),
-                ..Watch::default()
+        kept.par_iter().for_each(|(result, trace)| {
+            let label = CaseLabel::Index(result.index);
+            let every = self.0.every.of_decimated();
+            let record = CaseRecord {
+                label: &label,
+                result,
+                trace: Some(trace),
+                every,
             };
-            let Some((result, trace)) =
-                run_case(p, usize::MAX, p.nominal_params(), true, &watch, None)
-            else {
-                return;
-            };
-            for rec in self.all_streams() {
-                let every = self.0.every;
-                let record = CaseRecord {
-                    label: &label,
-                    result: &result,
-                    trace: trace.as_ref(),
-                    every,
-                };
-                self.log_case(rec, p, record);
-            }
-        };
-        on_threads(options.threads, || rayon::join(nominal, log_kept))?;
-        Ok(vec![label])
+            self.log_case(&self.0.rec, p, record);
+        })
     }
 
-    /// After the run: records the `Worst(n)` cases and the nominal case, the per-case
-    /// metrics, the run's figures (PNG files) and the default view, then completes the
-    /// file.
+    /// Records the nominal case, which the run simulated for the recording, to the file
+    /// and the live stream.
+    fn record_nominal(&self, p: &Plan, result: &CaseResult, trace: Option<&CaseTrace>) {
+        for rec in self.all_streams() {
+            let record = CaseRecord {
+                label: &CaseLabel::Nominal,
+                result,
+                trace,
+                every: self.0.every,
+            };
+            self.log_case(rec, p, record);
+        }
+    }
+
+    /// After the run: records the `Worst(n)` cases, the per-case metrics, the run's
+    /// figures (PNG files) and the default view, then completes the file.
     pub fn finish(
         self,
         p: &Plan,
         tally: &Tally,
         figures: &[PathBuf],
-        options: &RunOptions,
     ) -> Result<Finished, RecordingError> {
-        let simulated = match self.0.cases {
-            RecordCases::Worst(_) => self.record_worst(p, options)?,
-            _ => Vec::new(),
-        };
+        if let RecordCases::Worst(_) = self.0.cases {
+            self.record_worst(p);
+        }
         let inner = &self.0;
         summary::log_metrics(&inner.rec, p, tally)?;
         for rec in self.all_streams() {
@@ -500,7 +435,6 @@ impl Recorder {
         Ok(Finished {
             file: inner.file.as_ref().map(|(_, file)| file.clone()),
             warnings: self.take_warnings(),
-            simulated,
         })
     }
 }
@@ -512,9 +446,6 @@ pub struct Finished {
     pub file: Option<PathBuf>,
     /// The warnings not yet taken.
     pub warnings: Vec<String>,
-    /// The cases the recorder simulated itself (only the nominal case, which is not one
-    /// of the run's): every other recorded case is the run's own simulation.
-    pub simulated: Vec<CaseLabel>,
 }
 
 impl Recorder {
@@ -547,32 +478,4 @@ pub fn record_design(
     rec.flush_with_timeout(Duration::from_secs(30))?;
     rec.disconnect();
     std::fs::rename(&partial, file).map_err(|e| WriteError::at(file, e).into())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_viewer_that_starts_listening_late_is_waited_for() {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")
-            .and_then(|l| l.local_addr())
-            .unwrap()
-            .port();
-        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-        let late = std::thread::spawn(move || {
-            std::thread::sleep(Duration::from_millis(400));
-            let l = std::net::TcpListener::bind(("127.0.0.1", port)).unwrap();
-            let _ = l.accept();
-        });
-        assert!(viewer_at(&url, Duration::from_secs(5)).is_ok());
-        late.join().unwrap();
-        let e = viewer_at(&url, Duration::from_millis(300)).unwrap_err();
-        assert!(
-            e.0.starts_with("no viewer answers at 127.0.0.1:"),
-            "{}",
-            e.0
-        );
-        assert!(viewer_at("not a url", Duration::ZERO).is_err());
-    }
 }

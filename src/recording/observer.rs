@@ -13,6 +13,15 @@ pub struct CaseStream<'a> {
 }
 
 impl CaseObserver for CaseStream<'_> {
+    /// With `Worst(n)`, the recording shows the nominal case beside the worst.
+    fn wants_nominal(&self) -> bool {
+        matches!(self.recorder.0.cases, RecordCases::Worst(_))
+    }
+
+    fn nominal_finished(&self, result: &CaseResult, trace: Option<&CaseTrace>) {
+        self.recorder.record_nominal(self.plan, result, trace);
+    }
+
     fn wants_trace(&self, index: usize) -> bool {
         self.recorder.streams(index) || matches!(self.recorder.0.cases, RecordCases::Worst(_))
     }

@@ -63,11 +63,11 @@ pub fn log_bode(rec: &RecordingStream, figures: &[Figure]) -> RecordingStreamRes
 /// Logs the plan's design: `|S_ff|`, `|T_ff|`, `|H|` and the phase of `H` in the nominal
 /// loop, with `1/|W1|` and `1/|W2|` when the compensator was synthesised.
 pub fn log_design(rec: &RecordingStream, p: &Plan) -> RecordingStreamResult<()> {
-    let Some(c) = &p.control else {
+    let Some(c) = p.control() else {
         return Ok(());
     };
     let loop_ = crate::robust::Sensitivities::new(&p.nominal.tf(), &c.target.tf(), &c.compensator);
-    let weights = p.weights.as_ref().map(|(w1, w2)| (w1, w2));
+    let weights = p.weights().map(|(w1, w2)| (w1, w2));
     log_bode(rec, &crate::plot::design_figures(&loop_, weights, "H(jw)"))
 }
 

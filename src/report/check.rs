@@ -30,7 +30,7 @@ fn thresholds(th: &Thresholds) -> String {
 
 /// The design line of a synthesised compensator, and its warnings.
 fn design_lines(out: &mut String, p: &Plan) {
-    let Some(d) = &p.design else { return };
+    let Some(d) = p.design() else { return };
     let c = &d.analysis.conditions;
     let _ = writeln!(
         out,
@@ -41,7 +41,7 @@ fn design_lines(out: &mut String, p: &Plan) {
         c.gamma.value,
         if d.analysis.stable { "stable" } else { "UNSTABLE" }
     );
-    if let Some(c) = &p.cover {
+    if let Some(c) = p.cover() {
         let _ = writeln!(
             out,
             "  W2 = {} covers the environment box (order {}, margin {}, tightest at {:.6} rad/s; `testbench cover` explains)",
@@ -53,17 +53,10 @@ fn design_lines(out: &mut String, p: &Plan) {
     }
 }
 
-/// The scenario as resolved: arm, nominal environment, loop, rates, cases, parameters.
-pub fn describe(p: &Plan) -> String {
+/// The arm and the interface it is commanded in.
+fn arm_lines(out: &mut String, p: &Plan) {
     let s = &p.loaded.scenario;
     let a = &p.loaded.arm;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "scenario '{}' ({}): ok",
-        s.name,
-        p.loaded.path.display()
-    );
     let _ = writeln!(
         out,
         "arm '{}': {} joints, tool '{}', q0 = {:?}",
@@ -87,13 +80,17 @@ pub fn describe(p: &Plan) -> String {
             ),
         }
     );
+}
+
+/// The nominal environment, the controller (the paper's loop and its design), the rates.
+fn loop_lines(out: &mut String, p: &Plan) {
     let n = &p.nominal;
     let _ = writeln!(
         out,
         "nominal environment: M_E = {} kg, C_E = {} N s/m, K_E = {} N/m",
         n.mass, n.damping, n.stiffness
     );
-    match &p.control {
+    match p.control() {
         Some(c) => {
             let _ = writeln!(out, "G(s) = s^2 + {} s + {}", c.target.kv, c.target.kp);
             let _ = writeln!(out, "H(s) = {}", c.compensator);
@@ -102,12 +99,11 @@ pub fn describe(p: &Plan) -> String {
             let _ = writeln!(out, "controller: {}", p.controller.describe());
         }
     }
-    design_lines(&mut out, p);
-    let dt = s.dt();
+    design_lines(out, p);
+    let dt = p.loaded.scenario.dt();
     let r = &p.rates;
     let method = p
-        .control
-        .as_ref()
+        .control()
         .map_or(String::new(), |c| format!(", {:?}", c.method));
     let _ = writeln!(
         out,
@@ -116,6 +112,11 @@ pub fn describe(p: &Plan) -> String {
         1.0 / (dt * r.period_steps as f64),
         if r.delay { "one period" } else { "none" },
     );
+}
+
+/// Whether the physics step resolves the contact, and the step check.
+fn step_lines(out: &mut String, p: &Plan) {
+    let s = &p.loaded.scenario;
     let r = Resolution::of(&p.loaded);
     let _ = writeln!(
         out,
@@ -129,7 +130,7 @@ pub fn describe(p: &Plan) -> String {
         let _ = writeln!(out, "{w}");
     }
     let check = &s.step_check;
-    let fine = dt / check.refine.0 as f64;
+    let fine = s.dt() / check.refine.0 as f64;
     let risks = r.risks(&p.loaded);
     if !risks.is_empty() {
         let _ = writeln!(out, "a coarse physics step is risky here:");
@@ -150,6 +151,11 @@ pub fn describe(p: &Plan) -> String {
             "step check: off (step_check.enabled is false): the verdicts are not checked at a finer step"
         );
     }
+}
+
+/// The cases, their parameters, the force profile and what each case is judged by.
+fn case_lines(out: &mut String, p: &Plan) {
+    let s = &p.loaded.scenario;
     let _ = writeln!(
         out,
         "{} s per case, {} cases, seed {}",
@@ -174,5 +180,20 @@ pub fn describe(p: &Plan) -> String {
             short(r.crossover)
         );
     }
+}
+
+/// The scenario as resolved: arm, nominal environment, loop, rates, cases, parameters.
+pub fn describe(p: &Plan) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "scenario '{}' ({}): ok",
+        p.loaded.scenario.name,
+        p.loaded.path.display()
+    );
+    arm_lines(&mut out, p);
+    loop_lines(&mut out, p);
+    step_lines(&mut out, p);
+    case_lines(&mut out, p);
     out
 }

@@ -1,40 +1,32 @@
-//! Running a scenario: the [`Plan`] resolved from it, one [`Case`] per index simulated
-//! by the [`runner`] in parallel, each judged into a [`CaseResult`], and the run's
-//! [`output`] files. Data flows one way: plan, cases, results, outputs; whatever watches
-//! a run from outside (a progress bar, trace files, a recording) is a [`CaseObserver`].
+//! Running a scenario, in rooms a case passes through once, each using only the rooms
+//! before it: [`plan`] (the scenario resolved once: controller, loop, limits, cases),
+//! [`judge`] (the rules a case is judged by, pure functions), [`exec`] (simulation only:
+//! what happened), [`runner`] (cases in parallel, each judged as it finishes, watched by
+//! [`CaseObserver`]s), [`output`] (the files), and [`pipeline`] (all of it as one call,
+//! with the step check and the exit status).
 
-mod admittance;
-mod case;
-mod closed_loop;
-mod design;
-mod metrics;
+pub mod exec;
+pub mod judge;
 pub mod output;
-mod params;
-mod plan;
-mod resolution;
-mod result;
-mod robustness;
-mod runner;
-mod step_check;
-mod stepping;
-mod tally;
+pub mod pipeline;
+pub mod plan;
+pub mod runner;
 
-pub use admittance::AdmittanceModel;
-pub use case::{Case, CaseOutcome, Member, PredictedForce, Stopped, Tap, Watch};
-pub use closed_loop::ClosedLoop;
-pub use design::{CoverRequest, Synthesis};
-pub use metrics::{short, verdict, Limits, Metric, Metrics, Sample, Series};
-pub use output::{keep_worst, worse_first, Shard};
-pub use params::{CaseParams, Parameter, PerParameter};
-pub use plan::{uncertainty, Plan};
-pub use resolution::Resolution;
-pub use result::{
-    CaseFailure, CaseResult, CaseTheory, CaseTrace, Divergence, TracePiece, TraceRow,
+pub use exec::{
+    Case, CaseOutcome, CaseTrace, ClosedLoop, Member, PredictedForce, Sample, Series, Stopped, Tap,
+    TracePiece, TraceRow, Watch,
 };
-pub use robustness::Robustness;
+pub use judge::{
+    failures, keep_worst, pick, verdict, worse_first, CaseDigest, CaseFailure, CaseResult,
+    CaseTheory, Checked, Compared, Divergence, Finer, Move, Picked, Robustness, StepCheck, Tally,
+    WORST_KEPT,
+};
+pub use pipeline::{check_step, Cases, ExitStatus, PipelineError, Ran, Settings};
+pub use plan::{
+    case_indices, short, uncertainty, AdmittanceModel, CaseParams, CoverRequest, Limits, Loop,
+    Metric, Metrics, PaperLoop, Parameter, PerParameter, Plan, Rates, Resolution, Shard, Synthesis,
+};
 pub use runner::{
-    case_indices, in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver,
-    ObserverError, RunError, RunOptions,
+    in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver, ObserverError, RunError,
+    RunOptions,
 };
-pub use step_check::{pick, Checked, Compared, Finer, Move, Picked, StepCheck};
-pub use tally::{CaseDigest, Tally, WORST_KEPT};

@@ -6,12 +6,9 @@
 //! Whatever watches the run (progress bar, trace files, the recording) is a
 //! [`CaseObserver`].
 
-use super::case::{Case, CaseOutcome, Member, Stopped, Tap, Watch};
-use super::metrics::{verdict, Metrics};
-use super::output::Shard;
-use super::params::CaseParams;
-use super::plan::Plan;
-use super::result::{CaseFailure, CaseResult, CaseTheory, CaseTrace, TracePiece};
+use super::exec::{Case, CaseOutcome, CaseTrace, Member, Stopped, Tap, TracePiece, Watch};
+use super::judge::{failures, CaseFailure, CaseResult, CaseTheory};
+use super::plan::{CaseParams, Metrics, Plan};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -50,6 +47,18 @@ pub trait CaseObserver: Sync {
 
     /// Case `index`, which this observer follows, has simulated the rows of `piece`.
     fn case_progress(&self, _index: usize, _piece: TracePiece<'_>) {}
+
+    /// Whether this observer wants the nominal case, which the run simulates after its
+    /// own cases for it ([`CaseObserver::nominal_finished`]).
+    fn wants_nominal(&self) -> bool {
+        false
+    }
+
+    /// The nominal case has been simulated, with its trace.
+    fn nominal_finished(&self, _result: &CaseResult, _trace: Option<&CaseTrace>) {}
+
+    /// The run's cases are done and its step check starts.
+    fn checking_step(&self) {}
 
     /// A case finished; `trace` is there when some observer asked for it.
     fn case_finished(
@@ -100,6 +109,7 @@ pub fn on_threads<R: Send>(
     let work = || {
         let r = work();
         rayon::broadcast(|_| crate::control::external::end_idle_programs());
+        crate::control::external::end_idle_programs();
         r
     };
     match threads {
@@ -128,16 +138,6 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// The cases a run covers: `only` alone, or every case of the plan in `shard`.
-pub fn case_indices(plan: &Plan, only: Option<usize>, shard: Option<Shard>) -> Vec<usize> {
-    match only {
-        Some(i) => vec![i],
-        None => (0..plan.cases)
-            .filter(|&i| shard.is_none_or(|s| s.contains(i)))
-            .collect(),
-    }
-}
-
 /// The result of a simulation (or of its panic), judged against the thresholds.
 fn judge(
     plan: &Plan,
@@ -147,10 +147,7 @@ fn judge(
 ) -> Option<(CaseResult, Option<CaseTrace>)> {
     let (metrics, failures, trace, predicted) = match outcome {
         Ok(Ok(o)) => {
-            let mut failures = verdict(&o.metrics, &plan.limits);
-            if let Some(ended) = o.ended {
-                failures.insert(0, ended);
-            }
+            let failures = failures(o.ended.as_ref(), &o.metrics, &plan.limits);
             (o.metrics, failures, o.trace, o.predicted)
         }
         Ok(Err(Stopped::Interrupted)) => return None,

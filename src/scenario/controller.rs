@@ -24,34 +24,36 @@ pub enum ControllerSpec {
     External(ExternalControllerSpec),
 }
 
-impl ControllerSpec {
+/// When a controller runs and what it reads, the same for every law: each spec declares
+/// these fields itself, so that the scenario's errors keep their line, column and "did
+/// you mean" (serde's `flatten` would lose them).
+#[derive(Clone, Copy, Debug)]
+pub struct Timing<'a> {
     /// The control rate, Hz, when given.
-    pub fn control_rate(&self) -> Option<Positive> {
-        match self {
-            Self::TargetDynamics(c) => c.control_rate,
-            Self::CartesianImpedance(c) => c.control_rate,
-            Self::Admittance(c) => c.control_rate,
-            Self::External(c) => c.control_rate,
-        }
-    }
-
+    pub control_rate: Option<Positive>,
     /// Whether commands apply one control period late.
-    pub fn delay(&self) -> bool {
-        match self {
-            Self::TargetDynamics(c) => c.delay,
-            Self::CartesianImpedance(c) => c.delay,
-            Self::Admittance(c) => c.delay,
-            Self::External(c) => c.delay,
-        }
-    }
-
+    pub delay: bool,
     /// The relative error of the force sensor's gain as the controller reads it.
-    pub fn force_gain_error(&self) -> &AnyParam {
+    pub force_gain_error: &'a AnyParam,
+}
+
+impl ControllerSpec {
+    /// The controller's timing and sensor gain error.
+    pub fn timing(&self) -> Timing<'_> {
+        macro_rules! timing {
+            ($c:expr) => {
+                Timing {
+                    control_rate: $c.control_rate,
+                    delay: $c.delay,
+                    force_gain_error: &$c.force_gain_error,
+                }
+            };
+        }
         match self {
-            Self::TargetDynamics(c) => &c.force_gain_error,
-            Self::CartesianImpedance(c) => &c.force_gain_error,
-            Self::Admittance(c) => &c.force_gain_error,
-            Self::External(c) => &c.force_gain_error,
+            Self::TargetDynamics(c) => timing!(c),
+            Self::CartesianImpedance(c) => timing!(c),
+            Self::Admittance(c) => timing!(c),
+            Self::External(c) => timing!(c),
         }
     }
 

@@ -288,7 +288,7 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             ),
         ));
     }
-    if s.task.dt.is_none() && s.controller.control_rate().is_none() {
+    if s.task.dt.is_none() && s.controller.timing().control_rate.is_none() {
         return Err(at(
             "task",
             "no dt: give the physics step, or controller.control_rate (the step is then its period)"
@@ -302,7 +302,7 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             format!("{duration} s is shorter than one time step dt = {dt} s"),
         ));
     }
-    if let Some(rate) = s.controller.control_rate() {
+    if let Some(rate) = s.controller.timing().control_rate {
         let ratio = 1.0 / (rate.0 * dt);
         if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
             return Err(at(
@@ -353,7 +353,7 @@ fn check_interface(
     let interface = s.arm.interface;
     interface
         .check(s.dt())
-        .map_err(|e| at("arm.interface", e))?;
+        .map_err(|e| at("arm.interface", e.to_string()))?;
     if let ControllerSpec::Admittance(a) = &s.controller {
         a.check()
             .map_err(|(field, e)| at(&format!("controller.{field}"), e))?;

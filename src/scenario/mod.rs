@@ -13,7 +13,7 @@ pub use crate::sim::Integrator;
 use crate::sim::Sign;
 pub use controller::{
     AdmittanceSpec, CompensatorSpec, ControllerSpec, CoverSpec, Discretization,
-    ExternalControllerSpec, ImpedanceSpec, TargetDynamicsSpec, WeightSpec,
+    ExternalControllerSpec, ImpedanceSpec, TargetDynamicsSpec, Timing, WeightSpec,
 };
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
@@ -157,7 +157,7 @@ impl Scenario {
     /// The physics time step, s: `task.dt`, or else the control period. A scenario
     /// without either does not load.
     pub fn dt(&self) -> f64 {
-        match (self.task.dt, self.controller.control_rate()) {
+        match (self.task.dt, self.controller.timing().control_rate) {
             (Some(dt), _) => dt.0,
             (None, Some(rate)) => 1.0 / rate.0,
             (None, None) => unreachable!("the loader refuses a scenario with neither"),

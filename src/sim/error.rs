@@ -32,7 +32,7 @@ pub enum SimError {
     },
     /// The robot's joint servo cannot run as set.
     #[error("arm.interface: {0}")]
-    Servo(String),
+    Servo(super::servo::ServoError),
     /// The contact normal has no direction.
     #[error("the contact normal must be a nonzero vector")]
     ZeroNormal,

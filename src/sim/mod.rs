@@ -17,7 +17,7 @@ pub use error::SimError;
 pub use measurement::Measurement;
 pub use plant::{Plant, Plants};
 pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};
-pub use servo::{CommandInterface, PositionServo, VelocityServo, MAX_GAIN_PER_STEP};
+pub use servo::{CommandInterface, PositionServo, ServoError, VelocityServo, MAX_GAIN_PER_STEP};
 pub use spec::{
     check_surface, Actuators, ContactBodySpec, Integrator, MeshContact, PhysicsSpec, RigSpec, Sign,
 };

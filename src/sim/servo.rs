@@ -67,6 +67,29 @@ fn critical() -> f64 {
 /// its continuous response below 0.5.
 pub const MAX_GAIN_PER_STEP: f64 = 0.5;
 
+/// Why a joint servo cannot run as set.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ServoError {
+    /// A position servo's damping ratio that is not positive.
+    #[error("damping_ratio must be positive, found {0}")]
+    DampingRatio(f64),
+    /// A bandwidth that is not positive.
+    #[error("bandwidth must be positive, found {0}")]
+    Bandwidth(f64),
+    /// A servo too fast for the physics step.
+    #[error(
+        "the servo's gain per physics step, {gain:.3}, is over {MAX_GAIN_PER_STEP}: lower {lower}, or use a physics step below {max_step:.3e} s"
+    )]
+    TooFast {
+        /// Its gain per physics step.
+        gain: f64,
+        /// What to lower.
+        lower: &'static str,
+        /// The largest physics step it runs at, s.
+        max_step: f64,
+    },
+}
+
 impl CommandInterface {
     /// Its name, as the protocol's hello message gives it.
     pub fn name(&self) -> &'static str {
@@ -78,14 +101,14 @@ impl CommandInterface {
     }
 
     /// Why its settings cannot run at physics step `dt`, if they cannot.
-    pub fn check(&self, dt: f64) -> Result<(), String> {
+    pub fn check(&self, dt: f64) -> Result<(), ServoError> {
         // the velocity loop's gain is `2 zeta omega` (position) or `omega` (velocity)
         let (bandwidth, factor, lower) = match self {
             Self::Effort => return Ok(()),
             Self::Position(p) => {
                 let zeta = p.damping_ratio;
                 if !(zeta.is_finite() && zeta > 0.0) {
-                    return Err(format!("damping_ratio must be positive, found {zeta}"));
+                    return Err(ServoError::DampingRatio(zeta));
                 }
                 (
                     p.bandwidth,
@@ -96,16 +119,16 @@ impl CommandInterface {
             Self::Velocity(v) => (v.bandwidth, 1.0, "the bandwidth"),
         };
         if !(bandwidth.is_finite() && bandwidth > 0.0) {
-            return Err(format!("bandwidth must be positive, found {bandwidth}"));
+            return Err(ServoError::Bandwidth(bandwidth));
         }
         let per_second = factor * TAU * bandwidth;
         let gain = per_second * dt;
         if gain > MAX_GAIN_PER_STEP {
-            return Err(format!(
-                "the servo's gain per physics step, {gain:.3}, is over {MAX_GAIN_PER_STEP}: \
-                 lower {lower}, or use a physics step below {:.3e} s",
-                MAX_GAIN_PER_STEP / per_second
-            ));
+            return Err(ServoError::TooFast {
+                gain,
+                lower,
+                max_step: MAX_GAIN_PER_STEP / per_second,
+            });
         }
         Ok(())
     }
@@ -233,9 +256,9 @@ mod tests {
             damping_ratio: 1.0,
         });
         assert!(servo.check(1e-4).is_ok());
-        let e = servo.check(1e-3).unwrap_err();
+        let e = servo.check(1e-3).unwrap_err().to_string();
         assert!(e.contains("0.628") && e.contains("below 7.958e-4 s"), "{e}");
         let bad = CommandInterface::Velocity(VelocityServo { bandwidth: -1.0 });
-        assert!(bad.check(1e-3).unwrap_err().contains("positive"));
+        assert_eq!(bad.check(1e-3), Err(ServoError::Bandwidth(-1.0)));
     }
 }

@@ -2,9 +2,9 @@
 //! its verdict with the reasons.
 
 use crate::io::{AtomicFile, WriteError};
-use crate::run::metrics::Metric;
-use crate::run::params::Parameter;
-use crate::run::result::CaseResult;
+use crate::run::judge::CaseResult;
+use crate::run::plan::Metric;
+use crate::run::plan::Parameter;
 use std::path::{Path, PathBuf};
 
 /// The theory's columns.

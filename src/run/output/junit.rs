@@ -1,8 +1,8 @@
 //! `junit.xml`: one test case per Monte-Carlo case, for CI dashboards.
 
 use crate::io::{write_atomic_with, AtomicFile, WriteError};
-use crate::run::metrics::short;
-use crate::run::result::CaseResult;
+use crate::run::judge::CaseResult;
+use crate::run::plan::short;
 use std::path::Path;
 
 fn xml_escape(s: &str) -> String {

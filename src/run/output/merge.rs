@@ -1,10 +1,11 @@
 //! `testbench merge`: the shards' partial results read back a line at a time, checked to be
 //! every shard of one run, and handed on in index order, one case per shard in memory.
 
-use super::shard::{Line, Partial, Shard, PARTIAL_FILE};
+use super::shard::{Line, Partial, PARTIAL_FILE};
 use crate::io::WriteError;
+use crate::run::judge::CaseResult;
 use crate::run::plan::Plan;
-use crate::run::result::CaseResult;
+use crate::run::plan::Shard;
 use crate::scenario::ScenarioError;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -334,8 +335,9 @@ mod tests {
     use super::super::shard::PartialWriter;
     use super::*;
 
-    #[test]
-    fn partial_results_round_trip_exactly() {
+    /// A case result whose every number is awkward to write and read back: NaN, infinity,
+    /// signed zero, subnormals, the last bit of a decimal.
+    fn awkward_result() -> CaseResult {
         use crate::robust::envelope::LoopStability;
         let m = crate::run::Metrics {
             first_contact: 0.1 + 0.2,
@@ -354,7 +356,7 @@ mod tests {
             stable: true,
             least_damping: std::f64::consts::FRAC_1_SQRT_2,
         };
-        let r = CaseResult {
+        CaseResult {
             index: 7,
             params: {
                 let awkward = [
@@ -390,7 +392,12 @@ mod tests {
                 predicted: Some(m),
                 predicted_pass: None,
             }),
-        };
+        }
+    }
+
+    #[test]
+    fn partial_results_round_trip_exactly() {
+        let r = awkward_result();
         let header = Partial {
             shard: Shard { index: 0, count: 1 },
             scenario_path: "s.ron".into(),

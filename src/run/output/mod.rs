@@ -4,6 +4,7 @@
 //! written as the cases finish, each to a temporary name renamed at the end.
 
 mod csv;
+mod figures;
 mod junit;
 mod merge;
 mod shard;
@@ -11,59 +12,20 @@ mod summary;
 mod table;
 mod trace;
 
+pub use figures::run_figures;
 pub use merge::{merge, MergeError, Shards};
-pub use shard::{Line, Partial, PartialWriter, Shard, ShardParseError, PARTIAL_FILE};
+pub use shard::{Line, Partial, PartialWriter, PARTIAL_FILE};
 pub use summary::{content_hash, RunInfo};
 pub use table::summary_table;
 pub use trace::TraceWriter;
 
+use super::judge::CaseResult;
+use super::judge::Robustness;
+use super::judge::StepCheck;
+use super::judge::Tally;
 use super::plan::Plan;
-use super::result::CaseResult;
-use super::robustness::Robustness;
-use super::step_check::StepCheck;
-use super::tally::Tally;
 use crate::io::{create_dir, write_atomic_with, WriteError};
 use std::path::{Path, PathBuf};
-
-/// The order of the summary's worst cases: the failed cases first, then by force error
-/// RMS, largest first (NaN: no contact or no run, first of all), ties by index. A total
-/// order.
-pub fn worse_first(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
-    worse(
-        (a.passed(), a.metrics.force_rms, a.index),
-        (b.passed(), b.metrics.force_rms, b.index),
-    )
-}
-
-/// Keeps what `make` gives for case `r` in `kept` (worst first by [`worse_first`], at
-/// most `n`; `case` reads each kept item's case) when `r` is among the `n` worst so far.
-pub fn keep_worst<T>(
-    kept: &mut Vec<T>,
-    n: usize,
-    r: &CaseResult,
-    case: impl Fn(&T) -> &CaseResult,
-    make: impl FnOnce() -> T,
-) {
-    let at = kept.partition_point(|w| worse_first(case(w), r).is_lt());
-    if at < n {
-        kept.insert(at, make());
-        kept.truncate(n);
-    }
-}
-
-/// [`worse_first`] on `(passed, force_rms, index)`.
-pub(crate) fn worse(a: (bool, f64, usize), b: (bool, f64, usize)) -> std::cmp::Ordering {
-    let key = |force_rms: f64| {
-        if force_rms.is_nan() {
-            f64::INFINITY
-        } else {
-            force_rms
-        }
-    };
-    a.0.cmp(&b.0)
-        .then(key(b.1).total_cmp(&key(a.1)))
-        .then(a.2.cmp(&b.2))
-}
 
 /// The files of a run, written as its cases finish: `cases.csv`, `junit.xml` and, for a
 /// shard, `shard.ron` go to temporary files, renamed into place with `summary.json` by

@@ -1,12 +1,12 @@
 //! `summary.json`: what identifies the run, the distribution of every metric, the worst
 //! cases and the robustness section (documented in `docs/scenario.md`).
 
-use crate::run::metrics::Metric;
+use crate::run::judge::CaseResult;
+use crate::run::judge::Robustness;
+use crate::run::judge::StepCheck;
+use crate::run::judge::Tally;
+use crate::run::plan::Metric;
 use crate::run::plan::Plan;
-use crate::run::result::CaseResult;
-use crate::run::robustness::Robustness;
-use crate::run::step_check::StepCheck;
-use crate::run::tally::Tally;
 use serde_json::{json, Value};
 
 /// What identifies a run, for `summary.json`.
@@ -110,16 +110,16 @@ fn summary_json(
         "cases": tally.len(),
         "passed": tally.len() - failed,
         "failed": failed,
-        "compensator": plan.control.as_ref().map(|c| &c.compensator),
+        "compensator": plan.control().map(|c| &c.compensator),
         "controller": plan.controller.describe(),
-        "design": plan.design.as_ref().map(|d| json!({
+        "design": plan.design().map(|d| json!({
             "lambda_opt": d.lambda_opt,
             "stable": d.analysis.stable,
             "psi": d.analysis.conditions.psi.value,
             "gamma": d.analysis.conditions.gamma.value,
             "w2_t_ff": d.analysis.conditions.w2_t_ff.value,
         })),
-        "cover": plan.cover,
+        "cover": plan.cover(),
         "nominal_environment": plan.nominal,
         "thresholds": s.thresholds,
         "requirement": plan.limits.requirement,

@@ -2,12 +2,12 @@
 //! worst cases and the robustness section.
 
 use super::summary::distribution;
-use crate::run::metrics::{short, Metric};
-use crate::run::params::Parameter;
+use crate::run::judge::CaseResult;
+use crate::run::judge::Robustness;
+use crate::run::judge::Tally;
+use crate::run::plan::Parameter;
 use crate::run::plan::Plan;
-use crate::run::result::CaseResult;
-use crate::run::robustness::Robustness;
-use crate::run::tally::Tally;
+use crate::run::plan::{short, Metric};
 use std::fmt::Write;
 
 fn metrics_table(out: &mut String, tally: &Tally) {
@@ -61,7 +61,7 @@ pub fn summary_table(plan: &Plan, tally: &Tally, robustness: Option<&Robustness>
         tally.len() - failed,
         failed
     );
-    match &plan.control {
+    match plan.control() {
         Some(c) => {
             let _ = writeln!(out, "compensator H = {}", c.compensator);
         }

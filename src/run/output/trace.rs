@@ -2,7 +2,8 @@
 
 use crate::io::{create_dir, write_atomic_with, WriteError};
 use crate::model::Arm;
-use crate::run::result::{CaseResult, CaseTrace};
+use crate::run::exec::CaseTrace;
+use crate::run::judge::CaseResult;
 use crate::run::runner::{CaseObserver, ObserverError};
 use std::path::PathBuf;
 

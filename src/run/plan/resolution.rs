@@ -1,7 +1,7 @@
 //! Whether the physics step resolves an impact's transient (the contact body's ringing
 //! and the contact's softness), and the warning when a judged metric depends on it.
 
-use super::plan::environment_box;
+use super::environment::environment_box;
 use crate::scenario::Loaded;
 use crate::sim::{Integrator, PhysicsSpec};
 

@@ -3,15 +3,16 @@
 //! stiffness-damping plane coloured by verdict, with the uncertainty set's and the loops'
 //! stability boundaries (when both vary); simulated against predicted force error RMS.
 
-use super::{Curve, Figure, Style};
 use crate::lti::norm::log_grid;
 use crate::lti::Tf;
 use crate::palette::{Rgb, BLUE, GREEN, GREY, ORANGE, RED};
+use crate::plot::{Curve, Figure, Style};
 use crate::robust::envelope::{continuous_stability, set_ratio, Theory};
 use crate::robust::envelope::{Envelope, Interval};
 use crate::robust::sampled::sampled_stability;
 use crate::robust::Environment;
-use crate::run::{Metric, Parameter, Plan, Robustness, Tally};
+use crate::run::judge::{Robustness, Tally};
+use crate::run::plan::{Metric, Parameter, Plan};
 
 /// Points `(K, C)` where `inside(K, C)` changes along C, on a grid over the plane.
 fn boundary(k: &[f64], c_max: f64, inside: &dyn Fn(f64, f64) -> bool) -> Vec<(f64, f64)> {
@@ -119,7 +120,7 @@ fn set_boundary(t: &Theory, w2: &Tf, k_grid: &[f64], fine: &[f64], c_max: f64) -
 /// The cases in the stiffness-damping plane coloured by verdict, with the loops'
 /// stability boundaries for the cases' (typical) mass and the `W2` set's boundary.
 fn stiffness_damping(p: &Plan, tally: &Tally) -> Option<Figure> {
-    let t = p.theory.as_ref()?;
+    let t = p.theory()?;
     let kc: Vec<(f64, f64)> = tally
         .cases()
         .iter()

@@ -3,14 +3,13 @@
 //! No I/O, no global state: the same `(plan, index)` gives the same outcome on any thread.
 
 use super::closed_loop::ClosedLoop;
-use super::metrics::{verdict, Metric};
-use super::metrics::{Metrics, Sample, Series};
-use super::params::CaseParams;
-use super::plan::Plan;
-use super::result::{CaseFailure, CaseTrace, TracePiece};
-use super::stepping::{divergence, ContactState, Stepping};
+use super::series::{Sample, Series};
+use super::stepping::{divergence, ContactState, Stepping, Tap};
+use super::trace::CaseTrace;
 use crate::control::{CaseReport, CommandHold, NominalEnvironment, Setup, TaskReference};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
+use crate::run::judge::{failures, CaseFailure};
+use crate::run::plan::{CaseParams, Metric, Metrics, Plan};
 use crate::sim::{ContactBodySpec, Measurement, Plant, Plants, RigSpec, SimError};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -27,18 +26,6 @@ pub struct Watch {
     /// Panic inside the case, to test that the runner isolates it.
     #[cfg(feature = "fault-injection")]
     pub fault_panic: bool,
-}
-
-/// Hands a case's trace to a live observer a piece at a time while the case simulates.
-#[derive(Clone, Copy)]
-pub struct Tap<'a> {
-    /// Physics steps per piece at least (the last piece may be shorter).
-    pub piece: usize,
-    /// Wall-clock time between pieces at least: each piece costs the observer one message
-    /// per series, whatever its length.
-    pub interval: Duration,
-    /// Receives each piece as soon as it is simulated.
-    pub sink: &'a (dyn Fn(TracePiece<'_>) + Sync),
 }
 
 /// Why a simulation did not produce an outcome.
@@ -107,7 +94,7 @@ impl<'a> Case<'a> {
     }
 
     /// The outward unit normal of the untilted surface.
-    pub(super) fn outward(&self) -> Vector3<f64> {
+    fn outward(&self) -> Vector3<f64> {
         self.plan.outward
     }
 
@@ -198,7 +185,7 @@ impl<'a> Case<'a> {
         );
         let r = &plan.rates;
         ClosedLoop::new(
-            plan.controller.instance(plan.control.as_ref()),
+            plan.controller_instance(),
             self.setup(),
             reference,
             CommandHold::new(plan.loaded.arm.dof(), r.period_steps, r.delay),
@@ -212,7 +199,7 @@ impl<'a> Case<'a> {
     pub fn linear_loop(&self) -> Option<LinearLoop> {
         Some(LinearLoop {
             env: self.params.environment(),
-            control: self.plan.control.clone()?,
+            control: self.plan.control()?.clone(),
             sensor: self.sensor_model(0.0),
         })
     }
@@ -311,7 +298,7 @@ impl<'a> Case<'a> {
                 Ok(Together {
                     slot,
                     closed_loop: m.case.closed_loop(),
-                    run: Stepping::new(&m.case, steps, m.trace, m.tap),
+                    run: Stepping::new(plan, steps, m.trace, m.tap),
                     m: plants.measure(slot).expect("a plant just added"),
                     ended: None,
                     case: m.case,
@@ -368,19 +355,10 @@ impl<'a> Case<'a> {
     }
 
     /// The outcome of a simulation that ran `steps` steps (or `ended` early) into `run`.
-    fn outcome(
-        &self,
-        mut run: Stepping<'_>,
-        ended: Option<CaseFailure>,
-        steps: usize,
-    ) -> CaseOutcome {
+    fn outcome(&self, run: Stepping<'_>, ended: Option<CaseFailure>, steps: usize) -> CaseOutcome {
         let s = &self.plan.loaded.scenario;
-        run.send_piece();
-        let (trace, piece) = match run.trace {
-            Some(t) if !run.keep => (None, Some(t)),
-            t => (t, None),
-        };
-        piece.into_iter().for_each(CaseTrace::recycle);
+        let run = run.finish();
+        let trace = run.trace;
         let prediction = run
             .contact
             .and_then(|c| Some((c.step, self.predict(c, steps)?)));
@@ -398,16 +376,13 @@ impl<'a> Case<'a> {
         }
     }
 
-    /// How the case went, for its controller: its metrics, and its failures when it ran
-    /// to the end.
+    /// How the case went, for its controller: its metrics and its failures, as its
+    /// result will read them.
     fn report(&self, outcome: &CaseOutcome) -> CaseReport {
-        let failures = match &outcome.ended {
-            Some(why) => vec![why.to_string()],
-            None => verdict(&outcome.metrics, &self.plan.limits)
-                .iter()
-                .map(ToString::to_string)
-                .collect(),
-        };
+        let failures = failures(outcome.ended.as_ref(), &outcome.metrics, &self.plan.limits)
+            .iter()
+            .map(ToString::to_string)
+            .collect();
         CaseReport {
             case: self.index,
             metrics: Metric::ALL
@@ -435,7 +410,7 @@ impl<'a> Case<'a> {
         let f_d = |t| s.task.force.at(t);
         let n = steps - c.step + 1;
         let sensor = self.sensor_model(c.tare);
-        let forces = match (self.linear_loop(), &self.plan.admittance) {
+        let forces = match (self.linear_loop(), self.plan.admittance()) {
             (Some(paper), _) => LinearLoop { sensor, ..paper }.force_response(start, f_d, n),
             (None, Some(a)) => a
                 .at(

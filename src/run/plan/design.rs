@@ -2,8 +2,10 @@
 //! given or synthesised by the modified problem (section 5) with its weights and the
 //! cover of `W2`, its discretisation at the control period, and the theory of the loop.
 
+use super::environment::uncertainty;
+use super::field::at;
 use super::params::CaseParams;
-use super::plan::{at, uncertainty, Rates};
+use super::rates::Rates;
 use crate::lti::{parse_tf, Method, Tf};
 use crate::robust::cover::{cover, Cover, Uncertainty};
 use crate::robust::envelope::Theory;
@@ -235,23 +237,29 @@ fn method(loaded: &Loaded, td: &TargetDynamicsSpec, period: f64) -> Result<Metho
     })
 }
 
-/// The paper's controller resolved: its force loop, the theory of it, and the design
-/// when `H` is synthesised.
-pub(super) struct PaperLoop {
-    pub control: ControlLoop,
+/// The paper's loop beside its force loop: the theory of it, and the design when `H` is
+/// synthesised.
+#[derive(Clone)]
+pub struct PaperLoop {
+    /// What the linear theory judges each case by: `G`, `H`, the nominal, `W2` and the
+    /// sampling.
     pub theory: Theory,
+    /// The synthesis report, when `H` was synthesised.
     pub design: Option<Design>,
+    /// The design's weights `(W1, W2)`, when `H` was synthesised.
     pub weights: Option<(Tf, Tf)>,
+    /// How `W2` covers the scenario's environment box, when the scenario asks for a cover.
     pub cover: Option<Cover>,
 }
 
+/// The paper's controller resolved: its force loop, and the theory and design of it.
 pub(super) fn paper_loop(
     loaded: &Loaded,
     td: &TargetDynamicsSpec,
     nominal: Environment,
     rates: Rates,
     centre: &CaseParams,
-) -> Result<PaperLoop, ScenarioError> {
+) -> Result<(ControlLoop, PaperLoop), ScenarioError> {
     let target = target(td);
     let (compensator, design, cover) = compensator(loaded, td, nominal)?;
     if !compensator.is_proper() {
@@ -278,11 +286,13 @@ pub(super) fn paper_loop(
         w2: weights.as_ref().map(|(_, w2)| w2.clone()),
         sampling: control.sampling(centre.sensor_model(rates.dt, 0.0).lag(rates.period_steps)),
     };
-    Ok(PaperLoop {
+    Ok((
         control,
-        theory,
-        design,
-        weights,
-        cover,
-    })
+        PaperLoop {
+            theory,
+            design,
+            weights,
+            cover,
+        },
+    ))
 }

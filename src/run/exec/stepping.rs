@@ -1,13 +1,26 @@
 //! What a case's simulation collects step by step: the metric series, the trace, the
 //! state at first contact, and whether the state left its physical bounds.
 
-use super::case::{Case, Tap};
 use super::closed_loop::ClosedLoop;
-use super::metrics::{Sample, Series};
-use super::result::{CaseTrace, Divergence, TracePiece, TraceRow};
+use super::series::{Sample, Series};
+use super::trace::{CaseTrace, TracePiece, TraceRow};
+use crate::run::judge::Divergence;
+use crate::run::plan::Plan;
 use crate::sim::Measurement;
 use nalgebra::Vector3;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+/// Hands a case's trace to a live observer a piece at a time while the case simulates.
+#[derive(Clone, Copy)]
+pub struct Tap<'a> {
+    /// Physics steps per piece at least (the last piece may be shorter).
+    pub piece: usize,
+    /// Wall-clock time between pieces at least: each piece costs the observer one message
+    /// per series, whatever its length.
+    pub interval: Duration,
+    /// Receives each piece as soon as it is simulated.
+    pub sink: &'a (dyn Fn(TracePiece<'_>) + Sync),
+}
 
 /// Limits beyond which a case is declared diverged.
 const MAX_JOINT_SPEED: f64 = 100.0;
@@ -52,34 +65,46 @@ pub(super) struct ContactState {
     pub(super) tare: f64,
 }
 
+/// What a finished simulation collected ([`Stepping::finish`]).
+pub(super) struct Collected {
+    /// The metric series.
+    pub(super) series: Series,
+    /// The trace, when it was kept.
+    pub(super) trace: Option<CaseTrace>,
+    /// The state at first contact, when there was contact.
+    pub(super) contact: Option<ContactState>,
+}
+
 /// What a simulation collects step by step: the metric series, the trace when kept or
 /// tapped, and the state at first contact.
 pub(super) struct Stepping<'a> {
-    pub(super) series: Series,
-    pub(super) trace: Option<CaseTrace>,
+    series: Series,
+    trace: Option<CaseTrace>,
     /// Whether the whole trace is kept (otherwise only the tap's current piece).
-    pub(super) keep: bool,
-    pub(super) tap: Option<Tap<'a>>,
+    keep: bool,
+    tap: Option<Tap<'a>>,
     /// Rows of `trace` already given to the tap.
-    pub(super) sent: usize,
+    sent: usize,
     /// Rows dropped from the front of `trace` after the tap had them.
-    pub(super) dropped: usize,
+    dropped: usize,
     /// When the tap last had a piece (or the case started).
-    pub(super) sent_at: Instant,
-    pub(super) contact: Option<ContactState>,
+    sent_at: Instant,
+    contact: Option<ContactState>,
     /// Depth at the last two steps.
-    pub(super) last_depth: (f64, f64),
+    last_depth: (f64, f64),
     /// The sensor's reading at the last step.
-    pub(super) last_sensed: f64,
-    pub(super) start_position: Vector3<f64>,
-    pub(super) inward: Vector3<f64>,
-    pub(super) dt: f64,
+    last_sensed: f64,
+    start_position: Vector3<f64>,
+    inward: Vector3<f64>,
+    dt: f64,
 }
 
 impl<'a> Stepping<'a> {
-    pub(super) fn new(case: &Case, steps: usize, keep: bool, tap: Option<Tap<'a>>) -> Self {
-        let s = &case.plan.loaded.scenario;
-        let arm = &case.plan.loaded.arm;
+    /// Collects `steps` steps of a case of `plan`, keeping its trace when `keep`, handing
+    /// it to `tap` piece by piece when there is one.
+    pub(super) fn new(plan: &Plan, steps: usize, keep: bool, tap: Option<Tap<'a>>) -> Self {
+        let s = &plan.loaded.scenario;
+        let arm = &plan.loaded.arm;
         let rows = match tap {
             Some(t) if !keep => t.piece.min(steps),
             _ => steps,
@@ -96,7 +121,7 @@ impl<'a> Stepping<'a> {
             last_depth: (0.0, 0.0),
             last_sensed: 0.0,
             start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
-            inward: -case.outward(),
+            inward: -plan.outward,
             dt: s.dt(),
         }
     }
@@ -160,8 +185,26 @@ impl<'a> Stepping<'a> {
         }
     }
 
+    /// What the simulation collected, the tap given its last rows: the series, the trace
+    /// when it is kept, and the state at first contact.
+    pub(super) fn finish(mut self) -> Collected {
+        self.send_piece();
+        let trace = match self.trace {
+            Some(t) if !self.keep => {
+                t.recycle();
+                None
+            }
+            t => t,
+        };
+        Collected {
+            series: self.series,
+            trace,
+            contact: self.contact,
+        }
+    }
+
     /// Gives the tap the rows it has not had yet; drops them when the trace is not kept.
-    pub(super) fn send_piece(&mut self) {
+    fn send_piece(&mut self) {
         let (Some(tap), Some(trace)) = (self.tap, self.trace.as_mut()) else {
             return;
         };

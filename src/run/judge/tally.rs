@@ -3,15 +3,52 @@
 //! section, and the few worst cases whole for the summary's table. A case's parameters
 //! are not kept: they follow from `(seed, index)` ([`Plan::case_params`]).
 
-use super::metrics::Metrics;
-use super::output::{keep_worst, worse};
-use super::params::Parameter;
-use super::plan::Plan;
 use super::result::CaseResult;
+use crate::run::plan::{Metrics, Parameter, Plan};
 
 /// The worst cases a [`Tally`] keeps whole: the summary's table and `summary.json` list
 /// eight, the recording overlays up to six.
 pub const WORST_KEPT: usize = 8;
+
+/// The order of the summary's worst cases: the failed cases first, then by force error
+/// RMS, largest first (NaN: no contact or no run, first of all), ties by index. A total
+/// order.
+pub fn worse_first(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
+    worse(
+        (a.passed(), a.metrics.force_rms, a.index),
+        (b.passed(), b.metrics.force_rms, b.index),
+    )
+}
+
+/// Keeps what `make` gives for case `r` in `kept` (worst first by [`worse_first`], at
+/// most `n`; `case` reads each kept item's case) when `r` is among the `n` worst so far.
+pub fn keep_worst<T>(
+    kept: &mut Vec<T>,
+    n: usize,
+    r: &CaseResult,
+    case: impl Fn(&T) -> &CaseResult,
+    make: impl FnOnce() -> T,
+) {
+    let at = kept.partition_point(|w| worse_first(case(w), r).is_lt());
+    if at < n {
+        kept.insert(at, make());
+        kept.truncate(n);
+    }
+}
+
+/// [`worse_first`] on `(passed, force_rms, index)`.
+fn worse(a: (bool, f64, usize), b: (bool, f64, usize)) -> std::cmp::Ordering {
+    let key = |force_rms: f64| {
+        if force_rms.is_nan() {
+            f64::INFINITY
+        } else {
+            force_rms
+        }
+    };
+    a.0.cmp(&b.0)
+        .then(key(b.1).total_cmp(&key(a.1)))
+        .then(a.2.cmp(&b.2))
+}
 
 /// What the run's summary needs of one case.
 #[derive(Clone, Copy, Debug, PartialEq)]

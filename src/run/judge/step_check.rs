@@ -1,16 +1,14 @@
-//! Whether a run's verdicts have converged in the physics step: a few of its cases are
-//! simulated again with a step `refine` times finer, and every judged metric is compared
-//! with the run's. A verdict that flips, or a metric that moves by more than the
+//! Whether a run's verdicts have converged in the physics step: a few of its cases,
+//! simulated again with a step `refine` times finer (by the pipeline), have every judged
+//! metric compared with the run's. A verdict that flips, or a metric that moves by more than the
 //! tolerance (a fraction of its limit), means the run's step is too coarse for the
 //! scenario; the check then tries a step finer again on those cases, to name the step
 //! that converges. No simulator checks this by itself: it is what makes a verdict on a
 //! robot and a scenario nobody has tried before evidence (docs/reliability.md).
 
-use super::metrics::{short, Metric, Metrics};
-use super::plan::Plan;
 use super::result::CaseResult;
-use super::runner::{stream_cases, RunError, RunOptions};
 use super::tally::{CaseDigest, Tally};
+use crate::run::plan::{short, Metric, Metrics, Plan};
 use serde::Serialize;
 
 /// Why a case was chosen for the check.
@@ -165,72 +163,6 @@ impl StepCheck {
     pub fn failed(&self) -> bool {
         matches!(self, Self::Ran(c) if !c.converged)
     }
-
-    /// Runs the check of `plan`'s cases in `tally` with `options` (threads and interrupt;
-    /// a wall-clock limit grows with the refinement). `Ok(None)` when it was interrupted.
-    pub fn run(plan: &Plan, tally: &Tally, options: &RunOptions) -> Result<Option<Self>, RunError> {
-        let spec = plan.loaded.scenario.step_check;
-        let refine = spec.refine.0;
-        let tolerance = spec.tolerance.0;
-        let picked = pick(plan, tally, spec.cases.0);
-        if picked.is_empty() {
-            return Ok(Some(Self::skipped("no case to check")));
-        }
-        let options = slower(options, refine);
-        let fine_plan = plan.refined(refine);
-        let indices: Vec<usize> = picked.iter().map(|p| p.0).collect();
-        let Some(fine) = simulate(&fine_plan, &indices, &options)? else {
-            return Ok(None);
-        };
-        let digests = tally.cases();
-        let cases: Vec<Compared> = picked
-            .iter()
-            .zip(&fine)
-            .map(|(&(i, why), f)| {
-                let c = &digests[position(digests, i)];
-                compare(plan, why, (&c.metrics, c.passed), f)
-            })
-            .collect();
-        let converged = cases.iter().all(|c| c.agrees(tolerance));
-        let finer = if converged {
-            None
-        } else {
-            let off: Vec<(usize, Picked)> = cases
-                .iter()
-                .filter(|c| !c.agrees(tolerance))
-                .map(|c| (c.case, c.picked))
-                .collect();
-            let finer_plan = fine_plan.refined(refine);
-            let indices: Vec<usize> = off.iter().map(|p| p.0).collect();
-            let options = slower(&options, refine);
-            let Some(finest) = simulate(&finer_plan, &indices, &options)? else {
-                return Ok(None);
-            };
-            let cases: Vec<Compared> = off
-                .iter()
-                .zip(&finest)
-                .map(|(&(i, why), f)| {
-                    let c = &fine[indices_position(&picked, i)];
-                    compare(plan, why, (&c.metrics, c.passed()), f)
-                })
-                .collect();
-            let converged = cases.iter().all(|c| c.agrees(tolerance));
-            Some(Finer {
-                dt: finer_plan.loaded.scenario.dt(),
-                cases,
-                converged,
-            })
-        };
-        Ok(Some(Self::Ran(Box::new(Checked {
-            dt: plan.loaded.scenario.dt(),
-            fine_dt: fine_plan.loaded.scenario.dt(),
-            refine,
-            tolerance,
-            converged,
-            cases,
-            finer,
-        }))))
-    }
 }
 
 fn metric_name<S: serde::Serializer>(m: &Metric, s: S) -> Result<S::Ok, S::Error> {
@@ -372,39 +304,10 @@ fn percent(x: f64) -> String {
 
 /// Where case `index` is among the digests (they hold the run's cases in index order,
 /// which for a shard or a single case are not `0..n`).
-fn position(digests: &[CaseDigest], index: usize) -> usize {
+pub fn position(digests: &[CaseDigest], index: usize) -> usize {
     digests
         .binary_search_by_key(&index, |d| d.index)
         .expect("a checked case is one of the run's")
-}
-
-fn indices_position(picked: &[(usize, Picked)], index: usize) -> usize {
-    picked
-        .iter()
-        .position(|p| p.0 == index)
-        .expect("a finer case was checked")
-}
-
-/// `options` for cases `refine` times dearer: a wall-clock limit that many times longer.
-fn slower(options: &RunOptions, refine: usize) -> RunOptions {
-    RunOptions {
-        case_timeout: options.case_timeout.map(|t| t * refine as u32),
-        ..options.clone()
-    }
-}
-
-/// The cases `indices` of `plan`, in that order; `None` when interrupted.
-fn simulate(
-    plan: &Plan,
-    indices: &[usize],
-    options: &RunOptions,
-) -> Result<Option<Vec<CaseResult>>, RunError> {
-    let mut results = Vec::with_capacity(indices.len());
-    stream_cases(plan, indices, options, &[], &mut |r| {
-        results.push(r);
-        Ok(())
-    })?;
-    Ok((results.len() == indices.len()).then_some(results))
 }
 
 /// How far a judged metric moved from `coarse` to `fine` against `limit`.
@@ -419,7 +322,12 @@ fn moved(coarse: f64, fine: f64, limit: f64) -> f64 {
 }
 
 /// Case `fine.index` at two steps: `coarse` its metrics and verdict at the coarser.
-fn compare(plan: &Plan, picked: Picked, coarse: (&Metrics, bool), fine: &CaseResult) -> Compared {
+pub fn compare(
+    plan: &Plan,
+    picked: Picked,
+    coarse: (&Metrics, bool),
+    fine: &CaseResult,
+) -> Compared {
     let (m, passed) = coarse;
     let moves = Metric::JUDGED
         .iter()

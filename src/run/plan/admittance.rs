@@ -4,7 +4,7 @@
 //! nominal surface, and the admittance's settings on the normal axis. With a case's
 //! environment and sensor it is the loop the case is predicted with.
 
-use super::plan::Rates;
+use super::rates::Rates;
 use crate::control::{damped_inverse, pose_error, AdmittanceConfig};
 use crate::model::Arm;
 use crate::robust::admittance::AdmittanceLoop;

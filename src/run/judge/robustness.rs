@@ -2,11 +2,9 @@
 //! the thresholds, how far beyond the guarantee did the real loop still work, and where
 //! do linear prediction and simulation disagree.
 
-use super::metrics::short;
-use super::params::Parameter;
-use super::plan::Plan;
 use super::tally::{CaseDigest, Tally};
 use crate::robust::envelope::{Envelope, Interval, SearchRanges};
+use crate::run::plan::{short, Parameter, Plan};
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -62,7 +60,7 @@ impl Robustness {
     /// Computes the section for a run's results; `None` when the plan's controller is
     /// one the linear theory cannot model.
     pub fn new(p: &Plan, tally: &Tally) -> Option<Self> {
-        let theory = p.theory.as_ref()?;
+        let theory = p.theory()?;
         let has_set = theory.w2.is_some();
         let cases = tally.cases();
         let inside: Vec<&CaseDigest> = cases
@@ -106,7 +104,7 @@ impl Robustness {
     pub fn text_of(robustness: Option<&Self>, p: &Plan, tally: &Tally) -> String {
         match robustness {
             Some(r) => r.text(p, tally),
-            None if p.admittance.is_some() => admittance_lines(tally, p),
+            None if p.admittance().is_some() => admittance_lines(tally, p),
             None => {
                 "\nrobustness: not applicable: the linear theory does not model this controller\n"
                     .to_string()
@@ -119,7 +117,7 @@ impl Robustness {
         let mut out = String::new();
         let _ = writeln!(out, "\nrobustness (theory against simulation):");
         self.set_lines(&mut out, p, tally);
-        let Some(theory) = p.theory.as_ref() else {
+        let Some(theory) = p.theory() else {
             return out;
         };
         let rate = 1.0 / theory.sampling.period;
@@ -155,7 +153,7 @@ impl Robustness {
         );
         let mass = p.loaded.scenario.environment.mass.0.range();
         if i == 0 && mass.0 > 0.0 && p.nominal.mass == 0.0 {
-            let w2 = p.theory.as_ref().and_then(|t| t.w2.as_ref());
+            let w2 = p.theory().and_then(|t| t.w2.as_ref());
             let w =
                 (w2.map_or(1.0, |w| w.mag(f64::INFINITY)) * p.nominal.stiffness / mass.1).sqrt();
             let _ = writeln!(

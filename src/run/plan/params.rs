@@ -2,6 +2,7 @@
 
 use crate::robust::sampled::SensorModel;
 use crate::robust::Environment;
+use crate::scenario::{Loaded, Param};
 use crate::sim::{low_pass_alpha, SensorSpec};
 use serde::{Deserialize, Serialize};
 use std::ops::Index;
@@ -217,6 +218,28 @@ impl CaseParams {
             stiffness: self.stiffness,
         }
     }
+}
+
+/// The scenario's uncertain parameters, each from its field. A sensor without a filter
+/// has an infinite cut-off.
+pub(super) fn param_table(loaded: &Loaded) -> PerParameter<Param> {
+    let s = &loaded.scenario;
+    let env = &s.environment;
+    PerParameter::from_fn(|p| match p {
+        Parameter::Stiffness => env.stiffness.0.clone(),
+        Parameter::Damping => env.damping.0.clone(),
+        Parameter::Mass => env.mass.0.clone(),
+        Parameter::Friction => env.friction.0.clone(),
+        Parameter::SurfaceOffset => env.surface.offset.0.clone(),
+        Parameter::SurfaceTilt => env.surface.tilt.0.clone(),
+        Parameter::MassError => s.arm.mass_error.0.clone(),
+        Parameter::ForceGainError => s.controller.timing().force_gain_error.0.clone(),
+        Parameter::SensorBias => s.sensor.bias.0.clone(),
+        Parameter::SensorNoiseStd => s.sensor.noise_std.0.clone(),
+        Parameter::SensorCutoffHz => {
+            (s.sensor.cutoff_hz.as_ref()).map_or(Param::Fixed(f64::INFINITY), |c| c.0.clone())
+        }
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,110 @@
+//! The controller a plan's cases run, and the loop the linear theory models of it: the
+//! paper's (its force loop, the theory and the design), the admittance controller's along
+//! the surface normal, or none.
+
+use super::admittance::AdmittanceModel;
+use super::design::{paper_loop, PaperLoop};
+use super::params::CaseParams;
+use super::rates::Rates;
+use crate::control::external::ExternalSpec;
+use crate::control::{AdmittanceConfig, ControllerKind, ImpedanceConfig, TargetDynamicsConfig};
+use crate::robust::Environment;
+use crate::scenario::{ControllerSpec, Loaded, ScenarioError};
+use nalgebra::Vector3;
+
+/// The loop the linear theory models, which predicts each case and judges its
+/// environment.
+#[derive(Clone)]
+pub enum Loop {
+    /// The paper's loop: the theory of the force loop the controller runs, and the design
+    /// when `H` was synthesised.
+    Paper(Box<PaperLoop>),
+    /// An admittance controller's loop along the normal, on the position interface.
+    Admittance(AdmittanceModel),
+    /// A loop the theory does not model: the impedance controller, an admittance
+    /// controller on another interface, a program, a library controller.
+    Opaque,
+}
+
+/// The controller of the scenario's spec, and its loop. `nominal` is the design's
+/// environment, `centre` the parameters at the centre of their ranges, `outward` the
+/// surface's outward normal.
+pub(super) fn controller(
+    loaded: &Loaded,
+    (rates, nominal): (Rates, Environment),
+    centre: &CaseParams,
+    outward: &Vector3<f64>,
+) -> Result<(ControllerKind, Loop), ScenarioError> {
+    let s = &loaded.scenario;
+    Ok(match &s.controller {
+        ControllerSpec::TargetDynamics(td) => {
+            let (control, paper) = paper_loop(loaded, td, nominal, rates, centre)?;
+            let config = TargetDynamicsConfig {
+                control,
+                posture: td.posture,
+            };
+            (
+                ControllerKind::TargetDynamics(config),
+                Loop::Paper(Box::new(paper)),
+            )
+        }
+        ControllerSpec::CartesianImpedance(c) => {
+            let damping =
+                |d: Option<crate::scenario::Positive>, k: f64| d.map_or(2.0 * k.sqrt(), |d| d.0);
+            let k_ns = c.nullspace_stiffness.0;
+            let cfg = ImpedanceConfig {
+                translational_stiffness: c.translational_stiffness.0,
+                rotational_stiffness: c.rotational_stiffness.0,
+                translational_damping: damping(
+                    c.translational_damping,
+                    c.translational_stiffness.0,
+                ),
+                rotational_damping: damping(c.rotational_damping, c.rotational_stiffness.0),
+                force_feedforward: c.force_feedforward,
+                nullspace: (k_ns, 2.0 * k_ns.sqrt()),
+            };
+            (ControllerKind::Impedance(cfg), Loop::Opaque)
+        }
+        ControllerSpec::Admittance(a) => {
+            // six values each: checked at load
+            let six = |v: &[f64]| std::array::from_fn(|i| v[i]);
+            let cfg = AdmittanceConfig {
+                mass: six(&a.mass),
+                damping_ratio: six(&a.damping_ratio),
+                stiffness: six(&a.stiffness),
+                selected_axes: std::array::from_fn(|i| a.selected_axes[i]),
+                joint_damping: a.joint_damping,
+                filter_coefficient: a.filter_coefficient,
+                alpha: a.alpha,
+            };
+            let model = AdmittanceModel::new(
+                &cfg,
+                s.arm.interface,
+                &loaded.arm,
+                &s.arm.q0,
+                outward,
+                s.environment.surface.gap.0,
+            );
+            let law = model.map_or(Loop::Opaque, Loop::Admittance);
+            (ControllerKind::Admittance(cfg), law)
+        }
+        ControllerSpec::External(ext) => {
+            let dir = loaded
+                .path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(std::path::Path::new("."))
+                .to_path_buf();
+            let spec = ExternalSpec::new(
+                ext.command.clone(),
+                dir.clone(),
+                (ext.step_timeout.0, ext.start_timeout.0),
+                &loaded.arm,
+                &dir.join(&s.arm.urdf),
+                rates.period(),
+                s.arm.interface,
+            );
+            (ControllerKind::External(spec), Loop::Opaque)
+        }
+    })
+}

@@ -1,0 +1,262 @@
+//! From a loaded scenario to everything a case needs, resolved once: the controller and
+//! the loop the theory models of it ([`law`], the paper's from [`design`]), the nominal
+//! environment, the rates, the requirement and limits, the parameter table and the
+//! number of cases; and which of its cases a run covers ([`selection`]).
+
+mod admittance;
+mod design;
+mod environment;
+mod field;
+mod law;
+mod limits;
+mod metrics;
+mod params;
+mod rates;
+mod resolution;
+mod selection;
+
+pub use admittance::AdmittanceModel;
+pub use design::{CoverRequest, PaperLoop, Synthesis};
+pub use environment::uncertainty;
+pub use law::Loop;
+pub use limits::Limits;
+pub use metrics::{short, Metric, Metrics};
+pub use params::{CaseParams, Parameter, PerParameter};
+pub use rates::Rates;
+pub use resolution::Resolution;
+pub use selection::{case_indices, Shard, ShardParseError};
+
+use crate::control::{Approach, Controller, ControllerKind};
+use crate::lti::Tf;
+use crate::robust::cover::Cover;
+use crate::robust::envelope::{SearchRanges, Theory};
+use crate::robust::sampled::{ControlLoop, Sampling};
+use crate::robust::{Design, Environment};
+use crate::scenario::{case_rng, Loaded, Param, ScenarioError};
+use crate::sim::PhysicsSpec;
+use nalgebra::{Point3, Vector3};
+
+/// A scenario ready to run.
+#[derive(Clone)]
+pub struct Plan {
+    /// The scenario and its arm.
+    pub loaded: Loaded,
+    /// When every case's controller runs: the physics step, the steps per control period,
+    /// the delay.
+    pub rates: Rates,
+    /// The controller every case runs an instance of (the paper's with its force loop:
+    /// `G`, `H(s)` and its discretisation, at [`Self::rates`]).
+    pub controller: ControllerKind,
+    /// The loop the linear theory models of the controller, which each case is predicted
+    /// and its environment judged by.
+    pub law: Loop,
+    /// The physics settings of every case's world. `physics.sensor_every` is 1, or the
+    /// factor a run's step check ([`Plan::refined`]) divides the scenario's step by: the
+    /// force sensor samples at the scenario's step whatever the physics step.
+    pub physics: PhysicsSpec,
+    /// The guarded approach every case's controller runs before contact.
+    pub approach: Approach,
+    /// The outward unit normal of the untilted surface.
+    pub outward: Vector3<f64>,
+    /// The tool's farthest point along the inward normal at `q0`, where each case's
+    /// surface is placed from.
+    pub tool_support: Point3<f64>,
+    /// The design's nominal environment.
+    pub nominal: Environment,
+    /// Number of cases.
+    pub cases: usize,
+    /// The uncertain parameters.
+    pub params: PerParameter<Param>,
+    /// Grid sizes of the parameters (1 for random or fixed ones).
+    pub grid_sizes: PerParameter<usize>,
+    /// The limits each case is judged against.
+    pub limits: Limits,
+}
+
+impl Plan {
+    /// Resolves the scenario; design errors are scenario errors at the compensator.
+    pub fn new(loaded: Loaded) -> Result<Self, ScenarioError> {
+        let s = &loaded.scenario;
+        let nominal = environment::nominal(&loaded);
+        let (period_steps, _) = rates::control_period(&loaded);
+        let dt = s.dt();
+        let rates = Rates {
+            dt,
+            period_steps,
+            delay: s.controller.timing().delay,
+        };
+        let params = params::param_table(&loaded);
+        let grid_sizes = params.map(|p| p.grid().map_or(1, |g| g.len()));
+        let cases = (s.monte_carlo.cases).unwrap_or(grid_sizes.iter().map(|(_, n)| n).product());
+        let centre = CaseParams::from_fn(|p| params[p].centre());
+        let outward = Vector3::from(s.environment.surface.normal.0).normalize();
+        let (controller, law) = law::controller(&loaded, (rates, nominal), &centre, &outward)?;
+        let weights = match &law {
+            Loop::Paper(p) => p.weights.as_ref(),
+            _ => None,
+        };
+        let requirement = limits::requirement(&loaded, weights)?;
+        let limits = Limits::new(s.thresholds.clone(), requirement, &s.task);
+        let physics = PhysicsSpec {
+            dt,
+            integrator: s.task.integrator,
+            actuators: s.arm.actuators,
+            mesh_contact: s.arm.mesh_contact,
+            sensor_every: 1,
+            ..PhysicsSpec::default()
+        };
+        let approach = Approach {
+            distance: (s.environment.surface.gap.0 - s.task.approach.margin).max(0.0),
+            duration: s.task.approach.duration,
+            speed: s.task.approach.speed,
+        };
+        let tool_support = environment::tool_support(&loaded, -outward);
+        Ok(Self {
+            rates,
+            controller,
+            law,
+            physics,
+            approach,
+            outward,
+            tool_support,
+            nominal,
+            cases,
+            params,
+            grid_sizes,
+            limits,
+            loaded,
+        })
+    }
+
+    /// A fresh instance of the plan's controller, for one case.
+    pub fn controller_instance(&self) -> Box<dyn Controller> {
+        self.controller.instance()
+    }
+
+    /// The paper's loop, when the plan runs the paper's controller.
+    pub fn paper(&self) -> Option<&PaperLoop> {
+        match &self.law {
+            Loop::Paper(p) => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The paper's force loop, which its controller runs, the linear prediction and the
+    /// sampled-data analysis read: `G`, `H(s)` and its discretisation, at the rates.
+    pub fn control(&self) -> Option<&ControlLoop> {
+        match &self.controller {
+            ControllerKind::TargetDynamics(c) => Some(&c.control),
+            _ => None,
+        }
+    }
+
+    /// The theory each case is judged against, for the paper's loop.
+    pub fn theory(&self) -> Option<&Theory> {
+        self.paper().map(|p| &p.theory)
+    }
+
+    /// The synthesis report, when `H` was synthesised.
+    pub fn design(&self) -> Option<&Design> {
+        self.paper()?.design.as_ref()
+    }
+
+    /// The design's weights `(W1, W2)`, when `H` was synthesised.
+    pub fn weights(&self) -> Option<&(Tf, Tf)> {
+        self.paper()?.weights.as_ref()
+    }
+
+    /// How `W2` covers the scenario's environment box, when the scenario asks for a cover.
+    pub fn cover(&self) -> Option<&Cover> {
+        self.paper()?.cover.as_ref()
+    }
+
+    /// The admittance controller's linear loop, which each case is predicted with.
+    pub fn admittance(&self) -> Option<&AdmittanceModel> {
+        match &self.law {
+            Loop::Admittance(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    /// The sampled parameters of case `index`. Grid parameters take the case's position in
+    /// the full factorial (mixed radix, first parameter fastest); the others are drawn
+    /// from the case's own generator.
+    pub fn case_params(&self, index: usize) -> CaseParams {
+        let mut rng = case_rng(self.loaded.scenario.monte_carlo.seed, index);
+        let mut rest = index;
+        CaseParams::from_fn(|p| {
+            let size = self.grid_sizes[p];
+            let k = rest % size;
+            rest /= size;
+            self.params[p].sample(&mut rng, k)
+        })
+    }
+
+    /// How the controller samples case `params`' loop: the plan's rate, discretisation and
+    /// delay, with the case's own force-gain error and sensor filter.
+    pub fn sampling(&self, params: &CaseParams) -> Option<Sampling> {
+        let r = &self.rates;
+        let sensor = params.sensor_model(r.dt, 0.0).lag(r.period_steps);
+        Some(Sampling {
+            sensor,
+            ..self.theory()?.sampling
+        })
+    }
+
+    /// The nominal case: every parameter at the centre of its range.
+    pub fn nominal_params(&self) -> CaseParams {
+        CaseParams::from_fn(|p| self.params[p].centre())
+    }
+
+    /// The seed of case `index`'s own randomness (sensor noise).
+    pub fn case_seed(&self, index: usize) -> u64 {
+        self.loaded
+            .scenario
+            .monte_carlo
+            .seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ index as u64
+    }
+
+    /// The same plan with a physics step `factor` times finer: the same cases, controller
+    /// and control period (`factor` times as many physics steps to it), and the same force
+    /// sensor, which keeps sampling at the scenario's step. For the step check
+    /// ([`super::StepCheck`]).
+    pub fn refined(&self, factor: usize) -> Self {
+        let mut fine = self.clone();
+        let dt = self.loaded.scenario.dt() / factor as f64;
+        fine.loaded.scenario.task.dt = Some(crate::scenario::Positive(dt));
+        fine.rates.dt = dt;
+        fine.rates.period_steps *= factor;
+        if let ControllerKind::TargetDynamics(c) = &mut fine.controller {
+            c.control.dt = dt;
+            c.control.period_steps = fine.rates.period_steps;
+        }
+        fine.physics.dt = dt;
+        fine.physics.sensor_every *= factor;
+        // the reruns' stderr would overwrite the cases' own logs
+        if let ControllerKind::External(spec) = &mut fine.controller {
+            spec.log_dir = None;
+        }
+        fine
+    }
+
+    /// The same plan with another controller in every case. The linear theory models
+    /// only the built-in controllers' loops, so the plan keeps no loop: the cases' theory
+    /// columns read n/a. The scenario's limits and requirement stay.
+    pub fn with_controller(mut self, controller: ControllerKind) -> Self {
+        self.controller = controller;
+        self.law = Loop::Opaque;
+        self
+    }
+
+    /// The stiffness and damping ranges the envelopes are searched over: the sampled
+    /// ranges, widened around the nominal ([`SearchRanges::around`]).
+    pub fn search_ranges(&self) -> SearchRanges {
+        SearchRanges::around(
+            &self.nominal,
+            self.params[Parameter::Stiffness].range(),
+            self.params[Parameter::Damping].range(),
+        )
+    }
+}
