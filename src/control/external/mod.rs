@@ -461,3 +461,21 @@ fn observation(model: &Arm, obs: &Observation<'_>, inward: &Vector3<f64>, v: &mu
     }
     v.extend(bias.iter());
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signal_names_are_a_list_of_distinct_nonempty_names() {
+        let names = |v: serde_json::Value| signal_names(&v).map_err(|e| e.to_string());
+        assert_eq!(names(json!(["i", "e"])), Ok(vec!["i".into(), "e".into()]));
+        assert_eq!(names(json!([])), Ok(vec![]));
+        let twice = names(json!(["i", "e", "i"])).unwrap_err();
+        assert!(twice.contains("signals name \"i\" twice"), "{twice}");
+        let empty = names(json!(["i", " "])).unwrap_err();
+        assert!(empty.contains("an empty name (signal 1)"), "{empty}");
+        let not_names = names(json!({"i": 1})).unwrap_err();
+        assert!(not_names.contains("not a list of names"), "{not_names}");
+    }
+}

@@ -7,7 +7,9 @@ use crate::run::judge::StepCheck;
 use crate::run::judge::Tally;
 use crate::run::plan::Metric;
 use crate::run::plan::Plan;
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
+use std::collections::BTreeMap;
 
 /// What identifies a run, for `summary.json`.
 #[derive(Clone, Debug)]
@@ -56,83 +58,138 @@ pub fn distribution(tally: &Tally, metric: Metric) -> [f64; 4] {
     ]
 }
 
-fn json_number(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
+/// A worst case, as `summary.json` lists it.
+#[derive(Serialize)]
+struct WorstCase {
+    case: usize,
+    force_rms: f64,
+    params: BTreeMap<&'static str, f64>,
+    passed: bool,
+    reasons: Vec<String>,
+}
+
+impl WorstCase {
+    fn of(r: &CaseResult) -> Self {
+        Self {
+            case: r.index,
+            force_rms: r.metrics.force_rms,
+            params: r.params.iter().map(|(n, v)| (n.name(), v)).collect(),
+            passed: r.passed(),
+            reasons: r.failures.iter().map(ToString::to_string).collect(),
+        }
     }
 }
 
-fn worst_json(worst: &[CaseResult]) -> Vec<Value> {
-    worst
-        .iter()
-        .map(|r| {
-            let params: serde_json::Map<String, Value> = (r.params.iter())
-                .map(|(n, v)| (n.name().to_string(), json!(v)))
-                .collect();
-            let reasons: Vec<String> = r.failures.iter().map(ToString::to_string).collect();
-            json!({"case": r.index, "params": params, "force_rms": json_number(r.metrics.force_rms), "passed": r.passed(), "reasons": reasons})
-        })
-        .collect()
+/// A metric's distribution over the cases where it applies.
+#[derive(Serialize)]
+struct Distribution {
+    max: f64,
+    median: f64,
+    min: f64,
+    p95: f64,
 }
 
-/// The whole document but its `failed_cases`, which [`Summary`] writes from the tally.
-fn summary_json(
-    plan: &Plan,
-    tally: &Tally,
-    info: &RunInfo,
-    robustness: Option<&Robustness>,
-    check: &StepCheck,
-) -> Value {
-    let s = &plan.loaded.scenario;
-    let failed = tally.failed().count();
-    let metrics: serde_json::Map<String, Value> = Metric::ALL
-        .iter()
-        .map(|&m| {
-            let [a, b, c, d] = distribution(tally, m).map(json_number);
-            (
-                m.name().to_string(),
-                json!({"min": a, "median": b, "p95": c, "max": d}),
-            )
-        })
-        .collect();
-    json!({
-        "scenario": s.name,
-        "file": plan.loaded.path.display().to_string(),
-        "content_hash": content_hash(&plan.loaded.text),
-        "testbench_version": env!("CARGO_PKG_VERSION"),
-        "rapier_version": env!("TESTBENCH_RAPIER_VERSION"),
-        "interrupted": info.interrupted,
-        "command_line": info.command_line,
-        "threads": info.threads,
-        "seed": s.monte_carlo.seed,
-        "cases": tally.len(),
-        "passed": tally.len() - failed,
-        "failed": failed,
-        "compensator": plan.control().map(|c| &c.compensator),
-        "controller": plan.controller.describe(),
-        "design": plan.design().map(|d| json!({
-            "lambda_opt": d.lambda_opt,
-            "stable": d.analysis.stable,
-            "psi": d.analysis.conditions.psi.value,
-            "gamma": d.analysis.conditions.gamma.value,
-            "w2_t_ff": d.analysis.conditions.w2_t_ff.value,
-        })),
-        "cover": plan.cover(),
-        "nominal_environment": plan.nominal,
-        "thresholds": s.thresholds,
-        "requirement": plan.limits.requirement,
-        "metrics": metrics,
-        "worst": worst_json(tally.worst()),
-        "robustness": robustness,
-        "step_check": check,
-    })
+/// The synthesis, in short.
+#[derive(Serialize)]
+struct DesignSummary {
+    gamma: f64,
+    lambda_opt: f64,
+    psi: f64,
+    stable: bool,
+    w2_t_ff: f64,
 }
 
-/// `summary.json`: the document of [`summary_json`] with `failed_cases` in its place
-/// among the sorted keys, written from the tally as it goes (a million failed cases would
-/// take 32 bytes each as JSON values).
+/// `summary.json` but its `failed_cases`, which [`Summary`] writes from the tally (the
+/// keys in the document's order, alphabetical; a number that is not finite is `null`).
+#[derive(Serialize)]
+struct Document<'a> {
+    cases: usize,
+    command_line: &'a [String],
+    compensator: Option<&'a crate::lti::Tf>,
+    content_hash: String,
+    controller: String,
+    cover: Option<&'a crate::robust::cover::Cover>,
+    design: Option<DesignSummary>,
+    failed: usize,
+    file: String,
+    interrupted: bool,
+    metrics: BTreeMap<&'static str, Distribution>,
+    nominal_environment: crate::robust::Environment,
+    passed: usize,
+    rapier_version: &'static str,
+    requirement: Option<crate::robust::requirement::Requirement>,
+    robustness: Option<&'a Robustness>,
+    scenario: &'a str,
+    seed: u64,
+    step_check: &'a StepCheck,
+    testbench_version: &'static str,
+    thresholds: &'a crate::scenario::Thresholds,
+    threads: usize,
+    worst: Vec<WorstCase>,
+}
+
+impl<'a> Document<'a> {
+    fn new(
+        plan: &'a Plan,
+        tally: &Tally,
+        info: &'a RunInfo,
+        robustness: Option<&'a Robustness>,
+        check: &'a StepCheck,
+    ) -> Self {
+        let s = &plan.loaded.scenario;
+        let failed = tally.failed().count();
+        Self {
+            cases: tally.len(),
+            command_line: &info.command_line,
+            compensator: plan.control().map(|c| &c.compensator),
+            content_hash: content_hash(&plan.loaded.text),
+            controller: plan.controller.describe(),
+            cover: plan.cover(),
+            design: plan.design().map(|d| DesignSummary {
+                gamma: d.analysis.conditions.gamma.value,
+                lambda_opt: d.lambda_opt,
+                psi: d.analysis.conditions.psi.value,
+                stable: d.analysis.stable,
+                w2_t_ff: d.analysis.conditions.w2_t_ff.value,
+            }),
+            failed,
+            file: plan.loaded.path.display().to_string(),
+            interrupted: info.interrupted,
+            metrics: Metric::ALL
+                .iter()
+                .map(|&m| {
+                    let [min, median, p95, max] = distribution(tally, m);
+                    (
+                        m.name(),
+                        Distribution {
+                            max,
+                            median,
+                            min,
+                            p95,
+                        },
+                    )
+                })
+                .collect(),
+            nominal_environment: plan.nominal,
+            passed: tally.len() - failed,
+            rapier_version: env!("TESTBENCH_RAPIER_VERSION"),
+            requirement: plan.limits.requirement,
+            robustness,
+            scenario: &s.name,
+            seed: s.monte_carlo.seed,
+            step_check: check,
+            testbench_version: env!("CARGO_PKG_VERSION"),
+            thresholds: &s.thresholds,
+            threads: info.threads,
+            worst: tally.worst().iter().map(WorstCase::of).collect(),
+        }
+    }
+}
+
+/// `summary.json`: the [`Document`] with `failed_cases` in its place among the sorted
+/// keys, written from the tally as it goes (a million failed cases would take 32 bytes
+/// each as JSON values). Every nested object's keys are sorted too, as a JSON value's
+/// map sorts them.
 pub struct Summary<'a> {
     doc: serde_json::Map<String, Value>,
     tally: &'a Tally,
@@ -147,9 +204,9 @@ impl<'a> Summary<'a> {
         robustness: Option<&Robustness>,
         check: &StepCheck,
     ) -> Self {
-        let doc = match summary_json(plan, tally, info, robustness, check) {
-            Value::Object(doc) => doc,
-            _ => unreachable!("the summary is an object"),
+        let doc = match serde_json::to_value(Document::new(plan, tally, info, robustness, check)) {
+            Ok(Value::Object(doc)) => doc,
+            _ => unreachable!("the summary is an object of serialisable values"),
         };
         Self { doc, tally }
     }
