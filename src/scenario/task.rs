@@ -32,6 +32,24 @@ pub struct TaskSpec {
     pub settle_band: Positive,
 }
 
+#[cfg(test)]
+impl TaskSpec {
+    /// A 10 s task at a 10 ms step with `force` and its evaluation window from
+    /// `evaluate_from` after contact, for the metrics' and the verdict's unit tests.
+    pub(crate) fn for_tests(force: ForceProfile, evaluate_from: f64) -> Self {
+        Self {
+            duration: Positive(10.0),
+            dt: Some(Positive(0.01)),
+            integrator: Default::default(),
+            force,
+            approach: Default::default(),
+            contact_threshold: NonNegative(0.1),
+            evaluate_from: NonNegative(evaluate_from),
+            settle_band: Positive(0.02),
+        }
+    }
+}
+
 fn default_threshold() -> NonNegative {
     NonNegative(0.1)
 }

@@ -8,7 +8,6 @@ mod log;
 mod process;
 pub mod protocol;
 
-pub use log::KEPT as LOG_KEPT;
 pub use process::end_all_groups;
 
 use super::{CaseReport, Controller, ControllerFault, Observation, Setup};

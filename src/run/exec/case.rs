@@ -185,7 +185,7 @@ impl<'a> Case<'a> {
         );
         let r = &plan.rates;
         ClosedLoop::new(
-            plan.controller_instance(),
+            plan.controller.instance(),
             self.setup(),
             reference,
             CommandHold::new(plan.loaded.arm.dof(), r.period_steps, r.delay),

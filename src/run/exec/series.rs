@@ -139,20 +139,7 @@ impl Series {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::{ForceProfile, NonNegative, Positive, TaskSpec};
-
-    fn task(force: ForceProfile, evaluate_from: f64) -> TaskSpec {
-        TaskSpec {
-            duration: Positive(10.0),
-            dt: Some(Positive(0.01)),
-            integrator: Default::default(),
-            force,
-            approach: Default::default(),
-            contact_threshold: NonNegative(0.1),
-            evaluate_from: NonNegative(evaluate_from),
-            settle_band: Positive(0.02),
-        }
-    }
+    use crate::scenario::{ForceProfile, Positive, TaskSpec};
 
     /// A first-order response `f = 10 (1 - exp(-t/tau))` from contact at t = 1 s.
     fn first_order(tau: f64) -> Series {
@@ -183,7 +170,7 @@ mod tests {
     #[test]
     fn first_order_step_metrics_match_closed_forms() {
         let tau = 0.5;
-        let m = first_order(tau).metrics(&task(
+        let m = first_order(tau).metrics(&TaskSpec::for_tests(
             ForceProfile::Step {
                 value: 10.0,
                 at: 0.0,
@@ -218,7 +205,7 @@ mod tests {
         // drop contact twice
         s.contact[500] = false;
         s.contact[700] = false;
-        let m = s.metrics(&task(
+        let m = s.metrics(&TaskSpec::for_tests(
             ForceProfile::Step {
                 value: 10.0,
                 at: 0.0,
@@ -239,7 +226,7 @@ mod tests {
             saturated: false,
             too_fast: false,
         });
-        let m = none.metrics(&task(
+        let m = none.metrics(&TaskSpec::for_tests(
             ForceProfile::Step {
                 value: 10.0,
                 at: 0.0,

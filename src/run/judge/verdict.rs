@@ -45,20 +45,7 @@ pub fn verdict(m: &Metrics, limits: &Limits) -> Vec<CaseFailure> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::{ForceProfile, NonNegative, Positive, TaskSpec, Thresholds};
-
-    fn task(force: ForceProfile, evaluate_from: f64) -> TaskSpec {
-        TaskSpec {
-            duration: Positive(10.0),
-            dt: Some(Positive(0.01)),
-            integrator: Default::default(),
-            force,
-            approach: Default::default(),
-            contact_threshold: NonNegative(0.1),
-            evaluate_from: NonNegative(evaluate_from),
-            settle_band: Positive(0.02),
-        }
-    }
+    use crate::scenario::{ForceProfile, TaskSpec, Thresholds};
 
     #[test]
     fn a_case_without_contact_fails_for_that_alone() {
@@ -106,7 +93,7 @@ mod tests {
             at: 0.0,
             from: 0.0,
         };
-        let r = verdict(&m, &Limits::new(th, None, &task(step, 0.0)));
+        let r = verdict(&m, &Limits::new(th, None, &TaskSpec::for_tests(step, 0.0)));
         assert_eq!(r.len(), 1);
         let text = r[0].to_string();
         assert!(

@@ -26,7 +26,7 @@ pub use rates::Rates;
 pub use resolution::Resolution;
 pub use selection::{case_indices, Shard, ShardParseError};
 
-use crate::control::{Approach, Controller, ControllerKind};
+use crate::control::{Approach, ControllerKind};
 use crate::lti::Tf;
 use crate::robust::cover::Cover;
 use crate::robust::envelope::{SearchRanges, Theory};
@@ -126,11 +126,6 @@ impl Plan {
             limits,
             loaded,
         })
-    }
-
-    /// A fresh instance of the plan's controller, for one case.
-    pub fn controller_instance(&self) -> Box<dyn Controller> {
-        self.controller.instance()
     }
 
     /// The paper's loop, when the plan runs the paper's controller.
