@@ -18,5 +18,7 @@ pub mod recording;
 pub mod report;
 pub mod robust;
 pub mod run;
+pub mod sampling;
 pub mod scenario;
+pub mod search;
 pub mod sim;

@@ -27,7 +27,7 @@ pub struct BenchArgs {
 pub fn bench(args: &BenchArgs, planner: Planner) -> Result<u8, Failure> {
     let mut p = planner.plan(&args.scenario, None)?;
     if let Some(n) = args.cases {
-        p.cases = n as usize;
+        p.set_cases(n as usize);
     }
     let all = match args.threads {
         Some(t) => t as usize,

@@ -15,6 +15,7 @@ mod design;
 mod merge;
 mod progress;
 mod run;
+mod search;
 
 use crate::control::{ControllerKind, Custom};
 use crate::lti::{parse_tf, Tf};
@@ -55,6 +56,9 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Time a scenario's cases on one thread and on all threads (nothing is written).
     Bench(bench::BenchArgs),
+    /// Search a scenario's uncertain parameters for the environment of least margin: the
+    /// one that breaks the controller, if there is one within the budget.
+    Search(search::SearchArgs),
 }
 
 /// A panic inside a case is caught at the case boundary and reported in its results;
@@ -140,6 +144,7 @@ where
         Command::Cover(a) => cover::cover(a),
         Command::Merge(a) => merge::merge(a, planner),
         Command::Bench(a) => bench::bench(a, planner),
+        Command::Search(a) => search::search_command(a, planner),
     };
     match result {
         Ok(code) => ExitCode::from(code),

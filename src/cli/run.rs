@@ -70,7 +70,7 @@ pub struct RunArgs {
 }
 
 /// Ctrl-C: finish cleanly with the cases done so far; a second Ctrl-C quits at once.
-fn interrupt_flag() -> Arc<AtomicBool> {
+pub(super) fn interrupt_flag() -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     let _ = ctrlc::set_handler(move || {
@@ -88,7 +88,7 @@ impl RunArgs {
     fn plan(&self, planner: Planner) -> Result<Plan, Failure> {
         let mut p = planner.plan(&self.scenario, self.seed)?;
         if let Some(n) = self.cases {
-            p.cases = n as usize;
+            p.set_cases(n as usize);
         }
         if let Some(i) = self.case.filter(|&i| i >= p.cases) {
             return Err(Failure::input(format!(
@@ -164,11 +164,45 @@ impl RunArgs {
 pub fn run(args: &RunArgs, planner: Planner) -> Result<u8, Failure> {
     // first of all, so that a Ctrl-C at any moment gives a complete result set
     let stop = interrupt_flag();
-    let mut p = args.plan(planner)?;
+    let p = args.plan(planner)?;
+    Ok(execute(args, p, &stop)?.status.code())
+}
+
+impl RunArgs {
+    /// The arguments that run `scenario`'s one case quietly into `out`, recorded: the
+    /// reproduction of a search's counterexample.
+    pub(super) fn reproduce(scenario: PathBuf, out: PathBuf, threads: Option<u64>) -> Self {
+        Self {
+            scenario,
+            cases: None,
+            case: None,
+            shard: None,
+            threads,
+            seed: None,
+            out,
+            traces: false,
+            quiet: true,
+            case_timeout: None,
+            record: Some("Cases([0])".into()),
+            decimate: None,
+            connect: None,
+            no_verify_step: false,
+            #[cfg(feature = "fault-injection")]
+            inject_panic: None,
+        }
+    }
+}
+
+/// Runs plan `p` as `args` say, `stop` its interrupt flag.
+pub(super) fn execute(
+    args: &RunArgs,
+    mut p: Plan,
+    stop: &Arc<AtomicBool>,
+) -> Result<pipeline::Ran, Failure> {
     if let Some(w) = Resolution::of(&p.loaded).warning(&p.loaded) {
         eprintln!("{w}");
     }
-    let options = args.options(&stop)?;
+    let options = args.options(stop)?;
     let dir = args.dir(&p);
     if let ControllerKind::External(spec) = &mut p.controller {
         spec.log_dir = Some(dir.join("controller_logs"));
@@ -231,5 +265,5 @@ pub fn run(args: &RunArgs, planner: Planner) -> Result<u8, Failure> {
             println!("recording: rerun {}", file.display());
         }
     }
-    Ok(ran.status.code())
+    Ok(ran)
 }

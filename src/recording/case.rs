@@ -68,6 +68,11 @@ fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
             short(m.get(metric))
         );
     }
+    let _ = writeln!(
+        md,
+        "| margin (least of (limit - value) / limit; >= 0 passes) | {} |",
+        short(r.margin)
+    );
     theory_section(&mut md, r.theory.as_ref());
     if label == &CaseLabel::Nominal {
         let _ = writeln!(

@@ -17,14 +17,15 @@ pub use exec::{
     TracePiece, TraceRow, Watch,
 };
 pub use judge::{
-    failures, keep_worst, pick, verdict, worse_first, CaseDigest, CaseFailure, CaseResult,
-    CaseTheory, Checked, Compared, Divergence, Finer, Move, Picked, Robustness, StepCheck, Tally,
-    WORST_KEPT,
+    failures, keep_worst, margin, pick, verdict, worse_first, CaseDigest, CaseFailure, CaseResult,
+    CaseTheory, Checked, Compared, Divergence, Finer, LeastMargin, Move, Picked, Robustness,
+    StepCheck, Tally, WORST_KEPT,
 };
 pub use pipeline::{check_step, Cases, ExitStatus, PipelineError, Ran, Settings};
 pub use plan::{
-    case_indices, short, uncertainty, AdmittanceModel, CaseParams, CoverRequest, Limits, Loop,
-    Metric, Metrics, PaperLoop, Parameter, PerParameter, Plan, Rates, Resolution, Shard, Synthesis,
+    case_indices, short, uncertainty, AdmittanceModel, CaseParams, CoverRequest, Draws, Limits,
+    Loop, Metric, Metrics, PaperLoop, Parameter, PerParameter, Plan, Rates, Resolution, Shard,
+    Synthesis,
 };
 pub use runner::{
     in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver, ObserverError, RunError,

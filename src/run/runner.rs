@@ -7,7 +7,7 @@
 //! [`CaseObserver`].
 
 use super::exec::{Case, CaseOutcome, CaseTrace, Member, Stopped, Tap, TracePiece, Watch};
-use super::judge::{failures, CaseFailure, CaseResult, CaseTheory};
+use super::judge::{failures, margin, CaseFailure, CaseResult, CaseTheory};
 use super::plan::{CaseParams, Metrics, Plan};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -148,26 +148,32 @@ fn judge(
     let (metrics, failures, trace, predicted) = match outcome {
         Ok(Ok(o)) => {
             let failures = failures(o.ended.as_ref(), &o.metrics, &plan.limits);
-            (o.metrics, failures, o.trace, o.predicted)
+            let margin = margin(o.ended.as_ref(), &o.metrics, o.settling, &plan.limits);
+            (o.metrics, (failures, margin), o.trace, o.predicted)
         }
         Ok(Err(Stopped::Interrupted)) => return None,
         Ok(Err(Stopped::Invalid(e))) => (
             Metrics::none(),
-            vec![CaseFailure::Invalid(e.to_string())],
+            (vec![CaseFailure::Invalid(e.to_string())], f64::NEG_INFINITY),
             None,
             None,
         ),
         Err(p) => (
             Metrics::none(),
-            vec![CaseFailure::Panicked(panic_message(p))],
+            (
+                vec![CaseFailure::Panicked(panic_message(p))],
+                f64::NEG_INFINITY,
+            ),
             None,
             None,
         ),
     };
+    let (failures, margin) = failures;
     let result = CaseResult {
         index,
         params,
         metrics,
+        margin,
         failures,
         theory: CaseTheory::of(plan, &params, predicted),
     };

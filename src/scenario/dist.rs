@@ -4,6 +4,7 @@
 //! itself and results never depend on the thread count or the order cases finish in.
 
 use super::InvalidValue;
+use crate::sampling::{normal_cdf, normal_quantile};
 use crate::sim::Sign;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -79,6 +80,30 @@ impl Param {
             ),
             _ => None,
         }
+    }
+
+    /// The value at probability `u` in `(0, 1)`: the quantile function of a distribution
+    /// (a normal's through [`normal_quantile`], a truncated one's within its bounds), the
+    /// `u`-th of a choice's values; a fixed value is itself. Grids have none: `None`.
+    pub fn quantile(&self, u: f64) -> Option<f64> {
+        let pick = |v: &[f64]| v[((u * v.len() as f64) as usize).min(v.len() - 1)];
+        Some(match self {
+            Param::Fixed(v) => *v,
+            Param::Uniform(lo, hi) => lo + (hi - lo) * u,
+            Param::LogUniform(lo, hi) => (lo.ln() + (hi.ln() - lo.ln()) * u).exp(),
+            Param::Normal { mean, std } => mean + std * normal_quantile(u),
+            Param::TruncatedNormal { mean, std, lo, hi } => {
+                let (a, b) = (normal_cdf((lo - mean) / std), normal_cdf((hi - mean) / std));
+                (mean + std * normal_quantile(a + u * (b - a))).clamp(*lo, *hi)
+            }
+            Param::Choice(v) => pick(v),
+            Param::Grid(_) | Param::Sweep { .. } => return None,
+        })
+    }
+
+    /// Whether cases draw it at random (not fixed, not a grid axis).
+    pub fn is_random(&self) -> bool {
+        !matches!(self, Param::Fixed(_) | Param::Grid(_) | Param::Sweep { .. })
     }
 
     /// The value for grid index `k` (grids) or a draw from `rng` (the rest).

@@ -50,6 +50,26 @@ pub struct Loaded {
     pub arm: Arm,
 }
 
+impl Loaded {
+    /// The folder the scenario's relative paths resolve from: its `folder` field, from
+    /// the file's own folder.
+    pub fn folder(&self) -> PathBuf {
+        folder(&self.scenario, &self.path)
+    }
+}
+
+/// The folder `s`'s relative paths resolve from, for the file at `path`.
+fn folder(s: &Scenario, path: &Path) -> PathBuf {
+    let own = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    match &s.folder {
+        Some(f) => own.join(f),
+        None => own.to_path_buf(),
+    }
+}
+
 /// `did you mean 'x'?` for the closest candidate, if it is close.
 fn suggestion(found: &str, expected: &[&str]) -> String {
     expected
@@ -486,7 +506,7 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     let at = |field: &str, message: String| error_at(path, locate(&text, field), field, message);
     check(&scenario, &at)?;
     check_numbers(&scenario, &at)?;
-    let arm = load_arm(&scenario, path.parent().unwrap_or(Path::new(".")), &at)?;
+    let arm = load_arm(&scenario, &folder(&scenario, path), &at)?;
     Ok(Loaded {
         scenario,
         path: path.to_path_buf(),

@@ -129,6 +129,12 @@ pub struct Scenario {
     /// Free text.
     #[serde(default)]
     pub description: String,
+    /// The folder the file's relative paths (the URDF, its packages, the controller
+    /// program's working folder) resolve from, itself relative to the file's folder
+    /// (default: the file's folder). A search's counterexample, written beside its
+    /// results, names the scenario's own folder here.
+    #[serde(default)]
+    pub folder: Option<PathBuf>,
     /// The robot.
     pub arm: ArmSpec,
     /// The uncertain contact environment and the nominal one the design assumes.
@@ -301,6 +307,23 @@ pub struct MonteCarloSpec {
     pub cases: Option<usize>,
     /// Seed of every case's generator.
     pub seed: u64,
+    /// How the random parameters are drawn: independent draws, or a quasi-random design.
+    #[serde(default)]
+    pub sampler: Sampler,
+}
+
+/// How a Monte-Carlo run draws its random (not grid) parameters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Sampler {
+    /// Each case from its own generator keyed by `(seed, index)`.
+    #[default]
+    Random,
+    /// Sobol's low-discrepancy sequence, digitally shifted by the seed: point `i` of the
+    /// sequence, mapped through each parameter's quantile function.
+    Sobol,
+    /// A Latin hypercube of the run's cases: each parameter's range cut into as many
+    /// strata of equal probability as cases, one case in each.
+    LatinHypercube,
 }
 
 /// Which cases a run records (`record` section; `--record` overrides `cases`).

@@ -45,6 +45,9 @@ pub struct CaseOutcome {
     /// The same metrics of the linear prediction ([`LinearLoop`]) started from the
     /// simulated state at first contact; `None` without contact.
     pub predicted: Option<Metrics>,
+    /// The settling requirement's robustness ([`Series::settling_margin`] for the plan's
+    /// settling-time limit), which the case's margin reads.
+    pub settling: f64,
     /// Set when the simulation was stopped early: [`CaseFailure::Diverged`] or
     /// [`CaseFailure::TimedOut`].
     pub ended: Option<CaseFailure>,
@@ -364,6 +367,7 @@ impl<'a> Case<'a> {
             .and_then(|c| Some((c.step, self.predict(c, steps)?)));
         CaseOutcome {
             metrics: run.series.metrics(&s.task),
+            settling: (run.series).settling_margin(&s.task, self.plan.limits.settle_limit()),
             predicted: prediction.as_ref().map(|(_, (m, _))| *m),
             ended,
             predicted_force: trace.as_ref().and(prediction).map(|(step, (_, force))| {

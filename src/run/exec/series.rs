@@ -136,6 +136,32 @@ impl Series {
     }
 }
 
+impl Series {
+    /// How well the force error keeps to the settling band where a limit judges it, as a
+    /// signal's robustness: the least of `(band - |f_d - f_s|) / band` over the samples a
+    /// settling-time limit of `settle_limit` s judges, those after the last force change
+    /// whose leaving the band would make the settling time exceed it; without that limit,
+    /// the last sample alone (a case that ends outside the band never settled). Negative
+    /// exactly when [`Series::metrics`]' settling time exceeds `settle_limit` (or is
+    /// infinite); NaN without contact, infinite when no sample is judged.
+    pub fn settling_margin(&self, task: &TaskSpec, settle_limit: Option<f64>) -> f64 {
+        let Some(tc) = self.since else {
+            return f64::NAN;
+        };
+        let change = tc + task.force.last_change();
+        let band = task.settle_band.0 * task.force.last_step_size().max(1e-12);
+        let n = self.t.len();
+        let judged = |i: usize| match settle_limit {
+            Some(limit) => i + 1 == n || self.t[i + 1] - change > limit,
+            None => i + 1 == n,
+        };
+        (0..n)
+            .filter(|&i| self.t[i] >= change && judged(i))
+            .map(|i| (band - (self.f_d[i] - self.f[i]).abs()) / band)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,7 @@
 //! simulates.
 
 mod failure;
+mod margin;
 mod result;
 mod robustness;
 mod step_check;
@@ -12,9 +13,10 @@ mod theory;
 mod verdict;
 
 pub use failure::{CaseFailure, Divergence};
+pub use margin::margin;
 pub use result::CaseResult;
 pub use robustness::Robustness;
 pub use step_check::{compare, pick, position, Checked, Compared, Finer, Move, Picked, StepCheck};
-pub use tally::{keep_worst, worse_first, CaseDigest, Tally, WORST_KEPT};
+pub use tally::{keep_worst, worse_first, CaseDigest, LeastMargin, Tally, WORST_KEPT};
 pub use theory::CaseTheory;
 pub use verdict::{failures, verdict};

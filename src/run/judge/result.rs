@@ -15,6 +15,9 @@ pub struct CaseResult {
     pub params: CaseParams,
     /// Metrics (NaN where they do not apply).
     pub metrics: Metrics,
+    /// How far it is from failing ([`margin`](super::margin)): non-negative exactly when it
+    /// passed.
+    pub margin: f64,
     /// Why it failed, in the order the checks ran; empty when it passed.
     pub failures: Vec<CaseFailure>,
     /// The theory's verdicts for the case's environment; `None` for a controller the

@@ -107,6 +107,17 @@ impl CaseDigest {
 pub struct Tally {
     cases: Vec<CaseDigest>,
     worst: Vec<CaseResult>,
+    least_margin: Option<LeastMargin>,
+}
+
+/// The case that came closest to failing, or failed by most: the least margin of a run
+/// ([`super::margin`]), the first such case on a tie.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LeastMargin {
+    /// The case.
+    pub case: usize,
+    /// Its margin.
+    pub margin: f64,
 }
 
 impl Tally {
@@ -116,6 +127,7 @@ impl Tally {
         Self {
             cases: Vec::with_capacity(cases),
             worst: Vec::new(),
+            least_margin: None,
         }
     }
 
@@ -123,6 +135,17 @@ impl Tally {
     pub fn add(&mut self, r: &CaseResult) {
         self.cases.push(CaseDigest::of(r));
         keep_worst(&mut self.worst, WORST_KEPT, r, |w| w, || r.clone());
+        if self.least_margin.is_none_or(|l| r.margin < l.margin) {
+            self.least_margin = Some(LeastMargin {
+                case: r.index,
+                margin: r.margin,
+            });
+        }
+    }
+
+    /// The least margin of the cases and its case; `None` before the first case.
+    pub fn least_margin(&self) -> Option<LeastMargin> {
+        self.least_margin
     }
 
     /// Every case, in index order.
@@ -200,6 +223,7 @@ mod tests {
                 force_rms,
                 ..Metrics::none()
             },
+            margin: if passed { 0.5 } else { -0.5 },
             failures: if passed {
                 vec![]
             } else {
@@ -240,6 +264,12 @@ mod tests {
             (0..200).filter(|i| i % 17 == 3).collect::<Vec<_>>()
         );
         assert!(!tally.all_passed());
+        let least = tally.least_margin().unwrap();
+        assert_eq!(
+            (least.case, least.margin),
+            (3, -0.5),
+            "the first of the least"
+        );
         assert_eq!(std::mem::size_of::<CaseDigest>(), 112);
     }
 }

@@ -41,7 +41,7 @@ fn row(r: &CaseResult) -> Vec<String> {
         ]),
         None => row.extend(THEORY.map(|_| NOT_APPLICABLE.to_string())),
     }
-    row.extend([r.passed().to_string(), r.reasons()]);
+    row.extend([r.margin.to_string(), r.passed().to_string(), r.reasons()]);
     row
 }
 
@@ -66,7 +66,7 @@ impl CasesCsv {
         header.extend(Parameter::ALL.map(Parameter::name));
         header.extend(Metric::ALL.map(Metric::name));
         header.extend(THEORY);
-        header.extend(["pass", "reasons"]);
+        header.extend(["margin", "pass", "reasons"]);
         w.write_record(&header)
             .map_err(|e| WriteError::at(path, io_error(e)))?;
         Ok(Self {

@@ -254,7 +254,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Shards, MergeError> {
     let mut loaded = crate::scenario::from_text(first.scenario_text.clone(), &first.scenario_path)?;
     loaded.scenario.monte_carlo.seed = first.seed;
     let mut plan = Plan::new(loaded)?;
-    plan.cases = first.cases;
+    plan.set_cases(first.cases);
     let results = opened
         .into_iter()
         .map(|(shard, lines)| {
@@ -358,6 +358,7 @@ mod tests {
         };
         CaseResult {
             index: 7,
+            margin: f64::NEG_INFINITY,
             params: {
                 let awkward = [
                     12345.678901234567,

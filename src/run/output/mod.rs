@@ -12,6 +12,7 @@ mod summary;
 mod table;
 mod trace;
 
+pub use csv::CasesCsv;
 pub use figures::run_figures;
 pub use merge::{merge, MergeError, Shards};
 pub use shard::{Line, Partial, PartialWriter, PARTIAL_FILE};

@@ -63,6 +63,7 @@ pub fn distribution(tally: &Tally, metric: Metric) -> [f64; 4] {
 struct WorstCase {
     case: usize,
     force_rms: f64,
+    margin: f64,
     params: BTreeMap<&'static str, f64>,
     passed: bool,
     reasons: Vec<String>,
@@ -73,6 +74,7 @@ impl WorstCase {
         Self {
             case: r.index,
             force_rms: r.metrics.force_rms,
+            margin: r.margin,
             params: r.params.iter().map(|(n, v)| (n.name(), v)).collect(),
             passed: r.passed(),
             reasons: r.failures.iter().map(ToString::to_string).collect(),
@@ -113,6 +115,7 @@ struct Document<'a> {
     failed: usize,
     file: String,
     interrupted: bool,
+    least_margin: Option<crate::run::judge::LeastMargin>,
     metrics: BTreeMap<&'static str, Distribution>,
     nominal_environment: crate::robust::Environment,
     passed: usize,
@@ -155,6 +158,7 @@ impl<'a> Document<'a> {
             failed,
             file: plan.loaded.path.display().to_string(),
             interrupted: info.interrupted,
+            least_margin: tally.least_margin(),
             metrics: Metric::ALL
                 .iter()
                 .map(|&m| {

@@ -29,7 +29,11 @@ fn worst_table(out: &mut String, worst: &[CaseResult]) {
     for n in SHOWN {
         let _ = write!(out, " {:>10}", n.name());
     }
-    let _ = writeln!(out, " {:>10} {:>10}  verdict", "force_rms", "steady");
+    let _ = writeln!(
+        out,
+        " {:>10} {:>10} {:>8}  verdict",
+        "force_rms", "steady", "margin"
+    );
     for r in worst {
         let _ = write!(out, "  {:>5}", r.index);
         for n in SHOWN {
@@ -42,9 +46,10 @@ fn worst_table(out: &mut String, worst: &[CaseResult]) {
         };
         let _ = writeln!(
             out,
-            " {:>10} {:>10}  {verdict}",
+            " {:>10} {:>10} {:>8}  {verdict}",
             short(r.metrics.force_rms),
-            short(r.metrics.steady_state)
+            short(r.metrics.steady_state),
+            short(r.margin)
         );
     }
 }
@@ -68,6 +73,19 @@ pub fn summary_table(plan: &Plan, tally: &Tally, robustness: Option<&Robustness>
         None => {
             let _ = writeln!(out, "controller: {}", plan.controller.describe());
         }
+    }
+    if let Some(least) = tally.least_margin() {
+        let _ = writeln!(
+            out,
+            "least margin {} (case {}): {}",
+            short(least.margin),
+            least.case,
+            if least.margin >= 0.0 {
+                "the closest a case came to failing"
+            } else {
+                "the case that failed by most"
+            }
+        );
     }
     metrics_table(&mut out, tally);
     worst_table(&mut out, tally.worst());

@@ -89,12 +89,7 @@ pub(super) fn controller(
             (ControllerKind::Admittance(cfg), law)
         }
         ControllerSpec::External(ext) => {
-            let dir = loaded
-                .path
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .unwrap_or(std::path::Path::new("."))
-                .to_path_buf();
+            let dir = loaded.folder();
             let spec = ExternalSpec::new(
                 ext.command.clone(),
                 dir.clone(),

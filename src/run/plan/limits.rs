@@ -46,6 +46,11 @@ impl Limits {
             _ => metric.limit(&self.thresholds),
         }
     }
+
+    /// The limit on the settling time, when the case is judged by one.
+    pub fn settle_limit(&self) -> Option<f64> {
+        self.limit(Metric::SettleTime, f64::NAN)
+    }
 }
 
 const REQUIREMENT: &str = "thresholds.requirement";

@@ -196,7 +196,7 @@ impl Metrics {
 /// Four significant digits.
 pub fn short(v: f64) -> String {
     if v.is_infinite() {
-        return "inf".into();
+        return if v > 0.0 { "inf" } else { "-inf" }.into();
     }
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");

@@ -5,6 +5,7 @@
 
 mod admittance;
 mod design;
+mod draws;
 mod environment;
 mod field;
 mod law;
@@ -17,6 +18,7 @@ mod selection;
 
 pub use admittance::AdmittanceModel;
 pub use design::{CoverRequest, PaperLoop, Synthesis};
+pub use draws::Draws;
 pub use environment::uncertainty;
 pub use law::Loop;
 pub use limits::Limits;
@@ -63,8 +65,10 @@ pub struct Plan {
     pub tool_support: Point3<f64>,
     /// The design's nominal environment.
     pub nominal: Environment,
-    /// Number of cases.
+    /// Number of cases ([`Plan::set_cases`] changes it).
     pub cases: usize,
+    /// Where the cases' random parameters come from.
+    pub draws: Draws,
     /// The uncertain parameters.
     pub params: PerParameter<Param>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
@@ -111,7 +115,15 @@ impl Plan {
             speed: s.task.approach.speed,
         };
         let tool_support = environment::tool_support(&loaded, -outward);
+        let mc = &s.monte_carlo;
+        let draws = Draws::of(
+            mc.sampler,
+            &params,
+            cases.div_ceil(grid_cells(&grid_sizes)),
+            mc.seed,
+        );
         Ok(Self {
+            draws,
             rates,
             controller,
             law,
@@ -177,6 +189,15 @@ impl Plan {
     /// the full factorial (mixed radix, first parameter fastest); the others are drawn
     /// from the case's own generator.
     pub fn case_params(&self, index: usize) -> CaseParams {
+        let cells = grid_cells(&self.grid_sizes);
+        match &self.draws {
+            Draws::Random => {}
+            Draws::Design(d) => {
+                let u = d.point(index / cells);
+                return draws::at_point(&self.params, &self.grid_sizes, &u, index % cells);
+            }
+            Draws::Points(points) => return points[index],
+        }
         let mut rng = case_rng(self.loaded.scenario.monte_carlo.seed, index);
         let mut rest = index;
         CaseParams::from_fn(|p| {
@@ -203,8 +224,14 @@ impl Plan {
         CaseParams::from_fn(|p| self.params[p].centre())
     }
 
-    /// The seed of case `index`'s own randomness (sensor noise).
+    /// The seed of case `index`'s own randomness (sensor noise): a search's candidates
+    /// share the first case's (common random numbers, so that a candidate's margin is a
+    /// function of its parameters alone).
     pub fn case_seed(&self, index: usize) -> u64 {
+        let index = match self.draws {
+            Draws::Points(_) => 0,
+            _ => index,
+        };
         self.loaded
             .scenario
             .monte_carlo
@@ -245,6 +272,24 @@ impl Plan {
         self
     }
 
+    /// The same plan with `n` cases (a Latin hypercube is drawn again for them).
+    pub fn set_cases(&mut self, n: usize) {
+        self.cases = n;
+        if let Draws::Design(_) = self.draws {
+            let mc = &self.loaded.scenario.monte_carlo;
+            let points = n.div_ceil(grid_cells(&self.grid_sizes));
+            self.draws = Draws::of(mc.sampler, &self.params, points, mc.seed);
+        }
+    }
+
+    /// The same plan whose cases are `points`, case `i` the `i`-th, each with the first
+    /// case's sensor noise: a search's candidates.
+    pub fn with_points(mut self, points: Vec<CaseParams>) -> Self {
+        self.cases = points.len();
+        self.draws = Draws::Points(std::sync::Arc::new(points));
+        self
+    }
+
     /// The stiffness and damping ranges the envelopes are searched over: the sampled
     /// ranges, widened around the nominal ([`SearchRanges::around`]).
     pub fn search_ranges(&self) -> SearchRanges {
@@ -254,4 +299,9 @@ impl Plan {
             self.params[Parameter::Damping].range(),
         )
     }
+}
+
+/// The number of cells of the parameters' full factorial grid (1 without grids).
+fn grid_cells(grid_sizes: &PerParameter<usize>) -> usize {
+    grid_sizes.iter().map(|(_, n)| n).product::<usize>().max(1)
 }

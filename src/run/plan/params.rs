@@ -68,6 +68,23 @@ impl Parameter {
         }
     }
 
+    /// The scenario field it is written in.
+    pub const fn field(self) -> &'static str {
+        match self {
+            Parameter::Stiffness => "environment.stiffness",
+            Parameter::Damping => "environment.damping",
+            Parameter::Mass => "environment.mass",
+            Parameter::Friction => "environment.friction",
+            Parameter::SurfaceOffset => "environment.surface.offset",
+            Parameter::SurfaceTilt => "environment.surface.tilt",
+            Parameter::MassError => "arm.mass_error",
+            Parameter::ForceGainError => "controller.force_gain_error",
+            Parameter::SensorBias => "sensor.bias",
+            Parameter::SensorNoiseStd => "sensor.noise_std",
+            Parameter::SensorCutoffHz => "sensor.cutoff_hz",
+        }
+    }
+
     /// Its SI unit, empty for a ratio.
     pub const fn unit(self) -> &'static str {
         match self {

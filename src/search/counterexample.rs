@@ -1,0 +1,209 @@
+//! `counterexample.ron`: the scenario as written, with every uncertain parameter fixed
+//! at the failing point, one case of the same seed, and the scenario's own folder for its
+//! relative paths, so that `testbench run` reproduces the failure from the results
+//! folder. The text is edited in place (comments stay), then read back and checked.
+
+use crate::run::{CaseParams, Parameter, Plan};
+use crate::scenario::{from_text, locate, Loaded, Param};
+use std::path::Path;
+
+/// Why the counterexample could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("the counterexample of {file}: {message}")]
+pub struct CounterexampleError {
+    file: String,
+    message: String,
+}
+
+/// The text of `loaded` with each uncertain parameter fixed at `params`, named
+/// `<name>_counterexample`, to be written at `path`: checked by reading it back as
+/// from `path`.
+pub fn counterexample(
+    plan: &Plan,
+    params: &CaseParams,
+    path: &Path,
+) -> Result<String, CounterexampleError> {
+    let loaded = &plan.loaded;
+    let fail = |message: String| CounterexampleError {
+        file: loaded.path.display().to_string(),
+        message,
+    };
+    let text = &loaded.text;
+    let s = &loaded.scenario;
+    let folder = std::fs::canonicalize(loaded.folder())
+        .map_err(|e| fail(format!("its folder {}: {e}", loaded.folder().display())))?;
+    let mut edits: Vec<(usize, usize, String)> = Vec::new();
+    for (p, param) in plan.params.iter() {
+        if matches!(param, Param::Fixed(_)) {
+            continue;
+        }
+        let span = value_span(text, p.field())
+            .ok_or_else(|| fail(format!("{} not found in the text", p.field())))?;
+        edits.push((span.0, span.1, format!("Fixed({})", params.get(p))));
+    }
+    let mc = value_span(text, "monte_carlo").ok_or_else(|| fail("monte_carlo not found".into()))?;
+    edits.push((
+        mc.0,
+        mc.1,
+        format!("(cases: 1, seed: {})", s.monte_carlo.seed),
+    ));
+    let name = value_span(text, "name").ok_or_else(|| fail("name not found".into()))?;
+    edits.push((
+        name.0,
+        name.1,
+        format!("{:?}", format!("{}_counterexample", s.name)),
+    ));
+    let folder_text = format!("{:?}", folder.display().to_string());
+    match value_span(text, "folder").filter(|_| s.folder.is_some()) {
+        Some(f) => edits.push((f.0, f.1, folder_text)),
+        None => {
+            let key = key_offset(text, "name").ok_or_else(|| fail("name not found".into()))?;
+            let line_start = text[..key].rfind('\n').map_or(0, |n| n + 1);
+            let indent = &text[line_start..key];
+            let indent = if indent.trim().is_empty() {
+                indent
+            } else {
+                " "
+            };
+            edits.push((key, key, format!("folder: {folder_text},\n{indent}")));
+        }
+    }
+    edits.sort_by_key(|e| std::cmp::Reverse(e.0));
+    let mut out = text.clone();
+    for (start, end, with) in edits {
+        out.replace_range(start..end, &with);
+    }
+    check(&out, path, loaded, params, &fail)?;
+    Ok(out)
+}
+
+/// Reads `text` back as the file at `path` and checks that it fixes every parameter at
+/// `params` in one case.
+fn check(
+    text: &str,
+    path: &Path,
+    loaded: &Loaded,
+    params: &CaseParams,
+    fail: &dyn Fn(String) -> CounterexampleError,
+) -> Result<(), CounterexampleError> {
+    let read = from_text(text.to_string(), path)
+        .map_err(|e| fail(format!("it does not read back: {e}")))?;
+    let plan = Plan::new(read).map_err(|e| fail(format!("it does not plan: {e}")))?;
+    if plan.cases != 1 {
+        return Err(fail(format!("it has {} cases, not 1", plan.cases)));
+    }
+    let got = plan.case_params(0);
+    for p in Parameter::ALL {
+        let (a, b) = (got.get(p), params.get(p));
+        if a != b && !(a.is_nan() && b.is_nan()) {
+            return Err(fail(format!("{} reads back as {a}, not {b}", p.field())));
+        }
+    }
+    if plan.loaded.arm.dof() != loaded.arm.dof() {
+        return Err(fail(
+            "its arm reads back with another number of joints".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The byte offset of the key at dot-separated `path`.
+fn key_offset(text: &str, path: &str) -> Option<usize> {
+    let (line, col) = locate(text, path)?;
+    let start: usize = text
+        .split_inclusive('\n')
+        .take(line - 1)
+        .map(str::len)
+        .sum();
+    Some(start + text[start..].char_indices().nth(col - 1)?.0)
+}
+
+/// The byte range of the value of the field at `path`: after its key and colon, a name
+/// with an optional bracketed body, a bracketed value, a string or a bare number.
+fn value_span(text: &str, path: &str) -> Option<(usize, usize)> {
+    let key = path.rsplit('.').next()?;
+    let mut i = key_offset(text, path)? + key.len();
+    let bytes = text.as_bytes();
+    let skip_space = |mut i: usize| {
+        while i < bytes.len() && bytes[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        i
+    };
+    i = skip_space(i);
+    if bytes.get(i) != Some(&b':') {
+        return None;
+    }
+    let start = skip_space(i + 1);
+    let mut end = start;
+    while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || b"_.+-".contains(&bytes[end]))
+    {
+        end += 1;
+    }
+    let after = skip_space(end);
+    if matches!(bytes.get(after), Some(b'(' | b'[' | b'{' | b'"'))
+        && (end == start || bytes[after] == b'(')
+    {
+        end = closing(text, after)?;
+    }
+    (end > start).then_some((start, end))
+}
+
+/// The offset just after the bracket or string opened at `open`, skipping strings and
+/// `//` comments.
+fn closing(text: &str, open: usize) -> Option<usize> {
+    let bytes = text.as_bytes();
+    if bytes[open] == b'"' {
+        let mut i = open + 1;
+        while i < bytes.len() {
+            match bytes[i] {
+                b'\\' => i += 2,
+                b'"' => return Some(i + 1),
+                _ => i += 1,
+            }
+        }
+        return None;
+    }
+    let mut depth = 0usize;
+    let mut i = open;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return Some(i + 1);
+                }
+            }
+            b'"' => {
+                i = closing(text, i)? - 1;
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                i += text[i..].find('\n')?;
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_are_found_whole() {
+        let text = "S(\n  name: \"a\", // the name\n  environment: (\n    stiffness: LogUniform(3e4, 1e6), // K\n    mass: 0.1,\n    surface: (offset: Uniform(-1e-3, [1][0]), tilt: Fixed(0.0)),\n  ),\n  monte_carlo: (cases: 64, seed: 7),\n)";
+        let at = |path| value_span(text, path).map(|(a, b)| &text[a..b]);
+        assert_eq!(at("name"), Some("\"a\""));
+        assert_eq!(at("environment.stiffness"), Some("LogUniform(3e4, 1e6)"));
+        assert_eq!(at("environment.mass"), Some("0.1"));
+        assert_eq!(
+            at("environment.surface.offset"),
+            Some("Uniform(-1e-3, [1][0])")
+        );
+        assert_eq!(at("monte_carlo"), Some("(cases: 64, seed: 7)"));
+        assert_eq!(at("environment.damping"), None);
+    }
+}

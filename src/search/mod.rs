@@ -1,0 +1,440 @@
+//! The search for the environment that breaks a controller: the least margin
+//! ([`crate::run::margin`]) over the scenario's uncertain parameters, within a budget of
+//! simulations. First the corners of the box and its centre, then, where the plan has a
+//! linear loop, the points its theory finds least damped, then a Sobol design, then
+//! CMA-ES from the best points so far, restarted with a larger population when it
+//! converges. Candidates are simulated in batches through shared worlds on every core,
+//! each with the first case's sensor noise, so that a margin depends on the parameters
+//! alone and the search on its seed alone. A failing candidate is simulated again at
+//! the step check's finer step: a failure that does not persist is a numerical
+//! artefact, recorded and passed over. The method and what a result means are in
+//! `docs/search.md`.
+
+mod cmaes;
+mod counterexample;
+mod output;
+mod space;
+
+pub use counterexample::{counterexample, CounterexampleError};
+pub use output::{best_margins, figure, SearchReport};
+pub use space::{Axis, Scale, Space};
+
+use crate::run::{run_cases, CaseFailure, CaseParams, CaseResult, CaseTheory, Plan};
+use crate::run::{RunError, RunOptions};
+use crate::sampling::Sobol;
+use cmaes::Cma;
+use serde::Serialize;
+
+/// Why a search cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    /// Every parameter is fixed.
+    #[error("nothing to search: every parameter of the scenario is fixed")]
+    NothingToSearch,
+    /// No limit judges a case: every margin is infinite.
+    #[error("nothing to falsify: the scenario's thresholds judge no metric, so every case passes")]
+    NoLimits,
+    /// `--inside-set` without a `W2` set.
+    #[error("--inside-set keeps to the design's W2 set: the scenario's compensator must be synthesised from weights (Synthesize) for the paper's loop")]
+    NoSet,
+    /// The cases could not be run.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// How a search runs.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Simulations at most.
+    pub budget: usize,
+    /// The seed of its design and of CMA-ES's draws.
+    pub seed: u64,
+    /// Go on after the first failure, to the least margin within the budget.
+    pub go_on: bool,
+    /// Keep to environments inside the design's `W2` set.
+    pub inside_set: bool,
+    /// Let the linear theory's least damping choose the first points, where the plan has
+    /// a linear loop.
+    pub guide: bool,
+    /// Threads and interrupt.
+    pub options: RunOptions,
+}
+
+/// How a candidate was chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// A corner of the box, or its centre.
+    Corner,
+    /// Among the points the linear theory finds least damped.
+    Theory,
+    /// A point of the Sobol design.
+    Design,
+    /// A point of CMA-ES.
+    Local,
+}
+
+/// A simulated candidate.
+#[derive(Clone, Debug)]
+pub struct Candidate {
+    /// Its point in the unit cube (CMA-ES's points may lie outside: the candidate is
+    /// their projection).
+    pub x: Vec<f64>,
+    /// How it was chosen.
+    pub phase: Phase,
+    /// Its result (`index`: the candidate's number).
+    pub result: CaseResult,
+}
+
+impl Candidate {
+    /// Whether its physics could not run at all (a parameter outside what a body can
+    /// be): not a controller's failure, not a point of the search.
+    pub fn invalid(&self) -> bool {
+        self.result
+            .failures
+            .iter()
+            .any(|f| matches!(f, CaseFailure::Invalid(_)))
+    }
+
+    /// The margin it ranks by: an invalid candidate last.
+    fn rank(&self) -> f64 {
+        if self.invalid() {
+            f64::INFINITY
+        } else {
+            self.result.margin
+        }
+    }
+}
+
+/// A finished search.
+#[derive(Clone, Debug)]
+pub struct Searched {
+    /// Every simulated candidate, in order.
+    pub candidates: Vec<Candidate>,
+    /// The failing candidate the finer step confirmed (or, without a step check, the
+    /// first failing one).
+    pub counterexample: Option<usize>,
+    /// Failing candidates that pass at the finer step.
+    pub artefacts: Vec<usize>,
+    /// Whether the failure was simulated again at a finer step.
+    pub step_checked: bool,
+    /// Whether the theory chose the first points.
+    pub guided: bool,
+    /// Points drawn but not simulated because they lie outside the `W2` set.
+    pub outside_set: usize,
+    /// Whether Ctrl-C stopped it.
+    pub interrupted: bool,
+}
+
+impl Searched {
+    /// The candidate of least margin (the first of equals); `None` before any.
+    pub fn least(&self) -> Option<usize> {
+        (0..self.candidates.len())
+            .filter(|&i| !self.candidates[i].invalid())
+            .min_by(|&a, &b| {
+                let (ra, rb) = (self.candidates[a].rank(), self.candidates[b].rank());
+                ra.total_cmp(&rb).then(a.cmp(&b))
+            })
+    }
+}
+
+/// Candidates simulated together at most.
+const BATCH: usize = 8;
+/// Points the theory ranks when it guides the search.
+const THEORY_POINTS: u64 = 1024;
+/// CMA-ES's first step, in the unit cube.
+const SIGMA0: f64 = 0.2;
+/// CMA-ES converged: its widest spread in the unit cube.
+const CONVERGED: f64 = 1e-3;
+
+/// Searches `space` of `plan` as `settings` say; `each` sees every candidate as it is
+/// simulated (for `candidates.csv`).
+pub fn search(
+    plan: &Plan,
+    space: &Space,
+    settings: &Settings,
+    each: &mut dyn FnMut(&Candidate) -> Result<(), crate::io::WriteError>,
+) -> Result<Result<Searched, crate::io::WriteError>, SearchError> {
+    if crate::run::Metric::JUDGED
+        .iter()
+        .all(|&m| plan.limits.limit(m, 0.0).is_none())
+    {
+        return Err(SearchError::NoLimits);
+    }
+    if settings.inside_set && plan.weights().is_none() {
+        return Err(SearchError::NoSet);
+    }
+    let mut s = Search {
+        plan,
+        space,
+        settings,
+        points: Vec::new(),
+        done: Searched {
+            candidates: Vec::new(),
+            counterexample: None,
+            artefacts: Vec::new(),
+            step_checked: plan.loaded.scenario.step_check.enabled,
+            guided: false,
+            outside_set: 0,
+            interrupted: false,
+        },
+        each,
+        written: None,
+    };
+    s.run()?;
+    if let Some(e) = s.written.take() {
+        return Ok(Err(e));
+    }
+    if settings.go_on {
+        s.confirm_least()?;
+    }
+    Ok(Ok(s.done))
+}
+
+struct Search<'a, 'e> {
+    plan: &'a Plan,
+    space: &'a Space,
+    settings: &'a Settings,
+    points: Vec<CaseParams>,
+    done: Searched,
+    each: &'e mut dyn FnMut(&Candidate) -> Result<(), crate::io::WriteError>,
+    written: Option<crate::io::WriteError>,
+}
+
+impl Search<'_, '_> {
+    fn left(&self) -> usize {
+        self.settings
+            .budget
+            .saturating_sub(self.done.candidates.len())
+    }
+
+    fn over(&self) -> bool {
+        self.left() == 0
+            || self.done.interrupted
+            || self.written.is_some()
+            || (self.done.counterexample.is_some() && !self.settings.go_on)
+    }
+
+    fn run(&mut self) -> Result<(), RunError> {
+        let d = self.space.dims();
+        let mut first: Vec<Vec<f64>> = Vec::new();
+        if (1usize << d.min(20)) <= self.settings.budget / 4 {
+            first.extend(self.space.corners());
+        }
+        first.push(vec![0.5; d]);
+        self.batches(first, Phase::Corner)?;
+        if self.settings.guide && !self.over() {
+            let guided = self.least_damped();
+            self.done.guided = !guided.is_empty();
+            self.batches(guided, Phase::Theory)?;
+        }
+        let sobol = Sobol::new(d, Some(self.settings.seed));
+        let mut next = 0u64;
+        let design_until = (self.settings.budget * 3 / 10).max(2 * BATCH);
+        // with --inside-set, points outside the set are drawn and passed over: a box the
+        // set hardly meets ends the design after this many
+        while !self.over() && self.done.candidates.len() < design_until && next < 1 << 20 {
+            let batch: Vec<Vec<f64>> = (0..BATCH as u64).map(|k| sobol.point(next + k)).collect();
+            next += BATCH as u64;
+            self.evaluate(batch, Phase::Design)?;
+        }
+        self.local()
+    }
+
+    /// Simulates `points` a batch at a time, as the budget allows.
+    fn batches(&mut self, points: Vec<Vec<f64>>, phase: Phase) -> Result<(), RunError> {
+        for batch in points.chunks(BATCH) {
+            if self.over() {
+                break;
+            }
+            self.evaluate(batch.to_vec(), phase)?;
+        }
+        Ok(())
+    }
+
+    /// CMA-ES from the best candidates, each run until it converges or stalls, the
+    /// population doubled at each restart.
+    fn local(&mut self) -> Result<(), RunError> {
+        let mut restart = 0u64;
+        let mut lambda = BATCH;
+        while !self.over() && restart < 20 {
+            let Some(start) = self.start(restart as usize) else {
+                return Ok(());
+            };
+            let seed = crate::sampling::mix64(self.settings.seed ^ (restart << 32));
+            let mut cma = Cma::new(&start, SIGMA0, lambda, seed);
+            let mut best = f64::INFINITY;
+            let mut stalled = 0;
+            while !self.over() && cma.spread() > CONVERGED && stalled < 10 {
+                let points = cma.ask();
+                let values = self.evaluate(points.clone(), Phase::Local)?;
+                if values.len() < points.len() {
+                    break;
+                }
+                let gen_best = values.iter().copied().fold(f64::INFINITY, f64::min);
+                if gen_best < best {
+                    best = gen_best;
+                    stalled = 0;
+                } else {
+                    stalled += 1;
+                }
+                cma.tell(&points, &values);
+            }
+            restart += 1;
+            lambda *= 2;
+        }
+        Ok(())
+    }
+
+    /// Where CMA-ES run `k` starts: the `k`-th best candidate so far.
+    fn start(&self, k: usize) -> Option<Vec<f64>> {
+        let mut order: Vec<usize> = (0..self.done.candidates.len())
+            .filter(|&i| !self.done.candidates[i].invalid())
+            .collect();
+        order.sort_by(|&a, &b| {
+            let c = &self.done.candidates;
+            c[a].rank().total_cmp(&c[b].rank()).then(a.cmp(&b))
+        });
+        let i = *order.get(k % order.len().max(1))?;
+        Some(
+            self.done.candidates[i]
+                .x
+                .iter()
+                .map(|v| v.clamp(0.0, 1.0))
+                .collect(),
+        )
+    }
+
+    /// A batch of the Sobol points the linear theory finds least damped (the sampled
+    /// loop's least damping ratio, negative when unstable); none without a linear loop.
+    fn least_damped(&self) -> Vec<Vec<f64>> {
+        let d = self.space.dims();
+        let sobol = Sobol::new(d, Some(crate::sampling::mix64(self.settings.seed) ^ 1));
+        let mut scored: Vec<(f64, Vec<f64>)> = (0..THEORY_POINTS)
+            .filter_map(|k| {
+                let x = sobol.point(k);
+                let t = CaseTheory::of(self.plan, &self.space.params(&x), None)?;
+                if self.settings.inside_set && t.inside_set != Some(true) {
+                    return None;
+                }
+                Some((t.sampled.least_damping, x))
+            })
+            .collect();
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        scored.into_iter().take(BATCH).map(|(_, x)| x).collect()
+    }
+
+    /// Whether the environment at `x` lies in the design's `W2` set.
+    fn inside(&self, x: &[f64]) -> bool {
+        CaseTheory::of(self.plan, &self.space.params(x), None)
+            .and_then(|t| t.inside_set)
+            .unwrap_or(false)
+    }
+
+    /// Simulates the points of `xs` the budget allows (those outside the `W2` set, with
+    /// `--inside-set`, are not simulated and rank last), confirms the first failure, and
+    /// gives each simulated point's rank in order; fewer when the budget or an
+    /// interrupt cut the batch short.
+    fn evaluate(&mut self, xs: Vec<Vec<f64>>, phase: Phase) -> Result<Vec<f64>, RunError> {
+        let mut values = vec![f64::INFINITY; xs.len()];
+        let mut run: Vec<usize> = Vec::new();
+        for (k, x) in xs.iter().enumerate() {
+            if self.settings.inside_set && !self.inside(x) {
+                self.done.outside_set += 1;
+                values[k] = f64::MAX;
+                continue;
+            }
+            if run.len() < self.left() {
+                run.push(k);
+            }
+        }
+        let first = self.points.len();
+        self.points
+            .extend(run.iter().map(|&k| self.space.params(&xs[k])));
+        let plan = self.plan.clone().with_points(self.points.clone());
+        let indices: Vec<usize> = (first..self.points.len()).collect();
+        let results = run_cases(&plan, &indices, &self.settings.options, &[])?;
+        let stopped = results.len() < indices.len();
+        self.points.truncate(first + results.len());
+        for (&k, result) in run.iter().zip(results) {
+            let candidate = Candidate {
+                x: xs[k].clone(),
+                phase,
+                result,
+            };
+            values[k] = candidate.rank();
+            if let Err(e) = (self.each)(&candidate) {
+                self.written.get_or_insert(e);
+            }
+            self.done.candidates.push(candidate);
+        }
+        if stopped {
+            self.done.interrupted = true;
+            return Ok(Vec::new());
+        }
+        // the batch's worst failure is simulated again at the finer step (one a batch:
+        // each costs `refine` simulations)
+        let worst = (first..self.done.candidates.len())
+            .filter(|&i| {
+                let c = &self.done.candidates[i];
+                !c.result.passed() && !c.invalid()
+            })
+            .min_by(|&a, &b| {
+                let c = &self.done.candidates;
+                c[a].rank().total_cmp(&c[b].rank()).then(a.cmp(&b))
+            });
+        if let Some(i) = worst.filter(|_| self.done.counterexample.is_none()) {
+            if self.confirm(i)? {
+                self.done.counterexample = Some(i);
+            }
+        }
+        let simulated = run.len();
+        Ok(if simulated == xs.len() || self.settings.inside_set {
+            values
+        } else {
+            Vec::new()
+        })
+    }
+
+    /// Whether candidate `i`'s failure persists at the step check's finer step; without
+    /// a step check, it is taken as it is.
+    fn confirm(&mut self, i: usize) -> Result<bool, RunError> {
+        if !self.done.step_checked {
+            return Ok(true);
+        }
+        let refine = self.plan.loaded.scenario.step_check.refine.0;
+        let fine = self
+            .plan
+            .clone()
+            .with_points(self.points.clone())
+            .refined(refine);
+        let results = run_cases(&fine, &[i], &self.settings.options, &[])?;
+        let Some(r) = results.first() else {
+            self.done.interrupted = true;
+            return Ok(false);
+        };
+        if r.passed() {
+            self.done.artefacts.push(i);
+        }
+        Ok(!r.passed())
+    }
+
+    /// With `--go-on`: the least-margin failure, confirmed in place of the first one
+    /// when it is another.
+    fn confirm_least(&mut self) -> Result<(), RunError> {
+        let Some(least) = self.done.least() else {
+            return Ok(());
+        };
+        let c = &self.done.candidates[least];
+        if c.result.passed() || self.done.counterexample == Some(least) || self.done.interrupted {
+            return Ok(());
+        }
+        if self.done.artefacts.contains(&least) {
+            return Ok(());
+        }
+        if self.confirm(least)? {
+            self.done.counterexample = Some(least);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,164 @@
+//! What a search leaves: `search.json` ([`SearchReport`]) and the figure of the best
+//! margin against the simulations spent ([`figure`]); `candidates.csv` is a
+//! `cases.csv` of the candidates, written as they finish.
+
+use super::{Axis, Phase, Searched, Settings, Space};
+use crate::palette;
+use crate::plot::{Curve, Figure, Style};
+use crate::run::Plan;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// `search.json`.
+#[derive(Serialize)]
+pub struct SearchReport<'a> {
+    budget: usize,
+    counterexample: Option<Point>,
+    file: String,
+    found: bool,
+    go_on: bool,
+    guided: bool,
+    inside_set: bool,
+    interrupted: bool,
+    least_margin: Option<Point>,
+    numerical_artefacts: Vec<usize>,
+    outside_set: usize,
+    phases: BTreeMap<&'static str, usize>,
+    scenario: &'a str,
+    seed: u64,
+    simulations: usize,
+    space: &'a [Axis],
+    step_checked: bool,
+}
+
+/// A candidate, as `search.json` names it.
+#[derive(Serialize)]
+struct Point {
+    candidate: usize,
+    margin: f64,
+    params: BTreeMap<&'static str, f64>,
+    phase: Phase,
+    reasons: Vec<String>,
+    /// Simulations up to and including it.
+    simulations: usize,
+}
+
+impl Point {
+    fn of(s: &Searched, i: usize) -> Self {
+        let c = &s.candidates[i];
+        Self {
+            candidate: i,
+            margin: c.result.margin,
+            params: c.result.params.iter().map(|(p, v)| (p.name(), v)).collect(),
+            phase: c.phase,
+            reasons: c.result.failures.iter().map(ToString::to_string).collect(),
+            simulations: i + 1,
+        }
+    }
+}
+
+impl<'a> SearchReport<'a> {
+    /// The report of search `s` of `plan`'s `space`.
+    pub fn new(plan: &'a Plan, space: &'a Space, settings: &Settings, s: &Searched) -> Self {
+        let mut phases = BTreeMap::new();
+        for c in &s.candidates {
+            let name = match c.phase {
+                Phase::Corner => "corner",
+                Phase::Theory => "theory",
+                Phase::Design => "design",
+                Phase::Local => "local",
+            };
+            *phases.entry(name).or_insert(0) += 1;
+        }
+        Self {
+            budget: settings.budget,
+            counterexample: s.counterexample.map(|i| Point::of(s, i)),
+            file: plan.loaded.path.display().to_string(),
+            found: s.counterexample.is_some(),
+            go_on: settings.go_on,
+            guided: s.guided,
+            inside_set: settings.inside_set,
+            interrupted: s.interrupted,
+            least_margin: s.least().map(|i| Point::of(s, i)),
+            numerical_artefacts: s.artefacts.clone(),
+            outside_set: s.outside_set,
+            phases,
+            scenario: &plan.loaded.scenario.name,
+            seed: settings.seed,
+            simulations: s.candidates.len(),
+            space: space.axes(),
+            step_checked: s.step_checked,
+        }
+    }
+}
+
+/// The least margin after each simulation (`-inf` once a candidate failed early;
+/// invalid candidates do not count).
+pub fn best_margins(s: &Searched) -> Vec<f64> {
+    let mut best = f64::INFINITY;
+    s.candidates
+        .iter()
+        .map(|c| {
+            if !c.invalid() {
+                best = best.min(c.result.margin);
+            }
+            best
+        })
+        .collect()
+}
+
+/// The figure of the best margin against the simulations spent, and each candidate's
+/// margin (margins of `-inf` are drawn at the figure's floor).
+pub fn figure(plan: &Plan, s: &Searched) -> Figure {
+    let margins: Vec<f64> = s
+        .candidates
+        .iter()
+        .filter(|c| !c.invalid())
+        .map(|c| c.result.margin)
+        .filter(|m| m.is_finite())
+        .collect();
+    let floor = margins.iter().copied().fold(0.0, f64::min) - 0.1;
+    let at = |m: f64| if m.is_finite() { m } else { floor };
+    let best = best_margins(s);
+    let each: Vec<(f64, f64)> = s
+        .candidates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !c.invalid())
+        .map(|(i, c)| ((i + 1) as f64, at(c.result.margin)))
+        .collect();
+    let n = s.candidates.len().max(1) as f64;
+    Figure {
+        name: "search".into(),
+        title: format!("{}: least margin found", plan.loaded.scenario.name),
+        x_label: "simulations".into(),
+        y_label: "margin (< 0 fails)".into(),
+        log_x: false,
+        x_range: Some((0.0, n + 1.0)),
+        log_y: false,
+        curves: vec![
+            Curve {
+                label: "each candidate".into(),
+                points: each,
+                color: palette::GREY,
+                style: Style::Points,
+            },
+            Curve {
+                label: "least so far".into(),
+                points: best
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &m)| ((i + 1) as f64, at(m)))
+                    .collect(),
+                color: palette::BLUE,
+                style: Style::Solid,
+            },
+            Curve {
+                label: "fails below".into(),
+                points: vec![(0.0, 0.0), (n + 1.0, 0.0)],
+                color: palette::RED,
+                style: Style::Dashed,
+            },
+        ],
+    }
+}

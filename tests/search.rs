@@ -1,0 +1,265 @@
+//! The margin and the search, through the binary and the library: the margin's sign is
+//! the verdict's on every bundled scenario's every case, it crosses zero where a sweep
+//! crosses a pass/fail boundary, the search finds the narrow scenario's failure and its
+//! counterexample reproduces it, and it finds none inside the W2 set where the theory
+//! guarantees there is none.
+
+mod common;
+
+use common::{csv_rows, edited_scenario, scratch, testbench};
+use std::path::Path;
+use testbench::run::{Parameter, Plan};
+
+fn number(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} = {}", row[key]))
+}
+
+/// Every case of every bundled scenario's reference run: margin >= 0 exactly when it
+/// passed.
+#[test]
+fn the_margins_sign_is_the_verdict_on_every_bundled_case() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference");
+    let mut cases = 0;
+    for dir in std::fs::read_dir(&root).unwrap() {
+        let file = dir.unwrap().path().join("cases.csv");
+        if !file.exists() {
+            continue;
+        }
+        for row in csv_rows(&file) {
+            let (margin, pass) = (number(&row, "margin"), row["pass"] == "true");
+            assert_eq!(
+                margin >= 0.0,
+                pass,
+                "{}: case {}: margin {margin}",
+                file.display(),
+                row["case"]
+            );
+            cases += 1;
+        }
+    }
+    assert!(cases > 100, "{cases} cases read");
+}
+
+/// stiffness_sweep_wide's soft end fails its settling time: a sweep across it crosses
+/// zero between the same two stiffnesses as the verdict, and by little on either side.
+#[test]
+fn the_margin_crosses_zero_where_a_sweep_crosses_the_boundary() {
+    let dir = scratch("margin-sweep");
+    let scenario = edited_scenario(
+        "stiffness_sweep_wide",
+        &[
+            (
+                "LogUniform(1e4, 1e6)",
+                "Sweep(lo: 1.8e4, hi: 3e4, n: 7, log: true)",
+            ),
+            (
+                "monte_carlo: (cases: 64, seed: 7)",
+                "monte_carlo: (seed: 7)",
+            ),
+        ],
+        &dir,
+    );
+    let out = dir.join("out");
+    let (code, _, err) = testbench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-verify-step",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let rows = csv_rows(&out.join("stiffness_sweep_wide/cases.csv"));
+    let margins: Vec<f64> = rows.iter().map(|r| number(r, "margin")).collect();
+    let flips: Vec<usize> = (1..rows.len())
+        .filter(|&i| rows[i - 1]["pass"] != rows[i]["pass"])
+        .collect();
+    assert_eq!(flips.len(), 1, "one boundary in the sweep: {margins:?}");
+    assert!(
+        margins.windows(2).all(|w| w[0] < w[1]),
+        "stiffer settles faster: {margins:?}"
+    );
+    let i = flips[0];
+    assert!(margins[i - 1] < 0.0 && margins[i] >= 0.0, "{margins:?}");
+    // 9% apart in stiffness, the margins either side are a small part of the range
+    assert!(margins[i - 1] > -0.2 && margins[i] < 0.2, "{margins:?}");
+}
+
+/// The narrow scenario: found within the default budget; its counterexample, run by
+/// `testbench run`, fails with the candidate's metrics.
+#[test]
+fn the_search_finds_the_narrow_failure_and_its_counterexample_reproduces_it() {
+    let dir = scratch("search-narrow");
+    let out = dir.join("out");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        "scenarios/narrow_failure.ron",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(stdout.contains("FAILING ENVIRONMENT"), "{stdout}");
+    assert!(
+        stdout.contains("reproduces the failure with the same metrics"),
+        "{stdout}"
+    );
+    let search = out.join("narrow_failure/search");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(search.join("search.json")).unwrap()).unwrap();
+    assert_eq!(report["found"], true);
+    let i = report["counterexample"]["candidate"].as_u64().unwrap() as usize;
+    let candidates = csv_rows(&search.join("candidates.csv"));
+    assert_eq!(
+        candidates.len(),
+        report["simulations"].as_u64().unwrap() as usize
+    );
+    let found = &candidates[i];
+    assert_eq!(found["pass"], "false");
+    assert!(
+        number(found, "stiffness") < 2.4e4,
+        "the soft end fails: {found:?}"
+    );
+    // run by hand, from another folder: the file names its own folder
+    let again = dir.join("again");
+    let (code, _, err) = testbench(&[
+        "run",
+        search.join("counterexample.ron").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let rows = csv_rows(&again.join("narrow_failure_counterexample/cases.csv"));
+    assert_eq!(rows.len(), 1);
+    for key in [
+        "stiffness",
+        "damping",
+        "force_rms",
+        "settle_time",
+        "steady_state",
+        "margin",
+        "reasons",
+    ] {
+        assert_eq!(rows[0][key], found[key], "{key}");
+    }
+    assert!(search.join("plots/search.png").exists());
+    assert!(search
+        .join("narrow_failure_counterexample/recording.rrd")
+        .exists());
+}
+
+/// Inside the W2 set the paper's theory guarantees robust performance: the search, kept
+/// there with its default budget, finds no failure, and says so.
+#[test]
+fn inside_the_w2_set_the_search_finds_no_failure() {
+    let dir = scratch("search-inside");
+    let out = dir.join("out");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        "scenarios/robust_guarantee.ron",
+        "--inside-set",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(
+        stdout.contains("no failing environment found in 200 simulations inside the W2 set"),
+        "{stdout}"
+    );
+    let rows = csv_rows(&out.join("robust_guarantee/search/candidates.csv"));
+    assert_eq!(rows.len(), 200);
+    assert!(rows
+        .iter()
+        .all(|r| r["inside_set"] == "true" && r["pass"] == "true"));
+}
+
+/// Bad input is exit 2 naming the file: a scenario with nothing uncertain, one judged by
+/// nothing, `--inside-set` without a W2 set.
+#[test]
+fn a_search_of_nothing_is_bad_input() {
+    let dir = scratch("search-bad");
+    let fixed = edited_scenario(
+        "stiffness_sweep",
+        &[("LogUniform(3e4, 1e6)", "Fixed(1e5)")],
+        &dir,
+    );
+    let (code, _, err) = testbench(&[
+        "search",
+        fixed.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("stiffness_sweep.ron") && err.contains("every parameter"),
+        "{err}"
+    );
+    let (code, _, err) = testbench(&[
+        "search",
+        "scenarios/python_force_pi.ron",
+        "--inside-set",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("python_force_pi.ron") && err.contains("W2"),
+        "{err}"
+    );
+}
+
+/// Sobol and Latin hypercube designs: case `i` is the same whatever else runs, and a
+/// Latin hypercube puts one case in each of its strata.
+#[test]
+fn quasi_random_samplers_stratify_and_reproduce_each_case() {
+    let dir = scratch("samplers");
+    for sampler in ["Sobol", "LatinHypercube"] {
+        let scenario = edited_scenario(
+            "robust_guarantee",
+            &[(
+                "monte_carlo: (cases: 16, seed: 21)",
+                &format!("monte_carlo: (cases: 16, seed: 21, sampler: {sampler})"),
+            )],
+            &dir,
+        );
+        let plan = Plan::new(testbench::scenario::load(&scenario).unwrap()).unwrap();
+        for (p, lo, hi) in [
+            (Parameter::Stiffness, 9e4, 1.1e5),
+            (Parameter::Mass, 0.045, 0.055),
+        ] {
+            let mut strata: Vec<usize> = (0..16)
+                .map(|i| ((plan.case_params(i).get(p) - lo) / (hi - lo) * 16.0) as usize)
+                .collect();
+            strata.sort_unstable();
+            assert_eq!(
+                strata,
+                (0..16).collect::<Vec<_>>(),
+                "{sampler}: {}",
+                p.name()
+            );
+        }
+        let mut more = plan.clone();
+        more.set_cases(if sampler == "Sobol" { 64 } else { 16 });
+        assert_eq!(more.case_params(5), plan.case_params(5), "{sampler}");
+        let out = dir.join(sampler);
+        let (code, _, err) = testbench(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--case",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--no-verify-step",
+        ]);
+        assert!(code <= 1, "{err}");
+        let row = &csv_rows(&out.join("robust_guarantee/case_0005/cases.csv"))[0];
+        assert_eq!(
+            number(row, "stiffness"),
+            plan.case_params(5).stiffness,
+            "{sampler}"
+        );
+    }
+}
