@@ -210,11 +210,12 @@ fn summary(
         let c = &s.candidates[i].result;
         let _ = writeln!(out, "least margin {} at candidate {i}:", short(c.margin));
         for a in space.axes() {
-            let p = crate::run::Parameter::ALL
-                .into_iter()
-                .find(|p| p.name() == a.parameter)
-                .map_or(f64::NAN, |p| c.params.get(p));
-            let _ = writeln!(out, "  {:<17} {}", a.parameter, short(p));
+            let _ = writeln!(
+                out,
+                "  {:<17} {}",
+                a.parameter,
+                short(c.params.get(a.param()))
+            );
         }
     }
     if !s.artefacts.is_empty() {

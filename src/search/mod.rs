@@ -16,7 +16,7 @@ mod output;
 mod space;
 
 pub use counterexample::{counterexample, CounterexampleError};
-pub use output::{best_margins, figure, SearchReport};
+pub use output::{figure, SearchReport};
 pub use space::{Axis, Scale, Space};
 
 use crate::run::{run_cases, CaseFailure, CaseParams, CaseResult, CaseTheory, Plan};
@@ -74,6 +74,18 @@ pub enum Phase {
     Local,
 }
 
+impl Phase {
+    /// Its name in `search.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Corner => "corner",
+            Phase::Theory => "theory",
+            Phase::Design => "design",
+            Phase::Local => "local",
+        }
+    }
+}
+
 /// A simulated candidate.
 #[derive(Clone, Debug)]
 pub struct Candidate {
@@ -129,12 +141,15 @@ pub struct Searched {
 impl Searched {
     /// The candidate of least margin (the first of equals); `None` before any.
     pub fn least(&self) -> Option<usize> {
-        (0..self.candidates.len())
-            .filter(|&i| !self.candidates[i].invalid())
-            .min_by(|&a, &b| {
-                let (ra, rb) = (self.candidates[a].rank(), self.candidates[b].rank());
-                ra.total_cmp(&rb).then(a.cmp(&b))
-            })
+        self.ranked(0..self.candidates.len()).first().copied()
+    }
+
+    /// Candidates `among` that could run, least margin first, the first of equals first.
+    fn ranked(&self, among: std::ops::Range<usize>) -> Vec<usize> {
+        let c = &self.candidates;
+        let mut order: Vec<usize> = among.filter(|&i| !c[i].invalid()).collect();
+        order.sort_by(|&a, &b| c[a].rank().total_cmp(&c[b].rank()).then(a.cmp(&b)));
+        order
     }
 }
 
@@ -288,13 +303,7 @@ impl Search<'_, '_> {
 
     /// Where CMA-ES run `k` starts: the `k`-th best candidate so far.
     fn start(&self, k: usize) -> Option<Vec<f64>> {
-        let mut order: Vec<usize> = (0..self.done.candidates.len())
-            .filter(|&i| !self.done.candidates[i].invalid())
-            .collect();
-        order.sort_by(|&a, &b| {
-            let c = &self.done.candidates;
-            c[a].rank().total_cmp(&c[b].rank()).then(a.cmp(&b))
-        });
+        let order = self.done.ranked(0..self.done.candidates.len());
         let i = *order.get(k % order.len().max(1))?;
         Some(
             self.done.candidates[i]
@@ -374,15 +383,9 @@ impl Search<'_, '_> {
         }
         // the batch's worst failure is simulated again at the finer step (one a batch:
         // each costs `refine` simulations)
-        let worst = (first..self.done.candidates.len())
-            .filter(|&i| {
-                let c = &self.done.candidates[i];
-                !c.result.passed() && !c.invalid()
-            })
-            .min_by(|&a, &b| {
-                let c = &self.done.candidates;
-                c[a].rank().total_cmp(&c[b].rank()).then(a.cmp(&b))
-            });
+        let worst = (self.done.ranked(first..self.done.candidates.len()))
+            .into_iter()
+            .find(|&i| !self.done.candidates[i].result.passed());
         if let Some(i) = worst.filter(|_| self.done.counterexample.is_none()) {
             if self.confirm(i)? {
                 self.done.counterexample = Some(i);

@@ -62,13 +62,7 @@ impl<'a> SearchReport<'a> {
     pub fn new(plan: &'a Plan, space: &'a Space, settings: &Settings, s: &Searched) -> Self {
         let mut phases = BTreeMap::new();
         for c in &s.candidates {
-            let name = match c.phase {
-                Phase::Corner => "corner",
-                Phase::Theory => "theory",
-                Phase::Design => "design",
-                Phase::Local => "local",
-            };
-            *phases.entry(name).or_insert(0) += 1;
+            *phases.entry(c.phase.name()).or_insert(0) += 1;
         }
         Self {
             budget: settings.budget,
@@ -94,7 +88,7 @@ impl<'a> SearchReport<'a> {
 
 /// The least margin after each simulation (`-inf` once a candidate failed early;
 /// invalid candidates do not count).
-pub fn best_margins(s: &Searched) -> Vec<f64> {
+fn best_margins(s: &Searched) -> Vec<f64> {
     let mut best = f64::INFINITY;
     s.candidates
         .iter()

@@ -45,6 +45,13 @@ pub struct Axis {
     pub scale: Scale,
 }
 
+impl Axis {
+    /// The parameter.
+    pub fn param(&self) -> Parameter {
+        self.param
+    }
+}
+
 /// The search space: the uncertain parameters' axes, every other parameter as written.
 #[derive(Clone, Debug)]
 pub struct Space {
@@ -89,17 +96,10 @@ impl Space {
 
     /// The parameters at unit point `x` (each coordinate clamped into `[0, 1]`).
     pub fn params(&self, x: &[f64]) -> CaseParams {
-        let mut p = self.base;
-        for (axis, &x) in self.axes.iter().zip(x) {
-            let v = axis.scale.value(x);
-            p = CaseParams::from_fn(|q| if q == axis.param { v } else { p.get(q) });
-        }
-        p
-    }
-
-    /// Whether `param` is one of the axes.
-    pub fn searches(&self, param: Parameter) -> bool {
-        self.axes.iter().any(|a| a.param == param)
+        CaseParams::from_fn(|q| {
+            let on_axis = self.axes.iter().zip(x).find(|(a, _)| a.param == q);
+            on_axis.map_or(self.base.get(q), |(a, &x)| a.scale.value(x))
+        })
     }
 
     /// The `2^d` corners of the unit cube, in binary order (first axis fastest).
