@@ -51,6 +51,7 @@ fn recording_holds_the_chosen_cases_decimated_and_equal_to_the_trace() {
         "/design/sensitivity/S_ff",
         "/design/complementary_sensitivity/inv_W2",
         "/summary/force_rms/pass",
+        "/summary/margin/pass",
         "/plots/force_rms_vs_stiffness",
         "/plots/force_rms_vs_damping",
         "/plots/force_rms_vs_surface_offset",

@@ -150,6 +150,33 @@ fn the_search_finds_the_narrow_failure_and_its_counterexample_reproduces_it() {
         .exists());
 }
 
+/// An External controller is searched like any: python_sensor_bias's failing sensors
+/// (|bias| > 0.2 N, 0.43% of them) are found, and its counterexample reproduces the
+/// failure through the same program.
+#[test]
+fn the_search_finds_an_external_programs_failure() {
+    let dir = scratch("search-external");
+    let out = dir.join("out");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        "scenarios/python_sensor_bias.ron",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(
+        stdout.contains("reproduces the failure with the same metrics"),
+        "{stdout}"
+    );
+    let search = out.join("python_sensor_bias/search");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(search.join("search.json")).unwrap()).unwrap();
+    let i = report["counterexample"]["candidate"].as_u64().unwrap() as usize;
+    let found = &csv_rows(&search.join("candidates.csv"))[i];
+    assert!(number(found, "sensor_bias").abs() > 0.2, "{found:?}");
+    assert!(number(found, "steady_state") > 0.2, "{found:?}");
+}
+
 /// Inside the W2 set the paper's theory guarantees robust performance: the search, kept
 /// there with its default budget, finds no failure, and says so.
 #[test]

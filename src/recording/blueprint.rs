@@ -112,6 +112,9 @@ fn metrics() -> Horizontal {
         TimeSeriesView::new("steady-state error (N) vs log10 K_E")
             .with_origin("/summary/steady_state")
             .into(),
+        TimeSeriesView::new("margin vs log10 K_E (>= 0 passes)")
+            .with_origin("/summary/margin")
+            .into(),
     ])
 }
 

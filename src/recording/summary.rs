@@ -71,8 +71,6 @@ pub fn log_design(rec: &RecordingStream, p: &Plan) -> RecordingStreamResult<()> 
     log_bode(rec, &crate::plot::design_figures(&loop_, weights, "H(jw)"))
 }
 
-/// Logs each case's force error RMS and steady-state error against `log10(K_E)`
-/// (`summary/<metric>/pass` and `.../fail`, as points) and against the case index.
 /// Logs the run's figures (`plots/*.png`) as images at `/plots/<name>`: each metric against
 /// each varied parameter with its limit and the theory's intervals, which the viewer's
 /// time series cannot draw.
@@ -93,17 +91,24 @@ pub fn log_figures(
     Ok(())
 }
 
+/// Logs each case's force error RMS, steady-state error and margin against `log10(K_E)`
+/// (`summary/<metric>/pass` and `.../fail`, as points) and against the case index; a
+/// margin of `-inf` (an early ending) is not drawn.
 pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingStreamResult<()> {
     /// Cases a message carries at most: a run of a million cases is sent a piece at a
     /// time, each written before the next (the sink's queue would hold them all).
     const CHUNK: usize = 1 << 16;
     let stiffness = tally.param(p, Parameter::Stiffness);
-    for (metric, value) in [
+    for (metric, unit, value) in [
         (
             "force_rms",
+            " (N)",
             (|c: &CaseDigest| c.metrics.force_rms) as fn(&CaseDigest) -> f64,
         ),
-        ("steady_state", |c: &CaseDigest| c.metrics.steady_state),
+        ("steady_state", " (N)", |c: &CaseDigest| {
+            c.metrics.steady_state
+        }),
+        ("margin", "", |c: &CaseDigest| c.margin),
     ] {
         for (group, pass, rgb) in [("pass", true, GREEN), ("fail", false, RED)] {
             let path = format!("summary/{metric}/{group}");
@@ -121,7 +126,7 @@ pub fn log_metrics(rec: &RecordingStream, p: &Plan, tally: &Tally) -> RecordingS
                     rec.log_static(
                         path.as_str(),
                         &rerun::SeriesPoints::new()
-                            .with_names([format!("{metric} (N), {group}")])
+                            .with_names([format!("{metric}{unit}, {group}")])
                             .with_colors([color(rgb)])
                             .with_marker_sizes([3.0]),
                     )?;

@@ -71,6 +71,8 @@ pub struct CaseDigest {
     pub predicted_pass: Option<bool>,
     /// The linear prediction's force error RMS (NaN without a prediction).
     pub predicted_force_rms: f64,
+    /// How far the case is from failing ([`super::margin`]).
+    pub margin: f64,
 }
 
 impl CaseDigest {
@@ -89,6 +91,7 @@ impl CaseDigest {
             predicted_force_rms: t
                 .and_then(|t| t.predicted)
                 .map_or(f64::NAN, |m| m.force_rms),
+            margin: r.margin,
         }
     }
 
