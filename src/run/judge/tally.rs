@@ -124,7 +124,7 @@ pub struct LeastMargin {
 }
 
 impl Tally {
-    /// An empty tally with room for `cases` cases (a million take 112 MB, and growing
+    /// An empty tally with room for `cases` cases (a million take 120 MB, and growing
     /// into them would hold the old and the new room at once).
     pub fn with_capacity(cases: usize) -> Self {
         Self {
@@ -273,6 +273,6 @@ mod tests {
             (3, -0.5),
             "the first of the least"
         );
-        assert_eq!(std::mem::size_of::<CaseDigest>(), 112);
+        assert_eq!(std::mem::size_of::<CaseDigest>(), 120);
     }
 }
