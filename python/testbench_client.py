@@ -170,3 +170,106 @@ def run(controller, stdin=None, stdout=None):
             controller.end(json.loads(body))
         else:
             raise SystemExit("testbench_client: unexpected frame kind %r" % kind)
+
+
+class BatchController:
+    """Every case of a world at once, for ``External(batch: true, ...)``: override
+    ``update(cases, obs)``. ``cases`` holds the ids of the cases in this period's frame
+    (the ids their ``reset`` named); ``obs`` maps each observation field (``t``, ``q``,
+    ``wrench``, ``reference``, ``tool_rotation``, ``jacobian``, ...) to its values, one
+    row per case: NumPy arrays of shape (cases, values) when NumPy is installed, lists of
+    rows otherwise. Return the commands, one row per case: one value per joint, then one
+    per name in ``signals``. ``reset`` and ``end`` come one case at a time."""
+
+    signals = []
+
+    def hello(self, info):
+        """As :meth:`Controller.hello`; ``info["batch"]`` is true."""
+
+    def reset(self, case):
+        """A case joins the batch: the fields of :meth:`Controller.reset`."""
+
+    def update(self, cases, obs):
+        """The commands for ``cases``, one row each, in their order."""
+        raise NotImplementedError
+
+    def end(self, report):
+        """A case ended (it left the batch when it stopped stepping)."""
+
+
+def _batch_codec(layout, row, arrays):
+    """How a batched frame's doubles become (ids, fields) and commands become bytes:
+    with NumPy when ``arrays`` (None: when NumPy is there)."""
+    np = None
+    if arrays is not False:
+        try:
+            import numpy as np
+        except ImportError:
+            if arrays:
+                raise
+    spans, at = [], 0
+    for name, n in layout:
+        spans.append((name, at, at + n))
+        at += n
+    width = at
+    if np is not None:
+        def decode(body):
+            v = np.frombuffer(body, dtype="<f8")
+            k = int(v[0])
+            obs = v[1 + k:].reshape(k, width)
+            return v[1:1 + k].astype(int), {name: obs[:, a:b] for name, a, b in spans}
+
+        def encode(commands, k):
+            c = np.ascontiguousarray(commands, dtype="<f8")
+            if c.shape != (k, row):
+                raise SystemExit("testbench_client: commands of shape %s, expected (%d, %d)"
+                                 % (c.shape, k, row))
+            return c.tobytes()
+    else:
+        def decode(body):
+            v = struct.unpack("<%dd" % (len(body) // 8), body)
+            k = int(v[0])
+            rows = [v[1 + k + i * width:1 + k + (i + 1) * width] for i in range(k)]
+            return [int(c) for c in v[1:1 + k]], {
+                name: [list(r[a:b]) for r in rows] for name, a, b in spans}
+
+        def encode(commands, k):
+            flat = [float(x) for r in commands for x in r]
+            if len(commands) != k or len(flat) != k * row:
+                raise SystemExit("testbench_client: expected %d rows of %d commands" % (k, row))
+            return struct.pack("<%dd" % len(flat), *flat)
+    return decode, encode
+
+
+def run_batched(controller, stdin=None, stdout=None, arrays=None):
+    """Serves ``controller``, a :class:`BatchController`, until the testbench closes the
+    input; its observations as NumPy arrays when ``arrays`` (None: when NumPy is
+    installed), as lists of rows when it is False."""
+    stdin = stdin or sys.stdin.buffer
+    stdout = stdout or sys.stdout.buffer
+    kind, body = _read_frame(stdin)
+    if kind != "H":
+        raise SystemExit("testbench_client: expected the testbench's hello")
+    info = json.loads(body)
+    if info["protocol"] != PROTOCOL:
+        raise SystemExit("testbench_client: the testbench speaks protocol %s" % info["protocol"])
+    if not info.get("batch"):
+        raise SystemExit("testbench_client: run_batched needs External(batch: true, ...)")
+    signals = list(controller.signals)
+    decode, encode = _batch_codec(info["observation"], info["dof"] + len(signals), arrays)
+    controller.hello(info)
+    _write_frame(stdout, "h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
+    while True:
+        kind, body = _read_frame(stdin)
+        if kind is None:
+            return
+        if kind == "O":
+            cases, obs = decode(body)
+            _write_frame(stdout, "C", encode(controller.update(cases, obs), len(cases)))
+        elif kind == "R":
+            controller.reset(json.loads(body))
+            _write_frame(stdout, "r", b"")
+        elif kind == "E":
+            controller.end(json.loads(body))
+        else:
+            raise SystemExit("testbench_client: unexpected frame kind %r" % kind)

@@ -36,4 +36,6 @@ class ForcePI(tb.Controller):
         return tau, [self.integral]
 
 
-tb.run(ForcePI())
+
+if __name__ == "__main__":
+    tb.run(ForcePI())

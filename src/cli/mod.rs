@@ -59,6 +59,13 @@ enum Command {
     /// Search a scenario's uncertain parameters for the environment of least margin: the
     /// one that breaks the controller, if there is one within the budget.
     Search(search::SearchArgs),
+    /// An FMU's own process, speaking the lock-step protocol: what the testbench starts
+    /// for an isolated `controller: Fmu(...)`, not for users.
+    #[command(hide = true, name = "fmu-host")]
+    FmuHost {
+        /// The host's config, written beside the unpacked FMU.
+        config: std::path::PathBuf,
+    },
 }
 
 /// A panic inside a case is caught at the case boundary and reported in its results;
@@ -129,13 +136,18 @@ where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
+    let cli = Cli::parse_from(args);
+    if let Command::FmuHost { config } = &cli.command {
+        let code = crate::control::fmu::host::serve(config);
+        return ExitCode::from(u8::try_from(code).unwrap_or(1));
+    }
     no_transparent_huge_pages();
     reap_orphans();
     quiet_panics();
     let planner = Planner {
         controller: controller.as_ref(),
     };
-    let result = match &Cli::parse_from(args).command {
+    let result = match &cli.command {
         Command::Design(a) => design::design(a),
         Command::Analyze(a) => analyze::analyze(a, planner),
         Command::Arm(a) => arm::arm(a),
@@ -145,6 +157,7 @@ where
         Command::Merge(a) => merge::merge(a, planner),
         Command::Bench(a) => bench::bench(a, planner),
         Command::Search(a) => search::search_command(a, planner),
+        Command::FmuHost { .. } => unreachable!("served above"),
     };
     match result {
         Ok(code) => ExitCode::from(code),

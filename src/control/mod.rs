@@ -20,6 +20,7 @@ mod admittance;
 mod approach;
 mod contact;
 pub mod external;
+pub mod fmu;
 mod hold;
 mod impedance;
 mod reference;
@@ -195,6 +196,8 @@ pub enum ControllerFault {
     Protocol(String),
     /// It wrote to its output when it was not its turn.
     OutOfTurn,
+    /// An FMU stepped in process returned an error from a call.
+    Fmu(String),
 }
 
 impl fmt::Display for ControllerFault {
@@ -216,6 +219,7 @@ impl fmt::Display for ControllerFault {
             }
             Self::Protocol(what) => write!(f, "protocol error: {what}"),
             Self::OutOfTurn => f.write_str("wrote to stdout out of turn"),
+            Self::Fmu(what) => f.write_str(what),
         }
     }
 }
@@ -280,7 +284,11 @@ impl ControllerKind {
                 "admittance: M {:?}, K {:?}, damping ratio {:?}",
                 c.mass, c.stiffness, c.damping_ratio
             ),
-            Self::External(spec) => format!("External: {}", spec.command.join(" ")),
+            Self::External(spec) => match &spec.fmu {
+                Some(fmu) => format!("FMU: {}, isolated", fmu.file.display()),
+                None if spec.batch => format!("External, batched: {}", spec.command.join(" ")),
+                None => format!("External: {}", spec.command.join(" ")),
+            },
             Self::Custom(c) => format!("{} (in process)", c.name),
         }
     }
@@ -291,6 +299,7 @@ impl ControllerKind {
             Self::TargetDynamics(c) => Box::new(TargetDynamicsController::new(c.clone())),
             Self::Impedance(c) => Box::new(ImpedanceController::new(*c)),
             Self::Admittance(c) => Box::new(AdmittanceController::new(*c)),
+            Self::External(spec) if spec.batch => Box::new(external::Batched::new(spec.clone())),
             Self::External(spec) => Box::new(external::External::new(spec.clone())),
             Self::Custom(c) => (c.make)(),
         }

@@ -22,6 +22,8 @@ pub enum ControllerSpec {
     Admittance(AdmittanceSpec),
     /// A program in any language over the lock-step protocol (docs/controller.md).
     External(ExternalControllerSpec),
+    /// An FMI 2.0 co-simulation FMU (docs/controller.md).
+    Fmu(FmuControllerSpec),
 }
 
 /// When a controller runs and what it reads, the same for every law: each spec declares
@@ -54,6 +56,7 @@ impl ControllerSpec {
             Self::CartesianImpedance(c) => timing!(c),
             Self::Admittance(c) => timing!(c),
             Self::External(c) => timing!(c),
+            Self::Fmu(c) => timing!(c),
         }
     }
 
@@ -61,7 +64,10 @@ impl ControllerSpec {
     pub fn target_dynamics(&self) -> Option<&TargetDynamicsSpec> {
         match self {
             Self::TargetDynamics(c) => Some(c),
-            Self::CartesianImpedance(_) | Self::Admittance(_) | Self::External(_) => None,
+            Self::CartesianImpedance(_)
+            | Self::Admittance(_)
+            | Self::External(_)
+            | Self::Fmu(_) => None,
         }
     }
 }
@@ -243,6 +249,48 @@ pub struct ExternalControllerSpec {
     #[serde(default = "default_step_timeout")]
     pub step_timeout: Positive,
     /// The time it is given to start (its hello reply) and for each reset, s.
+    #[serde(default = "default_start_timeout")]
+    pub start_timeout: Positive,
+    /// One program for every case of a world, each period's observations in one frame.
+    #[serde(default)]
+    pub batch: bool,
+}
+
+/// An FMI 2.0 co-simulation FMU, wired to the observation and the command by its
+/// variables' names.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuControllerSpec {
+    /// The `.fmu` file, from the scenario's folder.
+    pub path: std::path::PathBuf,
+    /// Each input variable and the observation's value it is set to: `"wrench[2]"`
+    /// (a field and its 0-based index) or `"jacobian"` (the whole field, into the
+    /// variables `J[1]`, `J[2]`, ...).
+    #[serde(default)]
+    pub inputs: std::collections::BTreeMap<String, String>,
+    /// The output variables that are the command, one per joint (an array's name, `tau`,
+    /// stands for `tau[1]`, `tau[2]`, ...).
+    pub outputs: Vec<String>,
+    /// Values for parameter variables, set at every case's start.
+    #[serde(default)]
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// Whether the FMU runs in a process of its own, where a crash fails its case only
+    /// (default), or in the testbench's.
+    #[serde(default = "yes")]
+    pub isolated: bool,
+    /// Control rate, Hz; must divide the physics rate. Default: the physics rate.
+    #[serde(default)]
+    pub control_rate: Option<Positive>,
+    /// One control period of delay between measurement and command.
+    #[serde(default)]
+    pub delay: bool,
+    /// Relative error of the force sensor's gain as the controller sees it.
+    #[serde(default = "zero")]
+    pub force_gain_error: AnyParam,
+    /// The time each step is given when isolated, s.
+    #[serde(default = "default_step_timeout")]
+    pub step_timeout: Positive,
+    /// The time an isolated FMU is given to load and for each reset, s.
     #[serde(default = "default_start_timeout")]
     pub start_timeout: Positive,
 }

@@ -233,6 +233,7 @@ fn without_variants(path: &str) -> String {
                     | "CartesianImpedance"
                     | "Admittance"
                     | "External"
+                    | "Fmu"
                     | "Position"
                     | "Velocity"
             )
@@ -388,7 +389,7 @@ fn check_interface(
             "Position(bandwidth: ...)",
             matches!(interface, CommandInterface::Position(_)),
         ),
-        ControllerSpec::External(_) => return Ok(()),
+        ControllerSpec::External(_) | ControllerSpec::Fmu(_) => return Ok(()),
     };
     if fits {
         return Ok(());

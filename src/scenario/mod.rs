@@ -13,7 +13,8 @@ pub use crate::sim::Integrator;
 use crate::sim::Sign;
 pub use controller::{
     AdmittanceSpec, CompensatorSpec, ControllerSpec, CoverSpec, Discretization,
-    ExternalControllerSpec, ImpedanceSpec, TargetDynamicsSpec, Timing, WeightSpec,
+    ExternalControllerSpec, FmuControllerSpec, ImpedanceSpec, TargetDynamicsSpec, Timing,
+    WeightSpec,
 };
 pub use dist::{case_rng, Param};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};

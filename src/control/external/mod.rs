@@ -4,10 +4,12 @@
 //! sends a wrong command, breaks the protocol, writes out of turn) fails its case with
 //! the reason and is replaced by a fresh one for the next.
 
+mod batch;
 mod log;
 mod process;
 pub mod protocol;
 
+pub use batch::Batched;
 pub use process::end_all_groups;
 
 use super::{CaseReport, Controller, ControllerFault, Observation, Setup};
@@ -37,6 +39,10 @@ pub struct ExternalSpec {
     pub hello: Arc<Vec<u8>>,
     /// Where each case's stderr goes (`case_NNNN.log`), when it is kept.
     pub log_dir: Option<PathBuf>,
+    /// The unpacked FMU an FMU host program reads, kept while the spec lives.
+    pub fmu: Option<Arc<super::fmu::Unpacked>>,
+    /// Whether one program serves every case of a world ([`Batched`]).
+    pub batch: bool,
 }
 
 impl ExternalSpec {
@@ -110,7 +116,26 @@ impl ExternalSpec {
             start_timeout,
             hello: Arc::new(serde_json::to_vec(&hello).expect("JSON")),
             log_dir: None,
+            fmu: None,
+            batch: false,
         }
+    }
+
+    /// The spec of a batched program: one per world, its hello saying `"batch": true`.
+    pub fn batched(mut self) -> Self {
+        let mut hello: serde_json::Value = serde_json::from_slice(&self.hello).expect("JSON");
+        hello["batch"] = json!(true);
+        self.hello = Arc::new(serde_json::to_vec(&hello).expect("JSON"));
+        self.batch = true;
+        self
+    }
+
+    /// Whether a program started for `self` serves `other`: the same command, folder
+    /// and hello.
+    fn serves_as(&self, other: &ExternalSpec) -> bool {
+        self.command == other.command
+            && self.dir == other.dir
+            && (Arc::ptr_eq(&self.hello, &other.hello) || *self.hello == *other.hello)
     }
 }
 
@@ -157,6 +182,7 @@ thread_local! {
 /// does on every worker when its cases are done, so that nothing it started outlives it.
 pub fn end_idle_programs() {
     drop(IDLE.take());
+    batch::end_batches();
 }
 
 /// A program greeted and ready for cases.
@@ -288,42 +314,14 @@ impl Controller for External {
             .as_ref()
             .map(|g| g.signal_names.clone())
             .unwrap_or_default();
-        let a = setup.approach;
-        let nominal = setup.nominal;
-        let reset = json!({
-            "case": setup.case,
-            "q0": setup.q0,
-            "period": setup.period,
-            "inward": setup.inward.normalize().as_slice(),
-            "surface_point": setup.surface_point.coords.as_slice(),
-            "nominal": {
-                "stiffness": nominal.stiffness,
-                "damping": nominal.damping,
-                "mass": nominal.mass,
-            },
-            "approach": {"distance": a.distance, "duration": a.duration, "speed": a.speed},
-            "contact_threshold": setup.contact_threshold,
-            "link_masses": setup.model.joints.iter().map(|j| j.inertia.mass).collect::<Vec<_>>(),
-        });
+        let reset = reset_body(&setup);
         self.case = setup.case;
         self.inward = setup.inward.normalize();
         self.model = Some(setup.model);
         let limit = self.spec.start();
         self.with_process(|p, out, _| {
             p.take_stderr();
-            out.clear();
-            protocol::frame(out, Kind::Reset, &serde_json::to_vec(&reset).expect("JSON"));
-            let deadline = limit.deadline();
-            p.check_quiet()?;
-            p.send(out, deadline, limit)?;
-            let ready = p.receive(Kind::Ready, deadline, limit)?;
-            if ready.is_empty() {
-                Ok(())
-            } else {
-                Err(ControllerFault::Protocol(
-                    "the ready frame must be empty".into(),
-                ))
-            }
+            send_reset(p, out, &reset, limit)
         })
     }
 
@@ -375,17 +373,7 @@ impl Controller for External {
     }
 
     fn end(&mut self, report: &CaseReport) {
-        let metrics: serde_json::Map<String, serde_json::Value> = report
-            .metrics
-            .iter()
-            .map(|(name, v)| (name.to_string(), json!(v.is_finite().then_some(*v))))
-            .collect();
-        let end = json!({
-            "case": report.case,
-            "passed": report.failures.is_empty(),
-            "failures": report.failures,
-            "metrics": metrics,
-        });
+        let end = end_body(report);
         let healthy = self.healthy;
         let limit = self.spec.step();
         let sent = self.with_process(|p, out, _| {
@@ -407,6 +395,64 @@ impl Controller for External {
     }
 }
 
+/// The reset message's body for `setup`.
+fn reset_body(setup: &Setup) -> serde_json::Value {
+    let a = setup.approach;
+    let nominal = setup.nominal;
+    json!({
+        "case": setup.case,
+        "q0": setup.q0,
+        "period": setup.period,
+        "inward": setup.inward.normalize().as_slice(),
+        "surface_point": setup.surface_point.coords.as_slice(),
+        "nominal": {
+            "stiffness": nominal.stiffness,
+            "damping": nominal.damping,
+            "mass": nominal.mass,
+        },
+        "approach": {"distance": a.distance, "duration": a.duration, "speed": a.speed},
+        "contact_threshold": setup.contact_threshold,
+        "link_masses": setup.model.joints.iter().map(|j| j.inertia.mass).collect::<Vec<_>>(),
+    })
+}
+
+/// Sends `reset` and waits for the ready frame, within `limit`.
+fn send_reset(
+    p: &mut Process,
+    out: &mut Vec<u8>,
+    reset: &serde_json::Value,
+    limit: Allowed,
+) -> Result<(), ControllerFault> {
+    out.clear();
+    protocol::frame(out, Kind::Reset, &serde_json::to_vec(reset).expect("JSON"));
+    let deadline = limit.deadline();
+    p.check_quiet()?;
+    p.send(out, deadline, limit)?;
+    let ready = p.receive(Kind::Ready, deadline, limit)?;
+    if ready.is_empty() {
+        Ok(())
+    } else {
+        Err(ControllerFault::Protocol(
+            "the ready frame must be empty".into(),
+        ))
+    }
+}
+
+/// The end message's body for `report`.
+fn end_body(report: &CaseReport) -> serde_json::Value {
+    let metrics: serde_json::Map<String, serde_json::Value> = report
+        .metrics
+        .iter()
+        .map(|(name, v)| (name.to_string(), json!(v.is_finite().then_some(*v))))
+        .collect();
+    json!({
+        "case": report.case,
+        "passed": report.failures.is_empty(),
+        "failures": report.failures,
+        "metrics": metrics,
+    })
+}
+
 impl Drop for External {
     /// A program that served its case well waits on this thread for the next one.
     fn drop(&mut self) {
@@ -426,7 +472,12 @@ impl Drop for External {
 /// The observation's values ([`observation_layout`]) for `obs`, computed with the
 /// controller's `model`: the wrench in tool axes, the tool's pose and twist, the
 /// Jacobian and the bias torques `v(q, qd)` a robot's model interface gives.
-fn observation(model: &Arm, obs: &Observation<'_>, inward: &Vector3<f64>, v: &mut Vec<f64>) {
+pub(super) fn observation(
+    model: &Arm,
+    obs: &Observation<'_>,
+    inward: &Vector3<f64>,
+    v: &mut Vec<f64>,
+) {
     let ToolMotion {
         frames,
         jacobian: j,

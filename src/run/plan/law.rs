@@ -4,13 +4,18 @@
 
 use super::admittance::AdmittanceModel;
 use super::design::{paper_loop, PaperLoop};
+use super::field::at;
 use super::params::CaseParams;
 use super::rates::Rates;
-use crate::control::external::ExternalSpec;
-use crate::control::{AdmittanceConfig, ControllerKind, ImpedanceConfig, TargetDynamicsConfig};
+use crate::control::external::{observation_layout, ExternalSpec};
+use crate::control::fmu::{Binding, FmuConfig, InProcess, Unloadable, Unpacked};
+use crate::control::{
+    AdmittanceConfig, ControllerKind, Custom, ImpedanceConfig, TargetDynamicsConfig,
+};
 use crate::robust::Environment;
-use crate::scenario::{ControllerSpec, Loaded, ScenarioError};
+use crate::scenario::{ControllerSpec, FmuControllerSpec, Loaded, ScenarioError};
 use nalgebra::Vector3;
+use std::sync::Arc;
 
 /// The loop the linear theory models, which predicts each case and judges its
 /// environment.
@@ -89,17 +94,92 @@ pub(super) fn controller(
             (ControllerKind::Admittance(cfg), law)
         }
         ControllerSpec::External(ext) => {
-            let dir = loaded.folder();
-            let spec = ExternalSpec::new(
-                ext.command.clone(),
-                dir.clone(),
-                (ext.step_timeout.0, ext.start_timeout.0),
-                &loaded.arm,
-                &dir.join(&s.arm.urdf),
-                rates.period(),
-                s.arm.interface,
-            );
+            let timeouts = (ext.step_timeout.0, ext.start_timeout.0);
+            let spec = program(loaded, ext.command.clone(), timeouts, rates);
+            let spec = if ext.batch { spec.batched() } else { spec };
             (ControllerKind::External(spec), Loop::Opaque)
         }
+        ControllerSpec::Fmu(f) => (fmu(loaded, f, rates)?, Loop::Opaque),
     })
+}
+
+/// An FMU unpacked and wired by the scenario, in a host process of its own (an
+/// external program: the testbench binary in `fmu-host` mode) or in process.
+fn fmu(
+    loaded: &Loaded,
+    f: &FmuControllerSpec,
+    rates: Rates,
+) -> Result<ControllerKind, ScenarioError> {
+    let dir = loaded.folder();
+    let file = dir.join(&f.path);
+    let named = |e: &dyn std::fmt::Display| format!("{}: {e}", file.display());
+    let unpacked = Unpacked::open(&file).map_err(|e| at(loaded, "controller.path", named(&e)))?;
+    let dof = loaded.arm.dof();
+    let wiring = (&f.inputs, f.outputs.as_slice(), &f.parameters);
+    let binding = Binding::new(&unpacked.description, wiring, &observation_layout(dof), dof)
+        .map_err(|e| {
+            at(
+                loaded,
+                &format!("controller.{}", e.field),
+                named(&e.message),
+            )
+        })?;
+    let unpacked = Arc::new(unpacked);
+    let config = FmuConfig::new(Arc::clone(&unpacked), binding);
+    let name = format!("the FMU {}", file.display());
+    if !f.isolated {
+        let config = Arc::new(config);
+        return Ok(ControllerKind::Custom(Custom {
+            name: format!("{name}, in process"),
+            make: Arc::new(move || match InProcess::new(Arc::clone(&config)) {
+                Ok(c) => Box::new(c),
+                Err(e) => Box::new(Unloadable(e.to_string())),
+            }),
+        }));
+    }
+    let host = config
+        .write_for_host()
+        .map_err(|e| at(loaded, "controller.path", named(&e)))?;
+    let exe = std::env::current_exe().map_err(|e| {
+        at(
+            loaded,
+            "controller.isolated",
+            format!("the FMU host (this program): {e}"),
+        )
+    })?;
+    let command = vec![
+        exe.display().to_string(),
+        "fmu-host".to_string(),
+        host.display().to_string(),
+    ];
+    let mut spec = program(
+        loaded,
+        command,
+        (f.step_timeout.0, f.start_timeout.0),
+        rates,
+    );
+    spec.fmu = Some(unpacked);
+    Ok(ControllerKind::External(spec))
+}
+
+/// The spec of a controller program `command`, started in the scenario's folder, with
+/// its step and start timeouts.
+fn program(
+    loaded: &Loaded,
+    command: Vec<String>,
+    timeouts: (f64, f64),
+    rates: Rates,
+) -> ExternalSpec {
+    let s = &loaded.scenario;
+    let dir = loaded.folder();
+    let urdf = dir.join(&s.arm.urdf);
+    ExternalSpec::new(
+        command,
+        dir,
+        timeouts,
+        &loaded.arm,
+        &urdf,
+        rates.period(),
+        s.arm.interface,
+    )
 }

@@ -1,0 +1,433 @@
+//! A controller as an FMI 2.0 co-simulation FMU: examples/fmu/force_pi.c, built here
+//! with the system's C compiler, against examples/controllers/force_pi.py (the same law
+//! over the protocol), with its faults isolated, its bad files refused at load, and
+//! (ignored, needs fmpy) its steps against an independent importer's.
+
+mod common;
+
+use common::{csv_rows, edited_scenario, scratch, testbench};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// force_pi.fmu built into `dir` by examples/fmu/build.py.
+fn build_fmu(dir: &Path) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::process::Command::new("python3")
+        .arg(root.join("examples/fmu/build.py"))
+        .arg(dir)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir.join("force_pi.fmu")
+}
+
+const EXTERNAL: &str = r#"controller: External(
+        command: ["python3", "../examples/controllers/force_pi.py"],
+        control_rate: 1000.0,
+    ),"#;
+
+/// python_force_pi's scenario with the FMU at `fmu` as its controller, `extra` written
+/// into its `Fmu(...)`, in `dir` as `name.ron`.
+fn fmu_scenario(dir: &Path, name: &str, fmu: &Path, extra: &str) -> PathBuf {
+    let controller = format!(
+        r#"controller: Fmu(
+        path: {fmu:?},
+        inputs: {{"wrench": "wrench", "depth": "reference[0]", "f_d": "reference[3]",
+                 "contact_time": "reference[4]", "p": "tool_position", "R": "tool_rotation",
+                 "v": "tool_twist", "J": "jacobian", "bias": "bias"}},
+        outputs: ["tau"],
+        control_rate: 1000.0,
+        {extra}
+    ),"#
+    );
+    let sub = dir.join(name);
+    std::fs::create_dir_all(&sub).unwrap();
+    edited_scenario(
+        "python_force_pi",
+        &[
+            (EXTERNAL, &controller),
+            ("name: \"python_force_pi\"", &format!("name: \"{name}\"")),
+        ],
+        &sub,
+    )
+}
+
+const METRICS: [&str; 9] = [
+    "stiffness",
+    "first_contact",
+    "force_rms",
+    "force_peak",
+    "overshoot",
+    "steady_state",
+    "settle_time",
+    "final_force",
+    "margin",
+];
+
+type Rows = Vec<std::collections::HashMap<String, String>>;
+
+/// `testbench run` of the scenario called `name` at `scenario`: exit code, cases, stderr.
+fn run(scenario: &Path, name: &str, out: &Path, extra: &[&str]) -> (i32, Rows, String) {
+    let mut args = vec![
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-verify-step",
+    ];
+    args.extend_from_slice(extra);
+    let (code, _, err) = testbench(&args);
+    let cases = out.join(name).join("cases.csv");
+    let rows = if cases.exists() {
+        csv_rows(&cases)
+    } else {
+        Vec::new()
+    };
+    (code, rows, err)
+}
+
+#[test]
+fn the_fmu_gives_the_python_programs_metrics_isolated_and_in_process() {
+    let d = scratch("fmu-same");
+    let fmu = build_fmu(&d.join("build"));
+    let program = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/controllers/force_pi.py");
+    let python = edited_scenario(
+        "python_force_pi",
+        &[(
+            "\"../examples/controllers/force_pi.py\"",
+            &format!("{program:?}"),
+        )],
+        &d,
+    );
+    let (code, want, err) = run(
+        &python,
+        "python_force_pi",
+        &d.join("out"),
+        &["--cases", "4"],
+    );
+    assert_eq!(code, 0, "{err}");
+    for (name, extra) in [("isolated", ""), ("in_process", "isolated: false,")] {
+        let s = fmu_scenario(&d, name, &fmu, extra);
+        let (code, got, err) = run(
+            &s,
+            name,
+            &d.join("out"),
+            &["--cases", "4", "--threads", "2"],
+        );
+        assert_eq!(code, 0, "{name}: {err}");
+        assert_eq!(got.len(), 4);
+        for (g, w) in got.iter().zip(&want) {
+            for m in METRICS {
+                let (a, b): (f64, f64) = (g[m].parse().unwrap(), w[m].parse().unwrap());
+                assert!(
+                    a == b || (a - b).abs() <= 1e-12 * b.abs(),
+                    "{name} case {}: {m} {a} against the program's {b}",
+                    g["case"]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_crashing_fmu_and_an_erroring_fmu_fail_only_their_cases() {
+    let d = scratch("fmu-faults");
+    let fmu = build_fmu(&d.join("build"));
+    let sound = fmu_scenario(&d, "sound", &fmu, "");
+    let (_, want, _) = run(&sound, "sound", &d.join("out"), &[]);
+    // a fault once the sensed force passes 30 N: at the impact on the stiffest surfaces
+    for (name, extra, reason) in [
+        (
+            "crash",
+            r#"parameters: {"fault": 1.0, "fault_force": 30.0},"#,
+            "killed by signal 6",
+        ),
+        (
+            "error",
+            r#"parameters: {"fault": 2.0, "fault_force": 30.0},"#,
+            "its stderr ends: the FMU's fmi2DoStep returned fmi2Error at t = ",
+        ),
+        (
+            "error_in_process",
+            r#"parameters: {"fault": 2.0, "fault_force": 30.0}, isolated: false,"#,
+            "controller failed at t = ",
+        ),
+    ] {
+        let s = fmu_scenario(&d, name, &fmu, extra);
+        let (code, got, err) = run(&s, name, &d.join("out"), &[]);
+        assert_eq!(code, 1, "{name}: {err}");
+        let failed: Vec<_> = got.iter().filter(|r| r["pass"] == "false").collect();
+        assert!(
+            !failed.is_empty() && failed.len() < got.len(),
+            "{name}: some cases and not all fail: {} of {}",
+            failed.len(),
+            got.len()
+        );
+        for (g, w) in got.iter().zip(&want) {
+            if g["pass"] == "false" {
+                assert!(g["reasons"].contains(reason), "{name}: {}", g["reasons"]);
+                assert!(g["reasons"].contains("fmi2Error") || name == "crash");
+            } else {
+                for m in METRICS {
+                    assert_eq!(
+                        g[m], w[m],
+                        "{name} case {}: {m} as the sound FMU's",
+                        g["case"]
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A copy of the zip at `from` at `to`, each entry passed through `edit` (name and
+/// bytes in, `None` to leave it out).
+fn rezip(from: &Path, to: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<(String, Vec<u8>)>) {
+    let mut a = zip::ZipArchive::new(std::fs::File::open(from).unwrap()).unwrap();
+    let mut w = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
+    for i in 0..a.len() {
+        let mut f = a.by_index(i).unwrap();
+        let name = f.name().unwrap().to_string();
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).unwrap();
+        if let Some((name, bytes)) = edit(&name, bytes) {
+            let o = zip::write::SimpleFileOptions::default()
+                .compression_method(zip::CompressionMethod::Stored);
+            w.start_file(name, o).unwrap();
+            w.write_all(&bytes).unwrap();
+        }
+    }
+    w.finish().unwrap();
+}
+
+fn with_description(from: &Path, to: &Path, (old, new): (&str, &str)) {
+    rezip(from, to, |name, bytes| {
+        if name != "modelDescription.xml" {
+            return Some((name.to_string(), bytes));
+        }
+        let xml = String::from_utf8(bytes).unwrap();
+        assert!(xml.contains(old), "{old}");
+        Some((name.to_string(), xml.replace(old, new).into_bytes()))
+    });
+}
+
+#[test]
+fn bad_fmus_and_bad_wirings_are_refused_at_load_naming_the_file_and_the_variable() {
+    let d = scratch("fmu-bad");
+    let fmu = build_fmu(&d.join("build"));
+    let bad = |name: &str| d.join(format!("{name}.fmu"));
+    with_description(
+        &fmu,
+        &bad("model_exchange"),
+        (
+            r#"<CoSimulation modelIdentifier="force_pi""#,
+            r#"<ModelExchange modelIdentifier="force_pi""#,
+        ),
+    );
+    with_description(
+        &fmu,
+        &bad("once"),
+        (
+            r#"canBeInstantiatedOnlyOncePerProcess="false""#,
+            r#"canBeInstantiatedOnlyOncePerProcess="true""#,
+        ),
+    );
+    rezip(&fmu, &bad("windows"), |name, bytes| {
+        Some((
+            name.replace("linux64/force_pi.so", "win64/force_pi.dll"),
+            bytes,
+        ))
+    });
+    let bytes = std::fs::read(&fmu).unwrap();
+    std::fs::write(bad("corrupt"), &bytes[..bytes.len() / 2]).unwrap();
+    let good_wiring = "";
+    for (name, file, extra, field, expected) in [
+        (
+            "model_exchange",
+            bad("model_exchange"),
+            good_wiring,
+            "controller.path",
+            "model-exchange FMU only",
+        ),
+        (
+            "once",
+            bad("once"),
+            good_wiring,
+            "controller.path",
+            "canBeInstantiatedOnlyOncePerProcess",
+        ),
+        (
+            "windows",
+            bad("windows"),
+            good_wiring,
+            "controller.path",
+            "no binary for this platform (binaries/linux64/force_pi.so); it has win64",
+        ),
+        (
+            "corrupt",
+            bad("corrupt"),
+            good_wiring,
+            "controller.path",
+            "the zip archive cannot be read",
+        ),
+        (
+            "missing",
+            d.join("nowhere.fmu"),
+            good_wiring,
+            "controller.path",
+            "nowhere.fmu",
+        ),
+        (
+            "no_variable",
+            fmu.clone(),
+            r#"parameters: {"Ki": 4.0},"#,
+            "controller.parameters",
+            "no variable \"Ki\" (did you mean \"KI\"?)",
+        ),
+        (
+            "causality",
+            fmu.clone(),
+            r#"parameters: {"integral": 1.0},"#,
+            "controller.parameters",
+            "\"integral\" is an output, not a parameter",
+        ),
+    ] {
+        let s = fmu_scenario(&d, name, &file, extra);
+        let (code, _, err) = testbench(&["check", s.to_str().unwrap()]);
+        assert_eq!(code, 2, "{name}: {err}");
+        let fmu_name = file.file_name().unwrap().to_str().unwrap();
+        for part in [s.to_str().unwrap(), field, expected, fmu_name] {
+            assert!(err.contains(part), "{name}: '{part}' in {err}");
+        }
+        assert!(
+            err.contains(&format!("{}:", s.display())) && err.lines().count() <= 3,
+            "{name}: one message with its line: {err}"
+        );
+    }
+    // outputs that are not the command's size, and an input wired to no field
+    let s = fmu_scenario(&d, "outputs", &fmu, "");
+    let text = std::fs::read_to_string(&s).unwrap();
+    std::fs::write(
+        &s,
+        text.replace(r#"outputs: ["tau"]"#, r#"outputs: ["tau[1]", "tau[2]"]"#),
+    )
+    .unwrap();
+    let (code, _, err) = testbench(&["check", s.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("controller.outputs")
+            && err.contains("2 values (tau[1], tau[2]) for the arm's 3 joints"),
+        "{err}"
+    );
+    let s = fmu_scenario(&d, "inputs", &fmu, "");
+    let text = std::fs::read_to_string(&s).unwrap();
+    std::fs::write(
+        &s,
+        text.replace(r#""f_d": "reference[3]""#, r#""f_d": "force[3]""#),
+    )
+    .unwrap();
+    let (code, _, err) = testbench(&["check", s.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("controller.inputs")
+            && err.contains("\"f_d\": \"force[3]\": the observation has no field \"force\""),
+        "{err}"
+    );
+}
+
+/// The python with fmpy (`FMPY_PYTHON`, or `python3`).
+fn fmpy_python() -> String {
+    std::env::var("FMPY_PYTHON").unwrap_or_else(|_| "python3".into())
+}
+
+#[test]
+#[ignore = "needs fmpy: FMPY_PYTHON=<a python with fmpy> (.ci/run installs it)"]
+fn the_testbench_steps_the_fmu_as_fmpy_does() {
+    use std::collections::BTreeMap;
+    use std::sync::Arc;
+    use testbench::control::external::observation_layout;
+    use testbench::control::fmu::{Binding, FmuConfig, Stepper, Unpacked};
+    let d = scratch("fmu-fmpy");
+    let fmu = build_fmu(&d.join("build"));
+    let unpacked = Unpacked::open(&fmu).unwrap();
+    let inputs: BTreeMap<String, String> = [
+        ("wrench", "wrench"),
+        ("depth", "reference[0]"),
+        ("f_d", "reference[3]"),
+        ("contact_time", "reference[4]"),
+        ("p", "tool_position"),
+        ("R", "tool_rotation"),
+        ("v", "tool_twist"),
+        ("J", "jacobian"),
+        ("bias", "bias"),
+    ]
+    .iter()
+    .map(|(a, b)| (a.to_string(), b.to_string()))
+    .collect();
+    let parameters: BTreeMap<String, f64> =
+        [("KI".to_string(), 7.5), ("DN".to_string(), 35.0)].into();
+    let layout = observation_layout(3);
+    let wiring = (&inputs, &["tau".to_string()][..], &parameters);
+    let binding = Binding::new(&unpacked.description, wiring, &layout, 3).unwrap();
+    let name = |vr: &u32| {
+        let v = unpacked.description.variables.iter();
+        v.clone()
+            .find(|v| v.value_reference == *vr)
+            .unwrap()
+            .name
+            .clone()
+    };
+    let in_names: Vec<String> = binding.inputs.iter().map(name).collect();
+    let out_names: Vec<String> = binding.outputs.iter().map(name).collect();
+    let refs = binding.sources.clone();
+    let mut stepper = Stepper::new(Arc::new(FmuConfig::new(Arc::new(unpacked), binding))).unwrap();
+    let period = 1e-3;
+    stepper.reset(period).unwrap();
+    let width: usize = layout.iter().map(|(_, n)| n).sum();
+    let before = layout.iter().take_while(|(f, _)| *f != "reference");
+    let contact = before.map(|(_, n)| n).sum::<usize>() + 4;
+    let (mut u, mut y) = (in_names.join(","), out_names.join(","));
+    for k in 0..3000 {
+        let t = k as f64 * period;
+        // smooth, distinct signals; contact from 1 s on (the contact clock NaN before)
+        let mut obs: Vec<f64> = (0..width)
+            .map(|i| (0.5 + 0.1 * i as f64) * (t * (1.0 + 0.37 * i as f64)).sin() + 0.01 * i as f64)
+            .collect();
+        obs[contact] = if t < 1.0 { f64::NAN } else { t - 1.0 };
+        let out = stepper.step(&obs).unwrap().to_vec();
+        let set: Vec<String> = refs.iter().map(|&i| format!("{:e}", obs[i])).collect();
+        u += &format!("\n{}", set.join(","));
+        y += &format!(
+            "\n{}",
+            out.iter()
+                .map(|v| format!("{v:e}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        );
+    }
+    std::fs::write(d.join("inputs.csv"), u).unwrap();
+    std::fs::write(d.join("outputs.csv"), y).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::process::Command::new(fmpy_python())
+        .arg(root.join("tests/fmu/replay.py"))
+        .args([
+            fmu.as_os_str(),
+            d.join("inputs.csv").as_os_str(),
+            d.join("outputs.csv").as_os_str(),
+        ])
+        .args(["0.001", "KI=7.5", "DN=35.0"])
+        .output()
+        .expect("python runs");
+    let said =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{said}");
+    assert!(
+        said.contains("3000 steps, 4 outputs: 0 values differ"),
+        "{said}"
+    );
+}
