@@ -183,11 +183,11 @@ impl Binding {
             return Err(BindError {
                 field: "outputs",
                 message: format!(
-                    "{} gives {} values ({}) for the arm's {dof} joints",
+                    "{} {} values ({}) for the arm's {dof} joints",
                     if outputs.len() == 1 {
-                        "the output"
+                        "the output gives"
                     } else {
-                        "the outputs"
+                        "the outputs give"
                     },
                     command.len(),
                     command.join(", ")
