@@ -111,14 +111,27 @@ fn the_fmu_gives_the_python_programs_metrics_isolated_and_in_process() {
         &["--cases", "4"],
     );
     assert_eq!(code, 0, "{err}");
-    for (name, extra) in [("isolated", ""), ("in_process", "isolated: false,")] {
+    for (name, extra, threads) in [
+        ("isolated", "", "2"),
+        ("in_process", "isolated: false,", "2"),
+        // one host for the four cases one after another (a case a world, as a case
+        // timeout makes them), its fmi2Reset refused: instantiated anew each time
+        (
+            "reset_refused",
+            r#"parameters: {"refuse_reset": 1.0},"#,
+            "1",
+        ),
+    ] {
         let s = fmu_scenario(&d, name, &fmu, extra);
-        let (code, got, err) = run(
-            &s,
-            name,
-            &d.join("out"),
-            &["--cases", "4", "--threads", "2"],
-        );
+        let args = [
+            "--cases",
+            "4",
+            "--threads",
+            threads,
+            "--case-timeout",
+            "600",
+        ];
+        let (code, got, err) = run(&s, name, &d.join("out"), &args);
         assert_eq!(code, 0, "{name}: {err}");
         assert_eq!(got.len(), 4);
         for (g, w) in got.iter().zip(&want) {

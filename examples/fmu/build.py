@@ -60,6 +60,9 @@ def model_description():
                 f'sensed normal force exceeds fault_force"><Real start="0.0"/></ScalarVariable>')
     rows.append(f'    <ScalarVariable name="fault_force" valueReference="{vr + 1}" causality="parameter" '
                 f'variability="tunable" description="N"><Real start="1e300"/></ScalarVariable>')
+    rows.append(f'    <ScalarVariable name="refuse_reset" valueReference="{vr + 2}" causality="parameter" '
+                f'variability="tunable" description="1: fmi2Reset returns fmi2Error">'
+                f'<Real start="0.0"/></ScalarVariable>')
     outputs = "\n".join(f'      <Unknown index="{first_output + k + 1}"/>' for k in range(len(OUTPUTS)))
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="force_pi" guid="{{5b8e7d0e-force-pi-testbench}}"

@@ -46,7 +46,8 @@ enum {
     O_INTEGRAL = 60,
     P_FAULT = 61,       /* 0 sound; 1 aborts the process, 2 returns fmi2Error ... */
     P_FAULT_FORCE = 62, /* ... once the sensed normal force exceeds this, N */
-    N_VARS = 63
+    P_REFUSE_RESET = 63, /* 1: fmi2Reset returns fmi2Error (the importer must instantiate anew) */
+    N_VARS = 64
 };
 
 typedef struct {
@@ -92,6 +93,7 @@ EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return
 EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+    if (((Instance *)c)->v[P_REFUSE_RESET] == 1.0) return fmi2Error;
     reset_instance(c); /* as instantiated: the parameters back at their start values */
     return fmi2OK;
 }

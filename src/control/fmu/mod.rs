@@ -204,12 +204,15 @@ impl Stepper {
         &self.config.binding.signals
     }
 
-    /// Starts a case stepped every `period` s: the instance reset (`fmi2Reset`, or
-    /// instantiated the first time), its parameters set, initialised at time 0.
+    /// Starts a case stepped every `period` s: the instance reset (`fmi2Reset`; an FMU
+    /// that refuses it is freed and instantiated again, as it is the first time), its
+    /// parameters set, initialised at time 0.
     pub fn reset(&mut self, period: f64) -> Result<(), CallError> {
-        match &mut self.instance {
-            Some(i) => i.reset()?,
-            None => self.instance = Some(Instance::new(&self.binary, &self.config.name)?),
+        if self.instance.as_mut().is_some_and(|i| i.reset().is_err()) {
+            self.instance = None;
+        }
+        if self.instance.is_none() {
+            self.instance = Some(Instance::new(&self.binary, &self.config.name)?);
         }
         let b = &self.config.binding;
         let i = self.instance.as_mut().expect("instantiated above");
