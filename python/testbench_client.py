@@ -135,8 +135,10 @@ def _write_frame(stream, kind, body):
     stream.flush()
 
 
-def run(controller, stdin=None, stdout=None):
-    """Serves ``controller`` until the testbench closes the input."""
+def _serve(controller, stdin, stdout, batch, answerer):
+    """The conversation: the hello, then resets, observations and ends until the input
+    ends. ``answerer(info, signals)`` gives the function from an observation frame's body
+    to the command frame's."""
     stdin = stdin or sys.stdin.buffer
     stdout = stdout or sys.stdout.buffer
     kind, body = _read_frame(stdin)
@@ -145,11 +147,11 @@ def run(controller, stdin=None, stdout=None):
     info = json.loads(body)
     if info["protocol"] != PROTOCOL:
         raise SystemExit("testbench_client: the testbench speaks protocol %s" % info["protocol"])
-    layout = [(name, n) for name, n in info["observation"]]
-    count = sum(n for _, n in layout)
-    unpack = struct.Struct("<%dd" % count).unpack
+    if bool(info.get("batch")) != batch:
+        raise SystemExit("testbench_client: External(batch: true, ...) is served by "
+                         "run_batched, an External without it by run")
     signals = list(controller.signals)
-    pack = struct.Struct("<%dd" % (info["dof"] + len(signals))).pack
+    answer = answerer(info, signals)
     controller.hello(info)
     _write_frame(stdout, "h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
     while True:
@@ -157,12 +159,7 @@ def run(controller, stdin=None, stdout=None):
         if kind is None:
             return
         if kind == "O":
-            result = controller.update(Observation(layout, unpack(body)))
-            if isinstance(result, tuple):
-                command, extra = result
-            else:
-                command, extra = result, []
-            _write_frame(stdout, "C", pack(*command, *extra))
+            _write_frame(stdout, "C", answer(body))
         elif kind == "R":
             controller.reset(json.loads(body))
             _write_frame(stdout, "r", b"")
@@ -171,6 +168,20 @@ def run(controller, stdin=None, stdout=None):
         else:
             raise SystemExit("testbench_client: unexpected frame kind %r" % kind)
 
+
+def run(controller, stdin=None, stdout=None):
+    """Serves ``controller`` until the testbench closes the input."""
+    def answerer(info, signals):
+        layout = [(name, n) for name, n in info["observation"]]
+        unpack = struct.Struct("<%dd" % sum(n for _, n in layout)).unpack
+        pack = struct.Struct("<%dd" % (info["dof"] + len(signals))).pack
+
+        def answer(body):
+            result = controller.update(Observation(layout, unpack(body)))
+            command, extra = result if isinstance(result, tuple) else (result, [])
+            return pack(*command, *extra)
+        return answer
+    _serve(controller, stdin, stdout, False, answerer)
 
 class BatchController:
     """Every case of a world at once, for ``External(batch: true, ...)``: override
@@ -245,31 +256,11 @@ def run_batched(controller, stdin=None, stdout=None, arrays=None):
     """Serves ``controller``, a :class:`BatchController`, until the testbench closes the
     input; its observations as NumPy arrays when ``arrays`` (None: when NumPy is
     installed), as lists of rows when it is False."""
-    stdin = stdin or sys.stdin.buffer
-    stdout = stdout or sys.stdout.buffer
-    kind, body = _read_frame(stdin)
-    if kind != "H":
-        raise SystemExit("testbench_client: expected the testbench's hello")
-    info = json.loads(body)
-    if info["protocol"] != PROTOCOL:
-        raise SystemExit("testbench_client: the testbench speaks protocol %s" % info["protocol"])
-    if not info.get("batch"):
-        raise SystemExit("testbench_client: run_batched needs External(batch: true, ...)")
-    signals = list(controller.signals)
-    decode, encode = _batch_codec(info["observation"], info["dof"] + len(signals), arrays)
-    controller.hello(info)
-    _write_frame(stdout, "h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
-    while True:
-        kind, body = _read_frame(stdin)
-        if kind is None:
-            return
-        if kind == "O":
+    def answerer(info, signals):
+        decode, encode = _batch_codec(info["observation"], info["dof"] + len(signals), arrays)
+
+        def answer(body):
             cases, obs = decode(body)
-            _write_frame(stdout, "C", encode(controller.update(cases, obs), len(cases)))
-        elif kind == "R":
-            controller.reset(json.loads(body))
-            _write_frame(stdout, "r", b"")
-        elif kind == "E":
-            controller.end(json.loads(body))
-        else:
-            raise SystemExit("testbench_client: unexpected frame kind %r" % kind)
+            return encode(controller.update(cases, obs), len(cases))
+        return answer
+    _serve(controller, stdin, stdout, True, answerer)

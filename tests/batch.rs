@@ -5,22 +5,10 @@
 
 mod common;
 
-use common::{csv_rows, edited_scenario, scratch, testbench};
+use common::{csv_rows, edited_scenario, scratch, testbench, CASE_METRICS as METRICS};
 use std::path::Path;
 
 type Rows = Vec<std::collections::HashMap<String, String>>;
-
-const METRICS: [&str; 9] = [
-    "stiffness",
-    "first_contact",
-    "force_rms",
-    "force_peak",
-    "overshoot",
-    "steady_state",
-    "settle_time",
-    "final_force",
-    "margin",
-];
 
 const PROGRAM: &str = r#"["python3", "../examples/controllers/force_pi.py"],"#;
 

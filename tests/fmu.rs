@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{csv_rows, edited_scenario, scratch, testbench};
+use common::{csv_rows, edited_scenario, scratch, testbench, CASE_METRICS as METRICS};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -55,18 +55,6 @@ fn fmu_scenario(dir: &Path, name: &str, fmu: &Path, extra: &str) -> PathBuf {
         &sub,
     )
 }
-
-const METRICS: [&str; 9] = [
-    "stiffness",
-    "first_contact",
-    "force_rms",
-    "force_peak",
-    "overshoot",
-    "steady_state",
-    "settle_time",
-    "final_force",
-    "margin",
-];
 
 type Rows = Vec<std::collections::HashMap<String, String>>;
 

@@ -149,3 +149,18 @@ pub fn planar_scenario(
     .unwrap();
     scenario
 }
+
+/// The columns of `cases.csv` that two runs of one law on the same environments share:
+/// the environment, the metrics and the margin.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub const CASE_METRICS: [&str; 9] = [
+    "stiffness",
+    "first_contact",
+    "force_rms",
+    "force_peak",
+    "overshoot",
+    "steady_state",
+    "settle_time",
+    "final_force",
+    "margin",
+];
