@@ -181,9 +181,11 @@ impl Controller for Batched {
         signals: &mut [f64],
     ) -> Result<(), ControllerFault> {
         let shared = Arc::clone(self.shared()?);
-        if !lock(&shared).posted.contains(&self.case)
-            && !lock(&shared).answers.iter().any(|(c, _)| *c == self.case)
-        {
+        let in_frame = {
+            let s = lock(&shared);
+            s.posted.contains(&self.case) || s.answers.iter().any(|(c, _)| *c == self.case)
+        };
+        if !in_frame {
             self.post(obs)?;
         }
         let mut s = lock(&shared);
