@@ -5,12 +5,10 @@
 
 mod common;
 
-use common::{csv_rows, edited_scenario, scratch, testbench, CASE_METRICS as METRICS};
+use common::{csv_rows, python_force_pi_with, scratch, testbench, CASE_METRICS as METRICS};
 use std::path::Path;
 
 type Rows = Vec<std::collections::HashMap<String, String>>;
-
-const PROGRAM: &str = r#"["python3", "../examples/controllers/force_pi.py"],"#;
 
 /// The python with NumPy (`NUMPY_PYTHON`, or `python3`).
 fn numpy_python() -> String {
@@ -26,21 +24,12 @@ fn scenario(
     batch: bool,
 ) -> std::path::PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let command = format!(
-        "[{python:?}, {:?}],{}",
+    let controller = format!(
+        "controller: External(\n        command: [{python:?}, {:?}],{}\n        control_rate: 1000.0,\n    ),",
         root.join(program),
         if batch { "\n        batch: true," } else { "" }
     );
-    let sub = dir.join(name);
-    std::fs::create_dir_all(&sub).unwrap();
-    edited_scenario(
-        "python_force_pi",
-        &[
-            (PROGRAM, &command),
-            ("name: \"python_force_pi\"", &format!("name: \"{name}\"")),
-        ],
-        &sub,
-    )
+    python_force_pi_with(dir, name, &controller)
 }
 
 fn run(

@@ -5,7 +5,9 @@
 
 mod common;
 
-use common::{csv_rows, edited_scenario, scratch, testbench, CASE_METRICS as METRICS};
+use common::{
+    csv_rows, edited_scenario, python_force_pi_with, scratch, testbench, CASE_METRICS as METRICS,
+};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -25,13 +27,8 @@ fn build_fmu(dir: &Path) -> PathBuf {
     dir.join("force_pi.fmu")
 }
 
-const EXTERNAL: &str = r#"controller: External(
-        command: ["python3", "../examples/controllers/force_pi.py"],
-        control_rate: 1000.0,
-    ),"#;
-
 /// python_force_pi's scenario with the FMU at `fmu` as its controller, `extra` written
-/// into its `Fmu(...)`, in `dir` as `name.ron`.
+/// into its `Fmu(...)`, in `dir/<name>/`.
 fn fmu_scenario(dir: &Path, name: &str, fmu: &Path, extra: &str) -> PathBuf {
     let controller = format!(
         r#"controller: Fmu(
@@ -44,16 +41,7 @@ fn fmu_scenario(dir: &Path, name: &str, fmu: &Path, extra: &str) -> PathBuf {
         {extra}
     ),"#
     );
-    let sub = dir.join(name);
-    std::fs::create_dir_all(&sub).unwrap();
-    edited_scenario(
-        "python_force_pi",
-        &[
-            (EXTERNAL, &controller),
-            ("name: \"python_force_pi\"", &format!("name: \"{name}\"")),
-        ],
-        &sub,
-    )
+    python_force_pi_with(dir, name, &controller)
 }
 
 type Rows = Vec<std::collections::HashMap<String, String>>;

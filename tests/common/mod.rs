@@ -164,3 +164,28 @@ pub const CASE_METRICS: [&str; 9] = [
     "final_force",
     "margin",
 ];
+
+/// `scenarios/python_force_pi.ron` named `name`, its `controller: External(...)` replaced
+/// by `controller` (a whole `controller: ...,` entry), in `dir/<name>/` ([`edited_scenario`]).
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn python_force_pi_with(
+    dir: &std::path::Path,
+    name: &str,
+    controller: &str,
+) -> std::path::PathBuf {
+    const EXTERNAL: &str = r#"controller: External(
+        command: ["python3", "../examples/controllers/force_pi.py"],
+        control_rate: 1000.0,
+    ),"#;
+    let sub = dir.join(name);
+    std::fs::create_dir_all(&sub).unwrap();
+    let named = format!("name: \"{name}\"");
+    edited_scenario(
+        "python_force_pi",
+        &[
+            (EXTERNAL, controller),
+            ("name: \"python_force_pi\"", &named),
+        ],
+        &sub,
+    )
+}

@@ -155,22 +155,10 @@ pub fn observation_layout(n: usize) -> Vec<(&'static str, usize)> {
     ]
 }
 
-/// A program between cases, with the hello it was greeted with.
+/// A program between cases, with the spec it was started and greeted by.
 struct Idle {
-    /// The program and the folder it was started with.
-    command: Vec<String>,
-    dir: PathBuf,
-    hello: Arc<Vec<u8>>,
+    spec: ExternalSpec,
     greeted: Greeted,
-}
-
-impl Idle {
-    /// Whether it is the program `spec` starts, greeted as `spec` greets it.
-    fn serves(&self, spec: &ExternalSpec) -> bool {
-        self.command == spec.command
-            && self.dir == spec.dir
-            && (Arc::ptr_eq(&self.hello, &spec.hello) || *self.hello == *spec.hello)
-    }
 }
 
 thread_local! {
@@ -195,7 +183,7 @@ impl Greeted {
     /// One of this thread's idle programs for `spec`, or a new one greeted.
     fn take(spec: &ExternalSpec) -> Result<Self, ControllerFault> {
         let idle = IDLE.with_borrow_mut(|idle| {
-            let i = idle.iter().position(|i| i.serves(spec))?;
+            let i = idle.iter().position(|i| i.spec.serves_as(spec))?;
             Some(idle.swap_remove(i))
         });
         if let Some(Idle { greeted, .. }) = idle {
@@ -459,9 +447,7 @@ impl Drop for External {
         if let (true, Some(g)) = (self.healthy, self.greeted.take()) {
             IDLE.with_borrow_mut(|idle| {
                 idle.push(Idle {
-                    command: self.spec.command.clone(),
-                    dir: self.spec.dir.clone(),
-                    hello: Arc::clone(&self.spec.hello),
+                    spec: self.spec.clone(),
                     greeted: g,
                 })
             });

@@ -1,7 +1,7 @@
 //! The FMU host: the testbench binary in its hidden `fmu-host CONFIG` mode, an FMU's
 //! own process speaking the lock-step protocol on stdin and stdout as any controller
-//! program does. The testbench starts one per case in flight (an [`super::super::external`]
-//! program), so an FMU that crashes, hangs or returns an error fails its case only: an
+//! program does. The testbench starts one per case in flight (a
+//! [`crate::control::external`] program), so an FMU that crashes, hangs or returns an error fails its case only: an
 //! error is written to stderr, which the case's reason quotes, and the host exits.
 
 use super::{FmuConfig, Stepper};

@@ -225,6 +225,7 @@ impl Stepper {
     /// One control period: the inputs from `observation` (the protocol's vector), one
     /// `fmi2DoStep`, then the outputs: the command, then the signals.
     pub fn step(&mut self, observation: &[f64]) -> Result<&[f64], CallError> {
+        let t = self.time();
         let b = &self.config.binding;
         for (u, &k) in self.inputs.iter_mut().zip(&b.sources) {
             *u = observation[k];
@@ -234,7 +235,6 @@ impl Stepper {
             status: "no instance (the case was not reset)",
         })?;
         i.set_real(&b.inputs, &self.inputs)?;
-        let t = self.steps as f64 * self.period;
         i.do_step(t, self.period)?;
         self.steps += 1;
         i.get_real(&b.outputs, &mut self.outputs)?;

@@ -126,11 +126,10 @@ fn fmu(
         })?;
     let unpacked = Arc::new(unpacked);
     let config = FmuConfig::new(Arc::clone(&unpacked), binding);
-    let name = format!("the FMU {}", file.display());
     if !f.isolated {
         let config = Arc::new(config);
         return Ok(ControllerKind::Custom(Custom {
-            name: format!("{name}, in process"),
+            name: format!("FMU: {}", file.display()),
             make: Arc::new(move || match InProcess::new(Arc::clone(&config)) {
                 Ok(c) => Box::new(c),
                 Err(e) => Box::new(Unloadable(e.to_string())),
