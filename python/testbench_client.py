@@ -109,42 +109,64 @@ class Controller:
         """A case ended: ``case``, ``passed``, ``failures``, ``metrics``."""
 
 
-def _read_exact(stream, n):
-    data = b""
-    while len(data) < n:
-        chunk = stream.read(n - len(data))
-        if not chunk:
-            return None
-        data += chunk
-    return data
+_AT = 3  # where a frame is read to in the buffer, so that its body is 8-byte aligned
 
 
-def _read_frame(stream):
-    header = _read_exact(stream, 5)
-    if header is None:
-        return None, None
-    n, kind = struct.unpack("<IB", header)
-    body = _read_exact(stream, n) if n else b""
-    if body is None:
-        return None, None
-    return chr(kind), body
+class _Frames:
+    """The protocol's frames on two binary streams, read straight from the pipe into one
+    buffer kept from frame to frame: a frame's body is a memoryview of it, always at the
+    same place, valid until the next read."""
 
+    def __init__(self, stdin, stdout):
+        self.stream = stdin  # kept: closing it would close its raw file
+        self.stdin = getattr(stdin, "raw", stdin)  # one system call per read, no copy
+        self.stdout = stdout
+        self.buffer = bytearray(1 << 16)
+        self.end = _AT      # what has been read ends here; the next frame starts at _AT
+        self.taken = None   # where the last frame read ended
 
-def _write_frame(stream, kind, body):
-    stream.write(struct.pack("<IB", len(body), ord(kind)) + body)
-    stream.flush()
+    def _fill(self, need):
+        if need > len(self.buffer):
+            bigger = bytearray(need)  # a new buffer: views of the old one stay valid
+            bigger[:self.end] = self.buffer[:self.end]
+            self.buffer = bigger
+        while self.end < need:
+            n = self.stdin.readinto(memoryview(self.buffer)[self.end:])
+            if not n:
+                return False
+            self.end += n
+        return True
+
+    def read(self):
+        """The next frame's kind and body (a memoryview), or (None, None) at the end."""
+        if self.taken is not None:  # what followed the last frame moves to _AT
+            rest = self.end - self.taken
+            self.buffer[_AT:_AT + rest] = self.buffer[self.taken:self.end]
+            self.end, self.taken = _AT + rest, None
+        if not self._fill(_AT + 5):
+            return None, None
+        n, kind = struct.unpack_from("<IB", self.buffer, _AT)
+        if not self._fill(_AT + 5 + n):
+            return None, None
+        self.taken = _AT + 5 + n
+        return chr(kind), memoryview(self.buffer)[_AT + 5:self.taken]
+
+    def write(self, kind, body):
+        """Writes a frame whose body is bytes or any contiguous buffer (a NumPy array)."""
+        self.stdout.write(struct.pack("<IB", memoryview(body).nbytes, ord(kind)))
+        self.stdout.write(body)
+        self.stdout.flush()
 
 
 def _serve(controller, stdin, stdout, batch, answerer):
     """The conversation: the hello, then resets, observations and ends until the input
     ends. ``answerer(info, signals)`` gives the function from an observation frame's body
     to the command frame's."""
-    stdin = stdin or sys.stdin.buffer
-    stdout = stdout or sys.stdout.buffer
-    kind, body = _read_frame(stdin)
+    frames = _Frames(stdin or sys.stdin.buffer, stdout or sys.stdout.buffer)
+    kind, body = frames.read()
     if kind != "H":
         raise SystemExit("testbench_client: expected the testbench's hello")
-    info = json.loads(body)
+    info = json.loads(bytes(body))
     if info["protocol"] != PROTOCOL:
         raise SystemExit("testbench_client: the testbench speaks protocol %s" % info["protocol"])
     if bool(info.get("batch")) != batch:
@@ -153,18 +175,18 @@ def _serve(controller, stdin, stdout, batch, answerer):
     signals = list(controller.signals)
     answer = answerer(info, signals)
     controller.hello(info)
-    _write_frame(stdout, "h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
+    frames.write("h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
     while True:
-        kind, body = _read_frame(stdin)
+        kind, body = frames.read()
         if kind is None:
             return
         if kind == "O":
-            _write_frame(stdout, "C", answer(body))
+            frames.write("C", answer(body))
         elif kind == "R":
-            controller.reset(json.loads(body))
-            _write_frame(stdout, "r", b"")
+            controller.reset(json.loads(bytes(body)))
+            frames.write("r", b"")
         elif kind == "E":
-            controller.end(json.loads(body))
+            controller.end(json.loads(bytes(body)))
         else:
             raise SystemExit("testbench_client: unexpected frame kind %r" % kind)
 
@@ -186,11 +208,15 @@ def run(controller, stdin=None, stdout=None):
 class BatchController:
     """Every case of a world at once, for ``External(batch: true, ...)``: override
     ``update(cases, obs)``. ``cases`` holds the ids of the cases in this period's frame
-    (the ids their ``reset`` named); ``obs`` maps each observation field (``t``, ``q``,
+    (the ids their ``reset`` named), the same object from frame to frame while they stay
+    the same. ``obs``, a :class:`Frame`, maps each observation field (``t``, ``q``,
     ``wrench``, ``reference``, ``tool_rotation``, ``jacobian``, ...) to its values, one
-    row per case: NumPy arrays of shape (cases, values) when NumPy is installed, lists of
-    rows otherwise. Return the commands, one row per case: one value per joint, then one
-    per name in ``signals``. ``reset`` and ``end`` come one case at a time."""
+    row per case, and ``obs.rows`` holds the whole observations: NumPy arrays of shape
+    (cases, values) when NumPy is installed, lists of rows otherwise. The arrays are views
+    of the frame as it was read, which the next frame overwrites: copy what you keep
+    beyond the call. Return the commands, one row per case: one value per joint, then one
+    per name in ``signals`` (an array you reuse from call to call is sent as it is).
+    ``reset`` and ``end`` come one case at a time."""
 
     signals = []
 
@@ -206,6 +232,37 @@ class BatchController:
 
     def end(self, report):
         """A case ended (it left the batch when it stopped stepping)."""
+
+
+class Frame(dict):
+    """A batched observation frame: each field's rows by name, and ``rows``, the whole
+    observations one row per case (``info["observation"]`` gives the columns)."""
+
+    def __init__(self, fields, rows):
+        super().__init__(fields)
+        self.rows = rows
+
+
+class _FrameViews:
+    """NumPy views of an observation frame in the reading buffer, made again only when the
+    buffer or the number of cases changes: decoding a frame then costs no array
+    operation (the case ids are converted when they change)."""
+
+    def __init__(self, np, spans, width):
+        self.np, self.spans, self.width = np, spans, width
+        self.buffer, self.k, self.id_bytes = None, -1, None
+
+    def decode(self, body):
+        k = int(struct.unpack_from("<d", body)[0])
+        if body.obj is not self.buffer or k != self.k:  # bodies start at one place
+            v = self.np.frombuffer(body, dtype="<f8", count=1 + k + k * self.width)
+            obs = v[1 + k:].reshape(k, self.width)
+            self.buffer, self.k, self.id_bytes, self.raw_ids = body.obj, k, None, v[1:1 + k]
+            self.fields = Frame({name: obs[:, a:b] for name, a, b in self.spans}, obs)
+        ids = bytes(body[8:8 + 8 * k])
+        if ids != self.id_bytes:
+            self.id_bytes, self.ids = ids, self.raw_ids.astype(int)
+        return self.ids, self.fields
 
 
 def _batch_codec(layout, row, arrays):
@@ -224,25 +281,26 @@ def _batch_codec(layout, row, arrays):
         at += n
     width = at
     if np is not None:
-        def decode(body):
-            v = np.frombuffer(body, dtype="<f8")
-            k = int(v[0])
-            obs = v[1 + k:].reshape(k, width)
-            return v[1:1 + k].astype(int), {name: obs[:, a:b] for name, a, b in spans}
+        views = _FrameViews(np, spans, width)
 
         def encode(commands, k):
             c = np.ascontiguousarray(commands, dtype="<f8")
             if c.shape != (k, row):
                 raise SystemExit("testbench_client: commands of shape %s, expected (%d, %d)"
                                  % (c.shape, k, row))
-            return c.tobytes()
+            return c
+        return views.decode, encode
     else:
+        last = {"raw": None, "ids": None}
+
         def decode(body):
             v = struct.unpack("<%dd" % (len(body) // 8), body)
             k = int(v[0])
             rows = [v[1 + k + i * width:1 + k + (i + 1) * width] for i in range(k)]
-            return [int(c) for c in v[1:1 + k]], {
-                name: [list(r[a:b]) for r in rows] for name, a, b in spans}
+            if v[1:1 + k] != last["raw"]:
+                last["raw"], last["ids"] = v[1:1 + k], [int(c) for c in v[1:1 + k]]
+            return last["ids"], Frame(
+                {name: [list(r[a:b]) for r in rows] for name, a, b in spans}, rows)
 
         def encode(commands, k):
             flat = [float(x) for r in commands for x in r]

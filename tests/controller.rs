@@ -213,6 +213,64 @@ fn a_controller_that_misbehaves_fails_its_own_case_with_the_reason() {
 }
 
 #[test]
+fn a_program_runs_its_numerical_libraries_on_one_thread_unless_told_otherwise() {
+    // the worker threads keep the cores busy already: a program's BLAS gets one thread,
+    // unless the testbench's own environment says how many
+    let out = scratch("thread-env");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/misbehave.py");
+    let controller = format!(
+        r#"External(command: ["python3", {script:?}, "thread_env"], control_rate: 1000.0)"#
+    );
+    let task = "(duration: 0.05, force: Step(value: 10.0), evaluate_from: 0.0)";
+    let scenario = planar_scenario(&out, "thread_env", "", &controller, task, 1);
+    for (set, want) in [
+        (
+            None,
+            "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1",
+        ),
+        (
+            Some("3"),
+            "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=3 MKL_NUM_THREADS=1",
+        ),
+    ] {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_testbench"));
+        command.args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--no-verify-step",
+            "--quiet",
+        ]);
+        command.args(["--record", "None", "--out", out.to_str().unwrap()]);
+        for var in ["OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"] {
+            command.env_remove(var);
+        }
+        if let Some(n) = set {
+            command.env("OPENBLAS_NUM_THREADS", n);
+        }
+        let status = command.status().unwrap();
+        assert!(status.code().is_some_and(|c| c <= 1), "{status}");
+        let log = out.join("thread_env/controller_logs/case_0000.log");
+        let log = std::fs::read_to_string(&log).unwrap();
+        assert!(log.contains(want), "{set:?}: {log:?}");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn the_python_clients_frame_reader_reads_joined_split_and_large_frames_whole() {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/client/frames.py");
+    let out = std::process::Command::new("python3")
+        .arg(&script)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
 fn a_controller_that_cannot_start_fails_every_case() {
     for (mode, reason) in [
         (

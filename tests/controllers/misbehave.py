@@ -12,7 +12,9 @@ when the testbench hands every case of a world its observation before awaiting a
 `fork_child DIR` forks a child that holds the program's stdout open and sleeps, leaving
 its pid in DIR, and exits; `background_child DIR` forks such a child when it starts and
 then serves its cases well. `duplicate_signals` names a signal twice in its hello reply.
-`stderr_flood` writes 64 KiB to stderr every control period and serves its cases well."""
+`stderr_flood` writes 64 KiB to stderr every control period and serves its cases well.
+`thread_env` serves its cases well and writes at each reset the numerical libraries'
+thread counts in its environment."""
 
 import math
 import os
@@ -25,6 +27,7 @@ import testbench_client as tb
 
 MODE = sys.argv[1]
 EVERY_CASE = os.environ.get("MISBEHAVE_EVERY_CASE") == "1"
+FRAMES = tb._Frames(sys.stdin.buffer, sys.stdout.buffer)  # for frames past the client
 
 
 def leave_a_child():
@@ -42,6 +45,9 @@ class Misbehave(tb.Controller):
     def reset(self, case):
         self.case, self.steps = case["case"], 0
         print("reset case %d" % self.case, file=sys.stderr, flush=True)
+        if MODE == "thread_env":
+            names = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+            print(" ".join("%s=%s" % (n, os.environ.get(n)) for n in names), file=sys.stderr)
 
     def update(self, obs):
         self.steps += 1
@@ -62,7 +68,7 @@ class Misbehave(tb.Controller):
             if MODE == "wrong_size":
                 # past the client, which would refuse to pack it: one torque short
                 short = tau[:-1] + [self.steps]
-                tb._write_frame(sys.stdout.buffer, "C", struct.pack("<%dd" % len(short), *short))
+                FRAMES.write("C", struct.pack("<%dd" % len(short), *short))
                 sys.stdin.buffer.read()
                 sys.exit(0)
             if MODE == "nan":
@@ -75,13 +81,13 @@ class Misbehave(tb.Controller):
                 os._exit(0)
             if MODE == "out_of_turn":
                 # a whole extra command before the one asked for
-                tb._write_frame(sys.stdout.buffer, "C", struct.pack("<%dd" % (len(tau) + 1), *tau, 0.0))
+                FRAMES.write("C", struct.pack("<%dd" % (len(tau) + 1), *tau, 0.0))
         return tau, [self.steps]
 
 
 if MODE == "bad_version":
-    tb._read_frame(sys.stdin.buffer)
-    tb._write_frame(sys.stdout.buffer, "h", b'{"protocol": 99}')
+    FRAMES.read()
+    FRAMES.write("h", b'{"protocol": 99}')
     sys.stdin.buffer.read()
 elif MODE == "exit_at_start":
     sys.exit(3)
