@@ -174,6 +174,125 @@ fn a_crashing_fmu_and_an_erroring_fmu_fail_only_their_cases() {
     }
 }
 
+/// An FMU parameter given a distribution is a Monte-Carlo parameter: drawn per case,
+/// written in cases.csv, and set in each case as if it had been written fixed at the
+/// drawn value (the same metrics, bit for bit, isolated and in process); a grid is
+/// refused at load.
+#[test]
+fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
+    let d = scratch("fmu-random-parameter");
+    let fmu = build_fmu(&d.join("build"));
+    let drawn = r#"parameters: {"KI": Uniform(1.0, 8.0)},"#;
+    let s = fmu_scenario(&d, "drawn", &fmu, drawn);
+    let (code, got, err) = run(&s, "drawn", &d.join("out"), &["--cases", "3"]);
+    assert_eq!(code, 0, "{err}");
+    let ki: Vec<f64> = got
+        .iter()
+        .map(|r| r["controller.KI"].parse().unwrap())
+        .collect();
+    assert!(ki.iter().all(|k| (1.0..=8.0).contains(k)), "{ki:?}");
+    assert!(ki[0] != ki[1] && ki[1] != ki[2], "drawn per case: {ki:?}");
+    let in_process = format!("{drawn} isolated: false,");
+    let s = fmu_scenario(&d, "drawn_in_process", &fmu, &in_process);
+    let (code, here, err) = run(&s, "drawn_in_process", &d.join("out"), &["--cases", "3"]);
+    assert_eq!(code, 0, "{err}");
+    for (case, row) in got.iter().enumerate() {
+        assert_eq!(here[case]["controller.KI"], row["controller.KI"]);
+        // the case alone: its stiffness and KI written fixed
+        let name = format!("fixed_{case}");
+        let ki = format!(r#"parameters: {{"KI": {}}},"#, row["controller.KI"]);
+        let fixed = fmu_scenario(&d, &name, &fmu, &ki);
+        let text = std::fs::read_to_string(&fixed).unwrap();
+        let stiffness = format!("stiffness: {},", row["stiffness"]);
+        let text = text.replace("stiffness: LogUniform(3e4, 1e6),", &stiffness);
+        std::fs::write(&fixed, text).unwrap();
+        let (code, alone, err) = run(&fixed, &name, &d.join("out"), &["--cases", "1"]);
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(alone[0]["stiffness"], row["stiffness"]);
+        for m in METRICS {
+            assert_eq!(
+                alone[0][m], row[m],
+                "case {case}: {m}, KI = {}",
+                row["controller.KI"]
+            );
+            // in process as isolated to rounding (of the value, or of the metric's unit
+            // where the value is smaller: a steady-state error of 1e-13 N)
+            let (a, b): (f64, f64) = (here[case][m].parse().unwrap(), row[m].parse().unwrap());
+            assert!(
+                a == b || (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                "case {case} in process: {m} {a} against {b}"
+            );
+        }
+    }
+    assert_ne!(
+        got[0]["force_rms"], got[1]["force_rms"],
+        "KI changes the loop"
+    );
+    // a Latin hypercube of 4 cases puts one KI in each quarter of its range
+    let s = fmu_scenario(&d, "latin", &fmu, drawn);
+    let text = std::fs::read_to_string(&s).unwrap();
+    let latin = "monte_carlo: (cases: 4, seed: 7, sampler: LatinHypercube),";
+    std::fs::write(
+        &s,
+        text.replace("monte_carlo: (cases: 16, seed: 7),", latin),
+    )
+    .unwrap();
+    let (code, rows, err) = run(&s, "latin", &d.join("out"), &[]);
+    assert_eq!(code, 0, "{err}");
+    let mut quarters: Vec<usize> = (rows.iter())
+        .map(|r| ((r["controller.KI"].parse::<f64>().unwrap() - 1.0) / 7.0 * 4.0) as usize)
+        .collect();
+    quarters.sort();
+    assert_eq!(quarters, [0, 1, 2, 3], "{rows:?}");
+    let grid = r#"parameters: {"KI": Grid([1.0, 2.0])},"#;
+    let s = fmu_scenario(&d, "grid", &fmu, grid);
+    let (code, _, err) = run(&s, "grid", &d.join("out"), &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("controller.parameters.KI") && err.contains("grid"),
+        "{err}"
+    );
+}
+
+/// The search searches an FMU's drawn parameters as it does the environment's: a
+/// negative integral gain fails, and the counterexample fixes KI where it failed.
+#[test]
+fn the_search_searches_an_fmu_parameter() {
+    let d = scratch("fmu-search-parameter");
+    let fmu = build_fmu(&d.join("build"));
+    let s = fmu_scenario(
+        &d,
+        "gain",
+        &fmu,
+        r#"parameters: {"KI": Uniform(-2.0, 8.0)},"#,
+    );
+    let out = d.join("out");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(stdout.contains("controller.KI"), "{stdout}");
+    assert!(
+        stdout.contains("reproduces the failure with the same metrics"),
+        "{stdout}"
+    );
+    let search = out.join("gain/search");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(search.join("search.json")).unwrap()).unwrap();
+    let i = report["counterexample"]["candidate"].as_u64().unwrap() as usize;
+    let found = &csv_rows(&search.join("candidates.csv"))[i];
+    let ki: f64 = found["controller.KI"].parse().unwrap();
+    assert!(ki < 0.0, "a negative gain fails: {found:?}");
+    let counterexample = std::fs::read_to_string(search.join("counterexample.ron")).unwrap();
+    assert!(
+        counterexample.contains(&format!("\"KI\": Fixed({ki})")),
+        "{counterexample}"
+    );
+}
+
 /// A copy of the zip at `from` at `to`, each entry passed through `edit` (name and
 /// bytes in, `None` to leave it out).
 fn rezip(from: &Path, to: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<(String, Vec<u8>)>) {
@@ -358,8 +477,9 @@ fn the_testbench_steps_the_fmu_as_fmpy_does() {
     .iter()
     .map(|(a, b)| (a.to_string(), b.to_string()))
     .collect();
-    let parameters: BTreeMap<String, f64> =
-        [("KI".to_string(), 7.5), ("DN".to_string(), 35.0)].into();
+    // DN as a parameter drawn per case, this case's 35
+    let parameters: BTreeMap<String, Option<f64>> =
+        [("KI".to_string(), Some(7.5)), ("DN".to_string(), None)].into();
     let layout = observation_layout(3);
     let wiring = (&inputs, &["tau".to_string()][..], &parameters);
     let binding = Binding::new(&unpacked.description, wiring, &layout, 3).unwrap();
@@ -376,7 +496,7 @@ fn the_testbench_steps_the_fmu_as_fmpy_does() {
     let refs = binding.sources.clone();
     let mut stepper = Stepper::new(Arc::new(FmuConfig::new(Arc::new(unpacked), binding))).unwrap();
     let period = 1e-3;
-    stepper.reset(period).unwrap();
+    stepper.reset(period, &[("DN".into(), 35.0)]).unwrap();
     let width: usize = layout.iter().map(|(_, n)| n).sum();
     let before = layout.iter().take_while(|(f, _)| *f != "reference");
     let contact = before.map(|(_, n)| n).sum::<usize>() + 4;

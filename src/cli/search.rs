@@ -82,7 +82,7 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
             space
                 .axes()
                 .iter()
-                .map(|a| a.parameter)
+                .map(|a| a.parameter.as_str())
                 .collect::<Vec<_>>()
                 .join(", "),
             settings.budget,
@@ -90,7 +90,7 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
         );
     }
     create_dir(&dir)?;
-    let mut csv = CasesCsv::create(&dir.join("candidates.csv"))?;
+    let mut csv = CasesCsv::create(&dir.join("candidates.csv"), &plan.controller_params)?;
     let searched = search(&plan, &space, &settings, &mut |c| csv.add(&c.result))
         .map_err(|e| at_scenario(&plan, e))??;
     csv.commit()?;
@@ -214,7 +214,7 @@ fn summary(
                 out,
                 "  {:<17} {}",
                 a.parameter,
-                short(c.params.get(a.param()))
+                short(a.value_in(&c.params))
             );
         }
     }

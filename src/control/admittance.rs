@@ -229,6 +229,7 @@ mod tests {
                 bandwidth: 20.0,
                 damping_ratio: 1.0,
             }),
+            parameters: Vec::new(),
         })
         .unwrap();
         let (mut q, qd) = (q0.clone(), vec![0.0; 3]);

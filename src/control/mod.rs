@@ -100,6 +100,9 @@ pub struct Setup {
     pub contact_threshold: f64,
     /// What a command means: joint torques, or targets for the robot's servo.
     pub interface: CommandInterface,
+    /// The controller's uncertain parameters in this case, by name (an FMU's parameter
+    /// variables drawn per case).
+    pub parameters: Vec<(String, f64)>,
 }
 
 /// The environment a controller is designed for: `M_E s^2 + C_E s + K_E`.

@@ -271,9 +271,10 @@ pub struct FmuControllerSpec {
     /// The output variables that are the command, one per joint (an array's name, `tau`,
     /// stands for `tau[1]`, `tau[2]`, ...).
     pub outputs: Vec<String>,
-    /// Values for parameter variables, set at every case's start.
+    /// Values for parameter variables, set at every case's start: a number, or a
+    /// distribution drawn per case like the environment's parameters.
     #[serde(default)]
-    pub parameters: std::collections::BTreeMap<String, f64>,
+    pub parameters: std::collections::BTreeMap<String, AnyParam>,
     /// Whether the FMU runs in a process of its own, where a crash fails its case only
     /// (default), or in the testbench's.
     #[serde(default = "yes")]

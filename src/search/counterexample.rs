@@ -4,7 +4,7 @@
 //! folder. The text is edited in place (comments stay), then read back and checked.
 
 use crate::run::{CaseParams, Parameter, Plan};
-use crate::scenario::{from_text, locate, Loaded, Param};
+use crate::scenario::{from_text, locate, ControllerSpec, Loaded, Param};
 use std::path::Path;
 
 /// Why the counterexample could not be written.
@@ -41,6 +41,15 @@ pub fn counterexample(
             .ok_or_else(|| fail(format!("{} not found in the text", p.field())))?;
         edits.push((span.0, span.1, format!("Fixed({})", params.get(p))));
     }
+    for (c, value) in plan.controller_params.iter().zip(params.controller) {
+        let span = entry_span(text, "controller.parameters", &c.name).ok_or_else(|| {
+            fail(format!(
+                "controller.parameters.{} not found in the text",
+                c.name
+            ))
+        })?;
+        edits.push((span.0, span.1, format!("Fixed({value})")));
+    }
     let mc = value_span(text, "monte_carlo").ok_or_else(|| fail("monte_carlo not found".into()))?;
     edits.push((
         mc.0,
@@ -73,17 +82,21 @@ pub fn counterexample(
     for (start, end, with) in edits {
         out.replace_range(start..end, &with);
     }
-    check(&out, path, loaded, params, &fail)?;
+    let controller: Vec<(String, f64)> = (plan.controller_params.iter())
+        .zip(params.controller)
+        .map(|(c, v)| (c.name.clone(), v))
+        .collect();
+    check(&out, path, loaded, (params, &controller), &fail)?;
     Ok(out)
 }
 
 /// Reads `text` back as the file at `path` and checks that it fixes every parameter at
-/// `params` in one case.
+/// `params` in one case, the controller's uncertain parameters at `controller`.
 fn check(
     text: &str,
     path: &Path,
     loaded: &Loaded,
-    params: &CaseParams,
+    (params, controller): (&CaseParams, &[(String, f64)]),
     fail: &dyn Fn(String) -> CounterexampleError,
 ) -> Result<(), CounterexampleError> {
     let read = from_text(text.to_string(), path)
@@ -97,6 +110,18 @@ fn check(
         let (a, b) = (got.get(p), params.get(p));
         if a != b && !(a.is_nan() && b.is_nan()) {
             return Err(fail(format!("{} reads back as {a}, not {b}", p.field())));
+        }
+    }
+    let written = match &plan.loaded.scenario.controller {
+        ControllerSpec::Fmu(f) => Some(&f.parameters),
+        _ => None,
+    };
+    for (name, value) in controller {
+        let got = written.and_then(|w| w.get(name)).map(|p| &p.0);
+        if got != Some(&Param::Fixed(*value)) {
+            return Err(fail(format!(
+                "controller.parameters.{name} reads back as {got:?}, not {value}"
+            )));
         }
     }
     if plan.loaded.arm.dof() != loaded.arm.dof() {
@@ -122,7 +147,23 @@ fn key_offset(text: &str, path: &str) -> Option<usize> {
 /// with an optional bracketed body, a bracketed value, a string or a bare number.
 fn value_span(text: &str, path: &str) -> Option<(usize, usize)> {
     let key = path.rsplit('.').next()?;
-    let mut i = key_offset(text, path)? + key.len();
+    span_after_key(text, key_offset(text, path)? + key.len())
+}
+
+/// The byte range of the value of entry `key` (a string) of the map at dot-separated
+/// `map`: the controller's parameters.
+fn entry_span(text: &str, map: &str, key: &str) -> Option<(usize, usize)> {
+    let open = key_offset(text, map)?;
+    let (start, end) = value_span(text, map)?;
+    let quoted = format!("{key:?}");
+    let at = start + text[start..end].find(&quoted)?;
+    (open < at).then_some(())?;
+    span_after_key(text, at + quoted.len())
+}
+
+/// The byte range of the value after the key that ends at `i`: after its colon, a name
+/// with an optional bracketed body, a bracketed value, a string or a bare number.
+fn span_after_key(text: &str, mut i: usize) -> Option<(usize, usize)> {
     let bytes = text.as_bytes();
     let skip_space = |mut i: usize| {
         while i < bytes.len() && bytes[i].is_ascii_whitespace() {
@@ -205,5 +246,10 @@ mod tests {
         );
         assert_eq!(at("monte_carlo"), Some("(cases: 64, seed: 7)"));
         assert_eq!(at("environment.damping"), None);
+        let fmu = "S(\n  controller: Fmu(\n    parameters: {\"ki\": 4.0, \"pid.k\": Uniform(1.0, 2.0), // gain\n    },\n  ),\n)";
+        let entry = |key| entry_span(fmu, "controller.parameters", key).map(|(a, b)| &fmu[a..b]);
+        assert_eq!(entry("pid.k"), Some("Uniform(1.0, 2.0)"));
+        assert_eq!(entry("ki"), Some("4.0"));
+        assert_eq!(entry("k"), None);
     }
 }

@@ -34,21 +34,33 @@ impl Scale {
     }
 }
 
+/// Which parameter an axis searches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Which {
+    /// One of the case's parameters.
+    Case(Parameter),
+    /// The controller's `k`-th uncertain parameter.
+    Controller(usize),
+}
+
 /// One searched parameter.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Axis {
-    /// Which parameter.
-    pub parameter: &'static str,
+    /// Which parameter: its column in `cases.csv`.
+    pub parameter: String,
     #[serde(skip)]
-    param: Parameter,
+    which: Which,
     /// Its scale.
     pub scale: Scale,
 }
 
 impl Axis {
-    /// The parameter.
-    pub fn param(&self) -> Parameter {
-        self.param
+    /// The parameter's value in `params`.
+    pub fn value_in(&self, params: &CaseParams) -> f64 {
+        match self.which {
+            Which::Case(p) => params.get(p),
+            Which::Controller(k) => params.controller[k],
+        }
     }
 }
 
@@ -63,18 +75,22 @@ impl Space {
     /// The space of `plan`'s uncertain parameters, its normals `sigmas` standard
     /// deviations either side of the mean (a truncated normal within its bounds).
     pub fn of(plan: &Plan, sigmas: f64) -> Result<Self, SearchError> {
-        let axes: Vec<Axis> = plan
-            .params
-            .iter()
-            .filter_map(|(param, p)| {
-                let scale = scale(p, sigmas)?;
-                Some(Axis {
-                    parameter: param.name(),
-                    param,
-                    scale,
-                })
+        let case = plan.params.iter().filter_map(|(param, p)| {
+            Some(Axis {
+                parameter: param.name().to_string(),
+                which: Which::Case(param),
+                scale: scale(p, sigmas)?,
             })
-            .collect();
+        });
+        let controller = plan.controller_params.iter().enumerate();
+        let controller = controller.filter_map(|(k, p)| {
+            Some(Axis {
+                parameter: p.column(),
+                which: Which::Controller(k),
+                scale: scale(&p.param, sigmas)?,
+            })
+        });
+        let axes: Vec<Axis> = case.chain(controller).collect();
         if axes.is_empty() {
             return Err(SearchError::NothingToSearch);
         }
@@ -84,7 +100,7 @@ impl Space {
         })
     }
 
-    /// The axes, in [`Parameter::ALL`] order.
+    /// The axes, in [`Parameter::ALL`] order, then the controller's.
     pub fn axes(&self) -> &[Axis] {
         &self.axes
     }
@@ -96,10 +112,24 @@ impl Space {
 
     /// The parameters at unit point `x` (each coordinate clamped into `[0, 1]`).
     pub fn params(&self, x: &[f64]) -> CaseParams {
-        CaseParams::from_fn(|q| {
-            let on_axis = self.axes.iter().zip(x).find(|(a, _)| a.param == q);
+        let case = CaseParams::from_fn(|q| {
+            let on_axis = self
+                .axes
+                .iter()
+                .zip(x)
+                .find(|(a, _)| a.which == Which::Case(q));
             on_axis.map_or(self.base.get(q), |(a, &x)| a.scale.value(x))
-        })
+        });
+        let mut params = CaseParams {
+            controller: self.base.controller,
+            ..case
+        };
+        for (a, &x) in self.axes.iter().zip(x) {
+            if let Which::Controller(k) = a.which {
+                params.controller[k] = a.scale.value(x);
+            }
+        }
+        params
     }
 
     /// The `2^d` corners of the unit cube, in binary order (first axis fastest).

@@ -401,6 +401,7 @@ fn reset_body(setup: &Setup) -> serde_json::Value {
         "approach": {"distance": a.distance, "duration": a.duration, "speed": a.speed},
         "contact_threshold": setup.contact_threshold,
         "link_masses": setup.model.joints.iter().map(|j| j.inertia.mass).collect::<Vec<_>>(),
+        "parameters": (setup.parameters.iter()).map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
     })
 }
 

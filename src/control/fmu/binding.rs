@@ -20,9 +20,19 @@ pub struct Binding {
     pub signals: Vec<String>,
     /// The parameters set at every case's start.
     pub parameters: Vec<u32>,
-    /// Their values.
+    /// Their values (those drawn per case are set from the case's).
     pub values: Vec<f64>,
+    /// The positions in `values` of the parameters drawn per case, and their names.
+    pub per_case: Vec<(usize, String)>,
 }
+
+/// A scenario's wiring of an FMU: each input variable's source, the outputs that are the
+/// command, and the parameters' values (none for one drawn per case).
+pub type Wiring<'a> = (
+    &'a BTreeMap<String, String>,
+    &'a [String],
+    &'a BTreeMap<String, Option<f64>>,
+);
 
 /// A wiring the model description does not allow: the scenario field it is in
 /// (`inputs`, `outputs` or `parameters`) and why.
@@ -135,14 +145,11 @@ fn source(
 }
 
 impl Binding {
-    /// Wires `d` for an arm of `dof` joints whose observations have `layout`.
+    /// Wires `d` for an arm of `dof` joints whose observations have `layout`; a
+    /// parameter without a value is drawn per case.
     pub fn new(
         d: &ModelDescription,
-        (inputs, outputs, parameters): (
-            &BTreeMap<String, String>,
-            &[String],
-            &BTreeMap<String, f64>,
-        ),
+        (inputs, outputs, parameters): Wiring<'_>,
         layout: &[(&str, usize)],
         dof: usize,
     ) -> Result<Self, BindError> {
@@ -153,6 +160,7 @@ impl Binding {
             signals: Vec::new(),
             parameters: Vec::new(),
             values: Vec::new(),
+            per_case: Vec::new(),
         };
         for (name, from) in inputs {
             let (at, n) = source(layout, name, from)?;
@@ -203,9 +211,23 @@ impl Binding {
         for (name, value) in parameters {
             b.parameters
                 .push(real(d, name, Causality::Parameter, "parameters")?.value_reference);
-            b.values.push(*value);
+            if value.is_none() {
+                b.per_case.push((b.values.len(), name.clone()));
+            }
+            b.values.push(value.unwrap_or(0.0)); // set from the case
         }
         Ok(b)
+    }
+
+    /// The parameters' values in a case whose drawn ones are `case` (by name), into
+    /// `values`; the name of one `case` lacks, if any.
+    pub fn case_values(&self, case: &[(String, f64)], values: &mut Vec<f64>) -> Result<(), &str> {
+        values.clone_from(&self.values);
+        for (at, name) in &self.per_case {
+            let v = case.iter().find(|(n, _)| n == name).ok_or(name.as_str())?;
+            values[*at] = v.1;
+        }
+        Ok(())
     }
 }
 
@@ -259,7 +281,7 @@ mod tests {
         let outputs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
         let parameters = parameters
             .iter()
-            .map(|(a, b)| (a.to_string(), *b))
+            .map(|(a, b)| (a.to_string(), Some(*b)))
             .collect();
         Binding::new(&description(), (&inputs, &outputs, &parameters), &LAYOUT, 2)
     }

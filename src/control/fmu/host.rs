@@ -64,8 +64,14 @@ fn run(config: &Path) -> Result<(), io::Error> {
                     serde_json::from_slice(&body).map_err(|e| fail(format!("the reset: {e}")))?;
                 let period = (reset.get("period").and_then(serde_json::Value::as_f64))
                     .ok_or_else(|| fail("the reset has no period".to_string()))?;
+                let parameters: Vec<(String, f64)> = (reset.get("parameters"))
+                    .and_then(serde_json::Value::as_object)
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|(name, v)| Some((name.clone(), v.as_f64()?)))
+                    .collect();
                 stepper
-                    .reset(period)
+                    .reset(period, &parameters)
                     .map_err(|e| fail(format!("{e} at the case's start")))?;
                 protocol::frame(&mut out, Kind::Ready, &[]);
             }

@@ -180,6 +180,7 @@ pub struct Stepper {
     instance: Option<Instance>,
     inputs: Vec<f64>,
     outputs: Vec<f64>,
+    parameters: Vec<f64>,
     period: f64,
     steps: u64,
 }
@@ -192,6 +193,7 @@ impl Stepper {
             binary,
             inputs: vec![0.0; config.binding.inputs.len()],
             outputs: vec![0.0; config.binding.outputs.len()],
+            parameters: Vec::new(),
             config,
             instance: None,
             period: 0.0,
@@ -204,10 +206,16 @@ impl Stepper {
         &self.config.binding.signals
     }
 
-    /// Starts a case stepped every `period` s: the instance reset (`fmi2Reset`; an FMU
-    /// that refuses it is freed and instantiated again, as it is the first time), its
-    /// parameters set, initialised at time 0.
-    pub fn reset(&mut self, period: f64) -> Result<(), CallError> {
+    /// Starts a case stepped every `period` s whose drawn parameters are `case`: the
+    /// instance reset (`fmi2Reset`; an FMU that refuses it is freed and instantiated
+    /// again, as it is the first time), its parameters set, initialised at time 0.
+    pub fn reset(&mut self, period: f64, case: &[(String, f64)]) -> Result<(), CallError> {
+        let b = &self.config.binding;
+        b.case_values(case, &mut self.parameters)
+            .map_err(|_| CallError {
+                function: "fmi2SetReal",
+                status: "a parameter drawn per case has no value (the case did not send it)",
+            })?;
         if self.instance.as_mut().is_some_and(|i| i.reset().is_err()) {
             self.instance = None;
         }
@@ -216,7 +224,7 @@ impl Stepper {
         }
         let b = &self.config.binding;
         let i = self.instance.as_mut().expect("instantiated above");
-        i.initialise((&b.parameters, &b.values))?;
+        i.initialise((&b.parameters, &self.parameters))?;
         self.period = period;
         self.steps = 0;
         Ok(())
@@ -280,7 +288,7 @@ impl Controller for InProcess {
     fn reset(&mut self, setup: Setup) -> Result<(), ControllerFault> {
         self.inward = setup.inward.normalize();
         self.stepper
-            .reset(setup.period)
+            .reset(setup.period, &setup.parameters)
             .map_err(|e| fault(e, 0.0))?;
         self.model = Some(setup.model);
         Ok(())

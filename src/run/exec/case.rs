@@ -172,6 +172,10 @@ impl<'a> Case<'a> {
             approach: plan.approach,
             contact_threshold: s.task.contact_threshold.0,
             interface: s.arm.interface,
+            parameters: (plan.controller_params.iter())
+                .zip(self.params.controller)
+                .map(|(p, v)| (p.name.clone(), v))
+                .collect(),
         }
     }
 

@@ -4,7 +4,7 @@
 use crate::io::{AtomicFile, WriteError};
 use crate::run::judge::CaseResult;
 use crate::run::plan::Metric;
-use crate::run::plan::Parameter;
+use crate::run::plan::{ControllerParam, Parameter};
 use std::path::{Path, PathBuf};
 
 /// The theory's columns.
@@ -22,11 +22,12 @@ const THEORY: [&str; 8] = [
 /// A theory column of a controller the linear theory cannot model.
 const NOT_APPLICABLE: &str = "n/a";
 
-fn row(r: &CaseResult) -> Vec<String> {
+fn row(r: &CaseResult, controller: usize) -> Vec<String> {
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
     let flag = |v: Option<bool>| v.map_or(String::new(), |b| b.to_string());
     let mut row: Vec<String> = vec![r.index.to_string()];
     row.extend(r.params.iter().map(|(_, v)| v.to_string()));
+    row.extend(r.params.controller[..controller].iter().map(f64::to_string));
     row.extend(Metric::ALL.iter().map(|&m| r.metrics.get(m).to_string()));
     match &r.theory {
         Some(t) => row.extend([
@@ -49,6 +50,8 @@ fn row(r: &CaseResult) -> Vec<String> {
 pub struct CasesCsv {
     path: PathBuf,
     w: ::csv::Writer<AtomicFile>,
+    /// The number of the controller's uncertain parameters.
+    controller: usize,
 }
 
 fn io_error(e: ::csv::Error) -> std::io::Error {
@@ -59,11 +62,14 @@ fn io_error(e: ::csv::Error) -> std::io::Error {
 }
 
 impl CasesCsv {
-    /// Starts the table at `path`, with its header.
-    pub fn create(path: &Path) -> Result<Self, WriteError> {
+    /// Starts the table at `path`, with its header: after the parameters' columns, one
+    /// for each of `controller`'s uncertain parameters.
+    pub fn create(path: &Path, controller: &[ControllerParam]) -> Result<Self, WriteError> {
         let mut w = ::csv::Writer::from_writer(AtomicFile::create(path)?);
+        let columns: Vec<String> = controller.iter().map(ControllerParam::column).collect();
         let mut header: Vec<&str> = vec!["case"];
         header.extend(Parameter::ALL.map(Parameter::name));
+        header.extend(columns.iter().map(String::as_str));
         header.extend(Metric::ALL.map(Metric::name));
         header.extend(THEORY);
         header.extend(["margin", "pass", "reasons"]);
@@ -72,13 +78,14 @@ impl CasesCsv {
         Ok(Self {
             path: path.to_path_buf(),
             w,
+            controller: controller.len(),
         })
     }
 
     /// The row of case `r`, the next in index order.
     pub fn add(&mut self, r: &CaseResult) -> Result<(), WriteError> {
         self.w
-            .write_record(row(r))
+            .write_record(row(r, self.controller))
             .map_err(|e| WriteError::at(&self.path, io_error(e)))
     }
 

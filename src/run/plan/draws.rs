@@ -2,7 +2,7 @@
 //! from a quasi-random design over the random parameters (Sobol's sequence, a Latin
 //! hypercube), or given outright (the search's candidates).
 
-use super::params::{CaseParams, PerParameter};
+use super::params::{CaseParams, ControllerParam, PerParameter};
 use crate::sampling::{Latin, Sobol};
 use crate::scenario::{Param, Sampler};
 use std::sync::Arc;
@@ -40,9 +40,15 @@ impl Design {
 
 impl Draws {
     /// The draws of `sampler` for `points` cases of each grid cell (a Latin hypercube
-    /// needs their number), `seed` its randomness.
-    pub fn of(sampler: Sampler, params: &PerParameter<Param>, points: usize, seed: u64) -> Self {
-        let dims = params.iter().filter(|(_, p)| p.is_random()).count();
+    /// needs their number), `seed` its randomness, over the random ones of `params` and
+    /// `controller` more dimensions.
+    pub fn of(
+        sampler: Sampler,
+        (params, controller): (&PerParameter<Param>, usize),
+        points: usize,
+        seed: u64,
+    ) -> Self {
+        let dims = params.iter().filter(|(_, p)| p.is_random()).count() + controller;
         match sampler {
             Sampler::Random => Draws::Random,
             Sampler::Sobol => Draws::Design(Arc::new(Design::Sobol(Sobol::new(dims, Some(seed))))),
@@ -57,26 +63,28 @@ impl Draws {
 
 /// The parameters of the case whose design point is `u` and grid cell `cell` (each
 /// grid parameter's index, first fastest), every random parameter at its quantile of
-/// `u`'s next coordinate.
+/// `u`'s next coordinate, the controller's last.
 pub(super) fn at_point(
-    params: &PerParameter<Param>,
+    (params, controller): (&PerParameter<Param>, &[ControllerParam]),
     grid_sizes: &PerParameter<usize>,
     u: &[f64],
     mut cell: usize,
 ) -> CaseParams {
     let mut next = u.iter();
-    CaseParams::from_fn(|p| {
+    let mut quantile = |param: &Param| {
+        let u = next.next().copied().unwrap_or(0.5);
+        param.quantile(u).unwrap_or_else(|| param.centre())
+    };
+    let case = CaseParams::from_fn(|p| {
         let size = grid_sizes[p];
         let k = cell % size;
         cell /= size;
         let param = &params[p];
         match param.grid() {
             Some(g) => g[k % g.len()],
-            None if param.is_random() => {
-                let u = next.next().copied().unwrap_or(0.5);
-                param.quantile(u).unwrap_or_else(|| param.centre())
-            }
+            None if param.is_random() => quantile(param),
             None => param.centre(),
         }
-    })
+    });
+    case.with_controller(controller.len(), |k| quantile(&controller[k].param))
 }

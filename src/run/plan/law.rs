@@ -13,7 +13,7 @@ use crate::control::{
     AdmittanceConfig, ControllerKind, Custom, ImpedanceConfig, TargetDynamicsConfig,
 };
 use crate::robust::Environment;
-use crate::scenario::{ControllerSpec, FmuControllerSpec, Loaded, ScenarioError};
+use crate::scenario::{ControllerSpec, FmuControllerSpec, Loaded, Param, ScenarioError};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -115,7 +115,14 @@ fn fmu(
     let named = |e: &dyn std::fmt::Display| format!("{}: {e}", file.display());
     let unpacked = Unpacked::open(&file).map_err(|e| at(loaded, "controller.path", named(&e)))?;
     let dof = loaded.arm.dof();
-    let wiring = (&f.inputs, f.outputs.as_slice(), &f.parameters);
+    // the uncertain ones are the plan's controller parameters, set per case
+    let parameters = (f.parameters.iter())
+        .map(|(name, p)| match p.0 {
+            Param::Fixed(v) => (name.clone(), Some(v)),
+            _ => (name.clone(), None),
+        })
+        .collect();
+    let wiring = (&f.inputs, f.outputs.as_slice(), &parameters);
     let binding = Binding::new(&unpacked.description, wiring, &observation_layout(dof), dof)
         .map_err(|e| {
             at(

@@ -23,7 +23,7 @@ pub use environment::uncertainty;
 pub use law::Loop;
 pub use limits::Limits;
 pub use metrics::{short, Metric, Metrics};
-pub use params::{CaseParams, Parameter, PerParameter};
+pub use params::{CaseParams, ControllerParam, Parameter, PerParameter, MAX_CONTROLLER_PARAMS};
 pub use rates::Rates;
 pub use resolution::Resolution;
 pub use selection::{case_indices, Shard, ShardParseError};
@@ -73,6 +73,8 @@ pub struct Plan {
     pub params: PerParameter<Param>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
     pub grid_sizes: PerParameter<usize>,
+    /// The controller's uncertain parameters, drawn after the others.
+    pub controller_params: Vec<ControllerParam>,
     /// The limits each case is judged against.
     pub limits: Limits,
 }
@@ -90,6 +92,7 @@ impl Plan {
             delay: s.controller.timing().delay,
         };
         let params = params::param_table(&loaded);
+        let controller_params = params::controller_params(&loaded)?;
         let grid_sizes = params.map(|p| p.grid().map_or(1, |g| g.len()));
         let cases = (s.monte_carlo.cases).unwrap_or(grid_sizes.iter().map(|(_, n)| n).product());
         let centre = CaseParams::from_fn(|p| params[p].centre());
@@ -118,11 +121,12 @@ impl Plan {
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
-            &params,
+            (&params, controller_params.len()),
             cases.div_ceil(grid_cells(&grid_sizes)),
             mc.seed,
         );
         Ok(Self {
+            controller_params,
             draws,
             rates,
             controller,
@@ -187,14 +191,16 @@ impl Plan {
 
     /// The sampled parameters of case `index`. Grid parameters take the case's position in
     /// the full factorial (mixed radix, first parameter fastest); the others are drawn
-    /// from the case's own generator.
+    /// from the case's own generator, the controller's uncertain parameters after the
+    /// others.
     pub fn case_params(&self, index: usize) -> CaseParams {
         let cells = grid_cells(&self.grid_sizes);
         match &self.draws {
             Draws::Random => {}
             Draws::Design(d) => {
                 let u = d.point(index / cells);
-                return draws::at_point(&self.params, &self.grid_sizes, &u, index % cells);
+                let params = (&self.params, self.controller_params.as_slice());
+                return draws::at_point(params, &self.grid_sizes, &u, index % cells);
             }
             Draws::Points(points) => return points[index],
         }
@@ -205,6 +211,9 @@ impl Plan {
             let k = rest % size;
             rest /= size;
             self.params[p].sample(&mut rng, k)
+        })
+        .with_controller(self.controller_params.len(), |k| {
+            self.controller_params[k].param.sample(&mut rng, 0)
         })
     }
 
@@ -222,6 +231,9 @@ impl Plan {
     /// The nominal case: every parameter at the centre of its range.
     pub fn nominal_params(&self) -> CaseParams {
         CaseParams::from_fn(|p| self.params[p].centre())
+            .with_controller(self.controller_params.len(), |k| {
+                self.controller_params[k].param.centre()
+            })
     }
 
     /// The seed of case `index`'s own randomness (sensor noise): a search's candidates
@@ -278,7 +290,8 @@ impl Plan {
         if let Draws::Design(_) = self.draws {
             let mc = &self.loaded.scenario.monte_carlo;
             let points = n.div_ceil(grid_cells(&self.grid_sizes));
-            self.draws = Draws::of(mc.sampler, &self.params, points, mc.seed);
+            let dims = (&self.params, self.controller_params.len());
+            self.draws = Draws::of(mc.sampler, dims, points, mc.seed);
         }
     }
 

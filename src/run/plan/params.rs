@@ -2,7 +2,7 @@
 
 use crate::robust::sampled::SensorModel;
 use crate::robust::Environment;
-use crate::scenario::{Loaded, Param};
+use crate::scenario::{ControllerSpec, Loaded, Param, ScenarioError};
 use crate::sim::{low_pass_alpha, SensorSpec};
 use serde::{Deserialize, Serialize};
 use std::ops::Index;
@@ -159,6 +159,29 @@ pub struct CaseParams {
     pub sensor_noise_std: f64,
     /// The cut-off of its low-pass filter, Hz; infinite without a filter (`sensor.cutoff_hz`).
     pub sensor_cutoff_hz: f64,
+    /// The values of the controller's uncertain parameters, in the order of the plan's
+    /// [`ControllerParam`]s (the rest 0).
+    pub controller: [f64; MAX_CONTROLLER_PARAMS],
+}
+
+/// The most uncertain parameters a controller may have.
+pub const MAX_CONTROLLER_PARAMS: usize = 8;
+
+/// An uncertain parameter of the controller (an FMU's parameter variable): drawn per case
+/// like the environment's, written in `cases.csv` as `controller.<name>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerParam {
+    /// The controller's name for it.
+    pub name: String,
+    /// Its distribution.
+    pub param: Param,
+}
+
+impl ControllerParam {
+    /// Its column in `cases.csv`.
+    pub fn column(&self) -> String {
+        format!("controller.{}", self.name)
+    }
 }
 
 impl CaseParams {
@@ -194,7 +217,17 @@ impl CaseParams {
             sensor_bias: v[Parameter::SensorBias],
             sensor_noise_std: v[Parameter::SensorNoiseStd],
             sensor_cutoff_hz: v[Parameter::SensorCutoffHz],
+            controller: [0.0; MAX_CONTROLLER_PARAMS],
         }
+    }
+
+    /// The same parameters with the controller's `k`-th uncertain parameter `f(k)`, for
+    /// each of `n`.
+    pub fn with_controller(mut self, n: usize, f: impl FnMut(usize) -> f64) -> Self {
+        for (k, v) in (0..n).map(f).enumerate() {
+            self.controller[k] = v;
+        }
+        self
     }
 
     /// Each parameter with its value, in [`Parameter::ALL`] order.
@@ -257,6 +290,38 @@ pub(super) fn param_table(loaded: &Loaded) -> PerParameter<Param> {
             (s.sensor.cutoff_hz.as_ref()).map_or(Param::Fixed(f64::INFINITY), |c| c.0.clone())
         }
     })
+}
+
+/// The controller's uncertain parameters, in name order: an FMU's parameter variables
+/// given a distribution (fixed ones are the FMU's wiring). At most
+/// [`MAX_CONTROLLER_PARAMS`], and none a grid.
+pub(super) fn controller_params(loaded: &Loaded) -> Result<Vec<ControllerParam>, ScenarioError> {
+    let ControllerSpec::Fmu(f) = &loaded.scenario.controller else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for (name, p) in &f.parameters {
+        match &p.0 {
+            Param::Fixed(_) => continue,
+            Param::Grid(_) | Param::Sweep { .. } => {
+                let why = "a controller parameter is fixed or random; a grid is not supported";
+                let map = "controller.parameters";
+                return Err(super::field::at_entry(loaded, map, name, why.into()));
+            }
+            p => out.push(ControllerParam {
+                name: name.clone(),
+                param: p.clone(),
+            }),
+        }
+    }
+    if out.len() > MAX_CONTROLLER_PARAMS {
+        let why = format!(
+            "{} random parameters; a controller may have at most {MAX_CONTROLLER_PARAMS}",
+            out.len()
+        );
+        return Err(super::field::at(loaded, "controller.parameters", why));
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
