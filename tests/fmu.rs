@@ -112,10 +112,9 @@ fn the_fmu_gives_the_python_programs_metrics_isolated_and_in_process() {
         assert_eq!(got.len(), 4);
         for (g, w) in got.iter().zip(&want) {
             for m in METRICS {
-                let (a, b): (f64, f64) = (g[m].parse().unwrap(), w[m].parse().unwrap());
-                assert!(
-                    a == b || (a - b).abs() <= 1e-12 * b.abs(),
-                    "{name} case {}: {m} {a} against the program's {b}",
+                assert_eq!(
+                    g[m], w[m],
+                    "{name} case {}: {m} against the program's",
                     g["case"]
                 );
             }
@@ -176,8 +175,8 @@ fn a_crashing_fmu_and_an_erroring_fmu_fail_only_their_cases() {
 
 /// An FMU parameter given a distribution is a Monte-Carlo parameter: drawn per case,
 /// written in cases.csv, and set in each case as if it had been written fixed at the
-/// drawn value (the same metrics, bit for bit, isolated and in process); a grid is
-/// refused at load.
+/// drawn value (the same metrics, bit for bit, isolated and in process: the host reads
+/// the drawn values exactly); a grid is refused at load.
 #[test]
 fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
     let d = scratch("fmu-random-parameter");
@@ -211,16 +210,13 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
         assert_eq!(alone[0]["stiffness"], row["stiffness"]);
         for m in METRICS {
             assert_eq!(
+                here[case][m], row[m],
+                "case {case}: {m} in process and isolated"
+            );
+            assert_eq!(
                 alone[0][m], row[m],
                 "case {case}: {m}, KI = {}",
                 row["controller.KI"]
-            );
-            // in process as isolated to rounding (of the value, or of the metric's unit
-            // where the value is smaller: a steady-state error of 1e-13 N)
-            let (a, b): (f64, f64) = (here[case][m].parse().unwrap(), row[m].parse().unwrap());
-            assert!(
-                a == b || (a - b).abs() <= 1e-12 * b.abs().max(1.0),
-                "case {case} in process: {m} {a} against {b}"
             );
         }
     }
