@@ -98,8 +98,8 @@ class Controller:
     def reset(self, case):
         """A case starts: ``case``, ``q0``, ``period``, ``inward``, ``surface_point``,
         ``nominal`` (stiffness, damping, mass), ``approach``, ``contact_threshold``,
-        ``link_masses``, ``parameters`` (the controller's parameters drawn for the
-        case, by name)."""
+        ``link_masses``, ``parameters`` (the scenario's parameters for the controller
+        in this case, by name: fixed or drawn for the case)."""
 
     def update(self, obs):
         """The command for ``obs``: a list of one value per joint, or a pair (command,

@@ -257,6 +257,42 @@ fn a_program_runs_its_numerical_libraries_on_one_thread_unless_told_otherwise() 
 }
 
 #[test]
+fn an_external_program_gets_its_parameters_fixed_and_drawn_in_each_reset() {
+    let out = scratch("external-parameters");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/controllers/misbehave.py");
+    let controller = format!(
+        r#"External(command: ["python3", {script:?}, "parameters"], control_rate: 1000.0,
+            parameters: {{"gain": Uniform(1.0, 2.0), "fixed": 3.0}})"#
+    );
+    let task = "(duration: 0.05, force: Step(value: 10.0), evaluate_from: 0.0)";
+    let dir = short_run(&out, "parameters", "", &controller, task, 3);
+    let rows = cases(&dir);
+    let gains: Vec<f64> = rows
+        .iter()
+        .map(|r| r["controller.gain"].parse().unwrap())
+        .collect();
+    assert!(
+        gains[0] != gains[1] && gains.iter().all(|g| (1.0..=2.0).contains(g)),
+        "{gains:?}"
+    );
+    for (i, gain) in gains.iter().enumerate() {
+        let log = std::fs::read_to_string(dir.join(format!("controller_logs/case_000{i}.log")));
+        let log = log.unwrap();
+        let line = log
+            .lines()
+            .find_map(|l| l.strip_prefix("parameters "))
+            .unwrap();
+        let got: std::collections::BTreeMap<String, f64> = serde_json::from_str(line).unwrap();
+        assert_eq!(
+            got,
+            [("fixed".into(), 3.0), ("gain".into(), *gain)].into(),
+            "case {i}"
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
 fn the_python_clients_frame_reader_reads_joined_split_and_large_frames_whole() {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/client/frames.py");
     let out = std::process::Command::new("python3")

@@ -100,8 +100,8 @@ pub struct Setup {
     pub contact_threshold: f64,
     /// What a command means: joint torques, or targets for the robot's servo.
     pub interface: CommandInterface,
-    /// The controller's uncertain parameters in this case, by name (an FMU's parameter
-    /// variables drawn per case).
+    /// The controller's parameters in this case, by name: the scenario's fixed ones and
+    /// those drawn for the case (an FMU's parameter variables, an External program's).
     pub parameters: Vec<(String, f64)>,
 }
 

@@ -254,6 +254,10 @@ pub struct ExternalControllerSpec {
     /// One program for every case of a world, each period's observations in one frame.
     #[serde(default)]
     pub batch: bool,
+    /// Parameters handed to the program in each case's reset (`parameters`, by name): a
+    /// number, or a distribution drawn per case like the environment's parameters.
+    #[serde(default)]
+    pub parameters: std::collections::BTreeMap<String, AnyParam>,
 }
 
 /// An FMI 2.0 co-simulation FMU, wired to the observation and the command by its

@@ -114,6 +114,7 @@ fn check(
     }
     let written = match &plan.loaded.scenario.controller {
         ControllerSpec::Fmu(f) => Some(&f.parameters),
+        ControllerSpec::External(e) => Some(&e.parameters),
         _ => None,
     };
     for (name, value) in controller {

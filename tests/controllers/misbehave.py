@@ -14,8 +14,9 @@ its pid in DIR, and exits; `background_child DIR` forks such a child when it sta
 then serves its cases well. `duplicate_signals` names a signal twice in its hello reply.
 `stderr_flood` writes 64 KiB to stderr every control period and serves its cases well.
 `thread_env` serves its cases well and writes at each reset the numerical libraries'
-thread counts in its environment."""
+thread counts in its environment; `parameters` writes the reset's parameters, as JSON."""
 
+import json
 import math
 import os
 import struct
@@ -45,6 +46,8 @@ class Misbehave(tb.Controller):
     def reset(self, case):
         self.case, self.steps = case["case"], 0
         print("reset case %d" % self.case, file=sys.stderr, flush=True)
+        if MODE == "parameters":
+            print("parameters " + json.dumps(case["parameters"]), file=sys.stderr)
         if MODE == "thread_env":
             names = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
             print(" ".join("%s=%s" % (n, os.environ.get(n)) for n in names), file=sys.stderr)

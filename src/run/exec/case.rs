@@ -172,11 +172,20 @@ impl<'a> Case<'a> {
             approach: plan.approach,
             contact_threshold: s.task.contact_threshold.0,
             interface: s.arm.interface,
-            parameters: (plan.controller_params.iter())
-                .zip(self.params.controller)
-                .map(|(p, v)| (p.name.clone(), v))
-                .collect(),
+            parameters: self.controller_parameters(),
         }
+    }
+
+    /// The controller's parameters in this case, by name: the fixed ones and those
+    /// drawn for it.
+    fn controller_parameters(&self) -> Vec<(String, f64)> {
+        let plan = self.plan;
+        let drawn = (plan.controller_params.iter()).zip(self.params.controller);
+        let drawn = drawn.map(|(p, v)| (p.name.clone(), v));
+        let mut all: Vec<(String, f64)> =
+            plan.controller_fixed.iter().cloned().chain(drawn).collect();
+        all.sort_by(|a, b| a.0.cmp(&b.0));
+        all
     }
 
     /// The case's controller in the loop: a fresh instance of the plan's controller, the

@@ -73,8 +73,11 @@ pub struct Plan {
     pub params: PerParameter<Param>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
     pub grid_sizes: PerParameter<usize>,
-    /// The controller's uncertain parameters, drawn after the others.
+    /// The controller's uncertain parameters (an FMU's, an External program's), drawn
+    /// after the others.
     pub controller_params: Vec<ControllerParam>,
+    /// The controller's fixed parameters, by name.
+    pub controller_fixed: Vec<(String, f64)>,
     /// The limits each case is judged against.
     pub limits: Limits,
 }
@@ -92,7 +95,10 @@ impl Plan {
             delay: s.controller.timing().delay,
         };
         let params = params::param_table(&loaded);
-        let controller_params = params::controller_params(&loaded)?;
+        let params::Given {
+            fixed: controller_fixed,
+            drawn: controller_params,
+        } = params::controller_params(&loaded)?;
         let grid_sizes = params.map(|p| p.grid().map_or(1, |g| g.len()));
         let cases = (s.monte_carlo.cases).unwrap_or(grid_sizes.iter().map(|(_, n)| n).product());
         let centre = CaseParams::from_fn(|p| params[p].centre());
@@ -127,6 +133,7 @@ impl Plan {
         );
         Ok(Self {
             controller_params,
+            controller_fixed,
             draws,
             rates,
             controller,

@@ -167,8 +167,9 @@ pub struct CaseParams {
 /// The most uncertain parameters a controller may have.
 pub const MAX_CONTROLLER_PARAMS: usize = 8;
 
-/// An uncertain parameter of the controller (an FMU's parameter variable): drawn per case
-/// like the environment's, written in `cases.csv` as `controller.<name>`.
+/// An uncertain parameter of the controller (an FMU's parameter variable, an External
+/// program's parameter): drawn per case like the environment's, written in `cases.csv`
+/// as `controller.<name>`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerParam {
     /// The controller's name for it.
@@ -292,17 +293,19 @@ pub(super) fn param_table(loaded: &Loaded) -> PerParameter<Param> {
     })
 }
 
-/// The controller's uncertain parameters, in name order: an FMU's parameter variables
-/// given a distribution (fixed ones are the FMU's wiring). At most
-/// [`MAX_CONTROLLER_PARAMS`], and none a grid.
-pub(super) fn controller_params(loaded: &Loaded) -> Result<Vec<ControllerParam>, ScenarioError> {
-    let ControllerSpec::Fmu(f) = &loaded.scenario.controller else {
-        return Ok(Vec::new());
+/// The parameters a controller is given (an FMU's parameter variables, an External
+/// program's `parameters`), by name: the fixed ones, and those given a distribution
+/// (drawn per case, at most [`MAX_CONTROLLER_PARAMS`], none a grid).
+pub(super) fn controller_params(loaded: &Loaded) -> Result<Given, ScenarioError> {
+    let given = match &loaded.scenario.controller {
+        ControllerSpec::Fmu(f) => &f.parameters,
+        ControllerSpec::External(e) => &e.parameters,
+        _ => return Ok(Given::default()),
     };
-    let mut out = Vec::new();
-    for (name, p) in &f.parameters {
+    let (mut fixed, mut out) = (Vec::new(), Vec::new());
+    for (name, p) in given {
         match &p.0 {
-            Param::Fixed(_) => continue,
+            Param::Fixed(v) => fixed.push((name.clone(), *v)),
             Param::Grid(_) | Param::Sweep { .. } => {
                 let why = "a controller parameter is fixed or random; a grid is not supported";
                 let map = "controller.parameters";
@@ -321,7 +324,14 @@ pub(super) fn controller_params(loaded: &Loaded) -> Result<Vec<ControllerParam>,
         );
         return Err(super::field::at(loaded, "controller.parameters", why));
     }
-    Ok(out)
+    Ok(Given { fixed, drawn: out })
+}
+
+/// A controller's parameters: the fixed ones by name, and those drawn per case.
+#[derive(Default)]
+pub(super) struct Given {
+    pub fixed: Vec<(String, f64)>,
+    pub drawn: Vec<ControllerParam>,
 }
 
 #[cfg(test)]
