@@ -5,10 +5,8 @@
 
 mod common;
 
-use common::{csv_rows, python_force_pi_with, scratch, testbench, CASE_METRICS as METRICS};
+use common::{python_force_pi_with, run_scenario, scratch, Rows, CASE_METRICS as METRICS};
 use std::path::Path;
-
-type Rows = Vec<std::collections::HashMap<String, String>>;
 
 /// The python with NumPy (`NUMPY_PYTHON`, or `python3`).
 fn numpy_python() -> String {
@@ -40,26 +38,8 @@ fn run(
     threads: &str,
 ) -> (i32, Rows, String) {
     let s = scenario(dir, name, program, batch);
-    let out = dir.join("out");
-    let (code, _, err) = testbench(&[
-        "run",
-        s.to_str().unwrap(),
-        "--cases",
-        "6",
-        "--threads",
-        threads,
-        "--no-verify-step",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let cases = out.join(name).join("cases.csv");
-    let rows = if cases.exists() {
-        csv_rows(&cases)
-    } else {
-        Vec::new()
-    };
-    (code, rows, err)
+    let extra = ["--cases", "6", "--threads", threads];
+    run_scenario(&s, name, &dir.join("out"), &extra)
 }
 
 /// Equal to 1e-9 of the value, or of the metric's unit where the value is smaller (a

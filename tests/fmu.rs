@@ -6,7 +6,8 @@
 mod common;
 
 use common::{
-    csv_rows, edited_scenario, python_force_pi_with, scratch, testbench, CASE_METRICS as METRICS,
+    csv_rows, edited_scenario, python_force_pi_with, run_scenario, scratch, testbench,
+    CASE_METRICS as METRICS,
 };
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -44,29 +45,6 @@ fn fmu_scenario(dir: &Path, name: &str, fmu: &Path, extra: &str) -> PathBuf {
     python_force_pi_with(dir, name, &controller)
 }
 
-type Rows = Vec<std::collections::HashMap<String, String>>;
-
-/// `testbench run` of the scenario called `name` at `scenario`: exit code, cases, stderr.
-fn run(scenario: &Path, name: &str, out: &Path, extra: &[&str]) -> (i32, Rows, String) {
-    let mut args = vec![
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--no-verify-step",
-    ];
-    args.extend_from_slice(extra);
-    let (code, _, err) = testbench(&args);
-    let cases = out.join(name).join("cases.csv");
-    let rows = if cases.exists() {
-        csv_rows(&cases)
-    } else {
-        Vec::new()
-    };
-    (code, rows, err)
-}
-
 #[test]
 fn the_fmu_gives_the_python_programs_metrics_isolated_and_in_process() {
     let d = scratch("fmu-same");
@@ -80,7 +58,7 @@ fn the_fmu_gives_the_python_programs_metrics_isolated_and_in_process() {
         )],
         &d,
     );
-    let (code, want, err) = run(
+    let (code, want, err) = run_scenario(
         &python,
         "python_force_pi",
         &d.join("out"),
@@ -107,7 +85,7 @@ fn the_fmu_gives_the_python_programs_metrics_isolated_and_in_process() {
             "--case-timeout",
             "600",
         ];
-        let (code, got, err) = run(&s, name, &d.join("out"), &args);
+        let (code, got, err) = run_scenario(&s, name, &d.join("out"), &args);
         assert_eq!(code, 0, "{name}: {err}");
         assert_eq!(got.len(), 4);
         for (g, w) in got.iter().zip(&want) {
@@ -127,7 +105,7 @@ fn a_crashing_fmu_and_an_erroring_fmu_fail_only_their_cases() {
     let d = scratch("fmu-faults");
     let fmu = build_fmu(&d.join("build"));
     let sound = fmu_scenario(&d, "sound", &fmu, "");
-    let (_, want, _) = run(&sound, "sound", &d.join("out"), &[]);
+    let (_, want, _) = run_scenario(&sound, "sound", &d.join("out"), &[]);
     // a fault once the sensed force passes 30 N: at the impact on the stiffest surfaces
     for (name, extra, reason) in [
         (
@@ -147,7 +125,7 @@ fn a_crashing_fmu_and_an_erroring_fmu_fail_only_their_cases() {
         ),
     ] {
         let s = fmu_scenario(&d, name, &fmu, extra);
-        let (code, got, err) = run(&s, name, &d.join("out"), &[]);
+        let (code, got, err) = run_scenario(&s, name, &d.join("out"), &[]);
         assert_eq!(code, 1, "{name}: {err}");
         let failed: Vec<_> = got.iter().filter(|r| r["pass"] == "false").collect();
         assert!(
@@ -183,7 +161,7 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
     let fmu = build_fmu(&d.join("build"));
     let drawn = r#"parameters: {"KI": Uniform(1.0, 8.0)},"#;
     let s = fmu_scenario(&d, "drawn", &fmu, drawn);
-    let (code, got, err) = run(&s, "drawn", &d.join("out"), &["--cases", "3"]);
+    let (code, got, err) = run_scenario(&s, "drawn", &d.join("out"), &["--cases", "3"]);
     assert_eq!(code, 0, "{err}");
     let ki: Vec<f64> = got
         .iter()
@@ -193,7 +171,7 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
     assert!(ki[0] != ki[1] && ki[1] != ki[2], "drawn per case: {ki:?}");
     let in_process = format!("{drawn} isolated: false,");
     let s = fmu_scenario(&d, "drawn_in_process", &fmu, &in_process);
-    let (code, here, err) = run(&s, "drawn_in_process", &d.join("out"), &["--cases", "3"]);
+    let (code, here, err) = run_scenario(&s, "drawn_in_process", &d.join("out"), &["--cases", "3"]);
     assert_eq!(code, 0, "{err}");
     for (case, row) in got.iter().enumerate() {
         assert_eq!(here[case]["controller.KI"], row["controller.KI"]);
@@ -205,7 +183,7 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
         let stiffness = format!("stiffness: {},", row["stiffness"]);
         let text = text.replace("stiffness: LogUniform(3e4, 1e6),", &stiffness);
         std::fs::write(&fixed, text).unwrap();
-        let (code, alone, err) = run(&fixed, &name, &d.join("out"), &["--cases", "1"]);
+        let (code, alone, err) = run_scenario(&fixed, &name, &d.join("out"), &["--cases", "1"]);
         assert_eq!(code, 0, "{err}");
         assert_eq!(alone[0]["stiffness"], row["stiffness"]);
         for m in METRICS {
@@ -233,7 +211,7 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
         text.replace("monte_carlo: (cases: 16, seed: 7),", latin),
     )
     .unwrap();
-    let (code, rows, err) = run(&s, "latin", &d.join("out"), &[]);
+    let (code, rows, err) = run_scenario(&s, "latin", &d.join("out"), &[]);
     assert_eq!(code, 0, "{err}");
     let mut quarters: Vec<usize> = (rows.iter())
         .map(|r| ((r["controller.KI"].parse::<f64>().unwrap() - 1.0) / 7.0 * 4.0) as usize)
@@ -242,7 +220,7 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
     assert_eq!(quarters, [0, 1, 2, 3], "{rows:?}");
     let grid = r#"parameters: {"KI": Grid([1.0, 2.0])},"#;
     let s = fmu_scenario(&d, "grid", &fmu, grid);
-    let (code, _, err) = run(&s, "grid", &d.join("out"), &[]);
+    let (code, _, err) = run_scenario(&s, "grid", &d.join("out"), &[]);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("controller.parameters.KI") && err.contains("grid"),

@@ -45,6 +45,38 @@ pub fn csv_rows(path: &std::path::Path) -> Vec<std::collections::HashMap<String,
         .collect()
 }
 
+/// The rows of `cases.csv`, each a map from its header's names to its values.
+pub type Rows = Vec<std::collections::HashMap<String, String>>;
+
+/// `testbench run` of the scenario called `name` at `scenario` into `out`, quiet and
+/// without the step check, `extra` arguments after: exit code, cases (none when no
+/// `cases.csv` was written), stderr.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn run_scenario(
+    scenario: &std::path::Path,
+    name: &str,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> (i32, Rows, String) {
+    let mut args = vec![
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-verify-step",
+    ];
+    args.extend_from_slice(extra);
+    let (code, _, err) = testbench(&args);
+    let cases = out.join(name).join("cases.csv");
+    let rows = if cases.exists() {
+        csv_rows(&cases)
+    } else {
+        Vec::new()
+    };
+    (code, rows, err)
+}
+
 /// The bundled `scenarios/<name>.ron` with each `(from, to)` of `edits` applied to its
 /// text (each must apply), its planar arm's URDF made absolute, written into `out`.
 #[allow(dead_code)] // not every test binary that includes this module needs it

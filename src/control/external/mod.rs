@@ -387,6 +387,9 @@ impl Controller for External {
 fn reset_body(setup: &Setup) -> serde_json::Value {
     let a = setup.approach;
     let nominal = setup.nominal;
+    let parameters: serde_json::Map<_, _> = (setup.parameters.iter())
+        .map(|(name, v)| (name.clone(), json!(v)))
+        .collect();
     json!({
         "case": setup.case,
         "q0": setup.q0,
@@ -401,7 +404,7 @@ fn reset_body(setup: &Setup) -> serde_json::Value {
         "approach": {"distance": a.distance, "duration": a.duration, "speed": a.speed},
         "contact_threshold": setup.contact_threshold,
         "link_masses": setup.model.joints.iter().map(|j| j.inertia.mass).collect::<Vec<_>>(),
-        "parameters": (setup.parameters.iter()).map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+        "parameters": parameters,
     })
 }
 

@@ -222,7 +222,6 @@ impl Stepper {
         if self.instance.is_none() {
             self.instance = Some(Instance::new(&self.binary, &self.config.name)?);
         }
-        let b = &self.config.binding;
         let i = self.instance.as_mut().expect("instantiated above");
         i.initialise((&b.parameters, &self.parameters))?;
         self.period = period;
