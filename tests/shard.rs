@@ -188,3 +188,64 @@ fn a_failed_case_in_one_shard_makes_the_merge_exit_1() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Shards are of one run only when they ran the same files: a URDF edited between two
+/// shards (a comment is enough: the content differs) refuses the merge naming it, and so
+/// does one edited after the shards ran; `summary.json` lists the files and their hashes.
+#[test]
+fn shards_that_ran_different_files_do_not_merge() {
+    let d = scratch("shard-inputs");
+    let urdf = d.join("planar3.urdf");
+    std::fs::copy("assets/planar3.urdf", &urdf).unwrap();
+    let text = read(PathBuf::from(QUICK)).replace("../../assets/planar3.urdf", "planar3.urdf");
+    let scenario = d.join("quick.ron");
+    std::fs::write(&scenario, text).unwrap();
+    let scenario = scenario.to_str().unwrap();
+    let edit = |mark: &str| {
+        let mut t = read(urdf.clone());
+        t.push_str(&format!("<!-- {mark} -->\n"));
+        std::fs::write(&urdf, t).unwrap();
+    };
+    let shard = |k: usize| {
+        let dir = d.join(format!("shard{k}"));
+        let (c, e) = run_ten(scenario, &["--shard", &format!("{k}/2")], &dir);
+        assert!(c <= 1, "{e}");
+        dir.to_str().unwrap().to_string()
+    };
+    let merge = |dirs: &[String]| {
+        let out = d.join("merged");
+        let mut args = vec!["merge"];
+        args.extend(dirs.iter().map(String::as_str));
+        args.extend(["--quiet", "--out", out.to_str().unwrap()]);
+        testbench(&args)
+    };
+    let first = shard(0);
+    edit("between the shards");
+    let second = shard(1);
+    let (c, _, e) = merge(&[first, second.clone()]);
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains("the shards ran different contents of planar3.urdf"),
+        "{e}"
+    );
+    let first = shard(0);
+    let (c, _, e) = merge(&[first.clone(), second.clone()]);
+    assert!(c <= 1, "the same files merge: {e}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(d.join("merged/quick/summary.json"))).unwrap();
+    let inputs: Vec<(&str, &str)> = (summary["inputs"].as_array().unwrap().iter())
+        .map(|i| (i["role"].as_str().unwrap(), i["name"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        inputs,
+        [("scenario", "quick.ron"), ("urdf", "planar3.urdf")]
+    );
+    edit("after the shards");
+    let (c, _, e) = merge(&[first, second]);
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains("the shards ran planar3.urdf with other contents than it has here"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -217,6 +217,7 @@ pub(super) fn execute(
         scenario_text: p.loaded.text.clone(),
         seed: p.loaded.scenario.monte_carlo.seed,
         cases: p.cases,
+        inputs: p.loaded.inputs.clone(),
     });
     if !args.quiet {
         // the cases start now: where their results go, and how to stop them

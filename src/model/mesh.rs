@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 pub struct TriangleMesh {
     /// The URI the URDF gave.
     pub uri: String,
+    /// The file it was read from.
+    pub file: PathBuf,
     /// Vertices, scaled.
     pub vertices: Vec<Point3<f64>>,
     /// Triangles, as indices into `vertices`.
@@ -104,6 +106,7 @@ impl TriangleMesh {
         }
         Ok(Self {
             uri: uri.to_string(),
+            file: path.to_path_buf(),
             vertices,
             triangles: mesh.faces,
         })

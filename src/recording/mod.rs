@@ -127,14 +127,14 @@ pub struct Recorder(Arc<Inner>);
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 
 /// The recording of a run of `p`: application `testbench_<scenario>`, and a recording id
-/// of the scenario's content hash, seed and number of cases, then `suffix`.
+/// of its inputs' content hash, seed and number of cases, then `suffix`.
 fn stream_builder(p: &Plan, suffix: &str) -> rerun::RecordingStreamBuilder {
     let s = &p.loaded.scenario;
     let app = format!("testbench_{}", s.name);
     let id = format!(
         "{}-{}-seed{}-n{}{suffix}",
         s.name,
-        crate::run::output::content_hash(&p.loaded.text),
+        p.loaded.content_hash(),
         s.monte_carlo.seed,
         p.cases
     );

@@ -2,6 +2,7 @@
 //! the checks that involve several fields or other files.
 
 use super::bare;
+use super::inputs::{self, inputs_hash, Input};
 use super::Scenario;
 use super::{expect_number, InvalidValue};
 use crate::model::{Arm, ModelError};
@@ -44,13 +45,20 @@ pub struct Loaded {
     pub scenario: Scenario,
     /// The file it came from.
     pub path: PathBuf,
-    /// Its text (hashed into results).
+    /// Its text.
     pub text: String,
     /// The arm, from the URDF.
     pub arm: Arm,
+    /// The files the run's numbers depend on, the scenario first, with their hashes.
+    pub inputs: Vec<Input>,
 }
 
 impl Loaded {
+    /// The hash of [`Self::inputs`] together: what identifies a run's inputs.
+    pub fn content_hash(&self) -> String {
+        inputs_hash(&self.inputs)
+    }
+
     /// The folder the scenario's relative paths resolve from: its `folder` field, from
     /// the file's own folder.
     pub fn folder(&self) -> PathBuf {
@@ -507,12 +515,15 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     let at = |field: &str, message: String| error_at(path, locate(&text, field), field, message);
     check(&scenario, &at)?;
     check_numbers(&scenario, &at)?;
-    let arm = load_arm(&scenario, &folder(&scenario, path), &at)?;
+    let dir = folder(&scenario, path);
+    let arm = load_arm(&scenario, &dir, &at)?;
+    let inputs = inputs::of(&scenario, &text, path, &dir, &arm).map_err(|(f, m)| at(f, m))?;
     Ok(Loaded {
         scenario,
         path: path.to_path_buf(),
         text,
         arm,
+        inputs,
     })
 }
 

@@ -6,6 +6,7 @@
 mod bare;
 mod controller;
 mod dist;
+mod inputs;
 mod load;
 mod task;
 
@@ -17,6 +18,7 @@ pub use controller::{
     WeightSpec,
 };
 pub use dist::{case_rng, Param};
+pub use inputs::{content_hash, Input, Role};
 pub use load::{from_text, load, locate, Loaded, ScenarioError};
 pub use task::{ApproachSpec, ForceProfile, TaskSpec};
 

@@ -357,6 +357,7 @@ mod tests {
         }
         TriangleMesh {
             uri: "cubes".into(),
+            file: "cubes".into(),
             vertices,
             triangles,
         }

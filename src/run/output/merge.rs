@@ -7,6 +7,7 @@ use crate::run::judge::CaseResult;
 use crate::run::plan::Plan;
 use crate::run::plan::Shard;
 use crate::scenario::ScenarioError;
+use crate::scenario::{Input, Role};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
@@ -46,6 +47,24 @@ pub enum MergeError {
     /// Two partial results are not of the same run.
     #[error("{} and {}: not shards of the same run (scenario, seed, cases and shard count must agree)", .0.display(), .1.display())]
     Mismatch(PathBuf, PathBuf),
+    /// Two shards ran different contents of a file (or one ran a file the other did not).
+    #[error("{} and {}: the shards ran different contents of {name}; shards of one run must run the same files", .first.display(), .second.display())]
+    Inputs {
+        /// The file, as the scenario or the URDF names it.
+        name: String,
+        /// One shard's partial result.
+        first: PathBuf,
+        /// The other's.
+        second: PathBuf,
+    },
+    /// A file the shards ran has other contents here than when they ran it.
+    #[error("{}: the shards ran {name} with other contents than it has here", .shard.display())]
+    Changed {
+        /// The file.
+        name: String,
+        /// A shard's partial result.
+        shard: PathBuf,
+    },
     /// A shard was given twice.
     #[error("shard {shard} given twice: {} and {}", first.display(), second.display())]
     Duplicate {
@@ -103,6 +122,18 @@ fn partial_file(d: &Path) -> Result<PathBuf, MergeError> {
     }
 }
 
+/// The first file of `a` or `b` that the other lacks or holds with another hash; not
+/// the scenario, whose text the shards hold (its file name may differ between them).
+fn differing(a: &[Input], b: &[Input]) -> Option<String> {
+    let lacks = |x: &[Input], y: &[Input]| {
+        (x.iter())
+            .filter(|i| i.role != Role::Scenario)
+            .find(|i| !y.contains(i))
+            .map(|i| i.name.clone())
+    };
+    lacks(a, b).or_else(|| lacks(b, a))
+}
+
 /// Checks that the partial results are every shard of one run, once each.
 fn check_complete(partials: &[(PathBuf, Partial)]) -> Result<(), MergeError> {
     let Some((first_file, first)) = partials.first() else {
@@ -117,6 +148,13 @@ fn check_complete(partials: &[(PathBuf, Partial)]) -> Result<(), MergeError> {
             && p.shard.count == n;
         if !same {
             return Err(MergeError::Mismatch(first_file.clone(), file.clone()));
+        }
+        if let Some(name) = differing(&first.inputs, &p.inputs) {
+            return Err(MergeError::Inputs {
+                name,
+                first: first_file.clone(),
+                second: file.clone(),
+            });
         }
         if let Some(other) = seen[p.shard.index] {
             return Err(MergeError::Duplicate {
@@ -253,6 +291,10 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Shards, MergeError> {
     let first = &partials[0].1;
     let mut loaded = crate::scenario::from_text(first.scenario_text.clone(), &first.scenario_path)?;
     loaded.scenario.monte_carlo.seed = first.seed;
+    if let Some(name) = differing(&first.inputs, &loaded.inputs) {
+        let shard = partials[0].0.clone();
+        return Err(MergeError::Changed { name, shard });
+    }
     let mut plan = Plan::new(loaded)?;
     plan.set_cases(first.cases);
     let results = opened
@@ -405,6 +447,11 @@ mod tests {
             scenario_text: "Scenario(\n name: \"x\" // comment\n)".into(),
             seed: u64::MAX,
             cases: 1,
+            inputs: vec![crate::scenario::Input {
+                role: Role::Mesh,
+                name: "package://a b/m.stl".into(),
+                hash: "00ff00ff00ff00ff".into(),
+            }],
         };
         let bits = |m: &crate::run::Metrics| {
             [
@@ -437,6 +484,7 @@ mod tests {
             let head: Partial = lines.next().unwrap().unwrap();
             assert_eq!(head.scenario_text, header.scenario_text);
             assert_eq!(head.seed, u64::MAX);
+            assert_eq!(head.inputs, header.inputs);
             let mut back = Results {
                 lines,
                 interrupted: None,

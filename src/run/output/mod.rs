@@ -16,7 +16,7 @@ pub use csv::CasesCsv;
 pub use figures::run_figures;
 pub use merge::{merge, MergeError, Shards};
 pub use shard::{Line, Partial, PartialWriter, PARTIAL_FILE};
-pub use summary::{content_hash, RunInfo};
+pub use summary::RunInfo;
 pub use table::summary_table;
 pub use trace::TraceWriter;
 

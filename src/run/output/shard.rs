@@ -6,6 +6,7 @@
 use crate::io::{AtomicFile, WriteError};
 use crate::run::judge::CaseResult;
 use crate::run::plan::Shard;
+use crate::scenario::Input;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -31,6 +32,8 @@ pub struct Partial {
     pub seed: u64,
     /// The number of cases of the whole run (after `--cases`).
     pub cases: usize,
+    /// The files its numbers depend on, with their hashes.
+    pub inputs: Vec<Input>,
 }
 
 /// A line of `shard.ron` after its header.

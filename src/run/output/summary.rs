@@ -22,16 +22,6 @@ pub struct RunInfo {
     pub interrupted: bool,
 }
 
-/// FNV-1a, 64 bits: a stable content hash of the scenario text.
-pub fn content_hash(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
-
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -114,6 +104,7 @@ struct Document<'a> {
     design: Option<DesignSummary>,
     failed: usize,
     file: String,
+    inputs: &'a [crate::scenario::Input],
     interrupted: bool,
     least_margin: Option<crate::run::judge::LeastMargin>,
     metrics: BTreeMap<&'static str, Distribution>,
@@ -145,7 +136,8 @@ impl<'a> Document<'a> {
             cases: tally.len(),
             command_line: &info.command_line,
             compensator: plan.control().map(|c| &c.compensator),
-            content_hash: content_hash(&plan.loaded.text),
+            content_hash: plan.loaded.content_hash(),
+            inputs: &plan.loaded.inputs,
             controller: plan.controller.describe(),
             cover: plan.cover(),
             design: plan.design().map(|d| DesignSummary {
