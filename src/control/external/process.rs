@@ -413,13 +413,13 @@ fn pidfd(pid: libc::pid_t) -> Option<OwnedFd> {
     }
 }
 
-/// How long [`Process::fill`] waits for an answer without sleeping.
 /// The numerical libraries' thread counts, 1 in a program's environment unless the
 /// testbench's own sets them: the worker threads already keep the cores busy, one
 /// program each, and OpenBLAS's threads spin on the cores they would share (NumPy's
 /// start costs 0.14 s more CPU with them).
 const ONE_THREAD: [&str; 3] = ["OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"];
 
+/// How long [`Process::fill`] waits for an answer without sleeping.
 const SPIN: Duration = Duration::from_micros(50);
 
 /// Whether `fd` is ready for `events` (or has hung up) by `deadline`: `Some(true)` when
