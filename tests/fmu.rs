@@ -6,8 +6,8 @@
 mod common;
 
 use common::{
-    csv_rows, edited_scenario, python_force_pi_with, run_scenario, scratch, testbench,
-    CASE_METRICS as METRICS,
+    csv_rows, edited_scenario, python_force_pi_with, run_scenario, run_scenario_with, scratch,
+    testbench, CASE_METRICS as METRICS,
 };
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -513,4 +513,65 @@ fn the_testbench_steps_the_fmu_as_fmpy_does() {
         said.contains("3000 steps, 4 outputs: 0 values differ"),
         "{said}"
     );
+}
+
+/// The python with PythonFMU (`PYTHONFMU_PYTHON`, or `python3`).
+fn pythonfmu_python() -> String {
+    std::env::var("PYTHONFMU_PYTHON").unwrap_or_else(|_| "python3".into())
+}
+
+/// An FMU another tool exported: tests/fmu/force_pi_slave.py, force_pi.c's law built by
+/// PythonFMU (its own binary and model description). Without a Python interpreter in the
+/// process it cannot load, and each case says how to give it one; with Python's library
+/// preloaded, its metrics are the C FMU's bit for bit.
+#[test]
+#[ignore = "needs PythonFMU: PYTHONFMU_PYTHON=<a python with pythonfmu> (.ci/run installs it)"]
+fn an_fmu_exported_by_pythonfmu_gives_the_c_fmus_metrics() {
+    let d = scratch("fmu-pythonfmu");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let python = pythonfmu_python();
+    let out = std::process::Command::new(&python)
+        .args(["-m", "pythonfmu", "build", "-f"])
+        .arg(root.join("tests/fmu/force_pi_slave.py"))
+        .arg("-d")
+        .arg(&d)
+        .output()
+        .expect("python runs");
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "pythonfmu build: {said}");
+    let exported = d.join("ForcePI.fmu"); // named after the class
+    assert!(exported.is_file(), "{said}");
+    let library = std::process::Command::new(&python)
+        .args(["-c", "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))"])
+        .output()
+        .expect("python runs");
+    let library = String::from_utf8(library.stdout)
+        .unwrap()
+        .trim()
+        .to_string();
+    assert!(
+        library.ends_with(".so") || library.contains(".so."),
+        "a shared libpython: {library}"
+    );
+    let out = d.join("out");
+    let c = fmu_scenario(&d, "c", &build_fmu(&d.join("build")), "");
+    let (code, want, err) = run_scenario(&c, "c", &out, &["--cases", "4"]);
+    assert_eq!(code, 0, "{err}");
+    let s = fmu_scenario(&d, "pythonfmu", &exported, "");
+    let (code, got, err) = run_scenario(&s, "pythonfmu", &out, &["--cases", "2"]);
+    assert_eq!(code, 1, "{err}");
+    for g in &got {
+        let reasons = &g["reasons"];
+        assert!(reasons.contains("undefined symbol: _Py"), "{reasons}");
+        assert!(reasons.contains("LD_PRELOAD"), "{reasons}");
+    }
+    let preload = [("LD_PRELOAD", library.as_str())];
+    let (code, got, err) = run_scenario_with(&s, "pythonfmu", &out, &["--cases", "4"], &preload);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(got.len(), 4);
+    for (g, w) in got.iter().zip(&want) {
+        for m in METRICS {
+            assert_eq!(g[m], w[m], "case {}: {m} against the C FMU's", g["case"]);
+        }
+    }
 }

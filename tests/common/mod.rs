@@ -8,8 +8,14 @@ pub mod rrd;
 /// Runs `testbench` with `args`: exit code, stdout, stderr.
 #[allow(dead_code)] // not every test binary that includes this module needs it
 pub fn testbench(args: &[&str]) -> (i32, String, String) {
+    testbench_with(args, &[])
+}
+
+/// [`testbench`] with `env` added to its environment.
+pub fn testbench_with(args: &[&str], env: &[(&str, &str)]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
         .args(args)
+        .envs(env.iter().copied())
         .output()
         .expect("run testbench");
     (
@@ -58,6 +64,18 @@ pub fn run_scenario(
     out: &std::path::Path,
     extra: &[&str],
 ) -> (i32, Rows, String) {
+    run_scenario_with(scenario, name, out, extra, &[])
+}
+
+/// [`run_scenario`] with `env` added to the testbench's environment.
+#[allow(dead_code)] // not every test binary that includes this module needs it
+pub fn run_scenario_with(
+    scenario: &std::path::Path,
+    name: &str,
+    out: &std::path::Path,
+    extra: &[&str],
+    env: &[(&str, &str)],
+) -> (i32, Rows, String) {
     let mut args = vec![
         "run",
         scenario.to_str().unwrap(),
@@ -67,7 +85,7 @@ pub fn run_scenario(
         "--no-verify-step",
     ];
     args.extend_from_slice(extra);
-    let (code, _, err) = testbench(&args);
+    let (code, _, err) = testbench_with(&args, env);
     let cases = out.join(name).join("cases.csv");
     let rows = if cases.exists() {
         csv_rows(&cases)

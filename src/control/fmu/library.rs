@@ -147,13 +147,30 @@ pub struct Binary {
     _library: Library,
 }
 
+/// Why the library did not load: libloading's message is "dlopen failed", the system's
+/// reason its source; a library that expects a Python interpreter in the process (as
+/// PythonFMU's do on Linux) is told how to give it one.
+fn load_failure(e: &libloading::Error) -> String {
+    let why = std::error::Error::source(e).map_or(String::new(), |s| s.to_string());
+    let python = ["undefined symbol: _Py", "undefined symbol: Py"];
+    let hint = if python.iter().any(|p| why.contains(p)) {
+        "; the FMU expects a Python interpreter in the process (PythonFMU's FMUs do): start \
+         testbench with LD_PRELOAD set to Python's shared library (python3 -c \"import \
+         sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + \
+         s.get_config_var('LDLIBRARY'))\" names it)"
+    } else {
+        ""
+    };
+    format!("{e}: {why}{hint}")
+}
+
 impl Binary {
     /// Loads the library at `path`; `guid` is the model description's, `resources` the
     /// unpacked FMU's `resources` folder.
     pub fn load(path: &Path, guid: &str, resources: &Path) -> Result<Arc<Self>, LoadError> {
         // SAFETY: loading an FMU runs its initialisers: foreign code the user chose to
         // run (in a host process of its own unless the scenario says `isolated: false`)
-        let library = unsafe { Library::new(path) }.map_err(|e| LoadError(e.to_string()))?;
+        let library = unsafe { Library::new(path) }.map_err(|e| LoadError(load_failure(&e)))?;
         macro_rules! symbol {
             ($name:literal) => {
                 // SAFETY: the symbol has the type FMI 2.0 gives it (fmi2Functions.h)
