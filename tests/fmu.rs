@@ -154,7 +154,7 @@ fn a_crashing_fmu_and_an_erroring_fmu_fail_only_their_cases() {
 /// An FMU parameter given a distribution is a Monte-Carlo parameter: drawn per case,
 /// written in cases.csv, and set in each case as if it had been written fixed at the
 /// drawn value (the same metrics, bit for bit, isolated and in process: the host reads
-/// the drawn values exactly); a grid is refused at load.
+/// the drawn values exactly); a grid is crossed with the scenario's.
 #[test]
 fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
     let d = scratch("fmu-random-parameter");
@@ -218,14 +218,70 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
         .collect();
     quarters.sort();
     assert_eq!(quarters, [0, 1, 2, 3], "{rows:?}");
-    let grid = r#"parameters: {"KI": Grid([1.0, 2.0])},"#;
+    // a grid of KI crossed with a grid of stiffness: the full factorial, KI slowest, each
+    // case as the fixed scenario of its pair; under Sobol, each grid cell takes the
+    // design's points in turn
+    let grid = r#"parameters: {"KI": Grid([2.0, 6.0])},"#;
     let s = fmu_scenario(&d, "grid", &fmu, grid);
-    let (code, _, err) = run_scenario(&s, "grid", &d.join("out"), &[]);
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("controller.parameters.KI") && err.contains("grid"),
-        "{err}"
+    let text = std::fs::read_to_string(&s).unwrap();
+    let text = (text.replace(
+        "stiffness: LogUniform(3e4, 1e6),",
+        "stiffness: Grid([3e4, 3e5]),",
+    ))
+    .replace(
+        "monte_carlo: (cases: 16, seed: 7),",
+        "monte_carlo: (seed: 7),",
     );
+    std::fs::write(&s, &text).unwrap();
+    let (code, rows, err) = run_scenario(&s, "grid", &d.join("out"), &[]);
+    assert_eq!(code, 0, "{err}");
+    let pairs: Vec<(&str, &str)> = (rows.iter())
+        .map(|r| (r["stiffness"].as_str(), r["controller.KI"].as_str()))
+        .collect();
+    assert_eq!(
+        pairs,
+        [
+            ("30000", "2"),
+            ("300000", "2"),
+            ("30000", "6"),
+            ("300000", "6")
+        ]
+    );
+    assert_ne!(
+        rows[0]["force_rms"], rows[2]["force_rms"],
+        "KI changes the loop"
+    );
+    let fixed = s.with_file_name("grid_fixed.ron");
+    let one = text
+        .replace("stiffness: Grid([3e4, 3e5]),", "stiffness: 3e5,")
+        .replace(grid, r#"parameters: {"KI": 6.0},"#);
+    std::fs::write(&fixed, one).unwrap();
+    let (code, alone, err) = run_scenario(&fixed, "grid", &d.join("fixed"), &[]);
+    assert_eq!(code, 0, "{err}");
+    for m in METRICS {
+        assert_eq!(
+            alone[0][m], rows[3][m],
+            "{m} of (3e5, 6) against the fixed scenario"
+        );
+    }
+    let sobol = (text.replace(
+        "stiffness: Grid([3e4, 3e5]),",
+        "stiffness: LogUniform(3e4, 1e6),",
+    ))
+    .replace(
+        "monte_carlo: (seed: 7),",
+        "monte_carlo: (cases: 4, seed: 7, sampler: Sobol),",
+    );
+    std::fs::write(&s, sobol).unwrap();
+    let (code, rows, err) = run_scenario(&s, "grid", &d.join("sobol"), &[]);
+    assert_eq!(code, 0, "{err}");
+    let ki: Vec<&str> = rows.iter().map(|r| r["controller.KI"].as_str()).collect();
+    assert_eq!(ki, ["2", "6", "2", "6"]);
+    assert_eq!(
+        rows[0]["stiffness"], rows[1]["stiffness"],
+        "point 0 in both cells"
+    );
+    assert_ne!(rows[0]["stiffness"], rows[2]["stiffness"], "point 1 next");
 }
 
 /// The search searches an FMU's drawn parameters as it does the environment's: a

@@ -40,15 +40,16 @@ impl Design {
 
 impl Draws {
     /// The draws of `sampler` for `points` cases of each grid cell (a Latin hypercube
-    /// needs their number), `seed` its randomness, over the random ones of `params` and
-    /// `controller` more dimensions.
+    /// needs their number), `seed` its randomness, over the random ones of `params`, then
+    /// of `controller`.
     pub fn of(
         sampler: Sampler,
-        (params, controller): (&PerParameter<Param>, usize),
+        (params, controller): (&PerParameter<Param>, &[ControllerParam]),
         points: usize,
         seed: u64,
     ) -> Self {
-        let dims = params.iter().filter(|(_, p)| p.is_random()).count() + controller;
+        let scenario = params.iter().filter(|(_, p)| p.is_random()).count();
+        let dims = scenario + controller.iter().filter(|c| c.param.is_random()).count();
         match sampler {
             Sampler::Random => Draws::Random,
             Sampler::Sobol => Draws::Design(Arc::new(Design::Sobol(Sobol::new(dims, Some(seed))))),
@@ -62,8 +63,8 @@ impl Draws {
 }
 
 /// The parameters of the case whose design point is `u` and grid cell `cell` (each
-/// grid parameter's index, first fastest), every random parameter at its quantile of
-/// `u`'s next coordinate, the controller's last.
+/// grid parameter's index, first fastest, the controller's last), every random parameter
+/// at its quantile of `u`'s next coordinate, the controller's last.
 pub(super) fn at_point(
     (params, controller): (&PerParameter<Param>, &[ControllerParam]),
     grid_sizes: &PerParameter<usize>,
@@ -86,5 +87,14 @@ pub(super) fn at_point(
             None => param.centre(),
         }
     });
-    case.with_controller(controller.len(), |k| quantile(&controller[k].param))
+    case.with_controller(controller.len(), |k| {
+        let c = &controller[k];
+        let size = c.grid_size();
+        let k = cell % size;
+        cell /= size;
+        match c.param.grid() {
+            Some(g) => g[k],
+            None => quantile(&c.param),
+        }
+    })
 }

@@ -100,7 +100,8 @@ impl Plan {
             drawn: controller_params,
         } = params::controller_params(&loaded)?;
         let grid_sizes = params.map(|p| p.grid().map_or(1, |g| g.len()));
-        let cases = (s.monte_carlo.cases).unwrap_or(grid_sizes.iter().map(|(_, n)| n).product());
+        let cells = grid_cells(&grid_sizes, &controller_params);
+        let cases = (s.monte_carlo.cases).unwrap_or(cells);
         let centre = CaseParams::from_fn(|p| params[p].centre());
         let outward = Vector3::from(s.environment.surface.normal.0).normalize();
         let (controller, law) = law::controller(&loaded, (rates, nominal), &centre, &outward)?;
@@ -127,8 +128,8 @@ impl Plan {
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
-            (&params, controller_params.len()),
-            cases.div_ceil(grid_cells(&grid_sizes)),
+            (&params, &controller_params),
+            cases.div_ceil(cells),
             mc.seed,
         );
         Ok(Self {
@@ -197,11 +198,11 @@ impl Plan {
     }
 
     /// The sampled parameters of case `index`. Grid parameters take the case's position in
-    /// the full factorial (mixed radix, first parameter fastest); the others are drawn
-    /// from the case's own generator, the controller's uncertain parameters after the
-    /// others.
+    /// the full factorial (mixed radix, first parameter fastest, the controller's after
+    /// the others); the others are drawn from the case's own generator, the controller's
+    /// after the others.
     pub fn case_params(&self, index: usize) -> CaseParams {
-        let cells = grid_cells(&self.grid_sizes);
+        let cells = grid_cells(&self.grid_sizes, &self.controller_params);
         match &self.draws {
             Draws::Random => {}
             Draws::Design(d) => {
@@ -220,7 +221,11 @@ impl Plan {
             self.params[p].sample(&mut rng, k)
         })
         .with_controller(self.controller_params.len(), |k| {
-            self.controller_params[k].param.sample(&mut rng, 0)
+            let c = &self.controller_params[k];
+            let size = c.grid_size();
+            let i = rest % size;
+            rest /= size;
+            c.param.sample(&mut rng, i)
         })
     }
 
@@ -296,8 +301,8 @@ impl Plan {
         self.cases = n;
         if let Draws::Design(_) = self.draws {
             let mc = &self.loaded.scenario.monte_carlo;
-            let points = n.div_ceil(grid_cells(&self.grid_sizes));
-            let dims = (&self.params, self.controller_params.len());
+            let points = n.div_ceil(grid_cells(&self.grid_sizes, &self.controller_params));
+            let dims = (&self.params, self.controller_params.as_slice());
             self.draws = Draws::of(mc.sampler, dims, points, mc.seed);
         }
     }
@@ -321,7 +326,10 @@ impl Plan {
     }
 }
 
-/// The number of cells of the parameters' full factorial grid (1 without grids).
-fn grid_cells(grid_sizes: &PerParameter<usize>) -> usize {
-    grid_sizes.iter().map(|(_, n)| n).product::<usize>().max(1)
+/// The number of cells of the full factorial grid of the parameters and the
+/// controller's (1 without grids).
+fn grid_cells(grid_sizes: &PerParameter<usize>, controller: &[ControllerParam]) -> usize {
+    let scenario: usize = grid_sizes.iter().map(|(_, n)| n).product();
+    let controller: usize = controller.iter().map(ControllerParam::grid_size).product();
+    (scenario * controller).max(1)
 }

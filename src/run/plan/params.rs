@@ -183,6 +183,11 @@ impl ControllerParam {
     pub fn column(&self) -> String {
         format!("controller.{}", self.name)
     }
+
+    /// The number of values its grid has (1 when it is drawn).
+    pub fn grid_size(&self) -> usize {
+        self.param.grid().map_or(1, |g| g.len())
+    }
 }
 
 impl CaseParams {
@@ -294,8 +299,8 @@ pub(super) fn param_table(loaded: &Loaded) -> PerParameter<Param> {
 }
 
 /// The parameters a controller is given (an FMU's parameter variables, an External
-/// program's `parameters`), by name: the fixed ones, and those given a distribution
-/// (drawn per case, at most [`MAX_CONTROLLER_PARAMS`], none a grid).
+/// program's `parameters`), by name: the fixed ones, and those given a distribution or a
+/// grid (set per case, at most [`MAX_CONTROLLER_PARAMS`]).
 pub(super) fn controller_params(loaded: &Loaded) -> Result<Given, ScenarioError> {
     let given = match &loaded.scenario.controller {
         ControllerSpec::Fmu(f) => &f.parameters,
@@ -306,11 +311,6 @@ pub(super) fn controller_params(loaded: &Loaded) -> Result<Given, ScenarioError>
     for (name, p) in given {
         match &p.0 {
             Param::Fixed(v) => fixed.push((name.clone(), *v)),
-            Param::Grid(_) | Param::Sweep { .. } => {
-                let why = "a controller parameter is fixed or random; a grid is not supported";
-                let map = "controller.parameters";
-                return Err(super::field::at_entry(loaded, map, name, why.into()));
-            }
             p => out.push(ControllerParam {
                 name: name.clone(),
                 param: p.clone(),
@@ -319,7 +319,7 @@ pub(super) fn controller_params(loaded: &Loaded) -> Result<Given, ScenarioError>
     }
     if out.len() > MAX_CONTROLLER_PARAMS {
         let why = format!(
-            "{} random parameters; a controller may have at most {MAX_CONTROLLER_PARAMS}",
+            "{} parameters set per case; a controller may have at most {MAX_CONTROLLER_PARAMS}",
             out.len()
         );
         return Err(super::field::at(loaded, "controller.parameters", why));
