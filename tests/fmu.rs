@@ -424,14 +424,14 @@ fn bad_fmus_and_bad_wirings_are_refused_at_load_naming_the_file_and_the_variable
             "no_variable",
             fmu.clone(),
             r#"parameters: {"Ki": 4.0},"#,
-            "controller.parameters",
+            "controller.parameters.Ki",
             "no variable \"Ki\" (did you mean \"KI\"?)",
         ),
         (
             "causality",
             fmu.clone(),
             r#"parameters: {"integral": 1.0},"#,
-            "controller.parameters",
+            "controller.parameters.integral",
             "\"integral\" is an output, not a parameter",
         ),
     ] {
@@ -446,6 +446,14 @@ fn bad_fmus_and_bad_wirings_are_refused_at_load_naming_the_file_and_the_variable
             err.contains(&format!("{}:", s.display())) && err.lines().count() <= 3,
             "{name}: one message with its line: {err}"
         );
+        // a parameter's error is at its entry's line
+        if let Some(key) = field.strip_prefix("controller.parameters.") {
+            let text = std::fs::read_to_string(&s).unwrap();
+            let quoted = format!("{key:?}");
+            let line = text.lines().position(|l| l.contains(&quoted)).unwrap() + 1;
+            let at = format!("{}:{line}:", s.display());
+            assert!(err.contains(&at), "{name}: at {at}: {err}");
+        }
     }
     // outputs that are not the command's size, and an input wired to no field
     let s = fmu_scenario(&d, "outputs", &fmu, "");
@@ -472,7 +480,7 @@ fn bad_fmus_and_bad_wirings_are_refused_at_load_naming_the_file_and_the_variable
     let (code, _, err) = testbench(&["check", s.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(
-        err.contains("controller.inputs")
+        err.contains("controller.inputs.f_d")
             && err.contains("\"f_d\": \"force[3]\": the observation has no field \"force\""),
         "{err}"
     );
@@ -507,11 +515,10 @@ fn the_testbench_steps_the_fmu_as_fmpy_does() {
     .iter()
     .map(|(a, b)| (a.to_string(), b.to_string()))
     .collect();
-    // DN as a parameter drawn per case, this case's 35
-    let parameters: BTreeMap<String, Option<f64>> =
-        [("KI".to_string(), Some(7.5)), ("DN".to_string(), None)].into();
+    // KI fixed at 7.5, DN as if drawn per case, this case's 35
+    let parameters = ["KI".to_string(), "DN".to_string()];
     let layout = observation_layout(3);
-    let wiring = (&inputs, &["tau".to_string()][..], &parameters);
+    let wiring = (&inputs, &["tau".to_string()][..], &parameters[..]);
     let binding = Binding::new(&unpacked.description, wiring, &layout, 3).unwrap();
     let name = |vr: &u32| {
         let v = unpacked.description.variables.iter();
@@ -526,7 +533,9 @@ fn the_testbench_steps_the_fmu_as_fmpy_does() {
     let refs = binding.sources.clone();
     let mut stepper = Stepper::new(Arc::new(FmuConfig::new(Arc::new(unpacked), binding))).unwrap();
     let period = 1e-3;
-    stepper.reset(period, &[("DN".into(), 35.0)]).unwrap();
+    stepper
+        .reset(period, &[("DN".into(), 35.0), ("KI".into(), 7.5)])
+        .unwrap();
     let width: usize = layout.iter().map(|(_, n)| n).sum();
     let before = layout.iter().take_while(|(f, _)| *f != "reference");
     let contact = before.map(|(_, n)| n).sum::<usize>() + 4;

@@ -18,30 +18,44 @@ pub struct Binding {
     pub outputs: Vec<u32>,
     /// The names of the FMU's other real outputs, traced as signals.
     pub signals: Vec<String>,
-    /// The parameters set at every case's start.
+    /// The parameters set at every case's start, from the case's values by name.
     pub parameters: Vec<u32>,
-    /// Their values (those drawn per case are set from the case's).
-    pub values: Vec<f64>,
-    /// The positions in `values` of the parameters drawn per case, and their names.
-    pub per_case: Vec<(usize, String)>,
+    /// Their names.
+    pub parameter_names: Vec<String>,
 }
 
 /// A scenario's wiring of an FMU: each input variable's source, the outputs that are the
-/// command, and the parameters' values (none for one drawn per case).
-pub type Wiring<'a> = (
-    &'a BTreeMap<String, String>,
-    &'a [String],
-    &'a BTreeMap<String, Option<f64>>,
-);
+/// command, and the parameters it sets.
+pub type Wiring<'a> = (&'a BTreeMap<String, String>, &'a [String], &'a [String]);
 
 /// A wiring the model description does not allow: the scenario field it is in
-/// (`inputs`, `outputs` or `parameters`) and why.
+/// (`inputs`, `outputs` or `parameters`), the entry of that map, and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BindError {
     /// The controller's field.
     pub field: &'static str,
+    /// The entry of `inputs` or `parameters` it is about.
+    pub key: Option<String>,
     /// What is wrong, naming the variable.
     pub message: String,
+}
+
+impl BindError {
+    fn new(field: &'static str, message: String) -> Self {
+        Self {
+            field,
+            key: None,
+            message,
+        }
+    }
+
+    /// The error, about entry `key` of its field.
+    fn at(self, key: &str) -> Self {
+        Self {
+            key: Some(key.to_string()),
+            ..self
+        }
+    }
 }
 
 /// A real variable of `causality` called `name`.
@@ -51,7 +65,7 @@ fn real<'d>(
     causality: Causality,
     field: &'static str,
 ) -> Result<&'d Variable, BindError> {
-    let err = |message: String| BindError { field, message };
+    let err = |message: String| BindError::new(field, message);
     let v = d.variable(name).ok_or_else(|| {
         let near = (d.variables.iter())
             .map(|v| {
@@ -110,10 +124,8 @@ fn source(
     input: &str,
     source: &str,
 ) -> Result<(usize, usize), BindError> {
-    let err = |m: String| BindError {
-        field: "inputs",
-        message: format!("\"{input}\": \"{source}\": {m}"),
-    };
+    let err =
+        |m: String| BindError::new("inputs", format!("\"{input}\": \"{source}\": {m}")).at(input);
     let (field, index) = match source.split_once('[') {
         Some((f, rest)) => {
             let i = rest
@@ -159,8 +171,7 @@ impl Binding {
             outputs: Vec::new(),
             signals: Vec::new(),
             parameters: Vec::new(),
-            values: Vec::new(),
-            per_case: Vec::new(),
+            parameter_names: Vec::new(),
         };
         for (name, from) in inputs {
             let (at, n) = source(layout, name, from)?;
@@ -170,8 +181,8 @@ impl Binding {
                 (1..=n).map(|i| format!("{name}[{i}]")).collect()
             };
             for (k, v) in vars.iter().enumerate() {
-                b.inputs
-                    .push(real(d, v, Causality::Input, "inputs")?.value_reference);
+                let input = real(d, v, Causality::Input, "inputs").map_err(|e| e.at(name))?;
+                b.inputs.push(input.value_reference);
                 b.sources.push(at + k);
             }
         }
@@ -188,9 +199,9 @@ impl Binding {
             }
         }
         if command.len() != dof {
-            return Err(BindError {
-                field: "outputs",
-                message: format!(
+            return Err(BindError::new(
+                "outputs",
+                format!(
                     "{} {} values ({}) for the arm's {dof} joints",
                     if outputs.len() == 1 {
                         "the output gives"
@@ -200,7 +211,7 @@ impl Binding {
                     command.len(),
                     command.join(", ")
                 ),
-            });
+            ));
         }
         for v in &d.variables {
             if v.causality == Causality::Output && v.kind == "Real" && !command.contains(&v.name) {
@@ -208,24 +219,22 @@ impl Binding {
                 b.signals.push(v.name.clone());
             }
         }
-        for (name, value) in parameters {
-            b.parameters
-                .push(real(d, name, Causality::Parameter, "parameters")?.value_reference);
-            if value.is_none() {
-                b.per_case.push((b.values.len(), name.clone()));
-            }
-            b.values.push(value.unwrap_or(0.0)); // set from the case
+        for name in parameters {
+            let parameter =
+                real(d, name, Causality::Parameter, "parameters").map_err(|e| e.at(name))?;
+            b.parameters.push(parameter.value_reference);
+            b.parameter_names.push(name.clone());
         }
         Ok(b)
     }
 
-    /// The parameters' values in a case whose drawn ones are `case` (by name), into
+    /// The parameters' values in a case whose values are `case` (by name), into
     /// `values`; the name of one `case` lacks, if any.
     pub fn case_values(&self, case: &[(String, f64)], values: &mut Vec<f64>) -> Result<(), &str> {
-        values.clone_from(&self.values);
-        for (at, name) in &self.per_case {
+        values.clear();
+        for name in &self.parameter_names {
             let v = case.iter().find(|(n, _)| n == name).ok_or(name.as_str())?;
-            values[*at] = v.1;
+            values.push(v.1);
         }
         Ok(())
     }
@@ -272,34 +281,33 @@ mod tests {
     fn bind(
         inputs: &[(&str, &str)],
         outputs: &[&str],
-        parameters: &[(&str, f64)],
+        parameters: &[&str],
     ) -> Result<Binding, BindError> {
         let inputs = inputs
             .iter()
             .map(|(a, b)| (a.to_string(), b.to_string()))
             .collect();
         let outputs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
-        let parameters = parameters
-            .iter()
-            .map(|(a, b)| (a.to_string(), Some(*b)))
-            .collect();
+        let parameters: Vec<String> = parameters.iter().map(|s| s.to_string()).collect();
         Binding::new(&description(), (&inputs, &outputs, &parameters), &LAYOUT, 2)
     }
 
     #[test]
     fn fields_and_arrays_wire_by_name() {
-        let b = bind(
-            &[("f", "wrench[2]"), ("J", "jacobian")],
-            &["tau"],
-            &[("k", 3.0)],
-        )
-        .unwrap();
+        let b = bind(&[("f", "wrench[2]"), ("J", "jacobian")], &["tau"], &["k"]).unwrap();
         // the map is ordered by name: J's two elements, then f
         assert_eq!(b.inputs, [2, 3, 1]);
         assert_eq!(b.sources, [7, 8, 3]);
         assert_eq!(b.outputs, [4, 5, 6], "the command, then the other outputs");
         assert_eq!(b.signals, ["e"]);
-        assert_eq!((b.parameters, b.values), (vec![0], vec![3.0]));
+        assert_eq!(b.parameters, [0]);
+        assert_eq!(b.parameter_names, ["k"]);
+        // a case's values by name, whatever their order; a name the case lacks is named
+        let mut values = Vec::new();
+        let case = [("x".to_string(), 1.0), ("k".to_string(), 3.5)];
+        assert_eq!(b.case_values(&case, &mut values), Ok(()));
+        assert_eq!(values, [3.5]);
+        assert_eq!(b.case_values(&case[..1], &mut values), Err("k"));
         let each = bind(&[], &["tau[1]", "tau[2]"], &[]).unwrap();
         assert_eq!(each.outputs, [4, 5, 6]);
     }
@@ -307,7 +315,7 @@ mod tests {
     #[test]
     fn a_wrong_wiring_names_the_field_and_the_variable() {
         let e = bind(&[("g", "t")], &["tau"], &[]).unwrap_err();
-        assert_eq!(e.field, "inputs");
+        assert_eq!((e.field, e.key.as_deref()), ("inputs", Some("g")));
         assert!(e.message.contains("no variable \"g\""), "{}", e.message);
         let e = bind(&[("f", "wrench[6]")], &["tau"], &[]).unwrap_err();
         assert!(e.message.contains("beyond"), "{}", e.message);
@@ -320,19 +328,23 @@ mod tests {
             e.message
         );
         let e = bind(&[], &["tau[1]"], &[]).unwrap_err();
-        assert_eq!(e.field, "outputs");
+        assert_eq!(
+            (e.field, e.key),
+            ("outputs", None),
+            "a list: no entry to name"
+        );
         assert!(
             e.message
                 .contains("1 values (tau[1]) for the arm's 2 joints"),
             "{}",
             e.message
         );
-        let e = bind(&[], &["tau"], &[("mode", 1.0)]).unwrap_err();
+        let e = bind(&[], &["tau"], &["mode"]).unwrap_err();
         assert_eq!(
-            (e.field, e.message.as_str()),
-            ("parameters", "\"mode\" is Integer, not Real")
+            (e.field, e.key.as_deref(), e.message.as_str()),
+            ("parameters", Some("mode"), "\"mode\" is Integer, not Real")
         );
-        let e = bind(&[], &["tau"], &[("f", 1.0)]).unwrap_err();
+        let e = bind(&[], &["tau"], &["f"]).unwrap_err();
         assert!(
             e.message.contains("is an input, not a parameter"),
             "{}",

@@ -206,7 +206,7 @@ impl Stepper {
         &self.config.binding.signals
     }
 
-    /// Starts a case stepped every `period` s whose drawn parameters are `case`: the
+    /// Starts a case stepped every `period` s whose parameters are `case`: the
     /// instance reset (`fmi2Reset`; an FMU that refuses it is freed and instantiated
     /// again, as it is the first time), its parameters set, initialised at time 0.
     pub fn reset(&mut self, period: f64, case: &[(String, f64)]) -> Result<(), CallError> {
@@ -214,7 +214,7 @@ impl Stepper {
         b.case_values(case, &mut self.parameters)
             .map_err(|_| CallError {
                 function: "fmi2SetReal",
-                status: "a parameter drawn per case has no value (the case did not send it)",
+                status: "a parameter has no value (the case did not send it)",
             })?;
         if self.instance.as_mut().is_some_and(|i| i.reset().is_err()) {
             self.instance = None;

@@ -4,7 +4,7 @@
 
 use super::admittance::AdmittanceModel;
 use super::design::{paper_loop, PaperLoop};
-use super::field::at;
+use super::field::{at, at_entry};
 use super::params::CaseParams;
 use super::rates::Rates;
 use crate::control::external::{observation_layout, ExternalSpec};
@@ -13,7 +13,7 @@ use crate::control::{
     AdmittanceConfig, ControllerKind, Custom, ImpedanceConfig, TargetDynamicsConfig,
 };
 use crate::robust::Environment;
-use crate::scenario::{ControllerSpec, FmuControllerSpec, Loaded, Param, ScenarioError};
+use crate::scenario::{ControllerSpec, FmuControllerSpec, Loaded, ScenarioError};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -115,21 +115,16 @@ fn fmu(
     let named = |e: &dyn std::fmt::Display| format!("{}: {e}", file.display());
     let unpacked = Unpacked::open(&file).map_err(|e| at(loaded, "controller.path", named(&e)))?;
     let dof = loaded.arm.dof();
-    // the uncertain ones are the plan's controller parameters, set per case
-    let parameters = (f.parameters.iter())
-        .map(|(name, p)| match p.0 {
-            Param::Fixed(v) => (name.clone(), Some(v)),
-            _ => (name.clone(), None),
-        })
-        .collect();
-    let wiring = (&f.inputs, f.outputs.as_slice(), &parameters);
+    // their values come with each case (Setup::parameters), the fixed ones among them
+    let parameters: Vec<String> = f.parameters.keys().cloned().collect();
+    let wiring = (&f.inputs, f.outputs.as_slice(), parameters.as_slice());
     let binding = Binding::new(&unpacked.description, wiring, &observation_layout(dof), dof)
         .map_err(|e| {
-            at(
-                loaded,
-                &format!("controller.{}", e.field),
-                named(&e.message),
-            )
+            let (field, message) = (format!("controller.{}", e.field), named(&e.message));
+            match &e.key {
+                Some(key) => at_entry(loaded, &field, key, message),
+                None => at(loaded, &field, message),
+            }
         })?;
     let unpacked = Arc::new(unpacked);
     let config = FmuConfig::new(Arc::clone(&unpacked), binding);
