@@ -640,3 +640,97 @@ fn an_fmu_exported_by_pythonfmu_gives_the_c_fmus_metrics() {
         }
     }
 }
+
+/// A run killed outright leaves its unpacked FMU behind; the next load of an FMU removes
+/// it, and never the folder of a run still going (each holds a lock while its run lives).
+#[test]
+fn a_killed_runs_unpacked_fmu_is_removed_and_a_live_runs_is_kept() {
+    use std::process::{Command, Stdio};
+    let d = scratch("fmu-killed");
+    let fmu = build_fmu(&d.join("build"));
+    let s = fmu_scenario(&d, "killed", &fmu, "");
+    let temp = d.join("tmp");
+    std::fs::create_dir_all(&temp).unwrap();
+    let folders = || -> Vec<PathBuf> {
+        let mut f: Vec<PathBuf> = (std::fs::read_dir(&temp).unwrap())
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .starts_with("testbench-fmu-")
+            })
+            .collect();
+        f.sort();
+        f
+    };
+    // a long run, one case at a time; it has unpacked once a new folder's lock is there
+    #[allow(clippy::zombie_processes)] // the child is the caller's to kill and wait for
+    let start = || {
+        let before = folders();
+        let out = d.join("out");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_testbench"))
+            .args(["run", s.to_str().unwrap(), "--quiet", "--record", "None"])
+            .args([
+                "--cases",
+                "400",
+                "--threads",
+                "1",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .env("TMPDIR", &temp)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+        loop {
+            let locked = (folders().into_iter())
+                .find(|f| !before.contains(f) && f.join(".testbench-lock").exists());
+            if let Some(folder) = locked {
+                return (child, folder);
+            }
+            if std::time::Instant::now() > deadline {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                panic!("the run never unpacked");
+            }
+            // polled, not spun: the run needs the cores to get there
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+    };
+    let check = || {
+        let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
+            .args(["check", s.to_str().unwrap()])
+            .env("TMPDIR", &temp)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let (mut killed, left) = start();
+    killed.kill().unwrap();
+    killed.wait().unwrap();
+    assert_eq!(folders(), [left], "a killed run leaves its folder");
+    let (mut live, kept) = start();
+    assert_eq!(
+        folders().len(),
+        1,
+        "the second run removed the first's: {:?}",
+        folders()
+    );
+    check();
+    assert_eq!(folders(), [kept], "a live run's folder stays");
+    live.kill().unwrap();
+    live.wait().unwrap();
+    check();
+    assert_eq!(
+        folders(),
+        Vec::<PathBuf>::new(),
+        "and goes once its run has ended"
+    );
+}

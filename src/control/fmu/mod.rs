@@ -10,6 +10,7 @@
 
 mod binding;
 mod description;
+mod folder;
 pub mod host;
 mod library;
 
@@ -40,10 +41,11 @@ impl fmt::Display for FmuError {
 }
 
 /// An FMU unpacked into a folder of its own (removed when the last plan holding it
-/// goes), its model description read and its co-simulation binary found.
+/// goes, or by a later unpack when the process was killed), its model description read
+/// and its co-simulation binary found.
 #[derive(Debug)]
 pub struct Unpacked {
-    folder: tempfile::TempDir,
+    folder: folder::Folder,
     /// The `.fmu` file.
     pub file: PathBuf,
     /// Its model description.
@@ -101,10 +103,7 @@ impl Unpacked {
                 }
             )));
         }
-        let folder = tempfile::Builder::new()
-            .prefix("testbench-fmu-")
-            .tempdir()
-            .map_err(|e| bad(format!("cannot unpack: {e}")))?;
+        let folder = folder::Folder::new().map_err(|e| bad(format!("cannot unpack: {e}")))?;
         archive
             .extract(folder.path())
             .map_err(|e| bad(format!("cannot unpack: {e}")))?;
