@@ -7,7 +7,7 @@ mod common;
 
 use common::{
     csv_rows, edited_scenario, python_force_pi_with, run_scenario, run_scenario_with, scratch,
-    testbench, CASE_METRICS as METRICS,
+    testbench, testbench_with, CASE_METRICS as METRICS,
 };
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -701,16 +701,9 @@ fn a_killed_runs_unpacked_fmu_is_removed_and_a_live_runs_is_kept() {
         }
     };
     let check = || {
-        let out = Command::new(env!("CARGO_BIN_EXE_testbench"))
-            .args(["check", s.to_str().unwrap()])
-            .env("TMPDIR", &temp)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let temp = temp.to_str().unwrap();
+        let (code, _, err) = testbench_with(&["check", s.to_str().unwrap()], &[("TMPDIR", temp)]);
+        assert_eq!(code, 0, "{err}");
     };
     let (mut killed, left) = start();
     killed.kill().unwrap();
