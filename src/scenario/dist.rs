@@ -58,22 +58,20 @@ pub enum Param {
 }
 
 impl Param {
-    /// The grid values of a `Grid` or `Sweep`, none for random or fixed parameters.
+    /// The grid values of a `Grid` or `Sweep`, none for random or fixed parameters. A
+    /// sweep's ends are its `lo` and `hi` exactly (`exp(ln lo)` is not always `lo`).
     pub fn grid(&self) -> Option<Vec<f64>> {
         match self {
             Param::Grid(v) => Some(v.clone()),
             Param::Sweep { lo, hi, n, log } => Some(
                 (0..*n)
                     .map(|k| {
-                        let t = if *n == 1 {
-                            0.0
-                        } else {
-                            k as f64 / (*n - 1) as f64
-                        };
-                        if *log {
-                            (lo.ln() + t * (hi.ln() - lo.ln())).exp()
-                        } else {
-                            lo + t * (hi - lo)
+                        let t = k as f64 / (*n - 1).max(1) as f64;
+                        match (k, *log) {
+                            (0, _) => *lo,
+                            _ if k + 1 == *n => *hi,
+                            (_, true) => (lo.ln() + t * (hi.ln() - lo.ln())).exp(),
+                            (_, false) => lo + t * (hi - lo),
                         }
                     })
                     .collect(),
@@ -277,6 +275,24 @@ mod tests {
         };
         let g = s.grid().unwrap();
         assert!((g[1] - 1e4).abs() < 1e-8);
+        // the ends as written, where exp(ln(3e4)) is 30000.000000000007
+        let ends = Param::Sweep {
+            lo: 3e4,
+            hi: 1e6,
+            n: 3,
+            log: true,
+        };
+        assert_ne!(3e4f64.ln().exp(), 3e4);
+        let g = ends.grid().unwrap();
+        assert_eq!((g[0], g[2]), (3e4, 1e6));
+        let linear = Param::Sweep {
+            lo: 0.2,
+            hi: 0.9,
+            n: 4,
+            log: false,
+        };
+        assert_ne!(0.2 + 1.0 * (0.9 - 0.2), 0.9);
+        assert_eq!(linear.grid().unwrap()[3], 0.9);
         assert_eq!(
             Param::Sweep {
                 lo: 0.0,
