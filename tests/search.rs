@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{csv_rows, edited_scenario, scratch, testbench};
+use common::{csv_rows, edited_scenario, run_scenario, scratch, testbench};
 use std::path::Path;
 use testbench::run::{Parameter, Plan};
 
@@ -62,16 +62,8 @@ fn the_margin_crosses_zero_where_a_sweep_crosses_the_boundary() {
         &dir,
     );
     let out = dir.join("out");
-    let (code, _, err) = testbench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--no-verify-step",
-    ]);
+    let (code, rows, err) = run_scenario(&scenario, "stiffness_sweep_wide", &out, &[]);
     assert_eq!(code, 1, "{err}");
-    let rows = csv_rows(&out.join("stiffness_sweep_wide/cases.csv"));
     let margins: Vec<f64> = rows.iter().map(|r| number(r, "margin")).collect();
     let flips: Vec<usize> = (1..rows.len())
         .filter(|&i| rows[i - 1]["pass"] != rows[i]["pass"])
@@ -271,18 +263,10 @@ fn quasi_random_samplers_stratify_and_reproduce_each_case() {
         more.set_cases(if sampler == "Sobol" { 64 } else { 16 });
         assert_eq!(more.case_params(5), plan.case_params(5), "{sampler}");
         let out = dir.join(sampler);
-        let (code, _, err) = testbench(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--case",
-            "5",
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--no-verify-step",
-        ]);
+        let case = "robust_guarantee/case_0005";
+        let (code, rows, err) = run_scenario(&scenario, case, &out, &["--case", "5"]);
         assert!(code <= 1, "{err}");
-        let row = &csv_rows(&out.join("robust_guarantee/case_0005/cases.csv"))[0];
+        let row = &rows[0];
         assert_eq!(
             number(row, "stiffness"),
             plan.case_params(5).stiffness,
