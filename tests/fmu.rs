@@ -233,6 +233,17 @@ fn an_fmu_parameter_drawn_per_case_is_set_in_each_case() {
         "monte_carlo: (seed: 7),",
     );
     std::fs::write(&s, &text).unwrap();
+    let (code, listed, err) = testbench(&["check", s.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let line = listed
+        .lines()
+        .find(|l| l.trim_start().starts_with("controller.KI"));
+    assert_eq!(
+        line.map(|l| l.split_whitespace().collect::<Vec<_>>()),
+        Some(vec!["controller.KI", "Grid([2.0,", "6.0])"]),
+        "check lists the controller's parameters: {listed}"
+    );
+    assert!(listed.contains("4 cases"), "{listed}");
     let (code, rows, err) = run_scenario(&s, "grid", &d.join("out"), &[]);
     assert_eq!(code, 0, "{err}");
     let pairs: Vec<(&str, &str)> = (rows.iter())

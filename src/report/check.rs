@@ -165,6 +165,16 @@ fn case_lines(out: &mut String, p: &Plan) {
     for (name, param) in p.params.iter() {
         let _ = writeln!(out, "  {:<17} {param:?}", name.name());
     }
+    for (name, value) in &p.controller_fixed {
+        let _ = writeln!(
+            out,
+            "  {:<17} Fixed({value:?})",
+            format!("controller.{name}")
+        );
+    }
+    for c in &p.controller_params {
+        let _ = writeln!(out, "  {:<17} {:?}", c.column(), c.param);
+    }
     let _ = writeln!(out, "force profile: {:?}", s.task.force);
     let _ = writeln!(out, "thresholds: {}", thresholds(&s.thresholds));
     if let Some(r) = &p.limits.requirement {
