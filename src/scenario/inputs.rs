@@ -46,10 +46,13 @@ pub fn content_hash(bytes: &[u8]) -> String {
     format!("{h:016x}")
 }
 
-/// The hash of a run's inputs together: of their list, a line each.
+/// The hash of a run's inputs together: of their roles and hashes, a line each. Not of
+/// their names: each is in the content of the file before it (the URDF's in the scenario,
+/// a mesh's in the URDF), but for the scenario's own, so a copy of a scenario under
+/// another name hashes the same.
 pub fn inputs_hash(inputs: &[Input]) -> String {
     let listing: String = (inputs.iter())
-        .map(|i| format!("{:?} {} {}\n", i.role, i.name, i.hash))
+        .map(|i| format!("{:?} {}\n", i.role, i.hash))
         .collect();
     content_hash(listing.as_bytes())
 }
@@ -166,7 +169,7 @@ mod tests {
     }
 
     #[test]
-    fn the_inputs_hash_changes_with_any_file() {
+    fn the_inputs_hash_changes_with_any_files_content() {
         let input = |name: &str, hash: &str| Input {
             role: Role::Mesh,
             name: name.into(),
@@ -174,9 +177,14 @@ mod tests {
         };
         let a = [input("m.stl", "0000000000000001")];
         let b = [input("m.stl", "0000000000000002")];
-        let c = [input("n.stl", "0000000000000001")];
+        let renamed = [input("n.stl", "0000000000000001")];
+        let more = [a[0].clone(), input("n.stl", "0000000000000001")];
         assert_ne!(inputs_hash(&a), inputs_hash(&b));
-        assert_ne!(inputs_hash(&a), inputs_hash(&c));
-        assert_eq!(inputs_hash(&a), inputs_hash(&a.clone()));
+        assert_ne!(inputs_hash(&a), inputs_hash(&more));
+        assert_eq!(
+            inputs_hash(&a),
+            inputs_hash(&renamed),
+            "names are in the contents"
+        );
     }
 }
