@@ -27,7 +27,9 @@ impl Folder {
         // file unlocked while this one lives
         let staged = dir.path().join(".testbench-lock-new");
         let lock = File::create(&staged)?;
-        lock.lock()?;
+        // where the file system has no locks, no other process can take this one either
+        // (its try_lock fails too): the folder is then only ever removed by its own run
+        let _ = lock.lock();
         std::fs::rename(&staged, dir.path().join(LOCK))?;
         Ok(Self { dir, _lock: lock })
     }

@@ -6,8 +6,7 @@ use crate::io::WriteError;
 use crate::run::judge::CaseResult;
 use crate::run::plan::Plan;
 use crate::run::plan::Shard;
-use crate::scenario::ScenarioError;
-use crate::scenario::{Input, Role};
+use crate::scenario::{Input, Role, ScenarioError};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 

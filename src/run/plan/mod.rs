@@ -73,8 +73,8 @@ pub struct Plan {
     pub params: PerParameter<Param>,
     /// Grid sizes of the parameters (1 for random or fixed ones).
     pub grid_sizes: PerParameter<usize>,
-    /// The controller's uncertain parameters (an FMU's, an External program's), drawn
-    /// after the others.
+    /// The controller's parameters set per case (an FMU's, an External program's),
+    /// drawn or on a grid after the others.
     pub controller_params: Vec<ControllerParam>,
     /// The controller's fixed parameters, by name.
     pub controller_fixed: Vec<(String, f64)>,

@@ -164,17 +164,17 @@ pub struct CaseParams {
     pub controller: [f64; MAX_CONTROLLER_PARAMS],
 }
 
-/// The most uncertain parameters a controller may have.
+/// The most parameters a controller may have set per case (drawn or on a grid).
 pub const MAX_CONTROLLER_PARAMS: usize = 8;
 
-/// An uncertain parameter of the controller (an FMU's parameter variable, an External
-/// program's parameter): drawn per case like the environment's, written in `cases.csv`
-/// as `controller.<name>`.
+/// A parameter of the controller set per case (an FMU's parameter variable, an External
+/// program's parameter): drawn per case or on a grid like the environment's, written in
+/// `cases.csv` as `controller.<name>`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerParam {
     /// The controller's name for it.
     pub name: String,
-    /// Its distribution.
+    /// Its distribution or grid.
     pub param: Param,
 }
 
