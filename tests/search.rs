@@ -274,3 +274,54 @@ fn quasi_random_samplers_stratify_and_reproduce_each_case() {
         );
     }
 }
+
+/// A search never simulates the same parameters twice: CMA-ES, clamped to the box, meets
+/// the failing face of stiffness_sweep_wide again and again with `--go-on`, and those
+/// points take their first simulation's margin; over a box of four values the design
+/// ends once it has them all.
+#[test]
+fn a_search_simulates_each_environment_once() {
+    let dir = scratch("search-once");
+    let distinct = |search: &Path| {
+        let rows = csv_rows(&search.join("candidates.csv"));
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(search.join("search.json")).unwrap()).unwrap();
+        let mut seen: Vec<&str> = rows.iter().map(|r| r["stiffness"].as_str()).collect();
+        let n = seen.len();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen.len(), n, "each stiffness once");
+        (n, report["repeated"].as_u64().unwrap())
+    };
+    let out = dir.join("face");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        "scenarios/stiffness_sweep_wide.ron",
+        "--go-on",
+        "--budget",
+        "60",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    let (n, repeated) = distinct(&out.join("stiffness_sweep_wide/search"));
+    assert_eq!(n, 60, "the whole budget on distinct environments");
+    assert!(repeated > 0, "CMA-ES met the face again");
+    assert!(stdout.contains("points met again"), "{stdout}");
+    let grid = edited_scenario(
+        "stiffness_sweep_wide",
+        &[("LogUniform(1e4, 1e6)", "Grid([1e4, 3e4, 1e5, 3e5])")],
+        &dir,
+    );
+    let out = dir.join("grid");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        grid.to_str().unwrap(),
+        "--go-on",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    let (n, _) = distinct(&out.join("stiffness_sweep_wide/search"));
+    assert_eq!(n, 4, "the four values, each once, of a budget of 200");
+}

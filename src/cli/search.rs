@@ -188,10 +188,14 @@ fn summary(
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{}: {} simulations of a budget of {}{}{}",
+        "{}: {} simulations of a budget of {}{}{}{}",
         plan.loaded.scenario.name,
         s.candidates.len(),
         settings.budget,
+        match s.repeated {
+            0 => String::new(),
+            n => format!(" ({n} points met again took their first simulation's margin)"),
+        },
         if settings.inside_set {
             ", inside the design's W2 set"
         } else {

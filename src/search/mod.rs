@@ -134,6 +134,10 @@ pub struct Searched {
     pub guided: bool,
     /// Points drawn but not simulated because they lie outside the `W2` set.
     pub outside_set: usize,
+    /// Points not simulated because a candidate had their parameters already (CMA-ES
+    /// clamps its samples to the box, so a search at a face meets its points again):
+    /// they take that candidate's margin.
+    pub repeated: usize,
     /// Whether Ctrl-C stopped it.
     pub interrupted: bool,
 }
@@ -191,6 +195,7 @@ pub fn search(
             step_checked: plan.loaded.scenario.step_check.enabled,
             guided: false,
             outside_set: 0,
+            repeated: 0,
             interrupted: false,
         },
         each,
@@ -246,14 +251,29 @@ impl Search<'_, '_> {
         let sobol = Sobol::new(d, Some(self.settings.seed));
         let mut next = 0u64;
         let design_until = (self.settings.budget * 3 / 10).max(2 * BATCH);
+        self.design(&sobol, &mut next, design_until)?;
+        self.local()?;
+        // CMA-ES found no more new points near the best ones: the rest of the budget goes
+        // on the design
+        self.design(&sobol, &mut next, usize::MAX)
+    }
+
+    /// The design's points from `next` on, a batch at a time, until `until` candidates
+    /// or the end of the search.
+    fn design(&mut self, sobol: &Sobol, next: &mut u64, until: usize) -> Result<(), RunError> {
         // with --inside-set, points outside the set are drawn and passed over: a box the
         // set hardly meets ends the design after this many
-        while !self.over() && self.done.candidates.len() < design_until && next < 1 << 20 {
-            let batch: Vec<Vec<f64>> = (0..BATCH as u64).map(|k| sobol.point(next + k)).collect();
-            next += BATCH as u64;
+        while !self.over() && self.done.candidates.len() < until && *next < 1 << 20 {
+            let batch: Vec<Vec<f64>> = (0..BATCH as u64).map(|k| sobol.point(*next + k)).collect();
+            *next += BATCH as u64;
+            let repeated = self.done.repeated;
             self.evaluate(batch, Phase::Design)?;
+            // a box of a few values (grids, choices) is covered: the design has no more
+            if self.done.repeated == repeated + BATCH {
+                break;
+            }
         }
-        self.local()
+        Ok(())
     }
 
     /// Simulates `points` a batch at a time, as the budget allows.
@@ -280,10 +300,13 @@ impl Search<'_, '_> {
             let mut cma = Cma::new(&start, SIGMA0, lambda, seed);
             let mut best = f64::INFINITY;
             let mut stalled = 0;
+            let simulated = self.done.candidates.len();
             while !self.over() && cma.spread() > CONVERGED && stalled < 10 {
                 let points = cma.ask();
+                let repeated = self.done.repeated;
                 let values = self.evaluate(points.clone(), Phase::Local)?;
-                if values.len() < points.len() {
+                // a generation of points met before: it has collapsed onto them
+                if values.len() < points.len() || self.done.repeated == repeated + points.len() {
                     break;
                 }
                 let gen_best = values.iter().copied().fold(f64::INFINITY, f64::min);
@@ -294,6 +317,10 @@ impl Search<'_, '_> {
                     stalled += 1;
                 }
                 cma.tell(&points, &values);
+            }
+            // a run that found nothing new: the box has no more near its best points
+            if self.done.candidates.len() == simulated {
+                return Ok(());
             }
             restart += 1;
             lambda *= 2;
@@ -341,25 +368,60 @@ impl Search<'_, '_> {
     }
 
     /// Simulates the points of `xs` the budget allows (those outside the `W2` set, with
-    /// `--inside-set`, are not simulated and rank last), confirms the first failure, and
-    /// gives each simulated point's rank in order; fewer when the budget or an
-    /// interrupt cut the batch short.
+    /// `--inside-set`, are not simulated and rank last; those whose parameters a
+    /// candidate had take its rank: the same parameters and the candidates' shared
+    /// sensor noise give the same result), confirms the first failure, and gives each
+    /// point's rank in order; fewer when the budget or an interrupt cut the batch short.
     fn evaluate(&mut self, xs: Vec<Vec<f64>>, phase: Phase) -> Result<Vec<f64>, RunError> {
         let mut values = vec![f64::INFINITY; xs.len()];
-        let mut run: Vec<usize> = Vec::new();
+        let params: Vec<CaseParams> = xs.iter().map(|x| self.space.params(x)).collect();
+        let (mut run, mut twins): (Vec<usize>, Vec<(usize, usize)>) = (Vec::new(), Vec::new());
+        let mut cut = false;
         for (k, x) in xs.iter().enumerate() {
             if self.settings.inside_set && !self.inside(x) {
                 self.done.outside_set += 1;
                 values[k] = f64::MAX;
                 continue;
             }
-            if run.len() < self.left() {
+            if let Some(j) = self.points.iter().position(|p| *p == params[k]) {
+                self.done.repeated += 1;
+                values[k] = self.done.candidates[j].rank();
+            } else if let Some(&m) = run.iter().find(|&&m| params[m] == params[k]) {
+                self.done.repeated += 1;
+                twins.push((k, m));
+            } else if run.len() < self.left() {
                 run.push(k);
+            } else {
+                cut = true;
             }
         }
+        if !run.is_empty() && self.simulate(&xs, &params, &run, phase, &mut values)? {
+            self.done.interrupted = true;
+            return Ok(Vec::new());
+        }
+        for (k, m) in twins {
+            values[k] = values[m];
+        }
+        Ok(if !cut || self.settings.inside_set {
+            values
+        } else {
+            Vec::new()
+        })
+    }
+
+    /// Simulates points `run` of `xs` (their parameters among `params`) as candidates,
+    /// their ranks into `values`, and confirms the batch's worst failure when no failure
+    /// is yet; whether an interrupt stopped it.
+    fn simulate(
+        &mut self,
+        xs: &[Vec<f64>],
+        params: &[CaseParams],
+        run: &[usize],
+        phase: Phase,
+        values: &mut [f64],
+    ) -> Result<bool, RunError> {
         let first = self.points.len();
-        self.points
-            .extend(run.iter().map(|&k| self.space.params(&xs[k])));
+        self.points.extend(run.iter().map(|&k| params[k]));
         let plan = self.plan.clone().with_points(self.points.clone());
         let indices: Vec<usize> = (first..self.points.len()).collect();
         let results = run_cases(&plan, &indices, &self.settings.options, &[])?;
@@ -378,8 +440,7 @@ impl Search<'_, '_> {
             self.done.candidates.push(candidate);
         }
         if stopped {
-            self.done.interrupted = true;
-            return Ok(Vec::new());
+            return Ok(true);
         }
         // the batch's worst failure is simulated again at the finer step (one a batch:
         // each costs `refine` simulations)
@@ -391,12 +452,7 @@ impl Search<'_, '_> {
                 self.done.counterexample = Some(i);
             }
         }
-        let simulated = run.len();
-        Ok(if simulated == xs.len() || self.settings.inside_set {
-            values
-        } else {
-            Vec::new()
-        })
+        Ok(false)
     }
 
     /// Whether candidate `i`'s failure persists at the step check's finer step; without
