@@ -675,13 +675,15 @@ fn a_killed_runs_unpacked_fmu_is_removed_and_a_live_runs_is_kept() {
         f.sort();
         f
     };
-    // a long run, one case at a time; it has unpacked once a new folder's lock is there
+    // a long run, one case at a time: it has unpacked the FMU when it says its cases
+    // start (its stderr is kept open, unread after that line, while it runs)
     #[allow(clippy::zombie_processes)] // the child is the caller's to kill and wait for
     let start = || {
+        use std::io::BufRead;
         let before = folders();
         let out = d.join("out");
         let mut child = Command::new(env!("CARGO_BIN_EXE_testbench"))
-            .args(["run", s.to_str().unwrap(), "--quiet", "--record", "None"])
+            .args(["run", s.to_str().unwrap(), "--record", "None"])
             .args([
                 "--cases",
                 "400",
@@ -692,35 +694,35 @@ fn a_killed_runs_unpacked_fmu_is_removed_and_a_live_runs_is_kept() {
             ])
             .env("TMPDIR", &temp)
             .stdout(Stdio::null())
-            .stderr(Stdio::null())
+            .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
-        loop {
-            let locked = (folders().into_iter())
-                .find(|f| !before.contains(f) && f.join(".testbench-lock").exists());
-            if let Some(folder) = locked {
-                return (child, folder);
-            }
-            if std::time::Instant::now() > deadline {
-                child.kill().unwrap();
+        let mut said = std::io::BufReader::new(child.stderr.take().unwrap());
+        let mut line = String::new();
+        while !line.contains("(Ctrl-C stops") {
+            line.clear();
+            if said.read_line(&mut line).unwrap() == 0 {
                 child.wait().unwrap();
-                panic!("the run never unpacked");
+                panic!("the run ended before its cases started");
             }
-            // polled, not spun: the run needs the cores to get there
-            std::thread::sleep(std::time::Duration::from_millis(2));
         }
+        let new: Vec<PathBuf> = (folders().into_iter())
+            .filter(|f| !before.contains(f))
+            .collect();
+        assert_eq!(new.len(), 1, "one folder unpacked: {new:?}");
+        assert!(new[0].join(".testbench-lock").exists());
+        (child, new[0].clone(), said)
     };
     let check = || {
         let temp = temp.to_str().unwrap();
         let (code, _, err) = testbench_with(&["check", s.to_str().unwrap()], &[("TMPDIR", temp)]);
         assert_eq!(code, 0, "{err}");
     };
-    let (mut killed, left) = start();
+    let (mut killed, left, _) = start();
     killed.kill().unwrap();
     killed.wait().unwrap();
     assert_eq!(folders(), [left], "a killed run leaves its folder");
-    let (mut live, kept) = start();
+    let (mut live, kept, _said) = start();
     assert_eq!(
         folders().len(),
         1,
