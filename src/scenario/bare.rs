@@ -128,7 +128,7 @@ fn offset(text: &str, (line, col): (usize, usize)) -> Option<usize> {
 }
 
 /// The 1-based `(line, col)` of byte offset `at`.
-pub(super) fn position(text: &str, at: usize) -> (usize, usize) {
+pub fn position(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = &text[..at];
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);

@@ -113,6 +113,11 @@ fn ron_message(code: &ron::Error) -> String {
 /// The 1-based line and column where the field at `path` (dot-separated keys) is written:
 /// each key searched after the previous one. Best effort, for errors found after parsing.
 pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
+    locate_offset(text, path).map(|at| bare::position(text, at))
+}
+
+/// The byte offset of [`locate`]'s key.
+pub fn locate_offset(text: &str, path: &str) -> Option<usize> {
     let mut from = 0;
     for key in path
         .split('.')
@@ -132,9 +137,7 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
         }
         from += found?;
     }
-    let line = text[..from].matches('\n').count() + 1;
-    let col = from - text[..from].rfind('\n').map_or(0, |i| i + 1) + 1;
-    Some((line, col))
+    Some(from)
 }
 
 /// Whether the end of `line` (the text before a key on its line) is inside a `//`
@@ -216,12 +219,9 @@ fn parse_once(text: &str) -> Result<Scenario, Failure> {
 /// as a 1-based `(line, col)`.
 fn unnamed_controller(text: &str) -> Option<(usize, usize)> {
     const KEY: &str = "controller";
-    let (line, col) = locate(text, KEY)?;
-    let line_start = match line {
-        1 => 0,
-        _ => text.match_indices('\n').nth(line - 2)?.0 + 1,
-    };
-    let rest = text.get(line_start + col - 1 + KEY.len()..)?.trim_start();
+    let rest = text
+        .get(locate_offset(text, KEY)? + KEY.len()..)?
+        .trim_start();
     let rest = rest.strip_prefix(':')?.trim_start();
     rest.starts_with('(')
         .then(|| bare::position(text, text.len() - rest.len()))

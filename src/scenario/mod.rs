@@ -12,6 +12,7 @@ mod task;
 
 pub use crate::sim::Integrator;
 use crate::sim::Sign;
+pub use bare::position;
 pub use controller::{
     AdmittanceSpec, CompensatorSpec, ControllerSpec, CoverSpec, Discretization,
     ExternalControllerSpec, FmuControllerSpec, ImpedanceSpec, TargetDynamicsSpec, Timing,
@@ -19,7 +20,7 @@ pub use controller::{
 };
 pub use dist::{case_rng, Param};
 pub use inputs::{content_hash, Input, Role};
-pub use load::{from_text, load, locate, Loaded, ScenarioError};
+pub use load::{from_text, load, locate, locate_offset, Loaded, ScenarioError};
 pub use task::{ApproachSpec, ForceProfile, TaskSpec};
 
 use serde::{Deserialize, Serialize};

@@ -4,7 +4,7 @@
 //! folder. The text is edited in place (comments stay), then read back and checked.
 
 use crate::run::{CaseParams, Parameter, Plan};
-use crate::scenario::{from_text, locate, ControllerSpec, Loaded, Param};
+use crate::scenario::{from_text, locate_offset, ControllerSpec, Loaded, Param};
 use std::path::Path;
 
 /// Why the counterexample could not be written.
@@ -66,7 +66,7 @@ pub fn counterexample(
     match value_span(text, "folder").filter(|_| s.folder.is_some()) {
         Some(f) => edits.push((f.0, f.1, folder_text)),
         None => {
-            let key = key_offset(text, "name").ok_or_else(|| fail("name not found".into()))?;
+            let key = locate_offset(text, "name").ok_or_else(|| fail("name not found".into()))?;
             let line_start = text[..key].rfind('\n').map_or(0, |n| n + 1);
             let indent = &text[line_start..key];
             let indent = if indent.trim().is_empty() {
@@ -133,28 +133,17 @@ fn check(
     Ok(())
 }
 
-/// The byte offset of the key at dot-separated `path`.
-fn key_offset(text: &str, path: &str) -> Option<usize> {
-    let (line, col) = locate(text, path)?;
-    let start: usize = text
-        .split_inclusive('\n')
-        .take(line - 1)
-        .map(str::len)
-        .sum();
-    Some(start + text[start..].char_indices().nth(col - 1)?.0)
-}
-
 /// The byte range of the value of the field at `path`: after its key and colon, a name
 /// with an optional bracketed body, a bracketed value, a string or a bare number.
 fn value_span(text: &str, path: &str) -> Option<(usize, usize)> {
     let key = path.rsplit('.').next()?;
-    span_after_key(text, key_offset(text, path)? + key.len())
+    span_after_key(text, locate_offset(text, path)? + key.len())
 }
 
 /// The byte range of the value of entry `key` (a string) of the map at dot-separated
 /// `map`: the controller's parameters.
 fn entry_span(text: &str, map: &str, key: &str) -> Option<(usize, usize)> {
-    let open = key_offset(text, map)?;
+    let open = locate_offset(text, map)?;
     let (start, end) = value_span(text, map)?;
     let quoted = format!("{key:?}");
     let at = start + text[start..end].find(&quoted)?;

@@ -1,6 +1,6 @@
 //! Where in the scenario's text a resolved value came from, for an error that names it.
 
-use crate::scenario::{locate, Loaded, ScenarioError};
+use crate::scenario::{locate, locate_offset, position, Loaded, ScenarioError};
 
 /// An error at a field of the scenario.
 pub fn at(loaded: &Loaded, field: &str, message: String) -> ScenarioError {
@@ -16,22 +16,13 @@ pub fn at(loaded: &Loaded, field: &str, message: String) -> ScenarioError {
 /// at the key's quoted name where the text has it, else at the map.
 pub fn at_entry(loaded: &Loaded, map: &str, key: &str, message: String) -> ScenarioError {
     let text = &loaded.text;
-    let start = locate(text, map).map(|(line, col)| {
-        let before: usize = text
-            .split_inclusive('\n')
-            .take(line - 1)
-            .map(str::len)
-            .sum();
-        before + col - 1
-    });
-    let entry = start.and_then(|s| Some(s + text.get(s..)?.find(&format!("{key:?}"))?));
-    let position = entry.map(|at| {
-        let line = text[..at].matches('\n').count() + 1;
-        (line, at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1)
-    });
+    let quoted = format!("{key:?}");
+    let entry = locate_offset(text, map).and_then(|s| Some(s + text.get(s..)?.find(&quoted)?));
     ScenarioError {
         file: loaded.path.display().to_string(),
-        position: position.or_else(|| locate(text, map)),
+        position: entry
+            .map(|at| position(text, at))
+            .or_else(|| locate(text, map)),
         path: format!("{map}.{key}"),
         message,
     }

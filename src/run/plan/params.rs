@@ -159,8 +159,8 @@ pub struct CaseParams {
     pub sensor_noise_std: f64,
     /// The cut-off of its low-pass filter, Hz; infinite without a filter (`sensor.cutoff_hz`).
     pub sensor_cutoff_hz: f64,
-    /// The values of the controller's uncertain parameters, in the order of the plan's
-    /// [`ControllerParam`]s (the rest 0).
+    /// The values of the controller's parameters set per case, in the order of the
+    /// plan's [`ControllerParam`]s (the rest 0).
     pub controller: [f64; MAX_CONTROLLER_PARAMS],
 }
 
@@ -227,8 +227,8 @@ impl CaseParams {
         }
     }
 
-    /// The same parameters with the controller's `k`-th uncertain parameter `f(k)`, for
-    /// each of `n`.
+    /// The same parameters with the controller's `k`-th parameter set per case `f(k)`,
+    /// for each of `n`.
     pub fn with_controller(mut self, n: usize, f: impl FnMut(usize) -> f64) -> Self {
         for (k, v) in (0..n).map(f).enumerate() {
             self.controller[k] = v;
@@ -327,7 +327,8 @@ pub(super) fn controller_params(loaded: &Loaded) -> Result<Given, ScenarioError>
     Ok(Given { fixed, drawn: out })
 }
 
-/// A controller's parameters: the fixed ones by name, and those drawn per case.
+/// A controller's parameters: the fixed ones by name, and those set per case (drawn or
+/// on a grid).
 #[derive(Default)]
 pub(super) struct Given {
     pub fixed: Vec<(String, f64)>,
