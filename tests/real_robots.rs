@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use testbench::model::Arm;
+use testbench::model::{Arm, TriangleMesh};
 
 fn matrix(v: &Value) -> DMatrix<f64> {
     let rows: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
@@ -106,6 +106,77 @@ fn panda_and_ur5_as_shipped_match_pinocchio() {
 /// The bundled 7-DoF scenario: the Panda-like arm with its generated mesh tool presses on
 /// its uncertain surface and meets the design's requirement, its posture held in the
 /// null space.
+/// Every visual and collision mesh of the Panda, UR5 and UR10 as the testbench reads it
+/// has trimesh's triangles, surface area and bounding box
+/// (`tests/fixtures/mesh_reference.json`, written by `scripts/mesh_reference.py`), and
+/// every vertex is on a triangle: a file of several parts is one mesh, each part on its
+/// own vertices.
+#[test]
+#[ignore = "needs EXAMPLE_ROBOT_DATA (pip install example-robot-data; .ci/run runs it)"]
+fn every_mesh_of_three_robots_matches_trimesh() {
+    let root = example_robot_data();
+    let fixture: Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/fixtures/mesh_reference.json").unwrap(),
+    )
+    .unwrap();
+    let meshes = fixture["meshes"].as_array().unwrap();
+    assert!(meshes.len() >= 40, "{} meshes", meshes.len());
+    for m in meshes {
+        let file = m["file"].as_str().unwrap();
+        let mesh = TriangleMesh::read(&root.join(file), file, nalgebra::Vector3::repeat(1.0))
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            mesh.triangles.len() as u64,
+            m["triangles"].as_u64().unwrap(),
+            "{file}: triangles"
+        );
+        let v = |i: u32| mesh.vertices[i as usize].coords;
+        let area: f64 = (mesh.triangles.iter())
+            .map(|t| 0.5 * (v(t[1]) - v(t[0])).cross(&(v(t[2]) - v(t[0]))).norm())
+            .sum();
+        let expected = m["area"].as_f64().unwrap();
+        // COLLADA parts placed by a node transform are moved by mesh-loader in f32 (the
+        // transforms it drops, by the testbench in f64): a vertex there is the f32 nearest
+        // trimesh's to within an ulp or two, not exactly. Everything else to 1e-9.
+        let collada = file.ends_with(".dae");
+        let tolerance = if collada {
+            4.0 * f64::from(f32::EPSILON)
+        } else {
+            1e-9
+        };
+        assert!(
+            (area - expected).abs() <= tolerance * expected,
+            "{file}: area {area} against trimesh's {expected}"
+        );
+        let mut used = vec![false; mesh.vertices.len()];
+        for t in &mesh.triangles {
+            for &i in t {
+                used[i as usize] = true;
+            }
+        }
+        let unused = used.iter().filter(|u| !**u).count();
+        assert_eq!(
+            unused,
+            0,
+            "{file}: {unused} of {} vertices on no triangle",
+            used.len()
+        );
+        for (bound, pick) in [("min", f64::min as fn(f64, f64) -> f64), ("max", f64::max)] {
+            let expected = vector(&m[bound]);
+            for (axis, e) in expected.iter().enumerate() {
+                let got = (mesh.vertices.iter())
+                    .map(|p| p[axis])
+                    .reduce(pick)
+                    .unwrap();
+                assert!(
+                    (got - e).abs() <= tolerance * e.abs().max(0.1),
+                    "{file}: bounding box {bound}[{axis}] {got} against trimesh's {e}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn the_redundant_arm_with_a_mesh_tool_meets_its_requirement() {
     use testbench::run::{run_case, Plan, Watch};

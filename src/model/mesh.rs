@@ -1,8 +1,9 @@
 //! Mesh geometry from a URDF: resolving `package://`, `file://` and relative URIs to files,
 //! and reading STL, OBJ and COLLADA triangle meshes (with `mesh-loader`), scaled.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Matrix4, Point3, Vector3};
 use serde::{Serialize, Serializer};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// A triangle mesh in its shape frame, m.
@@ -68,47 +69,70 @@ pub enum MeshError {
     NotFound(PathBuf),
 }
 
+/// The parts of a file as one mesh, in f64: each part's faces offset by the vertices of
+/// the parts before it (mesh-loader's own `merge_meshes`, to 0.1.13 at least, offsets by
+/// the last part's last face index instead, which points the faces of a third part on at
+/// other parts' vertices), and each part moved by the transform in `dropped` under its
+/// name, where mesh-loader dropped it ([`super::collada`]).
+fn merge(
+    parts: &[mesh_loader::Mesh],
+    dropped: &HashMap<String, Matrix4<f64>>,
+) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+    let (mut vertices, mut faces) = (Vec::new(), Vec::new());
+    for part in parts {
+        let offset = vertices.len() as u32;
+        faces.extend(part.faces.iter().map(|f| f.map(|i| i + offset)));
+        let moved = dropped.get(&part.name);
+        vertices.extend(part.vertices.iter().map(|v| {
+            let p = Point3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
+            match moved {
+                Some(t) => t.transform_point(&p),
+                None => p,
+            }
+        }));
+    }
+    (vertices, faces)
+}
+
 impl TriangleMesh {
     /// Reads the mesh file `path` (STL, OBJ or COLLADA, by extension), every part merged,
     /// with each vertex scaled by `scale`.
     pub fn read(path: &Path, uri: &str, scale: Vector3<f64>) -> Result<Self, MeshError> {
         let scene = mesh_loader::Loader::default()
-            .merge_meshes(true)
             .load(path)
             .map_err(|e| MeshError::Read {
                 file: path.to_path_buf(),
                 reason: e.to_string(),
             })?;
-        let mesh = scene.meshes.into_iter().next().unwrap_or_default();
-        if mesh.faces.is_empty() {
-            return Err(MeshError::NoTriangles(path.to_path_buf()));
-        }
-        let vertices: Vec<Point3<f64>> = mesh
-            .vertices
-            .iter()
-            .map(|v| {
-                let p = Vector3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
-                Point3::from(p.component_mul(&scale))
-            })
-            .collect();
         // a non-finite vertex would make every contact test with the mesh fail silently
-        if let Some((i, v)) = mesh
-            .vertices
-            .iter()
+        let bad = (scene.meshes.iter().flat_map(|m| m.vertices.iter()))
             .enumerate()
-            .find(|(_, v)| v.iter().any(|c| !c.is_finite()))
-        {
+            .find(|(_, v)| v.iter().any(|c| !c.is_finite()));
+        if let Some((i, v)) = bad {
             return Err(MeshError::NotFinite {
                 file: path.to_path_buf(),
                 vertex: i + 1,
                 at: *v,
             });
         }
+        let is_collada = (path.extension()).is_some_and(|e| e.eq_ignore_ascii_case("dae"));
+        let dropped = match is_collada {
+            true => std::fs::read_to_string(path)
+                .map(|text| super::collada::dropped_transforms(&text))
+                .unwrap_or_default(),
+            false => HashMap::new(),
+        };
+        let (vertices, triangles) = merge(&scene.meshes, &dropped);
+        if triangles.is_empty() {
+            return Err(MeshError::NoTriangles(path.to_path_buf()));
+        }
         Ok(Self {
             uri: uri.to_string(),
             file: path.to_path_buf(),
-            vertices,
-            triangles: mesh.faces,
+            vertices: (vertices.iter())
+                .map(|p| Point3::from(p.coords.component_mul(&scale)))
+                .collect(),
+            triangles,
         })
     }
 
@@ -196,6 +220,26 @@ impl MeshPaths {
             Ok(file)
         } else {
             Err(MeshError::NotFound(file))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each part's triangle stays on its own vertices (mesh-loader's `merge_meshes` put
+    /// the third part's on the second's).
+    #[test]
+    fn parts_merge_on_their_own_vertices() {
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/meshes/three_parts.obj");
+        let mesh = TriangleMesh::read(&file, "three_parts.obj", Vector3::repeat(1.0)).unwrap();
+        assert_eq!(mesh.triangles.len(), 3);
+        for (part, t) in mesh.triangles.iter().enumerate() {
+            let x0 = 10.0 * part as f64;
+            let xs: Vec<f64> = t.iter().map(|&i| mesh.vertices[i as usize].x).collect();
+            assert_eq!(xs, [x0, x0 + 1.0, x0], "part {part}: {t:?}");
         }
     }
 }

@@ -6,6 +6,7 @@
 //! coordinates. Spatial vectors are Featherstone's, expressed in world axes at the world
 //! origin: motion `[angular; linear]`, force `[moment; force]`.
 
+mod collada;
 mod crba;
 mod geometry;
 mod jacobian;
