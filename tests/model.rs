@@ -264,6 +264,31 @@ fn unsupported_urdfs_are_named_errors() {
         r#"<joint name="c" type="fixed"><parent link="base"/><child link="l2"/></joint></robot>"#,
     );
     assert!(err(&loop_, None).contains("closed kinematic loops"));
+    // a link that is its own parent, and a cycle off the tree: named, before any
+    // traversal (either once grew without bound)
+    let inert = r#"<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#;
+    let own_parent = TWO_LINK.replace(
+        "</robot>",
+        &format!(r#"<link name="l3">{inert}</link><joint name="c" type="fixed"><parent link="l3"/><child link="l3"/></joint></robot>"#),
+    );
+    let e = err(&own_parent, None);
+    assert!(
+        e.contains("joint 'c' has link 'l3' as both its parent and its child"),
+        "{e}"
+    );
+    let cycle = TWO_LINK.replace(
+        "</robot>",
+        &format!(
+            r#"<link name="l3">{inert}</link><link name="l4">{inert}</link>
+               <joint name="c" type="fixed"><parent link="l3"/><child link="l4"/></joint>
+               <joint name="d" type="fixed"><parent link="l4"/><child link="l3"/></joint></robot>"#
+        ),
+    );
+    let e = err(&cycle, None);
+    assert!(e.contains("joints c -> d form a cycle"), "{e}");
+    for tool in [None, Some("l2"), Some("l3")] {
+        assert!(err(&cycle, tool).contains("form a cycle"), "{tool:?}");
+    }
     assert!(err(TWO_LINK, Some("hand")).contains("no link named 'hand'"));
     let branch = TWO_LINK.replace(
         "</robot>",

@@ -344,3 +344,81 @@ fn outputs_have_the_mode_a_plain_create_gives() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn an_fmu_host_without_a_readable_config_is_bad_input() {
+    for config in ["/dev/null", "/nonexistent/fmu.json"] {
+        let out = bin().args(["fmu-host", config]).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{config}: {err}");
+        assert!(err.starts_with(config), "{err}");
+    }
+}
+
+#[test]
+fn inputs_beyond_the_numerics_are_bad_input_at_once() {
+    // each once hung, panicked or printed NaN poles as a verdict
+    // (a command-line argument is at most 128 KiB; the parser's own test nests 100 000)
+    let deep = format!("{}s+1{}", "(".repeat(60_000), ")".repeat(60_000));
+    let cases: [(&[&str], &str); 8] = [
+        (&["design", "--env", "1e-300"], "outside the range"),
+        (&["design", "--env", "1e-310"], "outside the range"),
+        (&["design", "--env", "1e300"], "outside the range"),
+        (
+            &["design", "--env", "1e-100"],
+            "outside the range the analysis handles",
+        ),
+        (
+            &["analyze", "--h", "1/(s-1e200)"],
+            "beyond the supported magnitude",
+        ),
+        (
+            &["analyze", "--h", "1/(s+1e300)"],
+            "beyond the supported magnitude",
+        ),
+        (
+            &["analyze", "--h", "1e308*(s+1)/(s+2)"],
+            "outside the range",
+        ),
+        (&["design", "--w1", &deep], "nested more than 100 deep"),
+    ];
+    for (args, expect) in cases {
+        let out = bin().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{}: {err}", args[2].len());
+        assert!(err.contains(expect), "{err}");
+        assert!(err.len() < 400, "a one-line message: {err}");
+    }
+}
+
+#[test]
+fn check_warns_of_cases_that_take_hours() {
+    let d = scratch("long-case");
+    std::fs::create_dir_all(&d).unwrap();
+    let text = std::fs::read_to_string("tests/scenarios/quick.ron")
+        .unwrap()
+        .replace(
+            "../../assets",
+            &format!("{}/assets", env!("CARGO_MANIFEST_DIR")),
+        );
+    for (dt, warned) in [("0.00025", false), ("1e-9", true)] {
+        let path = d.join("quick.ron");
+        std::fs::write(&path, text.replace("dt: 0.00025", &format!("dt: {dt}"))).unwrap();
+        let out = bin()
+            .args(["check", path.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let said = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(0), "{said}");
+        assert_eq!(
+            said.contains("physics steps per case"),
+            warned,
+            "dt {dt}: {said}"
+        );
+        if warned {
+            assert!(said.contains("1.00e9 physics steps per case"), "{said}");
+            assert!(said.contains("hours or more"), "{said}");
+        }
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

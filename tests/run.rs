@@ -214,27 +214,32 @@ fn bad_scenarios_name_file_line_and_field_and_write_nothing() {
 #[test]
 fn a_trace_that_cannot_be_written_is_an_error_not_a_verdict() {
     let d = scratch("run-trace-error");
-    // a file where the traces folder should go
-    std::fs::create_dir_all(d.join("quick")).unwrap();
-    std::fs::write(d.join("quick/traces"), "in the way").unwrap();
-    let (c, _, err) = testbench(&[
-        "run",
-        QUICK,
-        "--quiet",
-        "--traces",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(c, 2, "{err}");
+    // no file may grow past 64 KiB, and a case's trace is larger: its write fails while
+    // the cases run (ignoring SIGXFSZ makes the write fail instead of the process)
+    let out = std::process::Command::new("bash")
+        .arg("-c")
+        .arg("trap '' XFSZ; ulimit -f 64; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_testbench"))
+        .args([
+            "run", QUICK, "--quiet", "--traces", "--record", "None", "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.starts_with("error: ") && err.contains("quick/traces"),
+        err.starts_with("error: ")
+            && err.contains("quick/traces/case_")
+            && err.contains("File too large"),
         "{err}"
     );
-    let left: Vec<_> = std::fs::read_dir(d.join("quick"))
+    // nothing of the run: no result files, no staging folder, no lock
+    let left: Vec<_> = std::fs::read_dir(&d)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
-    assert_eq!(left, ["traces"], "no result files and no partial recording");
+    assert!(left.is_empty(), "{left:?}");
     std::fs::remove_dir_all(&d).unwrap();
 }
 

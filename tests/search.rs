@@ -325,3 +325,135 @@ fn a_search_simulates_each_environment_once() {
     let (n, _) = distinct(&out.join("stiffness_sweep_wide/search"));
     assert_eq!(n, 4, "the four values, each once, of a budget of 200");
 }
+
+/// `tests/scenarios/search_trap.ron` with `edits`, written to `dir` (its arm's path made
+/// absolute).
+fn trap(dir: &Path, edits: &[(&str, &str)]) -> std::path::PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut text = std::fs::read_to_string(root.join("tests/scenarios/search_trap.ron")).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "'{from}' is in search_trap.ron");
+        text = text.replace(from, to);
+    }
+    let urdf = root.join("assets/planar3.urdf");
+    let text = text.replace("\"../../assets/planar3.urdf\"", &format!("{urdf:?}"));
+    let file = dir.join("search_trap.ron");
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+fn report(search: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(search.join("search.json")).unwrap()).unwrap()
+}
+
+/// A box with a real failure on its soft face and a step artefact at its stiff, light
+/// corner (the artefact's margin far below the real failure's): at every seed the search
+/// finds the soft failure, confirmed at the finer step, its counterexample reproduces it
+/// under `run`, and no artefact is the counterexample or the least margin.
+#[test]
+fn the_search_finds_the_real_failure_behind_a_step_artefact() {
+    let dir = scratch("search-trap");
+    let scenario = trap(&dir, &[]);
+    for seed in 1..=10 {
+        let out = dir.join(format!("out-{seed}"));
+        let (code, stdout, err) = testbench(&[
+            "search",
+            scenario.to_str().unwrap(),
+            "--seed",
+            &seed.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "seed {seed}: {stdout}{err}");
+        assert!(
+            stdout.contains("reproduces the failure with the same metrics"),
+            "seed {seed}: {stdout}"
+        );
+        let search = out.join("search_trap/search");
+        let r = report(&search);
+        let found = &r["counterexample"];
+        let artefacts: Vec<u64> = (r["numerical_artefacts"].as_array().unwrap().iter())
+            .map(|a| a["candidate"].as_u64().unwrap())
+            .collect();
+        for point in [found, &r["least_margin"]] {
+            let i = point["candidate"].as_u64().unwrap();
+            assert!(
+                !artefacts.contains(&i),
+                "seed {seed}: candidate {i} is an artefact"
+            );
+            assert!(
+                point["margin"].as_f64().unwrap() < 0.0,
+                "seed {seed}: {point}"
+            );
+            assert!(
+                point["params"]["stiffness"].as_f64().unwrap() < 2.4e4,
+                "seed {seed}: the soft face fails: {point}"
+            );
+        }
+        // every artefact ranks by its finer step's margin, which passes
+        for a in r["numerical_artefacts"].as_array().unwrap() {
+            assert!(a["margin"].as_f64().unwrap() >= 0.0, "seed {seed}: {a}");
+            assert!(a["margin_at_scenario_step"].as_f64().unwrap() < 0.0);
+        }
+        assert!(r["unsettled"].as_array().unwrap().is_empty());
+        // the run of counterexample.ron fails as the candidate did
+        let again = dir.join(format!("again-{seed}"));
+        let (code, _, err) = testbench(&[
+            "run",
+            search.join("counterexample.ron").to_str().unwrap(),
+            "--out",
+            again.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, 1, "seed {seed}: {err}");
+    }
+}
+
+/// The same box without its soft face: its only failures at the scenario's step are
+/// artefacts. The search refutes each at the finer step, ends with exit 0 and says so;
+/// with the step check off the same failures are taken as they are, and it fails.
+#[test]
+fn a_search_whose_only_failures_are_artefacts_passes_and_says_so() {
+    let dir = scratch("search-artefacts");
+    let stiff = [("LogUniform(2.3e4, 1.3e6)", "LogUniform(6e4, 1.3e6)")];
+    let scenario = trap(&dir, &stiff);
+    let out = dir.join("out");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(stdout.contains("no failing environment found"), "{stdout}");
+    assert!(
+        stdout.contains("numerical artefacts of the step"),
+        "{stdout}"
+    );
+    let r = report(&out.join("search_trap/search"));
+    let artefacts = r["numerical_artefacts"].as_array().unwrap();
+    assert!(!artefacts.is_empty(), "{r}");
+    assert_eq!(
+        r["step_check"]["artefacts"].as_u64().unwrap() as usize,
+        artefacts.len()
+    );
+    assert!(r["least_margin"]["margin"].as_f64().unwrap() >= 0.0);
+    assert!(r["counterexample"].is_null());
+    let candidates = csv_rows(&out.join("search_trap/search/candidates.csv"));
+    assert!(candidates.iter().all(|c| c["pass"] == "true"));
+
+    let mut unchecked = stiff.to_vec();
+    unchecked.push((
+        "thresholds: (requirement: FromDesign)",
+        "thresholds: (requirement: FromDesign),\n    step_check: (enabled: false)",
+    ));
+    let scenario = trap(&dir, &unchecked);
+    let (code, stdout, err) = testbench(&[
+        "search",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.join("unchecked").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(stdout.contains("not step-checked"), "{stdout}");
+}

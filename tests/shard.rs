@@ -83,6 +83,11 @@ fn three_shards_merge_into_the_unsharded_run() {
     ]);
     assert_eq!(c, 2);
     assert!(e.contains("shard 2/3 is missing"), "{e}");
+    // naming the folders it was given
+    assert!(
+        e.contains(&format!("0/3 ({}", dirs[0])) && e.contains(&format!("1/3 ({}", dirs[1])),
+        "{e}"
+    );
     let (c, _, e) = testbench(&[
         "merge",
         dirs[0].as_str(),

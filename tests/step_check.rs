@@ -142,3 +142,55 @@ fn cases_that_fail_at_both_steps_keep_exit_1_and_their_moves_are_a_warning() {
     assert!(!junit.contains("step_check"), "{junit}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The run's rule on a box whose worst failures are artefacts: search_trap.ron gridded to
+/// its soft face and two stiff, light bodies. The two stiff ones fail only at the
+/// scenario's step and are the worst and the stiffest; the check also takes the soft
+/// failure (the best-resolved of its reason), finds it fails at both steps and says that
+/// it is not an artefact.
+#[test]
+fn a_real_failure_behind_artefacts_is_checked_and_named() {
+    let text = std::fs::read_to_string("tests/scenarios/search_trap.ron").unwrap();
+    let urdf = format!("{}/assets/planar3.urdf", env!("CARGO_MANIFEST_DIR"));
+    let gridded = text
+        .replace("../../assets/planar3.urdf", &urdf)
+        .replace(
+            "stiffness: LogUniform(2.3e4, 1.3e6)",
+            "stiffness: Grid([2.3e4, 1.2e6, 1.3e6])",
+        )
+        .replace("damping: Uniform(0.0, 20.0)", "damping: 0.0")
+        .replace("mass: Uniform(0.05, 0.45)", "mass: 0.05")
+        .replace(
+            "monte_carlo: (cases: 16, seed: 7)",
+            "monte_carlo: (seed: 7)",
+        );
+    let dir = std::env::temp_dir().join(format!(
+        "testbench-step-trap-scenario-{}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("gridded.ron");
+    std::fs::write(&scenario, gridded).unwrap();
+    let (code, table, summary, _) = run(scenario.to_str().unwrap(), &[], "trap");
+    assert_eq!(summary["failed"], 2, "{table}");
+    // the artefacts flip: the check did not converge
+    assert_eq!(code, Some(3), "{table}");
+    let cases = summary["step_check"]["cases"].as_array().unwrap();
+    let soft = cases
+        .iter()
+        .find(|c| c["case"] == 0)
+        .unwrap_or_else(|| panic!("the soft case is checked: {table}"));
+    assert_eq!(
+        soft["picked"]["best_resolved_failure"], "settle_time",
+        "{soft}"
+    );
+    assert_eq!(soft["fine_passed"], false);
+    for stiff in cases.iter().filter(|c| c["case"] != 0) {
+        assert_eq!(stiff["fine_passed"], true, "{stiff}");
+    }
+    assert!(
+        table.contains("case 0 (best-resolved settle_time failure): FAIL at both steps: not an artefact of the step"),
+        "{table}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

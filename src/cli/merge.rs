@@ -27,15 +27,29 @@ pub struct MergeArgs {
 /// Runs the command.
 pub fn merge(args: &MergeArgs, planner: Planner) -> Result<u8, Failure> {
     let mut shards = merge_shards(&args.dirs)?;
+    for shard in &shards.interrupted_shards {
+        eprintln!(
+            "{shard} was interrupted: the cases it finished are merged, the rest are missing"
+        );
+    }
     let plan = planner.apply(shards.plan.clone());
     let dir = args.out.join(&plan.loaded.scenario.name);
-    let settings = Settings {
-        options: &RunOptions::default(),
-        dir: &dir,
-        verify_step: !args.no_verify_step,
-        command_line: std::env::args().collect(),
-    };
-    let ran = pipeline::run(&plan, Cases::Merge(&mut shards), &settings)?;
+    if dir.join(crate::run::output::PARTIAL_FILE).exists() {
+        return Err(Failure::input(format!(
+            "--out {}: {} holds a shard's partial result, which the merged run would replace; give another --out",
+            args.out.display(),
+            dir.display()
+        )));
+    }
+    let ran = super::into_folder(&dir, &super::run::RUN_FILES, |staging| {
+        let settings = Settings {
+            options: &RunOptions::default(),
+            dir: staging,
+            verify_step: !args.no_verify_step,
+            command_line: std::env::args().collect(),
+        };
+        Ok(pipeline::run(&plan, Cases::Merge(&mut shards), &settings)?)
+    })?;
     if !args.quiet {
         print!("{}", ran.table);
         println!("merged {} shards into {}", args.dirs.len(), dir.display());

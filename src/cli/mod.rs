@@ -12,6 +12,7 @@ mod bench;
 mod check;
 mod cover;
 mod design;
+mod interrupt;
 mod merge;
 mod progress;
 mod run;
@@ -137,6 +138,10 @@ where
     T: Into<std::ffi::OsString> + Clone,
 {
     let cli = Cli::parse_from(args);
+    if let Command::Run(_) | Command::Search(_) = &cli.command {
+        // before any work, so that a signal at any moment gives a complete result set
+        interrupt::flag();
+    }
     if let Command::FmuHost { config } = &cli.command {
         let code = crate::control::fmu::host::serve(config);
         return ExitCode::from(u8::try_from(code).unwrap_or(1));
@@ -186,6 +191,29 @@ impl Failure {
     }
 }
 
+/// Runs `work` on the staging folder of output folder `dir`, claimed for a run that owns
+/// its entries `owned`, and puts the files in `dir` when it succeeds. On a failure `dir`
+/// is as it was, and the message, which names `dir`'s files, says so.
+fn into_folder<T>(
+    dir: &Path,
+    owned: &[&str],
+    work: impl FnOnce(&Path) -> Result<T, Failure>,
+) -> Result<T, Failure> {
+    let claim = crate::io::Claim::take(dir, owned.iter().map(|&n| n.into()).collect())?;
+    let staging = claim.staging().display().to_string();
+    let untouched = |f: Failure| Failure {
+        message: format!(
+            "{}\n(nothing written: {} holds its previous results, untouched)",
+            f.message.replace(&staging, &dir.display().to_string()),
+            dir.display()
+        ),
+        code: f.code,
+    };
+    let out = work(claim.staging()).map_err(untouched)?;
+    claim.commit().map_err(|e| untouched(e.into()))?;
+    Ok(out)
+}
+
 /// Every library error is bad input or an I/O error, exit 2, with the error's own text.
 macro_rules! exit_2 {
     ($($error:ty),*) => {$(
@@ -198,6 +226,7 @@ macro_rules! exit_2 {
 }
 
 exit_2!(
+    crate::io::ClaimError,
     crate::scenario::ScenarioError,
     crate::model::ModelError,
     crate::io::WriteError,
@@ -266,7 +295,8 @@ pub struct LoopArgs {
 }
 
 fn parse_arg(name: &str, text: &str) -> Result<Tf, Failure> {
-    parse_tf(text).map_err(|e| Failure::input(format!("--{name} \"{text}\": {}", e.at_column())))
+    parse_tf(text)
+        .map_err(|e| Failure::input(format!("--{name} {}: {}", e.quoted(), e.at_column())))
 }
 
 fn stable_weight(name: &str, text: &str) -> Result<Tf, Failure> {

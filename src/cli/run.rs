@@ -5,12 +5,14 @@ use super::{Failure, Planner};
 use crate::control::ControllerKind;
 use crate::recording::{RecordTarget, Recorder};
 use crate::run::output::{Partial, TraceWriter};
-use crate::run::{case_indices, pipeline, CaseObserver, Cases, Plan, Resolution, RunOptions};
-use crate::run::{Settings, Shard};
+use crate::run::{
+    case_count, case_indices, pipeline, CaseObserver, Cases, Plan, Resolution, RunOptions,
+};
+use crate::run::{Settings, Shard, MAX_CASES};
 use crate::scenario::RecordCases;
 use clap::Args;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -69,20 +71,6 @@ pub struct RunArgs {
     inject_panic: Option<usize>,
 }
 
-/// Ctrl-C: finish cleanly with the cases done so far; a second Ctrl-C quits at once.
-pub(super) fn interrupt_flag() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            crate::control::external::end_all_groups();
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: writing the cases finished so far (Ctrl-C again to quit now)");
-    });
-    stop
-}
-
 impl RunArgs {
     /// The plan with the command line's overrides, checked against them.
     fn plan(&self, planner: Planner) -> Result<Plan, Failure> {
@@ -94,6 +82,12 @@ impl RunArgs {
             return Err(Failure::input(format!(
                 "--case {i}: the scenario has cases 0 to {}",
                 p.cases - 1
+            )));
+        }
+        let n = case_count(p.cases, self.case, self.shard);
+        if n > MAX_CASES {
+            return Err(Failure::input(format!(
+                "{n} cases in one run: at most {MAX_CASES}, whose results a run keeps for its summary; split the run with --shard K/N"
             )));
         }
         Ok(p)
@@ -162,8 +156,7 @@ impl RunArgs {
 
 /// Runs the command.
 pub fn run(args: &RunArgs, planner: Planner) -> Result<u8, Failure> {
-    // first of all, so that a Ctrl-C at any moment gives a complete result set
-    let stop = interrupt_flag();
+    let stop = super::interrupt::flag();
     let p = args.plan(planner)?;
     Ok(execute(args, p, &stop)?.status.code())
 }
@@ -193,7 +186,21 @@ impl RunArgs {
     }
 }
 
-/// Runs plan `p` as `args` say, `stop` its interrupt flag.
+/// The entries of a run's output folder that a run owns: a run replaces them, and removes
+/// those it does not write again (`case_NNNN/` of `--case` and `search/` are not a run's).
+pub(super) const RUN_FILES: [&str; 8] = [
+    "cases.csv",
+    "junit.xml",
+    "summary.json",
+    crate::run::output::PARTIAL_FILE,
+    "plots",
+    "recording.rrd",
+    "traces",
+    "controller_logs",
+];
+
+/// Runs plan `p` as `args` say, `stop` its interrupt flag: its files are built beside its
+/// output folder and put in it whole when complete ([`super::into_folder`]).
 pub(super) fn execute(
     args: &RunArgs,
     mut p: Plan,
@@ -203,67 +210,72 @@ pub(super) fn execute(
         eprintln!("{w}");
     }
     let options = args.options(stop)?;
+    args.selection(&p)?;
     let dir = args.dir(&p);
-    if let ControllerKind::External(spec) = &mut p.controller {
-        spec.log_dir = Some(dir.join("controller_logs"));
-    }
     let indices = case_indices(&p, args.case, args.shard);
-    let recorder = args.recorder(&p, &indices, &dir)?;
-    let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
-    recorder.iter().for_each(warn);
     let partial = args.shard.map(|shard| Partial {
         shard,
-        scenario_path: p.loaded.path.clone(),
+        // absolute: `merge` may run from another folder
+        scenario_path: std::fs::canonicalize(&p.loaded.path).unwrap_or(p.loaded.path.clone()),
         scenario_text: p.loaded.text.clone(),
         seed: p.loaded.scenario.monte_carlo.seed,
         cases: p.cases,
         inputs: p.loaded.inputs.clone(),
     });
-    if !args.quiet {
-        // the cases start now: where their results go, and how to stop them
-        eprintln!(
-            "{}: {} cases, results in {} (Ctrl-C stops and keeps the cases finished)",
-            p.loaded.scenario.name,
-            indices.len(),
-            dir.display()
-        );
-    }
-    let settings = Settings {
-        options: &options,
-        dir: &dir,
-        verify_step: !args.no_verify_step,
-        command_line: std::env::args().collect(),
-    };
-    let ran = {
-        let progress = Progress::new(indices.len(), args.quiet);
-        let traces = args.traces.then(|| TraceWriter {
-            dir: dir.join("traces"),
-            arm: &p.loaded.arm,
-        });
-        let stream = recorder.as_ref().map(|r| r.observer(&p));
-        let mut observers: Vec<&dyn CaseObserver> = vec![&progress];
-        observers.extend(traces.as_ref().map(|t| t as &dyn CaseObserver));
-        observers.extend(stream.as_ref().map(|s| s as &dyn CaseObserver));
-        let cases = Cases::Simulate {
-            indices: &indices,
-            observers: &observers,
-            partial,
-        };
-        pipeline::run(&p, cases, &settings)?
-    };
-    let recording = match recorder {
-        Some(r) => {
-            let finished = r.finish(&p, &ran.tally, &ran.figures)?;
-            finished.warnings.iter().for_each(|w| eprintln!("{w}"));
-            finished.file
+    let (ran, recorded) = super::into_folder(&dir, &RUN_FILES, |staging| {
+        if let ControllerKind::External(spec) = &mut p.controller {
+            spec.log_dir = Some(staging.join("controller_logs"));
         }
-        None => None,
-    };
+        let recorder = args.recorder(&p, &indices, staging)?;
+        let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
+        recorder.iter().for_each(warn);
+        if !args.quiet {
+            // the cases start now: where their results go, and how to stop them
+            eprintln!(
+                "{}: {} cases, results in {} (Ctrl-C stops and keeps the cases finished)",
+                p.loaded.scenario.name,
+                indices.len(),
+                dir.display()
+            );
+        }
+        let settings = Settings {
+            options: &options,
+            dir: staging,
+            verify_step: !args.no_verify_step,
+            command_line: std::env::args().collect(),
+        };
+        let ran = {
+            let progress = Progress::new(indices.len(), args.quiet);
+            let traces = args.traces.then(|| TraceWriter {
+                dir: staging.join("traces"),
+                arm: &p.loaded.arm,
+            });
+            let stream = recorder.as_ref().map(|r| r.observer(&p));
+            let mut observers: Vec<&dyn CaseObserver> = vec![&progress];
+            observers.extend(traces.as_ref().map(|t| t as &dyn CaseObserver));
+            observers.extend(stream.as_ref().map(|s| s as &dyn CaseObserver));
+            let cases = Cases::Simulate {
+                indices: &indices,
+                observers: &observers,
+                partial,
+            };
+            pipeline::run(&p, cases, &settings)?
+        };
+        let recorded = match recorder {
+            Some(r) => {
+                let finished = r.finish(&p, &ran.tally, &ran.figures)?;
+                finished.warnings.iter().for_each(|w| eprintln!("{w}"));
+                finished.file.is_some()
+            }
+            None => false,
+        };
+        Ok((ran, recorded))
+    })?;
     if !args.quiet {
         print!("{}", ran.table);
         println!("results in {}", dir.display());
-        if let Some(file) = recording {
-            println!("recording: rerun {}", file.display());
+        if recorded {
+            println!("recording: rerun {}", dir.join("recording.rrd").display());
         }
     }
     Ok(ran)

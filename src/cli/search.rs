@@ -1,10 +1,10 @@
 //! `testbench search`: the least margin over a scenario's uncertain parameters within a
 //! budget of simulations, and the failing environment as a scenario that reproduces it.
 
-use super::run::{execute, interrupt_flag, RunArgs};
+use super::run::{execute, RunArgs};
 use super::{Failure, Planner};
 use crate::control::ControllerKind;
-use crate::io::{create_dir, write_atomic};
+use crate::io::write_atomic;
 use crate::run::output::CasesCsv;
 use crate::run::{short, Metric, Plan, RunOptions};
 use crate::search::{counterexample, figure, search, SearchReport, Searched, Settings, Space};
@@ -50,7 +50,7 @@ pub struct SearchArgs {
 
 /// Runs the command.
 pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure> {
-    let stop = interrupt_flag();
+    let stop = super::interrupt::flag();
     if !(args.sigmas.is_finite() && args.sigmas > 0.0) {
         return Err(Failure::input(format!(
             "--sigmas {}: expected a positive number",
@@ -59,9 +59,6 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
     }
     let mut plan = planner.plan(&args.scenario, None)?;
     let dir = args.out.join(&plan.loaded.scenario.name).join("search");
-    if let ControllerKind::External(spec) = &mut plan.controller {
-        spec.log_dir = Some(dir.join("controller_logs"));
-    }
     let space = Space::of(&plan, args.sigmas).map_err(|e| at_scenario(&plan, e))?;
     let settings = Settings {
         budget: args.budget as usize,
@@ -89,21 +86,39 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
             dir.display()
         );
     }
-    create_dir(&dir)?;
-    let mut csv = CasesCsv::create(&dir.join("candidates.csv"), &plan.controller_params)?;
-    let searched = search(&plan, &space, &settings, &mut |c| csv.add(&c.result))
-        .map_err(|e| at_scenario(&plan, e))??;
-    csv.commit()?;
-    let report = SearchReport::new(&plan, &space, &settings, &searched);
-    write_atomic(
-        &dir.join("search.json"),
-        &serde_json::to_vec_pretty(&report)?,
-    )?;
-    crate::plot::write_figures(&[figure(&plan, &searched)], &dir.join("plots"))?;
-    let reproduced = match searched.counterexample {
-        Some(i) => Some(reproduce(args, planner, &plan, &searched, i, &dir, &stop)?),
-        None => None,
-    };
+    // the entries a search owns in its folder: replaced, or removed when not written again
+    let reproduction = format!("{}_counterexample", plan.loaded.scenario.name);
+    let owned = [
+        "candidates.csv",
+        "search.json",
+        "plots",
+        "counterexample.ron",
+        reproduction.as_str(),
+        "controller_logs",
+    ];
+    let (searched, reproduced) = super::into_folder(&dir, &owned, |staging| {
+        if let ControllerKind::External(spec) = &mut plan.controller {
+            spec.log_dir = Some(staging.join("controller_logs"));
+        }
+        let mut csv = CasesCsv::create(&staging.join("candidates.csv"), &plan.controller_params)?;
+        let searched = search(&plan, &space, &settings, &mut |c| csv.add(c.settled()))
+            .map_err(|e| at_scenario(&plan, e))??;
+        csv.commit()?;
+        let report = SearchReport::new(&plan, &space, &settings, &searched);
+        write_atomic(
+            &staging.join("search.json"),
+            &serde_json::to_vec_pretty(&report)?,
+        )?;
+        crate::plot::write_figures(&[figure(&plan, &searched)], &staging.join("plots"))?;
+        let folders = Folders { staging, dir: &dir };
+        let reproduced = match searched.counterexample {
+            Some(i) => Some(reproduce(
+                args, planner, &plan, &searched, i, folders, &stop,
+            )?),
+            None => None,
+        };
+        Ok((searched, reproduced))
+    })?;
     if !args.quiet {
         print!(
             "{}",
@@ -111,13 +126,23 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
         );
         println!("results in {}", dir.display());
     }
-    Ok(if searched.interrupted {
-        130
-    } else if searched.counterexample.is_some() {
-        1
-    } else {
-        0
-    })
+    // a Ctrl-C during the counterexample's own run interrupts the search too
+    Ok(
+        if searched.interrupted || stop.load(std::sync::atomic::Ordering::SeqCst) {
+            130
+        } else if searched.counterexample.is_some() {
+            1
+        } else {
+            0
+        },
+    )
+}
+
+/// The search's folder, and the staging folder its files are written to until complete.
+#[derive(Clone, Copy)]
+struct Folders<'a> {
+    staging: &'a Path,
+    dir: &'a Path,
 }
 
 /// A search error is the scenario's: exit 2 naming its file.
@@ -129,26 +154,29 @@ fn at_scenario(plan: &Plan, e: crate::search::SearchError) -> Failure {
 }
 
 /// Writes candidate `i` as `counterexample.ron` and runs it with `testbench run`'s
-/// pipeline (recording, step check) into `dir`; says whether its metrics are the
-/// candidate's.
+/// pipeline (recording, step check) into the search's folder; says whether its metrics
+/// are the candidate's.
 fn reproduce(
     args: &SearchArgs,
     planner: Planner,
     plan: &Plan,
     searched: &Searched,
     i: usize,
-    dir: &Path,
+    folders: Folders,
     stop: &std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> Result<String, Failure> {
-    let path = dir.join("counterexample.ron");
+    let file = "counterexample.ron";
+    let (path, shown) = (folders.staging.join(file), folders.dir.join(file));
     let found = &searched.candidates[i].result;
-    let text = counterexample(plan, &found.params, &path).map_err(Failure::input)?;
+    let text = counterexample(plan, &found.params, &shown).map_err(Failure::input)?;
     write_atomic(&path, text.as_bytes())?;
-    let run_args = RunArgs::reproduce(path.clone(), dir.to_path_buf(), args.threads);
-    let again = planner.plan(&path, None)?;
+    let run_args = RunArgs::reproduce(path.clone(), folders.staging.into(), args.threads);
+    let mut again = planner.plan(&path, None)?;
+    // its results name the file where it will be (its paths resolve from its `folder`)
+    again.loaded.path = shown.clone();
     let ran = execute(&run_args, again, stop)?;
     let Some(r) = ran.tally.worst().first() else {
-        return Ok(format!("{} was not run (interrupted)", path.display()));
+        return Ok(format!("{} was not run (interrupted)", shown.display()));
     };
     let same = Metric::ALL.iter().all(|&m| {
         let (a, b) = (r.metrics.get(m), found.metrics.get(m));
@@ -170,8 +198,10 @@ fn reproduce(
     };
     Ok(format!(
         "testbench run {} {verdict}{check}\n  (its results and recording in {})",
-        path.display(),
-        dir.join(format!("{}_counterexample", plan.loaded.scenario.name))
+        shown.display(),
+        folders
+            .dir
+            .join(format!("{}_counterexample", plan.loaded.scenario.name))
             .display()
     ))
 }
@@ -210,27 +240,71 @@ fn summary(
     for a in space.axes() {
         let _ = writeln!(out, "  {:<17} {:?}", a.parameter, a.scale);
     }
+    let refine = plan.loaded.scenario.step_check.refine.0;
+    let fine_dt = plan.loaded.scenario.dt() / refine as f64;
     if let Some(i) = s.least() {
-        let c = &s.candidates[i].result;
-        let _ = writeln!(out, "least margin {} at candidate {i}:", short(c.margin));
+        let c = &s.candidates[i];
+        let at = match c.artefact() {
+            true => format!(" (at the finer step {fine_dt:e} s)"),
+            false => String::new(),
+        };
+        let _ = writeln!(
+            out,
+            "least margin {} at candidate {i}{at}:",
+            short(c.settled().margin)
+        );
         for a in space.axes() {
             let _ = writeln!(
                 out,
                 "  {:<17} {}",
                 a.parameter,
-                short(a.value_in(&c.params))
+                short(a.value_in(&c.result.params))
             );
         }
+    }
+    step_check_lines(&mut out, plan, s);
+    verdict_lines(&mut out, plan, settings, s);
+    if let Some(r) = reproduced {
+        let _ = writeln!(out, "{r}");
+    }
+    out
+}
+
+/// How the search's failures at the scenario's step were settled at the finer one.
+fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
+    use std::fmt::Write;
+    let refine = plan.loaded.scenario.step_check.refine.0;
+    let fine_dt = plan.loaded.scenario.dt() / refine as f64;
+    if s.step_checked && s.fine_simulations > 0 {
+        let _ = writeln!(
+            out,
+            "every failure at the scenario's step was simulated again at {fine_dt:e} s ({refine} times finer): {} simulation(s) there",
+            s.fine_simulations
+        );
     }
     if !s.artefacts.is_empty() {
         let _ = writeln!(
             out,
-            "{} candidate(s) failed at the scenario's step but passed at a {} times finer one (numerical artefacts, passed over): {:?}",
+            "{} of them passed there: numerical artefacts of the step, ranked by their finer step's margin, never the least margin or the counterexample (they cost about {} simulations' time): {:?}",
             s.artefacts.len(),
-            plan.loaded.scenario.step_check.refine.0,
+            s.artefacts.len() * (1 + refine),
             s.artefacts
         );
     }
+    let unsettled = s.unsettled();
+    if !unsettled.is_empty() {
+        let _ = writeln!(
+            out,
+            "{} failure(s) at the scenario's step were interrupted before their finer step: neither confirmed nor refuted: {unsettled:?}",
+            unsettled.len()
+        );
+    }
+}
+
+/// The search's verdict: the failing environment, or none found, or interrupted.
+fn verdict_lines(out: &mut String, plan: &Plan, settings: &Settings, s: &Searched) {
+    use std::fmt::Write;
+    let refine = plan.loaded.scenario.step_check.refine.0;
     match s.counterexample {
         Some(i) => {
             let c = &s.candidates[i].result;
@@ -240,10 +314,7 @@ fn summary(
                 i + 1,
                 c.reasons(),
                 if s.step_checked {
-                    format!(
-                        "; it fails at a {} times finer step too",
-                        plan.loaded.scenario.step_check.refine.0
-                    )
+                    format!("; it fails at a {refine} times finer step too")
                 } else {
                     "; not step-checked (step_check.enabled is false)".into()
                 }
@@ -256,7 +327,15 @@ fn summary(
             }
         }
         None if s.interrupted => {
-            let _ = writeln!(out, "interrupted before a failing environment was found");
+            let _ = writeln!(
+                out,
+                "interrupted before a failing environment was {}",
+                if s.unsettled().is_empty() {
+                    "found"
+                } else {
+                    "confirmed"
+                }
+            );
         }
         None => {
             let _ = writeln!(
@@ -271,8 +350,4 @@ fn summary(
             );
         }
     }
-    if let Some(r) = reproduced {
-        let _ = writeln!(out, "{r}");
-    }
-    out
 }

@@ -33,6 +33,23 @@ impl ParseError {
     pub fn at_column(&self) -> String {
         format!("{} at column {}", self.message, self.position + 1)
     }
+
+    /// The text, quoted, cut to 30 characters either side of the position when longer
+    /// than 80 (an error on a 100 000-character text stays one line).
+    pub fn quoted(&self) -> String {
+        let chars: Vec<char> = self.input.chars().collect();
+        if chars.len() <= 80 {
+            return format!("\"{}\"", self.input);
+        }
+        let from = self.position.saturating_sub(30);
+        let to = (self.position + 30).min(chars.len());
+        let window: String = chars[from..to].iter().collect();
+        let (open, close) = (
+            if from > 0 { "..." } else { "" },
+            if to < chars.len() { "..." } else { "" },
+        );
+        format!("\"{open}{window}{close}\" ({} characters)", chars.len())
+    }
 }
 
 impl fmt::Display for ParseError {
@@ -53,12 +70,17 @@ impl std::error::Error for ParseError {}
 /// sums would ask the root finder for thousands of roots.
 pub const MAX_DEGREE: usize = 40;
 
+/// The deepest nesting of parentheses and signs a transfer function may have: the parser
+/// recurses once per level, and a bounded depth keeps it off the end of the stack.
+pub const MAX_NESTING: usize = 100;
+
 /// Parses a transfer function of `s`.
 pub fn parse_tf(text: &str) -> Result<Tf, ParseError> {
     let mut p = Parser {
         chars: text.chars().collect(),
         pos: 0,
         input: text,
+        depth: 0,
     };
     p.skip_ws();
     if p.peek().is_none() {
@@ -69,13 +91,50 @@ pub fn parse_tf(text: &str) -> Result<Tf, ParseError> {
     if let Some(c) = p.peek() {
         return Err(p.error(&format!("unexpected '{c}'")));
     }
+    p.pos = 0;
+    if let Some(why) = out_of_range(&tf) {
+        return Err(p.error(&why));
+    }
     Ok(tf)
+}
+
+/// The largest pole or zero magnitude a transfer function may have, rad/s: far beyond any
+/// physical bandwidth, and within what the frequency grids and root finders resolve.
+pub const MAX_ROOT: f64 = 1e9;
+
+/// The range of a transfer function's gain magnitude (besides 0).
+pub const GAIN_RANGE: (f64, f64) = (1e-100, 1e100);
+
+/// Why `tf` is outside what the numerics handle (a pole at 1e200 once never returned).
+fn out_of_range(tf: &Tf) -> Option<String> {
+    let (low, high) = GAIN_RANGE;
+    let g = tf.gain.abs();
+    if !g.is_finite() || (g != 0.0 && !(low..=high).contains(&g)) {
+        return Some(format!(
+            "gain {:e} is outside the range the numerics handle, {low:e} to {high:e} in magnitude",
+            tf.gain
+        ));
+    }
+    for (what, roots) in [("pole", &tf.poles), ("zero", &tf.zeros)] {
+        if let Some(r) = roots
+            .iter()
+            .find(|r| !r.norm().is_finite() || r.norm() > MAX_ROOT)
+        {
+            return Some(format!(
+                "a {what} at {:e}{:+e}i is beyond the supported magnitude {MAX_ROOT:e} rad/s",
+                r.re, r.im
+            ));
+        }
+    }
+    None
 }
 
 struct Parser<'a> {
     chars: Vec<char>,
     pos: usize,
     input: &'a str,
+    /// Levels of nesting open at `pos`.
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -90,6 +149,23 @@ impl Parser<'_> {
             return Err(e);
         }
         Ok(tf)
+    }
+
+    /// `parse` one level deeper (after its '(' or sign), refused past [`MAX_NESTING`].
+    fn nested(
+        &mut self,
+        parse: impl FnOnce(&mut Self) -> Result<Tf, ParseError>,
+    ) -> Result<Tf, ParseError> {
+        if self.depth == MAX_NESTING {
+            // at the '(' or sign just read
+            let mut e = self.error(&format!("nested more than {MAX_NESTING} deep"));
+            e.position = self.pos - 1;
+            return Err(e);
+        }
+        self.depth += 1;
+        let tf = parse(self);
+        self.depth -= 1;
+        tf
     }
 
     fn error(&self, message: &str) -> ParseError {
@@ -213,11 +289,11 @@ impl Parser<'_> {
         match self.peek() {
             Some('-') => {
                 self.pos += 1;
-                Ok(self.unary()?.scale(-1.0))
+                Ok(self.nested(Self::unary)?.scale(-1.0))
             }
             Some('+') => {
                 self.pos += 1;
-                self.unary()
+                self.nested(Self::unary)
             }
             _ => self.atom(),
         }
@@ -232,7 +308,7 @@ impl Parser<'_> {
             }
             Some('(') => {
                 self.pos += 1;
-                let inner = self.expr()?;
+                let inner = self.nested(Self::expr)?;
                 self.skip_ws();
                 if self.peek() != Some(')') {
                     return Err(match self.peek() {
@@ -308,6 +384,53 @@ mod tests {
         assert_eq!(h.gain, 2.79);
         assert_eq!(h.zeros.len(), 2);
         assert!(h.poles.contains(&Complex64::new(0.0113, 0.0)));
+    }
+
+    #[test]
+    fn values_beyond_the_numerics_are_refused() {
+        for (text, says) in [
+            ("1/(s-1e200)", "pole"),
+            ("1/(s+1e300)", "pole"),
+            ("1e308*(s+1)/(s+2)", "gain"),
+            ("1e-300*(s+1)", "gain"),
+            ("(s+2e9)/(s+1)", "zero"),
+        ] {
+            let e = parse_tf(text).unwrap_err();
+            assert!(e.message.contains(says), "{text}: {e}");
+        }
+        for text in ["(1e-3s+1)^10/(s+1e9)", "1e100", "1e5"] {
+            parse_tf(text).unwrap();
+        }
+    }
+
+    #[test]
+    fn nesting_is_bounded_and_refused_with_its_place() {
+        let deep = |n: usize| format!("{}s+1{}", "(".repeat(n), ")".repeat(n));
+        assert!(close(
+            &parse_tf(&deep(MAX_NESTING)).unwrap(),
+            &parse_tf("s+1").unwrap()
+        ));
+        for text in [
+            deep(MAX_NESTING + 1),
+            deep(100_000),
+            "-".repeat(100_000) + "s",
+        ] {
+            // on a thread with a small stack: bounded recursion needs little of it
+            let e = std::thread::Builder::new()
+                .stack_size(1 << 20)
+                .spawn(move || parse_tf(&text).unwrap_err())
+                .unwrap()
+                .join()
+                .unwrap();
+            assert!(e.message.contains("nested more than 100 deep"), "{e}");
+            assert_eq!(e.position, MAX_NESTING);
+            // quoted as a window of the text around the place
+            let quoted = e.quoted();
+            assert!(
+                quoted.len() < 100 && quoted.starts_with("\"..."),
+                "{quoted}"
+            );
+        }
     }
 
     #[test]

@@ -180,6 +180,13 @@ fn check_joint(j: &urdf_rs::Joint, links: &HashMap<&str, &urdf_rs::Link>) -> Res
         )
         .into());
     }
+    if j.parent.link == j.child.link {
+        return Err(format!(
+            "joint '{}' has link '{}' as both its parent and its child",
+            j.name, j.parent.link
+        )
+        .into());
+    }
     for l in [&j.parent.link, &j.child.link] {
         if !links.contains_key(l.as_str()) {
             return Err(
@@ -227,13 +234,55 @@ impl<'a> Tree<'a> {
                 .into())
             }
         };
-        Ok(Self {
+        let tree = Self {
             robot,
             links,
             parent_joint,
             children,
             base,
-        })
+        };
+        tree.check_connected()?;
+        Ok(tree)
+    }
+
+    /// Every link hangs from the base: one that does not is on a cycle of joints (each
+    /// link has one parent at most), which is named. Checked before any traversal.
+    fn check_connected(&self) -> Result<(), Fault> {
+        let mut reached = std::collections::HashSet::from([self.base]);
+        let mut stack = vec![self.base];
+        while let Some(at) = stack.pop() {
+            for j in self.children.get(at).into_iter().flatten() {
+                if reached.insert(j.child.link.as_str()) {
+                    stack.push(j.child.link.as_str());
+                }
+            }
+        }
+        let Some(off) = self
+            .robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .find(|l| !reached.contains(l))
+        else {
+            return Ok(());
+        };
+        // up the parents from a link off the tree: every link there has a parent, so
+        // the walk comes back to a joint it has seen
+        let mut seen: Vec<&str> = Vec::new();
+        let mut at = off;
+        while let Some(j) = self.parent_joint.get(at) {
+            if let Some(first) = seen.iter().position(|&n| n == j.name) {
+                let cycle = seen[first..].iter().rev().copied().collect::<Vec<_>>();
+                return Err(format!(
+                    "joints {} form a cycle: the URDF must be one tree",
+                    cycle.join(" -> ")
+                )
+                .into());
+            }
+            seen.push(j.name.as_str());
+            at = j.parent.link.as_str();
+        }
+        Err(format!("link '{off}' is not connected to the base '{}'", self.base).into())
     }
 
     /// The tool link: the one named, or the end of the chain when the tree is one.

@@ -153,6 +153,13 @@ fn step_lines(out: &mut String, p: &Plan) {
     }
 }
 
+/// The least wall time per case, in hours, of which `check` warns.
+const LONG_CASE_HOURS: f64 = 0.25;
+/// Wall time of one physics step of the cheapest bundled arm (planar3, 6.3 us measured
+/// from `tests/scenarios/quick.ron` at 1 s and at 20 s on one core), rounded down: a lower
+/// bound for any arm.
+const STEP_COST_US: f64 = 6.0;
+
 /// The cases, their parameters, the force profile and what each case is judged by.
 fn case_lines(out: &mut String, p: &Plan) {
     let s = &p.loaded.scenario;
@@ -161,6 +168,17 @@ fn case_lines(out: &mut String, p: &Plan) {
         "{} s per case, {} cases, seed {}",
         s.task.duration.0, p.cases, s.monte_carlo.seed
     );
+    let steps = s.task.duration.0 / s.dt();
+    let hours = steps * STEP_COST_US * 1e-6 / 3600.0;
+    if hours > LONG_CASE_HOURS {
+        let _ = writeln!(
+            out,
+            "warning: {steps:.2e} physics steps per case (duration / dt): at {STEP_COST_US} us a step, what the cheapest arm here takes, each case takes {} hours or more, {} core-hours for the {} cases",
+            short(hours),
+            short(hours * p.cases as f64),
+            p.cases
+        );
+    }
     let _ = writeln!(out, "parameters:");
     for (name, param) in p.params.iter() {
         let _ = writeln!(out, "  {:<17} {param:?}", name.name());

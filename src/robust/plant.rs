@@ -10,6 +10,15 @@ use serde::Serialize;
 #[error("{0}")]
 pub struct InvalidLoop(pub String);
 
+/// Stiffnesses the analysis handles, N/m: beyond them the loop's polynomials span more
+/// decades than the root finder and the H-infinity norms resolve in f64 (a stiffness of
+/// 1e-300 once never returned, 1e300 gave NaN poles).
+pub const STIFFNESS_RANGE: (f64, f64) = (1e-3, 1e12);
+/// Dampings the analysis handles (besides 0), N s/m.
+pub const DAMPING_RANGE: (f64, f64) = (1e-9, 1e9);
+/// Masses the analysis handles (besides 0), kg.
+pub const MASS_RANGE: (f64, f64) = (1e-9, 1e6);
+
 /// The contact environment `E(s) = M_E s^2 + C_E s + K_E` (eq 6), in SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Environment {
@@ -31,8 +40,9 @@ impl Environment {
         }
     }
 
-    /// Checks that the coefficients describe a passive body in contact: finite,
-    /// non-negative, with a positive stiffness.
+    /// Checks that the coefficients describe a passive body in contact (finite,
+    /// non-negative, with a positive stiffness) within the ranges the analysis handles
+    /// ([`STIFFNESS_RANGE`], [`DAMPING_RANGE`], [`MASS_RANGE`]; damping and mass may be 0).
     pub fn validate(&self) -> Result<(), InvalidLoop> {
         for (name, v) in [
             ("mass", self.mass),
@@ -50,6 +60,17 @@ impl Environment {
                 "environment stiffness must be positive, found {}",
                 self.stiffness
             )));
+        }
+        for (name, v, (low, high)) in [
+            ("stiffness", self.stiffness, STIFFNESS_RANGE),
+            ("damping", self.damping, DAMPING_RANGE),
+            ("mass", self.mass, MASS_RANGE),
+        ] {
+            if v != 0.0 && !(low..=high).contains(&v) {
+                return Err(InvalidLoop(format!(
+                    "environment {name} {v:e} is outside the range the analysis handles, {low:e} to {high:e}"
+                )));
+            }
         }
         Ok(())
     }

@@ -305,6 +305,9 @@ fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     }
 }
 
+/// The longest scenario name, in bytes.
+const MAX_NAME: usize = 200;
+
 /// The checks that involve several fields: a usable name, the time step against the
 /// duration and the control rate, the case count, the surface's normal and size.
 fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(), ScenarioError> {
@@ -316,6 +319,25 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
                 s.name
             ),
         ));
+    }
+    if s.name.len() > MAX_NAME {
+        return Err(at(
+            "name",
+            format!(
+                "{} bytes long: at most {MAX_NAME}, for the folders named after it (`<name>_counterexample`, a run's staging folder) to stay within a file system's 255",
+                s.name.len()
+            ),
+        ));
+    }
+    if let Some(n) = &s.environment.nominal {
+        let nominal = crate::robust::Environment {
+            stiffness: n.stiffness.0,
+            damping: n.damping.0,
+            mass: n.mass.0,
+        };
+        nominal
+            .validate()
+            .map_err(|e| at("environment.nominal", e.0))?;
     }
     if s.task.dt.is_none() && s.controller.timing().control_rate.is_none() {
         return Err(at(

@@ -5,10 +5,11 @@
 //! CMA-ES from the best points so far, restarted with a larger population when it
 //! converges. Candidates are simulated in batches through shared worlds on every core,
 //! each with the first case's sensor noise, so that a margin depends on the parameters
-//! alone and the search on its seed alone. A failing candidate is simulated again at
-//! the step check's finer step: a failure that does not persist is a numerical
-//! artefact, recorded and passed over. The method and what a result means are in
-//! `docs/search.md`.
+//! alone and the search on its seed alone. Every candidate that fails at the scenario's
+//! step is simulated again at the step check's finer step before the search goes on:
+//! a failure that does not persist is a numerical artefact, listed apart and ranked by
+//! its finer step's margin, so that neither CMA-ES nor the reported least margin follows
+//! it. The method and what a result means are in `docs/search.md`.
 
 mod cmaes;
 mod counterexample;
@@ -94,8 +95,11 @@ pub struct Candidate {
     pub x: Vec<f64>,
     /// How it was chosen.
     pub phase: Phase,
-    /// Its result (`index`: the candidate's number).
+    /// Its result at the scenario's step (`index`: the candidate's number).
     pub result: CaseResult,
+    /// Its result at the step check's finer step, for a candidate that failed at the
+    /// scenario's step (`None`: it passed, the check is off, or an interrupt came first).
+    pub fine: Option<CaseResult>,
 }
 
 impl Candidate {
@@ -108,12 +112,44 @@ impl Candidate {
             .any(|f| matches!(f, CaseFailure::Invalid(_)))
     }
 
-    /// The margin it ranks by: an invalid candidate last.
+    /// The result its verdict stands on: the finer step's where that refuted its failure
+    /// (an artefact), else the scenario step's (a confirmed failure keeps the metrics its
+    /// counterexample reproduces under `run`).
+    pub fn settled(&self) -> &CaseResult {
+        match &self.fine {
+            Some(fine) if fine.passed() => fine,
+            _ => &self.result,
+        }
+    }
+
+    /// Whether it failed at the scenario's step and passed at the finer one: a numerical
+    /// artefact of the step, not a failure of the controller.
+    pub fn artefact(&self) -> bool {
+        !self.result.passed() && self.fine.as_ref().is_some_and(CaseResult::passed)
+    }
+
+    /// Whether it fails at every step it was simulated at (with `step_checked`, at the
+    /// finer one too): a failure of the controller.
+    fn fails(&self, step_checked: bool) -> bool {
+        !self.invalid()
+            && !self.result.passed()
+            && match &self.fine {
+                Some(fine) => !fine.passed(),
+                None => !step_checked,
+            }
+    }
+
+    /// Whether it failed at the scenario's step with its finer step still to run.
+    fn unsettled(&self, step_checked: bool) -> bool {
+        step_checked && !self.invalid() && !self.result.passed() && self.fine.is_none()
+    }
+
+    /// The margin it ranks by, its settled result's: an invalid candidate last.
     fn rank(&self) -> f64 {
         if self.invalid() {
             f64::INFINITY
         } else {
-            self.result.margin
+            self.settled().margin
         }
     }
 }
@@ -123,13 +159,18 @@ impl Candidate {
 pub struct Searched {
     /// Every simulated candidate, in order.
     pub candidates: Vec<Candidate>,
-    /// The failing candidate the finer step confirmed (or, without a step check, the
-    /// first failing one).
+    /// The failing candidate of least margin that the finer step confirmed (without a
+    /// step check, of least margin at the scenario's step); with `--go-on`, over the
+    /// whole search, otherwise in the batch that found the first.
     pub counterexample: Option<usize>,
-    /// Failing candidates that pass at the finer step.
+    /// Failing candidates that pass at the finer step, in order.
     pub artefacts: Vec<usize>,
-    /// Whether the failure was simulated again at a finer step.
+    /// Whether every failure was simulated again at a finer step.
     pub step_checked: bool,
+    /// The step check's refinement: how many times finer its step is.
+    pub refine: usize,
+    /// Simulations at the finer step (each costs about `refine` at the scenario's).
+    pub fine_simulations: usize,
     /// Whether the theory chose the first points.
     pub guided: bool,
     /// Points drawn but not simulated because they lie outside the `W2` set.
@@ -143,15 +184,27 @@ pub struct Searched {
 }
 
 impl Searched {
-    /// The candidate of least margin (the first of equals); `None` before any.
+    /// The candidate of least settled margin (the first of equals); `None` before any.
+    /// A failure still unsettled (an interrupt came before its finer step) is not one.
     pub fn least(&self) -> Option<usize> {
         self.ranked(0..self.candidates.len()).first().copied()
     }
 
-    /// Candidates `among` that could run, least margin first, the first of equals first.
+    /// Failures at the scenario's step whose finer step an interrupt stopped: neither
+    /// confirmed nor refuted.
+    pub fn unsettled(&self) -> Vec<usize> {
+        (0..self.candidates.len())
+            .filter(|&i| self.candidates[i].unsettled(self.step_checked))
+            .collect()
+    }
+
+    /// Candidates `among` that could run and are settled, least margin first, the first
+    /// of equals first.
     fn ranked(&self, among: std::ops::Range<usize>) -> Vec<usize> {
         let c = &self.candidates;
-        let mut order: Vec<usize> = among.filter(|&i| !c[i].invalid()).collect();
+        let mut order: Vec<usize> = among
+            .filter(|&i| !c[i].invalid() && !c[i].unsettled(self.step_checked))
+            .collect();
         order.sort_by(|&a, &b| c[a].rank().total_cmp(&c[b].rank()).then(a.cmp(&b)));
         order
     }
@@ -166,8 +219,8 @@ const SIGMA0: f64 = 0.2;
 /// CMA-ES converged: its widest spread in the unit cube.
 const CONVERGED: f64 = 1e-3;
 
-/// Searches `space` of `plan` as `settings` say; `each` sees every candidate as it is
-/// simulated (for `candidates.csv`).
+/// Searches `space` of `plan` as `settings` say; `each` sees every candidate once its
+/// batch is simulated and its failure settled (for `candidates.csv`).
 pub fn search(
     plan: &Plan,
     space: &Space,
@@ -193,6 +246,8 @@ pub fn search(
             counterexample: None,
             artefacts: Vec::new(),
             step_checked: plan.loaded.scenario.step_check.enabled,
+            refine: plan.loaded.scenario.step_check.refine.0,
+            fine_simulations: 0,
             guided: false,
             outside_set: 0,
             repeated: 0,
@@ -206,7 +261,7 @@ pub fn search(
         return Ok(Err(e));
     }
     if settings.go_on {
-        s.confirm_least()?;
+        s.done.counterexample = s.least_failure(0);
     }
     Ok(Ok(s.done))
 }
@@ -370,7 +425,7 @@ impl Search<'_, '_> {
     /// Simulates the points of `xs` the budget allows (those outside the `W2` set, with
     /// `--inside-set`, are not simulated and rank last; those whose parameters a
     /// candidate had take its rank: the same parameters and the candidates' shared
-    /// sensor noise give the same result), confirms the first failure, and gives each
+    /// sensor noise give the same result), settles every failure, and gives each
     /// point's rank in order; fewer when the budget or an interrupt cut the batch short.
     fn evaluate(&mut self, xs: Vec<Vec<f64>>, phase: Phase) -> Result<Vec<f64>, RunError> {
         let mut values = vec![f64::INFINITY; xs.len()];
@@ -410,8 +465,9 @@ impl Search<'_, '_> {
     }
 
     /// Simulates points `run` of `xs` (their parameters among `params`) as candidates,
-    /// their ranks into `values`, and confirms the batch's worst failure when no failure
-    /// is yet; whether an interrupt stopped it.
+    /// settles each failure at the finer step, puts their ranks into `values`, and takes
+    /// the batch's least confirmed failure as the counterexample when none is yet;
+    /// whether an interrupt stopped it.
     fn simulate(
         &mut self,
         xs: &[Vec<f64>],
@@ -428,72 +484,68 @@ impl Search<'_, '_> {
         let stopped = results.len() < indices.len();
         self.points.truncate(first + results.len());
         for (&k, result) in run.iter().zip(results) {
-            let candidate = Candidate {
+            self.done.candidates.push(Candidate {
                 x: xs[k].clone(),
                 phase,
                 result,
-            };
-            values[k] = candidate.rank();
-            if let Err(e) = (self.each)(&candidate) {
+                fine: None,
+            });
+        }
+        let stopped = stopped || self.settle(first)?;
+        for candidate in &self.done.candidates[first..] {
+            if let Err(e) = (self.each)(candidate) {
                 self.written.get_or_insert(e);
             }
-            self.done.candidates.push(candidate);
         }
         if stopped {
             return Ok(true);
         }
-        // the batch's worst failure is simulated again at the finer step (one a batch:
-        // each costs `refine` simulations)
-        let worst = (self.done.ranked(first..self.done.candidates.len()))
-            .into_iter()
-            .find(|&i| !self.done.candidates[i].result.passed());
-        if let Some(i) = worst.filter(|_| self.done.counterexample.is_none()) {
-            if self.confirm(i)? {
-                self.done.counterexample = Some(i);
-            }
+        for (j, &k) in run.iter().enumerate() {
+            values[k] = self.done.candidates[first + j].rank();
+        }
+        if self.done.counterexample.is_none() {
+            self.done.counterexample = self.least_failure(first);
         }
         Ok(false)
     }
 
-    /// Whether candidate `i`'s failure persists at the step check's finer step; without
-    /// a step check, it is taken as it is.
-    fn confirm(&mut self, i: usize) -> Result<bool, RunError> {
+    /// Simulates every candidate from `first` on that failed at the scenario's step again
+    /// at the step check's finer step, together; whether an interrupt stopped it (the
+    /// candidates it did not reach stay unsettled). Without a step check, a failure is
+    /// taken as it is.
+    fn settle(&mut self, first: usize) -> Result<bool, RunError> {
         if !self.done.step_checked {
-            return Ok(true);
+            return Ok(false);
         }
-        let refine = self.plan.loaded.scenario.step_check.refine.0;
+        let failed: Vec<usize> = (first..self.done.candidates.len())
+            .filter(|&i| self.done.candidates[i].unsettled(true))
+            .collect();
+        if failed.is_empty() {
+            return Ok(false);
+        }
         let fine = self
             .plan
             .clone()
             .with_points(self.points.clone())
-            .refined(refine);
-        let results = run_cases(&fine, &[i], &self.settings.options, &[])?;
-        let Some(r) = results.first() else {
-            self.done.interrupted = true;
-            return Ok(false);
-        };
-        if r.passed() {
-            self.done.artefacts.push(i);
+            .refined(self.done.refine);
+        let results = run_cases(&fine, &failed, &self.settings.options, &[])?;
+        self.done.fine_simulations += results.len();
+        let stopped = results.len() < failed.len();
+        for (&i, r) in failed.iter().zip(results) {
+            if r.passed() {
+                self.done.artefacts.push(i);
+            }
+            self.done.candidates[i].fine = Some(r);
         }
-        Ok(!r.passed())
+        Ok(stopped)
     }
 
-    /// With `--go-on`: the least-margin failure, confirmed in place of the first one
-    /// when it is another.
-    fn confirm_least(&mut self) -> Result<(), RunError> {
-        let Some(least) = self.done.least() else {
-            return Ok(());
-        };
-        let c = &self.done.candidates[least];
-        if c.result.passed() || self.done.counterexample == Some(least) || self.done.interrupted {
-            return Ok(());
-        }
-        if self.done.artefacts.contains(&least) {
-            return Ok(());
-        }
-        if self.confirm(least)? {
-            self.done.counterexample = Some(least);
-        }
-        Ok(())
+    /// The confirmed failure of least margin among the candidates from `first` on.
+    fn least_failure(&self, first: usize) -> Option<usize> {
+        let checked = self.done.step_checked;
+        self.done
+            .ranked(first..self.done.candidates.len())
+            .into_iter()
+            .find(|&i| self.done.candidates[i].fails(checked))
     }
 }

@@ -21,7 +21,7 @@ pub struct SearchReport<'a> {
     inside_set: bool,
     interrupted: bool,
     least_margin: Option<Point>,
-    numerical_artefacts: Vec<usize>,
+    numerical_artefacts: Vec<Point>,
     outside_set: usize,
     phases: BTreeMap<&'static str, usize>,
     repeated: usize,
@@ -29,16 +29,36 @@ pub struct SearchReport<'a> {
     seed: u64,
     simulations: usize,
     space: &'a [Axis],
+    step_check: Option<StepChecked>,
     step_checked: bool,
+    unsettled: Vec<usize>,
+}
+
+/// What settling the failures at the finer step did.
+#[derive(Serialize)]
+struct StepChecked {
+    /// How many times finer than the scenario's step.
+    refine: usize,
+    /// Candidates simulated at the finer step: every one that failed at the scenario's.
+    fine_simulations: usize,
+    /// Of those, how many passed there.
+    artefacts: usize,
+    /// What the artefacts cost, in simulations at the scenario's step: each one's own,
+    /// and `refine` for its finer step.
+    artefact_cost: usize,
 }
 
 /// A candidate, as `search.json` names it.
 #[derive(Serialize)]
 struct Point {
     candidate: usize,
+    /// The margin its verdict stands on: at the finer step where it was simulated there.
     margin: f64,
+    /// Its margin at the scenario's step, where the finer one gave `margin`.
+    margin_at_scenario_step: Option<f64>,
     params: BTreeMap<&'static str, f64>,
     phase: Phase,
+    /// Why it fails, at the step `margin` is from.
     reasons: Vec<String>,
     /// Simulations up to and including it.
     simulations: usize,
@@ -47,12 +67,14 @@ struct Point {
 impl Point {
     fn of(s: &Searched, i: usize) -> Self {
         let c = &s.candidates[i];
+        let settled = c.settled();
         Self {
             candidate: i,
-            margin: c.result.margin,
+            margin: settled.margin,
+            margin_at_scenario_step: c.fine.as_ref().map(|_| c.result.margin),
             params: c.result.params.iter().map(|(p, v)| (p.name(), v)).collect(),
             phase: c.phase,
-            reasons: c.result.failures.iter().map(ToString::to_string).collect(),
+            reasons: settled.failures.iter().map(ToString::to_string).collect(),
             simulations: i + 1,
         }
     }
@@ -75,7 +97,7 @@ impl<'a> SearchReport<'a> {
             inside_set: settings.inside_set,
             interrupted: s.interrupted,
             least_margin: s.least().map(|i| Point::of(s, i)),
-            numerical_artefacts: s.artefacts.clone(),
+            numerical_artefacts: s.artefacts.iter().map(|&i| Point::of(s, i)).collect(),
             outside_set: s.outside_set,
             phases,
             repeated: s.repeated,
@@ -83,34 +105,44 @@ impl<'a> SearchReport<'a> {
             seed: settings.seed,
             simulations: s.candidates.len(),
             space: space.axes(),
+            step_check: s.step_checked.then(|| StepChecked {
+                refine: s.refine,
+                fine_simulations: s.fine_simulations,
+                artefacts: s.artefacts.len(),
+                artefact_cost: s.artefacts.len() * (1 + s.refine),
+            }),
             step_checked: s.step_checked,
+            unsettled: s.unsettled(),
         }
     }
 }
 
-/// The least margin after each simulation (`-inf` once a candidate failed early;
-/// invalid candidates do not count).
+/// The least settled margin after each simulation (`-inf` once a candidate failed
+/// early; invalid and unsettled candidates do not count).
 fn best_margins(s: &Searched) -> Vec<f64> {
     let mut best = f64::INFINITY;
+    let unsettled = s.unsettled();
     s.candidates
         .iter()
-        .map(|c| {
-            if !c.invalid() {
-                best = best.min(c.result.margin);
+        .enumerate()
+        .map(|(i, c)| {
+            if !c.invalid() && !unsettled.contains(&i) {
+                best = best.min(c.settled().margin);
             }
             best
         })
         .collect()
 }
 
-/// The figure of the best margin against the simulations spent, and each candidate's
-/// margin (margins of `-inf` are drawn at the figure's floor).
+/// The figure of the best margin against the simulations spent, each candidate's
+/// settled margin, and the artefacts' margins at the scenario's step (margins of `-inf`
+/// are drawn at the figure's floor).
 pub fn figure(plan: &Plan, s: &Searched) -> Figure {
     let margins: Vec<f64> = s
         .candidates
         .iter()
         .filter(|c| !c.invalid())
-        .map(|c| c.result.margin)
+        .map(|c| c.settled().margin)
         .filter(|m| m.is_finite())
         .collect();
     let floor = margins.iter().copied().fold(0.0, f64::min) - 0.1;
@@ -121,7 +153,14 @@ pub fn figure(plan: &Plan, s: &Searched) -> Figure {
         .iter()
         .enumerate()
         .filter(|(_, c)| !c.invalid())
-        .map(|(i, c)| ((i + 1) as f64, at(c.result.margin)))
+        .map(|(i, c)| ((i + 1) as f64, at(c.settled().margin)))
+        .collect();
+    // an artefact's margin at the scenario's step can be far below the rest: clamped to
+    // the floor, it marks where the step misled
+    let artefacts: Vec<(f64, f64)> = s
+        .artefacts
+        .iter()
+        .map(|&i| ((i + 1) as f64, s.candidates[i].result.margin.max(floor)))
         .collect();
     let n = s.candidates.len().max(1) as f64;
     Figure {
@@ -137,6 +176,12 @@ pub fn figure(plan: &Plan, s: &Searched) -> Figure {
                 label: "each candidate".into(),
                 points: each,
                 color: palette::GREY,
+                style: Style::Points,
+            },
+            Curve {
+                label: "artefact, at the scenario's step".into(),
+                points: artefacts,
+                color: palette::ORANGE,
                 style: Style::Points,
             },
             Curve {

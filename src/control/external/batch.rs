@@ -38,7 +38,8 @@ impl Shared {
         let cases = std::mem::take(&mut self.posted);
         self.frame.clear();
         self.frame.push(cases.len() as f64);
-        self.frame.extend(cases.iter().map(|&c| c as f64));
+        self.frame
+            .extend(cases.iter().map(|&c| super::wire_id(c) as f64));
         self.frame.append(&mut self.observations);
         self.reply.resize(cases.len() * values_per_case, 0.0);
         let (frame, reply, out, body) =
@@ -218,7 +219,7 @@ impl Controller for Batched {
         }
         let log = s.greeted.process.take_stderr();
         if let (false, Some(dir)) = (log.is_empty(), &s.spec.log_dir) {
-            let path = dir.join(format!("case_{:04}.log", report.case));
+            let path = dir.join(super::log_name(report.case));
             let _ = crate::io::create_dir(dir)
                 .and_then(|()| crate::io::write_atomic(&path, log.as_bytes()));
         }

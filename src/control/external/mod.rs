@@ -139,6 +139,23 @@ impl ExternalSpec {
     }
 }
 
+/// The case id a program sees for case `index`: the index, or -1 for the nominal case
+/// (every parameter at the centre of its range) that the recording shows beside the run's.
+pub fn wire_id(index: usize) -> i64 {
+    i64::try_from(index)
+        .ok()
+        .filter(|_| index != usize::MAX)
+        .unwrap_or(-1)
+}
+
+/// The file name of the log of case `index`'s program: `case_NNNN.log`, `nominal.log`.
+pub fn log_name(index: usize) -> String {
+    match wire_id(index) {
+        -1 => "nominal.log".into(),
+        i => format!("case_{i:04}.log"),
+    }
+}
+
 /// The observation's fields, in order, with their lengths for `n` joints.
 pub fn observation_layout(n: usize) -> Vec<(&'static str, usize)> {
     vec![
@@ -375,7 +392,7 @@ impl Controller for External {
         });
         if let (Ok(log), Some(dir)) = (sent, &self.spec.log_dir) {
             if !log.is_empty() {
-                let path = dir.join(format!("case_{:04}.log", report.case));
+                let path = dir.join(log_name(report.case));
                 let _ = crate::io::create_dir(dir)
                     .and_then(|()| crate::io::write_atomic(&path, log.as_bytes()));
             }
@@ -391,7 +408,7 @@ fn reset_body(setup: &Setup) -> serde_json::Value {
         .map(|(name, v)| (name.clone(), json!(v)))
         .collect();
     json!({
-        "case": setup.case,
+        "case": wire_id(setup.case),
         "q0": setup.q0,
         "period": setup.period,
         "inward": setup.inward.normalize().as_slice(),
@@ -438,7 +455,7 @@ fn end_body(report: &CaseReport) -> serde_json::Value {
         .map(|(name, v)| (name.to_string(), json!(v.is_finite().then_some(*v))))
         .collect();
     json!({
-        "case": report.case,
+        "case": wire_id(report.case),
         "passed": report.failures.is_empty(),
         "failures": report.failures,
         "metrics": metrics,

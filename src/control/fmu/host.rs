@@ -11,8 +11,12 @@ use std::io::{self, Read, Write};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The exit code of a host whose FMU returned an error.
-pub const FMU_ERROR: i32 = 3;
+/// The exit code of a host whose FMU returned an error (the code of a failed run: 3 is
+/// the step check's).
+pub const FMU_ERROR: i32 = 1;
+
+/// The exit code of a host whose config file cannot be read (bad input).
+pub const BAD_CONFIG: i32 = 2;
 
 /// Reads one frame: its kind byte and body; `None` at the end of the input.
 fn read_frame(input: &mut impl Read, body: &mut Vec<u8>) -> io::Result<Option<u8>> {
@@ -33,6 +37,15 @@ fn read_frame(input: &mut impl Read, body: &mut Vec<u8>) -> io::Result<Option<u8
 /// Serves the testbench for the FMU of the config file at `config` until its input
 /// ends; the exit code.
 pub fn serve(config: &Path) -> i32 {
+    let read = std::fs::read(config).map_err(|e| e.to_string());
+    let parsed = read.and_then(|t| serde_json::from_slice(&t).map_err(|e| e.to_string()));
+    let config = match parsed {
+        Ok(c) => c,
+        Err(why) => {
+            eprintln!("{}: {why}", config.display());
+            return BAD_CONFIG;
+        }
+    };
     match run(config) {
         Ok(()) => 0,
         Err(why) => {
@@ -42,11 +55,8 @@ pub fn serve(config: &Path) -> i32 {
     }
 }
 
-fn run(config: &Path) -> Result<(), io::Error> {
+fn run(config: FmuConfig) -> Result<(), io::Error> {
     let fail = io::Error::other;
-    let text = std::fs::read(config).map_err(|e| fail(format!("{}: {e}", config.display())))?;
-    let config: FmuConfig =
-        serde_json::from_slice(&text).map_err(|e| fail(format!("{}: {e}", config.display())))?;
     let mut stepper = Stepper::new(Arc::new(config)).map_err(|e| fail(e.to_string()))?;
     let (mut input, mut output) = (io::stdin().lock(), io::stdout().lock());
     let (mut body, mut out, mut values) = (Vec::new(), Vec::new(), Vec::new());

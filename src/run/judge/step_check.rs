@@ -15,6 +15,11 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Picked {
+    /// Of the cases failing for this reason (a judged metric's name, `no_contact`,
+    /// `never_settled` or `diverged`), the one whose contact body the step resolves best
+    /// (the lowest `sqrt(K_E / M_E) dt`): the likeliest to fail at any step, so that a
+    /// worst case that is an artefact of the step cannot hide a real failure behind it.
+    BestResolvedFailure(&'static str),
     /// The worst case (failed first, then the largest force error RMS).
     Worst,
     /// The case whose judged metrics come nearest a limit, on either side.
@@ -28,12 +33,13 @@ pub enum Picked {
 
 impl Picked {
     /// In words.
-    pub fn describe(self) -> &'static str {
+    pub fn describe(self) -> String {
         match self {
-            Self::Worst => "worst",
-            Self::NearestLimit => "nearest a limit",
-            Self::StiffestContact => "stiffest contact",
-            Self::NextWorst => "next worst",
+            Self::BestResolvedFailure(reason) => format!("best-resolved {reason} failure"),
+            Self::Worst => "worst".into(),
+            Self::NearestLimit => "nearest a limit".into(),
+            Self::StiffestContact => "stiffest contact".into(),
+            Self::NextWorst => "next worst".into(),
         }
     }
 }
@@ -242,6 +248,14 @@ impl StepCheck {
             out += &parts.join("; ");
             out.push('\n');
         }
+        // the failures the step does not explain
+        for k in c.cases.iter().filter(|k| !k.passed && !k.fine_passed) {
+            out += &format!(
+                "  case {} ({}): FAIL at both steps: not an artefact of the step\n",
+                k.case,
+                k.picked.describe()
+            );
+        }
         if let Some(f) = &c.finer {
             if f.converged {
                 out += &format!(
@@ -371,8 +385,57 @@ fn margin(plan: &Plan, c: &CaseDigest) -> f64 {
 }
 
 /// The `n` cases of the check, each once: the worst, the stiffest contact, the one
-/// nearest a limit, then the next worst ones.
+/// nearest a limit, then the next worst ones; and beyond those, for each reason a case
+/// fails for, the failing case the step resolves best ([`Picked::BestResolvedFailure`]),
+/// so that every kind of failure the run reports has been simulated at the finer step.
 pub fn pick(plan: &Plan, tally: &Tally, n: usize) -> Vec<(usize, Picked)> {
+    let mut picked = pick_n(plan, tally, n);
+    for (reason, i) in best_resolved_failures(plan, tally) {
+        if !picked.iter().any(|p| p.0 == i) {
+            picked.push((i, Picked::BestResolvedFailure(reason)));
+        }
+    }
+    picked
+}
+
+/// Why case `c` fails, each reason by name: its judged metrics over their limits,
+/// `no_contact`, `never_settled`, `diverged`.
+fn reasons(plan: &Plan, c: &CaseDigest) -> Vec<&'static str> {
+    let mut reasons: Vec<&'static str> = super::verdict(&c.metrics, &plan.limits)
+        .iter()
+        .map(|f| match f {
+            super::CaseFailure::Threshold { metric, .. } => metric.name(),
+            super::CaseFailure::NoContact => "no_contact",
+            _ => "never_settled",
+        })
+        .collect();
+    if c.diverged {
+        reasons.push("diverged");
+    }
+    reasons
+}
+
+/// For each reason a case of `tally` fails for, in the order first met, the failing case
+/// with the lowest `sqrt(K_E / M_E)`, the lower index of equals.
+fn best_resolved_failures(plan: &Plan, tally: &Tally) -> Vec<(&'static str, usize)> {
+    let mut best: Vec<(&'static str, f64, usize)> = Vec::new();
+    for c in tally.cases().iter().filter(|c| !c.passed) {
+        let p = plan.case_params(c.index);
+        let omega = (p.stiffness / p.mass).sqrt();
+        for reason in reasons(plan, c) {
+            match best.iter_mut().find(|b| b.0 == reason) {
+                Some(b) if omega.total_cmp(&b.1).is_lt() => (b.1, b.2) = (omega, c.index),
+                Some(_) => {}
+                None => best.push((reason, omega, c.index)),
+            }
+        }
+    }
+    best.into_iter().map(|(r, _, i)| (r, i)).collect()
+}
+
+/// The `n` cases of the check, each once: the worst, the stiffest contact, the one
+/// nearest a limit, then the next worst ones.
+fn pick_n(plan: &Plan, tally: &Tally, n: usize) -> Vec<(usize, Picked)> {
     let mut picked: Vec<(usize, Picked)> = Vec::with_capacity(n);
     let fresh = |picked: &[(usize, Picked)], i: usize| !picked.iter().any(|p| p.0 == i);
     let worst = tally.worst_indices(n);

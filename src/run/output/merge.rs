@@ -75,15 +75,22 @@ pub enum MergeError {
         second: PathBuf,
     },
     /// A shard is missing.
-    #[error("shard {0}/{1} is missing")]
-    Missing(usize, usize),
+    #[error("shard {missing} is missing: the folders given hold {given}")]
+    Missing {
+        /// The first shard missing.
+        missing: Shard,
+        /// The shards given, each with its file: `0/3 (a/quick/shard.ron), ...`.
+        given: String,
+    },
     /// The shards hold another number of cases than the run.
-    #[error("the shards hold {found} cases, the run has {expected}")]
+    #[error("the shards {given} hold {found} cases, the run has {expected}")]
     Incomplete {
         /// Cases found.
         found: usize,
         /// Cases of the run.
         expected: usize,
+        /// The shards, each with its file.
+        given: String,
     },
     /// A shard holds a case that is not its own, or holds a case twice or out of order.
     #[error("shard {shard}: case {case} is not one of its cases in order")]
@@ -139,7 +146,8 @@ fn check_complete(partials: &[(PathBuf, Partial)]) -> Result<(), MergeError> {
         return Err(MergeError::NoShards);
     };
     let n = first.shard.count;
-    let mut seen = vec![None::<&Path>; n];
+    // by index: a forged count is not an allocation
+    let mut seen = std::collections::BTreeMap::<usize, &Path>::new();
     for (file, p) in partials {
         let same = p.scenario_text == first.scenario_text
             && p.seed == first.seed
@@ -155,19 +163,41 @@ fn check_complete(partials: &[(PathBuf, Partial)]) -> Result<(), MergeError> {
                 second: file.clone(),
             });
         }
-        if let Some(other) = seen[p.shard.index] {
+        if let Some(other) = seen.insert(p.shard.index, file) {
             return Err(MergeError::Duplicate {
                 shard: p.shard,
                 first: other.to_path_buf(),
                 second: file.clone(),
             });
         }
-        seen[p.shard.index] = Some(file);
     }
-    match seen.iter().position(Option::is_none) {
-        Some(k) => Err(MergeError::Missing(k, n)),
+    // the shards are distinct and below n: the first gap, if any, is below their count
+    match (0..n).zip(seen.keys()).find(|(k, i)| k != *i) {
+        Some((k, _)) => Err(MergeError::Missing {
+            missing: Shard { index: k, count: n },
+            given: given(partials),
+        }),
+        None if seen.len() < n => Err(MergeError::Missing {
+            missing: Shard {
+                index: seen.len(),
+                count: n,
+            },
+            given: given(partials),
+        }),
         None => Ok(()),
     }
+}
+
+/// The shards given, each with its file, in index order: `0/3 (a/quick/shard.ron), ...`.
+fn given(partials: &[(PathBuf, Partial)]) -> String {
+    let mut all: Vec<(Shard, &Path)> = (partials.iter())
+        .map(|(file, p)| (p.shard, file.as_path()))
+        .collect();
+    all.sort_by_key(|(s, _)| s.index);
+    (all.iter())
+        .map(|(s, f)| format!("{s} ({})", f.display()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The lines of a partial result, read one at a time.
@@ -266,7 +296,11 @@ pub struct Shards {
     pub plan: Plan,
     /// Whether a shard was interrupted.
     pub interrupted: bool,
+    /// The shards that were interrupted, each with its folder: `shard 1/3 (dir)`.
+    pub interrupted_shards: Vec<String>,
     results: Vec<(Shard, Results)>,
+    /// The shards, each with its file, for messages.
+    given: String,
 }
 
 /// Opens the partial results in `dirs` (each a shard's output folder, or a folder that
@@ -275,14 +309,17 @@ pub struct Shards {
 pub fn merge(dirs: &[PathBuf]) -> Result<Shards, MergeError> {
     let mut opened = Vec::with_capacity(dirs.len());
     let mut partials = Vec::with_capacity(dirs.len());
-    let mut interrupted_any = false;
+    let mut interrupted_shards = Vec::new();
     for d in dirs {
         let file = partial_file(d)?;
-        interrupted_any |= interrupted(&file)?;
+        let stopped = interrupted(&file)?;
         let mut lines = Lines::open(&file)?;
         let header: Partial = lines
             .next()?
             .ok_or_else(|| MergeError::Truncated(file.clone()))?;
+        if stopped {
+            interrupted_shards.push(format!("shard {} ({})", header.shard, d.display()));
+        }
         opened.push((header.shard, lines));
         partials.push((file, header));
     }
@@ -308,7 +345,9 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Shards, MergeError> {
         .collect();
     Ok(Shards {
         plan,
-        interrupted: interrupted_any,
+        interrupted: !interrupted_shards.is_empty(),
+        interrupted_shards,
+        given: given(&partials),
         results,
     })
 }
@@ -365,6 +404,7 @@ impl Shards {
             return Err(MergeError::Incomplete {
                 found,
                 expected: self.plan.cases,
+                given: self.given.clone(),
             });
         }
         Ok(())

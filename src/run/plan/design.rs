@@ -87,7 +87,7 @@ fn parse_field(loaded: &Loaded, name: &str, text: &str) -> Result<Tf, ScenarioEr
         at(
             loaded,
             &format!("{COMPENSATOR}.{name}"),
-            format!("\"{text}\": {}", e.at_column()),
+            format!("{}: {}", e.quoted(), e.at_column()),
         )
     })
 }

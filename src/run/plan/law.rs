@@ -94,6 +94,13 @@ pub(super) fn controller(
             (ControllerKind::Admittance(cfg), law)
         }
         ControllerSpec::External(ext) => {
+            if let Some(why) = ext
+                .command
+                .first()
+                .and_then(|p| unrunnable(p, &loaded.folder()))
+            {
+                return Err(at(loaded, "controller.command", why));
+            }
             let timeouts = (ext.step_timeout.0, ext.start_timeout.0);
             let spec = program(loaded, ext.command.clone(), timeouts, rates);
             let spec = if ext.batch { spec.batched() } else { spec };
@@ -161,6 +168,31 @@ fn fmu(
     );
     spec.fmu = Some(unpacked);
     Ok(ControllerKind::External(spec))
+}
+
+/// Why `program`, started from folder `dir` (a path with a `/` from there, a bare name
+/// from `PATH`), cannot run: not found, or not an executable file.
+fn unrunnable(program: &str, dir: &std::path::Path) -> Option<String> {
+    use std::os::unix::fs::PermissionsExt;
+    let runs = |p: &std::path::Path| {
+        std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+    };
+    if program.contains('/') {
+        let path = dir.join(program);
+        return match std::fs::metadata(&path) {
+            Err(_) => Some(format!("'{program}': no such file at {}", path.display())),
+            Ok(_) if !runs(&path) => Some(format!(
+                "'{program}': {} is not an executable file (chmod +x, or name its interpreter first)",
+                path.display()
+            )),
+            Ok(_) => None,
+        };
+    }
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    match std::env::split_paths(&path).any(|d| runs(&d.join(program))) {
+        true => None,
+        false => Some(format!("'{program}': not found on PATH")),
+    }
 }
 
 /// The spec of a controller program `command`, started in the scenario's folder, with

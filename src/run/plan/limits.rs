@@ -75,7 +75,7 @@ pub(super) fn requirement(
             }
         },
         Some(RequirementSpec::W1(text)) => parse_tf(text).map_err(|e| {
-            at(loaded, REQUIREMENT, format!("\"{text}\": {}", e.at_column()))
+            at(loaded, REQUIREMENT, format!("{}: {}", e.quoted(), e.at_column()))
         })?,
     };
     let th = &s.thresholds;

@@ -26,7 +26,7 @@ pub use metrics::{short, Metric, Metrics};
 pub use params::{CaseParams, ControllerParam, Parameter, PerParameter, MAX_CONTROLLER_PARAMS};
 pub use rates::Rates;
 pub use resolution::Resolution;
-pub use selection::{case_indices, Shard, ShardParseError};
+pub use selection::{case_count, case_indices, Shard, ShardParseError, MAX_CASES};
 
 use crate::control::{Approach, ControllerKind};
 use crate::lti::Tf;

@@ -46,13 +46,26 @@ impl Shard {
     }
 }
 
-/// The cases a run covers: `only` alone, or every case of the plan in `shard`.
+/// The most cases one run, or one shard, simulates: each case's result is kept for the
+/// summary (a billion cases once aborted on allocation). Larger sweeps are sharded.
+pub const MAX_CASES: usize = 1_000_000;
+
+/// How many of `cases` cases a run covers: `only` alone, or those of `shard`.
+pub fn case_count(cases: usize, only: Option<usize>, shard: Option<Shard>) -> usize {
+    match (only, shard) {
+        (Some(_), _) => 1,
+        (None, None) => cases,
+        (None, Some(s)) => cases.saturating_sub(s.index).div_ceil(s.count),
+    }
+}
+
+/// The cases a run covers: `only` alone, or every case of the plan in `shard` (counted
+/// by [`case_count`], which the caller checks against [`MAX_CASES`]).
 pub fn case_indices(plan: &Plan, only: Option<usize>, shard: Option<Shard>) -> Vec<usize> {
-    match only {
-        Some(i) => vec![i],
-        None => (0..plan.cases)
-            .filter(|&i| shard.is_none_or(|s| s.contains(i)))
-            .collect(),
+    match (only, shard) {
+        (Some(i), _) => vec![i],
+        (None, None) => (0..plan.cases).collect(),
+        (None, Some(s)) => (s.index..plan.cases).step_by(s.count).collect(),
     }
 }
 
@@ -65,6 +78,16 @@ mod tests {
         let s: Shard = "2/3".parse().unwrap();
         assert_eq!(s, Shard { index: 2, count: 3 });
         assert!(s.contains(5) && !s.contains(6));
+        for (cases, shard) in [(10, "0/3"), (10, "2/3"), (2, "2/3"), (7, "0/1"), (0, "0/2")] {
+            let s: Shard = shard.parse().unwrap();
+            let expect = (0..cases).filter(|&i| s.contains(i)).count();
+            assert_eq!(case_count(cases, None, Some(s)), expect, "{cases} {shard}");
+        }
+        let huge = Shard {
+            index: usize::MAX - 1,
+            count: usize::MAX,
+        };
+        assert_eq!(case_count(usize::MAX, None, Some(huge)), 1);
         for bad in ["3/3", "1", "a/2", "0/0", "-1/2"] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }

@@ -1,5 +1,10 @@
 //! File output that never leaves a half-written file behind: everything is written to a
-//! temporary file in the target's folder and renamed over the target when complete.
+//! temporary file in the target's folder and renamed over the target when complete, and
+//! a run's output folder is claimed whole ([`Claim`]).
+
+mod claim;
+
+pub use claim::{Claim, ClaimError};
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
