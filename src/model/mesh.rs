@@ -69,35 +69,23 @@ pub enum MeshError {
     NotFound(PathBuf),
 }
 
-/// The parts of a file as one mesh, in f64: each part's faces offset by the vertices of
-/// the parts before it (mesh-loader's own `merge_meshes`, to 0.1.13 at least, offsets by
-/// the last part's last face index instead, which points the faces of a third part on at
-/// other parts' vertices), and each part moved by the transform in `dropped` under its
-/// name, where mesh-loader dropped it ([`super::collada`]).
-fn merge(
-    parts: &[mesh_loader::Mesh],
-    dropped: &HashMap<String, Matrix4<f64>>,
-) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-    let (mut vertices, mut faces) = (Vec::new(), Vec::new());
-    for part in parts {
-        let offset = vertices.len() as u32;
-        faces.extend(part.faces.iter().map(|f| f.map(|i| i + offset)));
-        let moved = dropped.get(&part.name);
-        vertices.extend(part.vertices.iter().map(|v| {
-            let p = Point3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
-            match moved {
-                Some(t) => t.transform_point(&p),
-                None => p,
-            }
-        }));
-    }
-    (vertices, faces)
+/// A mesh file's parts as one mesh, unscaled, in f64: each part's faces offset by the
+/// vertices of the parts before it (mesh-loader's own `merge_meshes`, to 0.1.13 at least,
+/// offsets by the last part's last face index instead, which points the faces of a third
+/// part on at other parts' vertices), and each part moved by the COLLADA node transform
+/// mesh-loader dropped ([`super::collada`]).
+pub struct MeshFile {
+    /// Vertices.
+    pub vertices: Vec<Point3<f64>>,
+    /// Unit normals per vertex, when every part has them.
+    pub normals: Option<Vec<Vector3<f64>>>,
+    /// Triangles, as indices into `vertices`.
+    pub triangles: Vec<[u32; 3]>,
 }
 
-impl TriangleMesh {
-    /// Reads the mesh file `path` (STL, OBJ or COLLADA, by extension), every part merged,
-    /// with each vertex scaled by `scale`.
-    pub fn read(path: &Path, uri: &str, scale: Vector3<f64>) -> Result<Self, MeshError> {
+impl MeshFile {
+    /// Reads the mesh file `path` (STL, OBJ or COLLADA, by extension), every part merged.
+    pub fn read(path: &Path) -> Result<Self, MeshError> {
         let scene = mesh_loader::Loader::default()
             .load(path)
             .map_err(|e| MeshError::Read {
@@ -122,17 +110,53 @@ impl TriangleMesh {
                 .unwrap_or_default(),
             false => HashMap::new(),
         };
-        let (vertices, triangles) = merge(&scene.meshes, &dropped);
-        if triangles.is_empty() {
+        let merged = Self::merge(&scene.meshes, &dropped);
+        if merged.triangles.is_empty() {
             return Err(MeshError::NoTriangles(path.to_path_buf()));
         }
+        Ok(merged)
+    }
+
+    fn merge(parts: &[mesh_loader::Mesh], dropped: &HashMap<String, Matrix4<f64>>) -> Self {
+        let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+        let with_normals = parts.iter().all(|p| p.normals.len() == p.vertices.len());
+        let mut normals = Vec::new();
+        let f64s = |v: &[f32; 3]| Vector3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
+        for part in parts {
+            let offset = vertices.len() as u32;
+            triangles.extend(part.faces.iter().map(|f| f.map(|i| i + offset)));
+            let moved = dropped.get(&part.name);
+            vertices.extend(part.vertices.iter().map(|v| {
+                let p = Point3::from(f64s(v));
+                moved.map_or(p, |t| t.transform_point(&p))
+            }));
+            if with_normals {
+                normals.extend(part.normals.iter().map(|n| {
+                    let n = f64s(n);
+                    moved.map_or(n, |t| t.transform_vector(&n).normalize())
+                }));
+            }
+        }
+        Self {
+            vertices,
+            normals: with_normals.then_some(normals),
+            triangles,
+        }
+    }
+}
+
+impl TriangleMesh {
+    /// Reads the mesh file `path` (STL, OBJ or COLLADA, by extension), every part merged,
+    /// with each vertex scaled by `scale`.
+    pub fn read(path: &Path, uri: &str, scale: Vector3<f64>) -> Result<Self, MeshError> {
+        let file = MeshFile::read(path)?;
         Ok(Self {
             uri: uri.to_string(),
             file: path.to_path_buf(),
-            vertices: (vertices.iter())
+            vertices: (file.vertices.iter())
                 .map(|p| Point3::from(p.coords.component_mul(&scale)))
                 .collect(),
-            triangles,
+            triangles: file.triangles,
         })
     }
 

@@ -18,7 +18,7 @@ mod urdf;
 
 pub use jacobian::ToolMotion;
 pub use kinematics::Frames;
-pub use mesh::{MeshError, MeshPaths, TriangleMesh};
+pub use mesh::{MeshError, MeshFile, MeshPaths, TriangleMesh};
 pub use urdf::ModelError;
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};

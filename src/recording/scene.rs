@@ -130,29 +130,27 @@ impl Meshes {
     }
 }
 
-/// Reads a visual mesh (STL, OBJ, COLLADA), scaled.
+/// Reads a visual mesh (STL, OBJ, COLLADA) as the collision meshes are read
+/// ([`crate::model::MeshFile`]), scaled.
 fn read_mesh(file: &Path, scale: &[f64; 3]) -> Result<rerun::Mesh3D, VisualMeshError> {
-    let scene = mesh_loader::Loader::default()
-        .merge_meshes(true)
-        .load(file)
-        .map_err(|e| VisualMeshError {
-            file: file.to_path_buf(),
-            reason: e.to_string(),
-        })?;
-    let mesh = scene.meshes.into_iter().next().unwrap_or_default();
-    let scaled = |p: &[f32; 3]| {
+    let mesh = crate::model::MeshFile::read(file).map_err(|e| VisualMeshError {
+        file: file.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let scaled = |p: &nalgebra::Point3<f64>| {
         [
-            p[0] * scale[0] as f32,
-            p[1] * scale[1] as f32,
-            p[2] * scale[2] as f32,
+            (p.x * scale[0]) as f32,
+            (p.y * scale[1]) as f32,
+            (p.z * scale[2]) as f32,
         ]
     };
     let drawn = rerun::Mesh3D::new(mesh.vertices.iter().map(scaled))
-        .with_triangle_indices(mesh.faces.iter().copied());
-    Ok(if mesh.normals.len() == mesh.vertices.len() {
-        drawn.with_vertex_normals(mesh.normals.iter().copied())
-    } else {
-        drawn
+        .with_triangle_indices(mesh.triangles.iter().copied());
+    Ok(match &mesh.normals {
+        Some(normals) => {
+            drawn.with_vertex_normals(normals.iter().map(|n| [n.x as f32, n.y as f32, n.z as f32]))
+        }
+        None => drawn,
     })
 }
 
