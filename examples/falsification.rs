@@ -7,9 +7,11 @@
 //! ```
 //!
 //! Random sampling is `testbench run`'s Monte Carlo with seeds 0 to 9, its cases in
-//! index order: its count is the index of the first failing case plus one. The search
+//! index order: its count is the simulations to its first failure confirmed at the step
+//! check's finer step, those at the finer step included. The search
 //! is `testbench search --seed S`, guided by the theory and not: its count is the
-//! failing candidate's number plus one (the batch it came in may have run a few more).
+//! failing candidate's number plus one (the batch it came in may have run a few more),
+//! plus its simulations at the finer step.
 
 use std::path::Path;
 use testbench::run::{run_cases, Plan, RunOptions};
@@ -22,15 +24,35 @@ fn plan(path: &Path, seed: u64) -> Plan {
     Plan::new(loaded).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Simulations random sampling spends to its first failure, `None` within `budget`.
+/// Simulations random sampling spends to its first failure, `None` within `budget`. As
+/// the search does, a failure at the scenario's step counts once the step check's finer
+/// step confirms it (where the scenario's step check is on); each finer simulation counts
+/// as one.
 fn random(path: &Path, seed: u64, budget: usize) -> Option<usize> {
     let mut p = plan(path, seed);
     p.set_cases(budget);
+    let check = &p.loaded.scenario.step_check;
+    let fine = check.enabled.then(|| p.refined(check.refine.0));
+    let mut spent = 0;
     for start in (0..budget).step_by(16) {
         let indices: Vec<usize> = (start..(start + 16).min(budget)).collect();
         let results = run_cases(&p, &indices, &RunOptions::default(), &[]).expect("cases run");
-        if let Some(r) = results.iter().find(|r| !r.passed()) {
-            return Some(r.index + 1);
+        for r in results.iter() {
+            spent += 1;
+            if r.passed() {
+                continue;
+            }
+            let Some(fine) = &fine else {
+                return (spent <= budget).then_some(spent);
+            };
+            spent += 1;
+            let again = run_cases(fine, &[r.index], &RunOptions::default(), &[]).expect("runs");
+            if again.iter().any(|f| !f.passed()) {
+                return (spent <= budget).then_some(spent);
+            }
+        }
+        if spent >= budget {
+            break;
         }
     }
     None
@@ -51,7 +73,8 @@ fn searched(path: &Path, seed: u64, budget: usize, guide: bool) -> Option<usize>
     let s = search(&p, &space, &settings, &mut |_| Ok(()))
         .expect("the search runs")
         .expect("nothing written");
-    s.counterexample.map(|i| i + 1)
+    // its finer-step simulations count too (it stops at the first confirmed failure)
+    s.counterexample.map(|i| i + 1 + s.fine_simulations)
 }
 
 /// `found/n, median` with runs that found nothing counted above the budget.

@@ -122,3 +122,38 @@ for d in (a, b):
 assert a == b, "summary.json differs beyond command_line and threads"
 PY
 echo "slurm-demo: $shards shards merged: cases.csv and junit.xml byte-identical to one process, summary.json equal but for command_line and threads"
+
+# scancel of a running shard: Slurm sends it SIGTERM, which the run takes as a Ctrl-C: it
+# keeps the cases it finished, and merge names it as interrupted
+quick="tests/scenarios/quick.ron"
+cat > "$work/cancel.sbatch" <<JOB
+#!/bin/bash
+#SBATCH --job-name=cancel
+#SBATCH --array=0-1
+#SBATCH --cpus-per-task=1
+#SBATCH --output=$work/cancel-%a.log
+exec "$bin" run "$PWD/$quick" --cases 1024 --shard "\${SLURM_ARRAY_TASK_ID}/2" --threads 1 \
+    --record None --no-verify-step --traces --out "$work/cancel/shard-\${SLURM_ARRAY_TASK_ID}"
+JOB
+cid=$(sbatch --parsable "$work/cancel.sbatch")
+# once its first case is done (its trace is in the folder being built), cancel it
+first="$work/cancel/shard-0/.quick.testbench-staging/traces/case_0000.csv"
+for _ in $(seq 600); do
+    [ -f "$first" ] && break
+    sleep 0.1
+done
+[ -f "$first" ] || { echo "shard 0 finished no case"; exit 1; }
+scancel "${cid}_0"
+sbatch --parsable --wait --dependency=afterany:"$cid" --output="$work/cancel-merge.log" \
+    --wrap "'$bin' merge $work/cancel/shard-0 $work/cancel/shard-1 --out $work/cancel/merged --quiet; echo merge exit \$?" >/dev/null
+cat "$work/cancel-merge.log"
+python3 - "$work/cancel/shard-0/quick/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["interrupted"] is True, s["interrupted"]
+assert 1 <= s["cases"] < 512, s["cases"]
+print(f"cancelled shard 0/2: {s['cases']} of its 512 cases kept, interrupted: true")
+PY
+grep -q "shard 0/2 ($work/cancel/shard-0) was interrupted" "$work/cancel-merge.log"
+grep -q "merge exit 130" "$work/cancel-merge.log"
+echo "slurm-demo: scancel kept the cancelled shard's finished cases, and merge named it (exit 130)"
