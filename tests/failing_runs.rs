@@ -309,3 +309,19 @@ fn a_program_flooding_stderr_keeps_a_log_of_bounded_size() {
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn a_program_that_crashes_leaves_its_log_with_the_traceback() {
+    let out = scratch("crash-log");
+    let (code, err, dir) = run(&out, "crash_log", &misbehave("crash", &[], false), 3);
+    assert_eq!(code, 1, "{err}");
+    let log = std::fs::read_to_string(dir.join("controller_logs/case_0001.log"))
+        .unwrap_or_else(|e| panic!("case 1's log: {e}"));
+    assert!(log.contains("reset case 1"), "{log}");
+    assert!(log.contains("Traceback (most recent call last)"), "{log}");
+    assert!(
+        log.contains("RuntimeError: the controller gave up"),
+        "{log}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}

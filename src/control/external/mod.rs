@@ -324,10 +324,9 @@ impl Controller for External {
         self.inward = setup.inward.normalize();
         self.model = Some(setup.model);
         let limit = self.spec.start();
-        self.with_process(|p, out, _| {
-            p.take_stderr();
-            send_reset(p, out, &reset, limit)
-        })
+        // what the program wrote before this reset (in its hello, or after the last
+        // case's end) goes to this case's log
+        self.with_process(|p, out, _| send_reset(p, out, &reset, limit))
     }
 
     /// Sends the observation: the program computes while the other cases' are sent.

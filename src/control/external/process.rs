@@ -49,6 +49,8 @@ pub struct Process {
     /// Bytes read from stdout and not yet taken.
     input: Vec<u8>,
     stderr: Arc<Collected>,
+    /// Stderr already read to say how the program ended, kept for its log.
+    read: String,
 }
 
 /// The time a program is allowed for an exchange, and the scenario's field that sets it.
@@ -150,6 +152,7 @@ impl Process {
             stdout,
             input: Vec::new(),
             stderr: collected,
+            read: String::new(),
         })
     }
 
@@ -352,10 +355,12 @@ impl Process {
             None => "it closed its output".to_string(),
         };
         let log = self.stderr_by(until);
-        match log.lines().rev().find(|l| !l.trim().is_empty()) {
+        let said = match log.lines().rev().find(|l| !l.trim().is_empty()) {
             Some(last) => format!("{how}; its stderr ends: {}", last.trim()),
             None => how,
-        }
+        };
+        self.read.push_str(&log);
+        said
     }
 
     /// What the program has written to stderr since the last call, waiting until
@@ -378,10 +383,12 @@ impl Process {
 
     /// What the program has written to stderr since the last call (the first and last
     /// [`super::log::KEPT`] bytes of it).
-    pub fn take_stderr(&self) -> String {
+    pub fn take_stderr(&mut self) -> String {
         let (lock, _) = &*self.stderr;
         let mut c = lock.lock().unwrap_or_else(|p| p.into_inner());
-        c.0.take()
+        let mut log = std::mem::take(&mut self.read);
+        log.push_str(&c.0.take());
+        log
     }
 }
 
