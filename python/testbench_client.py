@@ -197,12 +197,18 @@ def run(controller, stdin=None, stdout=None):
     def answerer(info, signals):
         layout = [(name, n) for name, n in info["observation"]]
         unpack = struct.Struct("<%dd" % sum(n for _, n in layout)).unpack
-        pack = struct.Struct("<%dd" % (info["dof"] + len(signals))).pack
+        width = info["dof"] + len(signals)
+        pack = struct.Struct("<%dd" % width).pack
 
         def answer(body):
             result = controller.update(Observation(layout, unpack(body)))
             command, extra = result if isinstance(result, tuple) else (result, [])
-            return pack(*command, *extra)
+            values = [*command, *extra]
+            if len(values) != width:
+                raise SystemExit(
+                    "testbench_client: command of the wrong size: %d values, expected %d"
+                    " (joints, then signals)" % (len(values), width))
+            return pack(*values)
         return answer
     _serve(controller, stdin, stdout, False, answerer)
 

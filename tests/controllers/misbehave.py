@@ -85,6 +85,9 @@ class Misbehave(tb.Controller):
             if MODE == "out_of_turn":
                 # a whole extra command before the one asked for
                 FRAMES.write("C", struct.pack("<%dd" % (len(tau) + 1), *tau, 0.0))
+            if MODE == "client_wrong_size":
+                # through the client, which refuses it with the documented message
+                return tau[:-1], [self.steps]
         return tau, [self.steps]
 
 
