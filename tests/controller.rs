@@ -187,7 +187,7 @@ fn a_controller_that_misbehaves_fails_its_own_case_with_the_reason() {
             "client_wrong_size",
             "its stderr ends: testbench_client: command of the wrong size: 3 values, expected 4",
         ),
-        ("nan", "command value 0 is NaN"),
+        ("nan", "command value 0 is NaN (joint 'j1')"),
         ("print", "print to stderr"),
         ("out_of_turn", "wrote to stdout out of turn"),
     ] {

@@ -118,6 +118,14 @@ fn a_diverging_case_fails_with_its_reason_and_time_and_the_others_are_unaffected
         "{}",
         reasons(&r[1])
     );
+    // a joint's runaway names the joint
+    if reasons(&r[1]).contains("rad/s") {
+        assert!(
+            reasons(&r[1]).contains(" of joint 'j"),
+            "{}",
+            reasons(&r[1])
+        );
+    }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("diverging/summary.json")).unwrap())
             .unwrap();

@@ -6,7 +6,9 @@ use super::closed_loop::ClosedLoop;
 use super::series::{Sample, Series};
 use super::stepping::{divergence, ContactState, Stepping, Tap};
 use super::trace::CaseTrace;
-use crate::control::{CaseReport, CommandHold, NominalEnvironment, Setup, TaskReference};
+use crate::control::{
+    CaseReport, CommandHold, ControllerFault, NominalEnvironment, Setup, TaskReference,
+};
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::run::judge::{failures, CaseFailure};
 use crate::run::plan::{CaseParams, Metric, Metrics, Plan};
@@ -331,13 +333,13 @@ impl<'a> Case<'a> {
             // every case's observation out before any answer is awaited
             for t in running(&mut runs) {
                 if let Err(fault) = t.closed_loop.post(&t.m) {
-                    let failure = CaseFailure::Controller { t: t.m.time, fault };
+                    let failure = controller_failure(t.case.plan, t.m.time, fault);
                     t.end(failure, &mut plants);
                 }
             }
             for t in running(&mut runs) {
                 if let Err(fault) = t.closed_loop.step(&t.m) {
-                    let failure = CaseFailure::Controller { t: t.m.time, fault };
+                    let failure = controller_failure(t.case.plan, t.m.time, fault);
                     t.end(failure, &mut plants);
                 }
             }
@@ -354,8 +356,14 @@ impl<'a> Case<'a> {
                     .take()
                     .expect("a plant in the world is measured");
                 t.run.record(step, &t.m, &t.closed_loop);
-                if let Some(what) = divergence(&t.m) {
-                    t.end(CaseFailure::Diverged { t: t.m.time, what }, &mut plants);
+                if let Some((what, joint)) = divergence(&t.m) {
+                    let joint = joint.map(|i| joint_name(t.case.plan, i));
+                    let failure = CaseFailure::Diverged {
+                        t: t.m.time,
+                        what,
+                        joint,
+                    };
+                    t.end(failure, &mut plants);
                 }
             }
         }
@@ -496,4 +504,21 @@ fn running<'r, 'a, 't>(
     runs: &'r mut [Result<Together<'a, 't>, Stopped>],
 ) -> impl Iterator<Item = &'r mut Together<'a, 't>> {
     runs.iter_mut().flatten().filter(|t| t.ended.is_none())
+}
+
+/// The URDF name of `plan`'s movable joint `i`.
+fn joint_name(plan: &Plan, i: usize) -> String {
+    (plan.loaded.arm.joints.get(i)).map_or_else(|| format!("#{i}"), |j| j.name.clone())
+}
+
+/// The controller's `fault` at time `t`, naming the joint of a command value where it
+/// concerns one (values past the joints are signals).
+fn controller_failure(plan: &Plan, t: f64, fault: ControllerFault) -> CaseFailure {
+    let joint = match &fault {
+        ControllerFault::NonFinite { index, .. } if *index < plan.loaded.arm.dof() => {
+            Some(joint_name(plan, *index))
+        }
+        _ => None,
+    };
+    CaseFailure::Controller { t, fault, joint }
 }

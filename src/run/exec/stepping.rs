@@ -28,23 +28,29 @@ const MAX_TOOL_SPEED: f64 = 20.0;
 const MAX_FORCE: f64 = 1e5;
 const MAX_DEFLECTION: f64 = 0.1;
 
-/// Why a measured state counts as diverged, if it does.
-pub(super) fn divergence(m: &Measurement) -> Option<Divergence> {
-    if m.q.iter().chain(&m.qd).any(|v| !v.is_finite()) || !m.normal_force.is_finite() {
-        return Some(Divergence::NonFinite);
+/// Why a measured state counts as diverged, if it does, and the index of the joint it
+/// concerns, where it concerns one.
+pub(super) fn divergence(m: &Measurement) -> Option<(Divergence, Option<usize>)> {
+    let joint = |v: &[f64], bad: &dyn Fn(f64) -> bool| v.iter().position(|&x| bad(x));
+    let non_finite = |x: f64| !x.is_finite();
+    if let Some(i) = joint(m.q.as_slice(), &non_finite).or(joint(m.qd.as_slice(), &non_finite)) {
+        return Some((Divergence::NonFinite, Some(i)));
     }
-    if let Some(v) = m.qd.iter().find(|v| v.abs() > MAX_JOINT_SPEED) {
-        return Some(Divergence::JointSpeed(*v));
+    if !m.normal_force.is_finite() {
+        return Some((Divergence::NonFinite, None));
+    }
+    if let Some(i) = joint(m.qd.as_slice(), &|x| x.abs() > MAX_JOINT_SPEED) {
+        return Some((Divergence::JointSpeed(m.qd[i]), Some(i)));
     }
     let tool_speed = m.tool_twist.fixed_rows::<3>(0).norm();
     if tool_speed > MAX_TOOL_SPEED {
-        return Some(Divergence::ToolSpeed(tool_speed));
+        return Some((Divergence::ToolSpeed(tool_speed), None));
     }
     if m.normal_force.abs() > MAX_FORCE {
-        return Some(Divergence::Force(m.normal_force));
+        return Some((Divergence::Force(m.normal_force), None));
     }
     if m.body_displacement.abs() > MAX_DEFLECTION {
-        return Some(Divergence::Deflection(m.body_displacement));
+        return Some((Divergence::Deflection(m.body_displacement), None));
     }
     None
 }

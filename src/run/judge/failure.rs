@@ -24,7 +24,7 @@ impl fmt::Display for Divergence {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::NonFinite => write!(f, "non-finite state"),
-            Self::JointSpeed(v) => write!(f, "runaway joint speed {v:.3e} rad/s"),
+            Self::JointSpeed(v) => write!(f, "runaway speed {v:.3e} rad/s"),
             Self::ToolSpeed(v) => write!(f, "runaway tool speed {v:.3e} m/s"),
             Self::Force(v) => write!(f, "runaway contact force {v:.3e} N"),
             Self::Deflection(v) => write!(f, "environment deflected {v:.3e} m"),
@@ -50,6 +50,9 @@ pub enum CaseFailure {
         t: f64,
         /// What went wrong.
         what: Divergence,
+        /// The joint it concerns, by its URDF name, where it concerns one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        joint: Option<String>,
     },
     /// The case ran past its wall-clock limit (`--case-timeout`).
     TimedOut {
@@ -64,6 +67,9 @@ pub enum CaseFailure {
         t: f64,
         /// What it did.
         fault: ControllerFault,
+        /// The joint its command value concerns, by its URDF name, where it concerns one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        joint: Option<String>,
     },
     /// The testbench itself panicked inside the case (a bug, reported, not hidden).
     Panicked(String),
@@ -99,14 +105,18 @@ impl fmt::Display for CaseFailure {
                     short(*value)
                 )
             }
-            Self::Diverged { t, what } => write!(f, "diverged at t = {} s: {what}", short(*t)),
+            Self::Diverged { t, what, joint } => {
+                write!(f, "diverged at t = {} s: {what}", short(*t))?;
+                joint.iter().try_for_each(|j| write!(f, " of joint '{j}'"))
+            }
             Self::TimedOut { t, limit } => write!(
                 f,
                 "timed out at t = {} s: {limit:.1} s of wall-clock time (--case-timeout)",
                 short(*t)
             ),
-            Self::Controller { t, fault } => {
-                write!(f, "controller failed at t = {} s: {fault}", short(*t))
+            Self::Controller { t, fault, joint } => {
+                write!(f, "controller failed at t = {} s: {fault}", short(*t))?;
+                joint.iter().try_for_each(|j| write!(f, " (joint '{j}')"))
             }
             Self::Panicked(msg) => write!(f, "testbench error (panic): {msg}"),
             Self::Invalid(msg) => f.write_str(msg),
@@ -157,8 +167,17 @@ mod tests {
                 CaseFailure::Diverged {
                     t: 0.5125,
                     what: Divergence::NonFinite,
+                    joint: None,
                 },
                 "diverged at t = 0.5125 s: non-finite state",
+            ),
+            (
+                CaseFailure::Diverged {
+                    t: 0.5,
+                    what: Divergence::JointSpeed(123.0),
+                    joint: Some("elbow_joint".into()),
+                },
+                "diverged at t = 0.5000 s: runaway speed 1.230e2 rad/s of joint 'elbow_joint'",
             ),
             (CaseFailure::NoContact, "no contact"),
             (

@@ -139,6 +139,7 @@ mod tests {
         let diverged = CaseFailure::Diverged {
             t: 1.0,
             what: super::super::Divergence::NonFinite,
+            joint: None,
         };
         let m = metrics(0.1, 1.0, 0.0);
         assert_eq!(margin(Some(&diverged), &m, 1.0, &l), f64::NEG_INFINITY);
