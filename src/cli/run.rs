@@ -134,14 +134,13 @@ impl RunArgs {
         })
     }
 
-    /// The recording of the run, when it has one.
+    /// The recording of the run of `selection`, when it has one.
     fn recorder(
         &self,
         p: &Plan,
-        indices: &[usize],
+        (selection, indices): (&RecordCases, &[usize]),
         dir: &Path,
     ) -> Result<Option<Recorder>, Failure> {
-        let selection = self.selection(p)?;
         let decimate =
             self.decimate
                 .map(|d| d as usize)
@@ -150,7 +149,7 @@ impl RunArgs {
             file: dir.join("recording.rrd"),
             connect: self.connect.clone(),
         };
-        Ok(Recorder::open(p, (&selection, indices), decimate, &target)?)
+        Ok(Recorder::open(p, (selection, indices), decimate, &target)?)
     }
 }
 
@@ -210,7 +209,8 @@ pub(super) fn execute(
         eprintln!("{w}");
     }
     let options = args.options(stop)?;
-    args.selection(&p)?;
+    // bad input before the folder is claimed
+    let selection = args.selection(&p)?;
     let dir = args.dir(&p);
     let indices = case_indices(&p, args.case, args.shard);
     let partial = args.shard.map(|shard| Partial {
@@ -226,7 +226,7 @@ pub(super) fn execute(
         if let ControllerKind::External(spec) = &mut p.controller {
             spec.log_dir = Some(staging.join("controller_logs"));
         }
-        let recorder = args.recorder(&p, &indices, staging)?;
+        let recorder = args.recorder(&p, (&selection, &indices), staging)?;
         let warn = |r: &Recorder| r.take_warnings().iter().for_each(|w| eprintln!("{w}"));
         recorder.iter().for_each(warn);
         if !args.quiet {

@@ -240,8 +240,7 @@ fn summary(
     for a in space.axes() {
         let _ = writeln!(out, "  {:<17} {:?}", a.parameter, a.scale);
     }
-    let refine = plan.loaded.scenario.step_check.refine.0;
-    let fine_dt = plan.loaded.scenario.dt() / refine as f64;
+    let (_, fine_dt) = finer_step(plan, s);
     if let Some(i) = s.least() {
         let c = &s.candidates[i];
         let at = match c.artefact() {
@@ -263,7 +262,7 @@ fn summary(
         }
     }
     step_check_lines(&mut out, plan, s);
-    verdict_lines(&mut out, plan, settings, s);
+    verdict_lines(&mut out, settings, s);
     if let Some(r) = reproduced {
         let _ = writeln!(out, "{r}");
     }
@@ -273,8 +272,7 @@ fn summary(
 /// How the search's failures at the scenario's step were settled at the finer one.
 fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
     use std::fmt::Write;
-    let refine = plan.loaded.scenario.step_check.refine.0;
-    let fine_dt = plan.loaded.scenario.dt() / refine as f64;
+    let (refine, fine_dt) = finer_step(plan, s);
     if s.step_checked && s.fine_simulations > 0 {
         let _ = writeln!(
             out,
@@ -282,13 +280,13 @@ fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
             s.fine_simulations
         );
     }
-    if !s.artefacts.is_empty() {
+    let artefacts = s.artefacts();
+    if !artefacts.is_empty() {
         let _ = writeln!(
             out,
-            "{} of them passed there: numerical artefacts of the step, ranked by their finer step's margin, never the least margin or the counterexample (they cost about {} simulations' time): {:?}",
-            s.artefacts.len(),
-            s.artefacts.len() * (1 + refine),
-            s.artefacts
+            "{} of them passed there: numerical artefacts of the step, ranked by their finer step's margin, never the least margin or the counterexample (they cost about {} simulations' time): {artefacts:?}",
+            artefacts.len(),
+            s.artefact_cost(),
         );
     }
     let unsettled = s.unsettled();
@@ -302,9 +300,9 @@ fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
 }
 
 /// The search's verdict: the failing environment, or none found, or interrupted.
-fn verdict_lines(out: &mut String, plan: &Plan, settings: &Settings, s: &Searched) {
+fn verdict_lines(out: &mut String, settings: &Settings, s: &Searched) {
     use std::fmt::Write;
-    let refine = plan.loaded.scenario.step_check.refine.0;
+    let refine = s.refine;
     match s.counterexample {
         Some(i) => {
             let c = &s.candidates[i].result;
@@ -350,4 +348,9 @@ fn verdict_lines(out: &mut String, plan: &Plan, settings: &Settings, s: &Searche
             );
         }
     }
+}
+
+/// How many times finer the search's finer step is, and that step, s.
+fn finer_step(plan: &Plan, s: &Searched) -> (usize, f64) {
+    (s.refine, plan.loaded.scenario.dt() / s.refine as f64)
 }

@@ -75,6 +75,10 @@ pub trait Controller: Send {
     fn end(&mut self, _report: &CaseReport) {}
 }
 
+/// The `case` of the nominal case (every parameter at the centre of its range), which the
+/// recording shows beside the run's and which is not one of the scenario's.
+pub const NOMINAL_CASE: usize = usize::MAX;
+
 /// What a controller may know when a case starts: what a real controller could know
 /// before touching an environment it can only estimate.
 #[derive(Clone, Debug)]

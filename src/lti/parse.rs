@@ -91,9 +91,12 @@ pub fn parse_tf(text: &str) -> Result<Tf, ParseError> {
     if let Some(c) = p.peek() {
         return Err(p.error(&format!("unexpected '{c}'")));
     }
-    p.pos = 0;
     if let Some(why) = out_of_range(&tf) {
-        return Err(p.error(&why));
+        // the whole text is to blame
+        return Err(ParseError {
+            position: 0,
+            ..p.error(&why)
+        });
     }
     Ok(tf)
 }

@@ -235,7 +235,8 @@ impl Recorder {
                 eye: scene::Eye::framing(
                     &p.loaded.arm,
                     &s.arm.q0,
-                    &Case::with_params(p, usize::MAX, p.nominal_params()).contact_body(),
+                    &Case::with_params(p, crate::control::NOMINAL_CASE, p.nominal_params())
+                        .contact_body(),
                 ),
                 joints: p.loaded.arm.dof(),
             },

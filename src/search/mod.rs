@@ -163,8 +163,6 @@ pub struct Searched {
     /// step check, of least margin at the scenario's step); with `--go-on`, over the
     /// whole search, otherwise in the batch that found the first.
     pub counterexample: Option<usize>,
-    /// Failing candidates that pass at the finer step, in order.
-    pub artefacts: Vec<usize>,
     /// Whether every failure was simulated again at a finer step.
     pub step_checked: bool,
     /// The step check's refinement: how many times finer its step is.
@@ -188,6 +186,19 @@ impl Searched {
     /// A failure still unsettled (an interrupt came before its finer step) is not one.
     pub fn least(&self) -> Option<usize> {
         self.ranked(0..self.candidates.len()).first().copied()
+    }
+
+    /// Failing candidates that pass at the finer step, in order.
+    pub fn artefacts(&self) -> Vec<usize> {
+        (0..self.candidates.len())
+            .filter(|&i| self.candidates[i].artefact())
+            .collect()
+    }
+
+    /// What the artefacts cost, in simulations at the scenario's step: each one's own,
+    /// and `refine` for its finer step.
+    pub fn artefact_cost(&self) -> usize {
+        self.artefacts().len() * (1 + self.refine)
     }
 
     /// Failures at the scenario's step whose finer step an interrupt stopped: neither
@@ -244,7 +255,6 @@ pub fn search(
         done: Searched {
             candidates: Vec::new(),
             counterexample: None,
-            artefacts: Vec::new(),
             step_checked: plan.loaded.scenario.step_check.enabled,
             refine: plan.loaded.scenario.step_check.refine.0,
             fine_simulations: 0,
@@ -532,9 +542,6 @@ impl Search<'_, '_> {
         self.done.fine_simulations += results.len();
         let stopped = results.len() < failed.len();
         for (&i, r) in failed.iter().zip(results) {
-            if r.passed() {
-                self.done.artefacts.push(i);
-            }
             self.done.candidates[i].fine = Some(r);
         }
         Ok(stopped)

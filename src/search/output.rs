@@ -52,9 +52,10 @@ struct StepChecked {
 #[derive(Serialize)]
 struct Point {
     candidate: usize,
-    /// The margin its verdict stands on: at the finer step where it was simulated there.
+    /// The margin its verdict stands on: the finer step's for an artefact, else the
+    /// scenario step's.
     margin: f64,
-    /// Its margin at the scenario's step, where the finer one gave `margin`.
+    /// Its margin at the scenario's step, where it was simulated at the finer step too.
     margin_at_scenario_step: Option<f64>,
     params: BTreeMap<&'static str, f64>,
     phase: Phase,
@@ -87,6 +88,7 @@ impl<'a> SearchReport<'a> {
         for c in &s.candidates {
             *phases.entry(c.phase.name()).or_insert(0) += 1;
         }
+        let artefacts = s.artefacts();
         Self {
             budget: settings.budget,
             counterexample: s.counterexample.map(|i| Point::of(s, i)),
@@ -97,7 +99,7 @@ impl<'a> SearchReport<'a> {
             inside_set: settings.inside_set,
             interrupted: s.interrupted,
             least_margin: s.least().map(|i| Point::of(s, i)),
-            numerical_artefacts: s.artefacts.iter().map(|&i| Point::of(s, i)).collect(),
+            numerical_artefacts: artefacts.iter().map(|&i| Point::of(s, i)).collect(),
             outside_set: s.outside_set,
             phases,
             repeated: s.repeated,
@@ -108,8 +110,8 @@ impl<'a> SearchReport<'a> {
             step_check: s.step_checked.then(|| StepChecked {
                 refine: s.refine,
                 fine_simulations: s.fine_simulations,
-                artefacts: s.artefacts.len(),
-                artefact_cost: s.artefacts.len() * (1 + s.refine),
+                artefacts: artefacts.len(),
+                artefact_cost: s.artefact_cost(),
             }),
             step_checked: s.step_checked,
             unsettled: s.unsettled(),
@@ -121,12 +123,10 @@ impl<'a> SearchReport<'a> {
 /// early; invalid and unsettled candidates do not count).
 fn best_margins(s: &Searched) -> Vec<f64> {
     let mut best = f64::INFINITY;
-    let unsettled = s.unsettled();
     s.candidates
         .iter()
-        .enumerate()
-        .map(|(i, c)| {
-            if !c.invalid() && !unsettled.contains(&i) {
+        .map(|c| {
+            if !c.invalid() && !c.unsettled(s.step_checked) {
                 best = best.min(c.settled().margin);
             }
             best
@@ -158,7 +158,7 @@ pub fn figure(plan: &Plan, s: &Searched) -> Figure {
     // an artefact's margin at the scenario's step can be far below the rest: clamped to
     // the floor, it marks where the step misled
     let artefacts: Vec<(f64, f64)> = s
-        .artefacts
+        .artefacts()
         .iter()
         .map(|&i| ((i + 1) as f64, s.candidates[i].result.margin.max(floor)))
         .collect();

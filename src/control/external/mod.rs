@@ -140,12 +140,13 @@ impl ExternalSpec {
 }
 
 /// The case id a program sees for case `index`: the index, or -1 for the nominal case
-/// (every parameter at the centre of its range) that the recording shows beside the run's.
+/// ([`super::NOMINAL_CASE`]).
 pub fn wire_id(index: usize) -> i64 {
-    i64::try_from(index)
-        .ok()
-        .filter(|_| index != usize::MAX)
-        .unwrap_or(-1)
+    match index {
+        super::NOMINAL_CASE => -1,
+        // a run has at most `run::MAX_CASES` cases
+        i => i as i64,
+    }
 }
 
 /// The file name of the log of case `index`'s program: `case_NNNN.log`, `nominal.log`.

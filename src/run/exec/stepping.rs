@@ -31,15 +31,14 @@ const MAX_DEFLECTION: f64 = 0.1;
 /// Why a measured state counts as diverged, if it does, and the index of the joint it
 /// concerns, where it concerns one.
 pub(super) fn divergence(m: &Measurement) -> Option<(Divergence, Option<usize>)> {
-    let joint = |v: &[f64], bad: &dyn Fn(f64) -> bool| v.iter().position(|&x| bad(x));
-    let non_finite = |x: f64| !x.is_finite();
-    if let Some(i) = joint(m.q.as_slice(), &non_finite).or(joint(m.qd.as_slice(), &non_finite)) {
+    let non_finite = (m.q.iter().zip(&m.qd)).position(|(q, qd)| !(q.is_finite() && qd.is_finite()));
+    if let Some(i) = non_finite {
         return Some((Divergence::NonFinite, Some(i)));
     }
     if !m.normal_force.is_finite() {
         return Some((Divergence::NonFinite, None));
     }
-    if let Some(i) = joint(m.qd.as_slice(), &|x| x.abs() > MAX_JOINT_SPEED) {
+    if let Some(i) = m.qd.iter().position(|v| v.abs() > MAX_JOINT_SPEED) {
         return Some((Divergence::JointSpeed(m.qd[i]), Some(i)));
     }
     let tool_speed = m.tool_twist.fixed_rows::<3>(0).norm();

@@ -216,7 +216,14 @@ fn nominal(
     };
     let params = plan.nominal_params();
     let done: Option<(CaseResult, _)> = on_threads(options.threads, || {
-        run_case(plan, usize::MAX, params, true, &watch, None)
+        run_case(
+            plan,
+            crate::control::NOMINAL_CASE,
+            params,
+            true,
+            &watch,
+            None,
+        )
     })?;
     if let Some((result, trace)) = done {
         for o in observers.iter().filter(|o| o.wants_nominal()) {
