@@ -59,21 +59,20 @@ fn with_stiffness_on_the_normal_the_rest_force_gives_way_by_the_offset() {
     }
 }
 
-/// Runs `scenarios/admittance_sweep.ron` with `edits` applied and gives back its cases'
-/// rows.
-fn sweep(edits: &[(&str, &str)]) -> Vec<HashMap<String, String>> {
-    sweep_with_summary(edits).0
-}
+/// Rows of a CSV file, by column name.
+type Rows = Vec<HashMap<String, String>>;
 
-/// [`sweep`], with the run's summary.
-fn sweep_with_summary(edits: &[(&str, &str)]) -> (Vec<HashMap<String, String>>, String) {
+/// Runs `scenarios/admittance_sweep.ron` with `edits` applied and `extra` options, and
+/// gives back its cases' rows, the run's summary and, with `--traces`, each case's trace
+/// rows.
+fn sweep_with_summary(edits: &[(&str, &str)], extra: &[&str]) -> (Rows, String, Vec<Rows>) {
     static RUNS: AtomicUsize = AtomicUsize::new(0);
     let out = scratch(&format!(
         "admittance-sweep-{}",
         RUNS.fetch_add(1, Ordering::Relaxed)
     ));
     let scenario = edited_scenario("admittance_sweep", edits, &out);
-    let (code, stdout, err) = common::testbench(&[
+    let mut args = vec![
         "run",
         scenario.to_str().unwrap(),
         "--no-verify-step",
@@ -81,34 +80,53 @@ fn sweep_with_summary(edits: &[(&str, &str)]) -> (Vec<HashMap<String, String>>, 
         "None",
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let (code, stdout, err) = common::testbench(&args);
     assert!(code == 0 || code == 1, "{err}");
     assert!(
         stdout.contains("robustness (the admittance loop"),
         "{stdout}"
     );
     let rows = common::csv_rows(&out.join("admittance_sweep/cases.csv"));
+    let traces = if extra.contains(&"--traces") {
+        (0..rows.len())
+            .map(|i| {
+                common::csv_rows(&out.join(format!("admittance_sweep/traces/case_{i:04}.csv")))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     std::fs::remove_dir_all(&out).unwrap();
-    (rows, stdout)
+    (rows, stdout, traces)
 }
 
+/// The force settles as the loop along the normal says: from the predicted settling time
+/// on (the prediction's error enters the 2% band then), the simulated error stays within
+/// 3% of the 10 N step, one percent of the step from the prediction's. The settling times
+/// themselves are no measure where the error crosses the band slowly: at 1.09e5 N/m an
+/// error 0.03 N larger crosses it 17 ms later.
 #[test]
 fn the_linear_loop_predicts_the_settling_and_the_verdict_of_every_case() {
-    let rows = sweep(&[]);
+    let (rows, _, traces) = sweep_with_summary(&[], &["--traces"]);
     assert_eq!(rows.len(), 16);
-    for r in &rows {
-        let (sim, lin): (f64, f64) = (
-            r["settle_time"].parse().unwrap(),
-            r["predicted_settle_time"].parse().unwrap(),
-        );
+    for (r, trace) in rows.iter().zip(&traces) {
+        let num = |k: &str| r[k].parse::<f64>().unwrap();
         assert_eq!(r["pass"], "true");
         assert_eq!(r["predicted_pass"], "true", "{r:?}");
         assert_eq!(r["sampled_stable"], "true");
-        // the force settles as the loop along the normal says (within 15%: the plant's
-        // contact is a constraint, the prediction's a spring-damper; the impact differs)
+        let settled = num("first_contact") + num("predicted_settle_time");
+        let worst = trace
+            .iter()
+            .filter(|row| row["t"].parse::<f64>().unwrap() >= settled - 1e-9)
+            .map(|row| {
+                (row["f_s"].parse::<f64>().unwrap() - row["f_d"].parse::<f64>().unwrap()).abs()
+            })
+            .fold(0.0, f64::max);
         assert!(
-            (sim - lin).abs() < 0.15 * sim,
-            "K_E {}: settled in {sim} s, predicted {lin} s",
+            worst <= 0.3,
+            "K_E {}: error {worst} N after the predicted settling at {settled} s",
             r["stiffness"]
         );
     }
@@ -121,10 +139,13 @@ fn outside_its_stable_set_the_plant_bounces_off_where_the_linear_loop_barely_hol
     // sampled one keeps a few per cent of damping, and its force swings to a pull the
     // contact cannot give. Every case bounces off the surface and fails, and the run
     // names the cases whose prediction passed as disagreements
-    let (rows, stdout) = sweep_with_summary(&[
-        ("mass: [50.0, 50.0, 50.0,", "mass: [50.0, 50.0, 1.0,"),
-        ("joint_damping: 50.0,", "joint_damping: 5.0,"),
-    ]);
+    let (rows, stdout, _) = sweep_with_summary(
+        &[
+            ("mass: [50.0, 50.0, 50.0,", "mass: [50.0, 50.0, 1.0,"),
+            ("joint_damping: 50.0,", "joint_damping: 5.0,"),
+        ],
+        &[],
+    );
     for r in &rows {
         assert_eq!(r["predicted_stable"], "false", "{r:?}");
         let damping: f64 = r["least_damping"].parse().unwrap();

@@ -172,7 +172,7 @@ fn a_real_failure_behind_artefacts_is_checked_and_named() {
     let scenario = dir.join("gridded.ron");
     std::fs::write(&scenario, gridded).unwrap();
     let (code, table, summary, _) = run(scenario.to_str().unwrap(), &[], "trap");
-    assert_eq!(summary["failed"], 2, "{table}");
+    assert_eq!(summary["failed"], 3, "{table}");
     // the artefacts flip: the check did not converge
     assert_eq!(code, Some(3), "{table}");
     let cases = summary["step_check"]["cases"].as_array().unwrap();

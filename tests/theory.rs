@@ -22,6 +22,11 @@ fn theory(r: &CaseResult) -> CaseTheory {
     r.theory.expect("the paper's loop has a linear theory")
 }
 
+/// Every case of the plan, run.
+fn all_cases(p: &Plan) -> Vec<CaseResult> {
+    run_cases(p, &case_indices(p, None, None), &RunOptions::default(), &[]).unwrap()
+}
+
 /// The plan's first case, run.
 fn first_case(p: &Plan) -> CaseResult {
     run_cases(
@@ -149,6 +154,7 @@ fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
             delay: false,
         },
         sensor: SensorModel::IDEAL,
+        arm_mass: f64::INFINITY,
     };
     let steps = (duration / 1e-4) as usize;
     let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, steps);
@@ -210,13 +216,7 @@ fn every_case_inside_the_uncertainty_set_meets_the_requirement() {
     let psi = p.design().unwrap().analysis.conditions.psi.value;
     assert!(psi < 1.0, "robust performance: Psi = {psi}");
     assert!(p.limits.requirement.is_some(), "judged against W1");
-    let results = run_cases(
-        &p,
-        &case_indices(&p, None, None),
-        &RunOptions::default(),
-        &[],
-    )
-    .unwrap();
+    let results = all_cases(&p);
     let inside: Vec<&CaseResult> = results
         .iter()
         .filter(|r| theory(r).inside_set == Some(true))
@@ -247,10 +247,10 @@ fn paper_example_with(from: &str, to: &str) -> Plan {
 }
 
 /// The linear prediction models what the simulated loop has: a sensor filter and bias, a
-/// control delay, a body with more mass. Over the evaluation window its force error RMS
-/// agrees with the simulation's to 2% of the step. (A force-gain error is modelled in the
-/// reading only: the sensed wrench then cancels the contact reaction incompletely, which
-/// couples the arm's inertia into the loop, and the prediction misses that.)
+/// control delay, a body with more mass, a force-gain error (in the reading `H` sees and
+/// in the force the torques cancel, which then leaves part of the contact reaction on
+/// the arm's inertia). Over the evaluation window its force error RMS agrees with the
+/// simulation's to 2% of the step.
 #[test]
 fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
     let variants = [
@@ -265,6 +265,11 @@ fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
             "        control_rate: 1000.0,\n        delay: true,",
         ),
         ("body of 0.2 kg", "mass: Fixed(0.05)", "mass: Fixed(0.2)"),
+        (
+            "force-gain error -5%",
+            "        control_rate: 1000.0,",
+            "        control_rate: 1000.0,\n        force_gain_error: Fixed(-0.05),",
+        ),
     ];
     for (what, from, to) in variants {
         let p = paper_example_with(from, to);
@@ -278,4 +283,60 @@ fn the_prediction_follows_the_sensor_the_delay_and_the_body() {
             "{what}: {predicted} vs {simulated}"
         );
     }
+}
+
+/// The prediction starts where the tool really touched. A cube tool (6 cm) on a surface
+/// tilted by 0.04 rad touches with an edge 1.2 mm before the nominal gap closes; started
+/// from the nominal gap, the prediction had each of these cases never settle (force_rms
+/// 2.5 to 8.6 N against 0.009 to 0.72 N simulated). Started from the contact the
+/// simulation found, it gives every verdict the simulation gives, and the force error's
+/// RMS within 1% of the 10 N step.
+#[test]
+fn the_prediction_starts_from_the_edge_that_touched() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("testbench-edge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = std::fs::read_to_string(root.join("assets/planar3.urdf"))
+        .unwrap()
+        .replace(
+            r#"<geometry><sphere radius="0.02"/></geometry>"#,
+            r#"<geometry><box size="0.06 0.06 0.06"/></geometry>"#,
+        );
+    assert!(urdf.contains("<box size=\"0.06 0.06 0.06\"/>"));
+    std::fs::write(dir.join("cube.urdf"), urdf).unwrap();
+    let scenario = std::fs::read_to_string(root.join("scenarios/stiffness_sweep.ron"))
+        .unwrap()
+        .replace(
+            "\"../assets/planar3.urdf\"",
+            &format!("{:?}", dir.join("cube.urdf")),
+        )
+        .replace(
+            "gap: 0.03,",
+            "gap: 0.03, tilt: Fixed(0.04), tilt_axis: [0.0, 1.0, 0.0],",
+        )
+        .replace("cases: 64", "cases: 6");
+    std::fs::write(dir.join("edge.ron"), scenario).unwrap();
+    let p = plan(dir.join("edge.ron").to_str().unwrap());
+    let results = all_cases(&p);
+    assert_eq!(results.len(), 6);
+    for r in &results {
+        let t = theory(r);
+        let predicted = t.predicted.expect("the case touched");
+        let (sim, lin) = (
+            r.metrics.get(Metric::ForceRms),
+            predicted.get(Metric::ForceRms),
+        );
+        assert_eq!(
+            t.predicted_pass,
+            Some(r.passed()),
+            "case {}: {r:?}",
+            r.index
+        );
+        assert!(
+            (sim - lin).abs() <= 0.1,
+            "case {}: force_rms {sim} simulated, {lin} predicted",
+            r.index
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -92,6 +92,8 @@ fn from_flags(args: &AnalyzeArgs) -> Result<Subject, Failure> {
             method: Method::Tustin { prewarp: None },
             delay: args.delay,
             sensor: SensorLag::IDEAL,
+            // no arm: the tool follows the commanded acceleration, as in the paper
+            arm_mass: f64::INFINITY,
         },
     };
     let k = inputs.env.stiffness;

@@ -1,7 +1,7 @@
 //! The joint-space mass matrix by the composite-rigid-body algorithm.
 
 use super::{Arm, Frames};
-use nalgebra::{DMatrix, Matrix6};
+use nalgebra::{DMatrix, DVector, Matrix6, Point3, Vector3};
 
 impl Arm {
     /// `M(q)`, symmetric positive definite.
@@ -24,5 +24,26 @@ impl Arm {
             }
         }
         m
+    }
+
+    /// The apparent mass of the tool at the world point `p` along the unit direction `n`,
+    /// `(w^T M^-1 w)^-1` with `w = J_p^T n`, `J_p` the Jacobian of the point `p` carried
+    /// with the tool: the mass that a force along `n` at `p` accelerates while the joint
+    /// torques stay as they are (one direction of the operational-space inertia).
+    /// Infinite where no joint moves `p` along `n`.
+    pub fn apparent_mass(&self, q: &[f64], p: &Point3<f64>, n: &Vector3<f64>) -> f64 {
+        let frames = self.frames(q);
+        let j = self.jacobian_at(&frames);
+        // the velocity of p is v + w x r, so n . (w x r) = w . (r x n)
+        let r = p.coords - frames.world_from_tool.translation.vector;
+        let rxn = r.cross(n);
+        let w = DVector::from_fn(self.dof(), |i, _| {
+            j.fixed_view::<3, 1>(0, i).dot(n) + j.fixed_view::<3, 1>(3, i).dot(&rxn)
+        });
+        let inverse = self
+            .mass_matrix_at(&frames)
+            .cholesky()
+            .map_or(0.0, |c| w.dot(&c.solve(&w)));
+        1.0 / inverse
     }
 }

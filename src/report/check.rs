@@ -120,11 +120,10 @@ fn step_lines(out: &mut String, p: &Plan) {
     let r = Resolution::of(&p.loaded);
     let _ = writeln!(
         out,
-        "contact body: {:?} integration, omega_n dt = {} for the stiffest, lightest body (its resonance {}); soft contact 2 pi f dt = {}",
+        "contact body: {:?} integration, omega_n dt = {} for the stiffest, lightest body (its resonance {})",
         r.integrator,
         short(r.omega_dt),
         r.describe_error(),
-        short(r.contact_omega_dt)
     );
     if let Some(w) = r.warning(&p.loaded) {
         let _ = writeln!(out, "{w}");

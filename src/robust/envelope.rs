@@ -313,6 +313,7 @@ mod tests {
                 method: Method::Tustin { prewarp: None },
                 delay: false,
                 sensor: SensorLag::IDEAL,
+                arm_mass: f64::INFINITY,
             },
         };
         let e = theory.stiffness_envelope((1e2, 1e8));
@@ -381,6 +382,7 @@ mod tests {
                 method: Method::Tustin { prewarp: None },
                 delay: false,
                 sensor: SensorLag::IDEAL,
+                arm_mass: f64::INFINITY,
             },
         };
         let e = theory.stiffness_envelope((1e1, 1e9));

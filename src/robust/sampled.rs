@@ -11,7 +11,7 @@
 use super::envelope::{least_damping, LoopStability};
 use super::plant::{Environment, TargetDynamics};
 use crate::lti::{DiscreteTf, Method, StateSpace, Tf};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Matrix2, Matrix4, RowVector2, Vector2};
 
 /// How the controller samples the loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +24,9 @@ pub struct Sampling {
     pub delay: bool,
     /// What the controller's force reading adds to the loop.
     pub sensor: SensorLag,
+    /// The arm's apparent mass along the contact normal, kg ([`HeldStep`]); infinite for
+    /// a tool that follows the commanded acceleration exactly.
+    pub arm_mass: f64,
 }
 
 /// The force reading's effect on the loop's dynamics: its gain (`1 +` the force-gain
@@ -46,10 +49,58 @@ impl SensorLag {
     };
 }
 
-/// The sampled-data loop the controller runs: the tool as a double integrator under a
-/// held acceleration, the environment `f = M xdd + C xd + K x`, the discretised `H`, the
-/// position feedback `K_p`, `K_v`, and the optional delay. Stable when every eigenvalue
-/// of its one-period map is inside the unit circle.
+/// The tool and the body in contact over one integration step `h` of held inputs: the
+/// commanded acceleration `u_a` and the force `u_f` the torques cancel. The held torques
+/// drive the arm's apparent mass `Λ` along the normal in series with the body,
+/// `(Λ + M_E) xdd + C_E xd + K_E x = Λ u_a + u_f`, and the sensor reads
+/// `f = M_E xdd + C_E xd + K_E x`; integrated exactly (the matrix exponential). With
+/// `Λ = ∞` the tool follows `u_a` exactly, `xdd = u_a`, the paper's model.
+#[derive(Clone, Copy, Debug)]
+struct HeldStep {
+    /// `(x, xd)` after the step from `(x, xd)` before it.
+    phi: Matrix2<f64>,
+    /// `(x, xd)` after the step from `(u_a, u_f)`.
+    gamma: Matrix2<f64>,
+    /// The force from `(x, xd)` and from `(u_a, u_f)`.
+    force_state: RowVector2<f64>,
+    force_input: RowVector2<f64>,
+}
+
+impl HeldStep {
+    fn new(env: &Environment, arm_mass: f64, h: f64) -> Self {
+        let Environment {
+            mass,
+            damping,
+            stiffness,
+        } = *env;
+        // 1 / (Λ + M_E) and Λ / (Λ + M_E)
+        let c = if arm_mass.is_finite() {
+            1.0 / (arm_mass + mass)
+        } else {
+            0.0
+        };
+        let r = 1.0 - mass * c;
+        #[rustfmt::skip]
+        let augmented = Matrix4::new(
+            0.0, 1.0, 0.0, 0.0,
+            -stiffness * c, -damping * c, r, c,
+            0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0,
+        ) * h;
+        let e = augmented.exp();
+        Self {
+            phi: e.fixed_view::<2, 2>(0, 0).into(),
+            gamma: e.fixed_view::<2, 2>(0, 2).into(),
+            force_state: RowVector2::new(r * stiffness, r * damping),
+            force_input: RowVector2::new(r * mass, mass * c),
+        }
+    }
+}
+
+/// The sampled-data loop the controller runs: the tool and the body under held inputs
+/// ([`HeldStep`]), the force reading, the discretised `H`, the position feedback `K_p`,
+/// `K_v`, the cancelled force, and the optional delay. Stable when every eigenvalue of
+/// its one-period map is inside the unit circle.
 pub fn sampled_stability(
     env: &Environment,
     g: &TargetDynamics,
@@ -65,65 +116,73 @@ pub fn sampled_stability(
         d: dh,
     } = StateSpace::from_sos(&sos);
     let nh = ah.nrows();
-    // states: x, v, a_applied (the acceleration held over the last period), H's states,
-    // and with a delay the queued command
-    // and the sensor filter's state
-    let extra = usize::from(sampling.delay);
     let lag = sampling.sensor;
-    let n = 3 + nh + extra + usize::from(lag.filter.is_some());
-    let (ix, iv, ia, ih, is) = (0, 1, 2, 3, 3 + nh + extra);
-    // the force the controller reads: the gain times the force M a_applied + C v + K x
-    // at the sampling instant, or times the filter's state
-    let mut f = DMatrix::<f64>::zeros(1, n);
-    match lag.filter {
-        None => {
-            f[(0, ix)] = env.stiffness;
-            f[(0, iv)] = env.damping;
-            f[(0, ia)] = env.mass;
-        }
-        Some(_) => f[(0, is)] = 1.0,
-    }
-    f *= lag.gain;
-    // H's output y = C_H w + D_H f; the command a_cmd = -K_v v - K_p x - y
-    let mut a_cmd = DMatrix::<f64>::zeros(1, n);
-    a_cmd[(0, ix)] = -g.kp;
-    a_cmd[(0, iv)] = -g.kv;
-    for k in 0..nh {
-        a_cmd[(0, ih + k)] -= ch[(0, k)];
-    }
-    a_cmd -= &f * dh;
-    // the acceleration applied over the coming period
-    let a_now = if sampling.delay {
+    let steps = lag.filter.map_or(1, |(_, steps)| steps);
+    let held = HeldStep::new(env, sampling.arm_mass, t / steps as f64);
+    // states: x, xd, the inputs (u_a, u_f) held over the last period, H's states, with a
+    // delay the queued inputs, with a filter its state
+    let extra = 2 * usize::from(sampling.delay);
+    let n = 4 + nh + extra + usize::from(lag.filter.is_some());
+    let (ix, iv, iu, ih, iq, is) = (0, 1, 2, 4, 4 + nh, 4 + nh + extra);
+    let unit = |i: usize| {
         let mut r = DMatrix::<f64>::zeros(1, n);
-        r[(0, 3 + nh)] = 1.0;
+        r[(0, i)] = 1.0;
         r
+    };
+    // the force after the last period, from the state and the inputs held over it
+    let force = |x: &DMatrix<f64>, v: &DMatrix<f64>, ua: &DMatrix<f64>, uf: &DMatrix<f64>| {
+        x * held.force_state[0]
+            + v * held.force_state[1]
+            + ua * held.force_input[0]
+            + uf * held.force_input[1]
+    };
+    // the controller's reading times the gain: the force, or the filter's state
+    let y = match lag.filter {
+        None => force(&unit(ix), &unit(iv), &unit(iu), &unit(iu + 1)),
+        Some(_) => unit(is),
+    } * lag.gain;
+    // H's output C_H w + D_H y; the command a = -K_v xd - K_p x - H's output, and the
+    // force the torques cancel, the reading
+    let mut a_cmd = unit(ix) * -g.kp - unit(iv) * g.kv - &y * dh;
+    for k in 0..nh {
+        a_cmd -= unit(ih + k) * ch[(0, k)];
+    }
+    let (ua, uf) = if sampling.delay {
+        (unit(iq), unit(iq + 1))
     } else {
-        a_cmd.clone()
+        (a_cmd.clone(), y.clone())
     };
     let mut m = DMatrix::<f64>::zeros(n, n);
-    for k in 0..n {
-        m[(ix, k)] = t * t / 2.0 * a_now[(0, k)];
-        m[(iv, k)] = t * a_now[(0, k)];
-        m[(ia, k)] = a_now[(0, k)];
-    }
-    m[(ix, ix)] += 1.0;
-    m[(ix, iv)] += t;
-    m[(iv, iv)] += 1.0;
     for r in 0..nh {
+        let mut row = &y * bh[(r, 0)];
         for k in 0..nh {
-            m[(ih + r, ih + k)] += ah[(r, k)];
+            row[(0, ih + k)] += ah[(r, k)];
         }
-        for k in 0..n {
-            m[(ih + r, k)] += bh[(r, 0)] * f[(0, k)];
-        }
+        m.set_row(ih + r, &row.row(0));
     }
     if sampling.delay {
-        for k in 0..n {
-            m[(3 + nh, k)] = a_cmd[(0, k)];
+        m.set_row(iq, &a_cmd.row(0));
+        m.set_row(iq + 1, &y.row(0));
+    }
+    m.set_row(iu, &ua.row(0));
+    m.set_row(iu + 1, &uf.row(0));
+    // the tool and the body over the period, step by step for the filter
+    let (mut x, mut v) = (unit(ix), unit(iv));
+    let mut s = lag.filter.map(|(alpha, _)| (alpha, unit(is)));
+    for _ in 0..steps {
+        let (px, pv) = (x.clone(), v.clone());
+        x = &px * held.phi[(0, 0)] + &pv * held.phi[(0, 1)];
+        x += &ua * held.gamma[(0, 0)] + &uf * held.gamma[(0, 1)];
+        v = &px * held.phi[(1, 0)] + &pv * held.phi[(1, 1)];
+        v += &ua * held.gamma[(1, 0)] + &uf * held.gamma[(1, 1)];
+        if let Some((alpha, s)) = s.as_mut() {
+            *s = &*s * (1.0 - *alpha) + force(&x, &v, &ua, &uf) * *alpha;
         }
     }
-    if let Some((alpha, steps)) = lag.filter {
-        filter_rows(&mut m, env, t, alpha, steps, (ix, iv, is), &a_now);
+    m.set_row(ix, &x.row(0));
+    m.set_row(iv, &v.row(0));
+    if let Some((_, s)) = s {
+        m.set_row(is, &s.row(0));
     }
     let eig = m.complex_eigenvalues();
     let stable = eig.iter().all(|z| z.norm() < 1.0);
@@ -132,35 +191,6 @@ pub fn sampled_stability(
         stable,
         least_damping: least_damping(poles),
     }
-}
-
-/// The filter's state over one period: `steps` updates `s <- s + alpha (f_j - s)` with
-/// the force `f_j = K x_j + C v_j + M a` after sub-step `j` of the held acceleration `a`
-/// (as [`LinearLoop::force_response`] integrates it), a linear function of `(x, v, a)`.
-fn filter_rows(
-    m: &mut DMatrix<f64>,
-    env: &Environment,
-    t: f64,
-    alpha: f64,
-    steps: usize,
-    (ix, iv, is): (usize, usize, usize),
-    a_now: &DMatrix<f64>,
-) {
-    let h = t / steps as f64;
-    let (mut cx, mut cv, mut ca) = (0.0, 0.0, 0.0);
-    for j in 1..=steps {
-        let w = alpha * (1.0 - alpha).powi((steps - j) as i32);
-        let tj = j as f64 * h;
-        cx += w * env.stiffness;
-        cv += w * (env.stiffness * tj + env.damping);
-        ca += w * (env.stiffness * tj * tj / 2.0 + env.damping * tj + env.mass);
-    }
-    for k in 0..m.ncols() {
-        m[(is, k)] = ca * a_now[(0, k)];
-    }
-    m[(is, ix)] += cx;
-    m[(is, iv)] += cv;
-    m[(is, is)] += (1.0 - alpha).powi(steps as i32);
 }
 
 /// The loop to predict.
@@ -172,6 +202,9 @@ pub struct LinearLoop {
     pub control: ControlLoop,
     /// What the controller reads of the contact force.
     pub sensor: SensorModel,
+    /// The arm's apparent mass along the contact normal, kg ([`HeldStep`]); infinite for
+    /// a tool that follows the commanded acceleration exactly.
+    pub arm_mass: f64,
 }
 
 /// The force loop as the controller runs it: the target dynamics `G` (eq 2), the
@@ -201,13 +234,15 @@ impl ControlLoop {
         self.dt * self.period_steps as f64
     }
 
-    /// How the loop samples, with the force reading's `sensor` dynamics.
-    pub fn sampling(&self, sensor: SensorLag) -> Sampling {
+    /// How the loop samples, with the force reading's `sensor` dynamics, on an arm of
+    /// apparent mass `arm_mass` along the normal.
+    pub fn sampling(&self, sensor: SensorLag, arm_mass: f64) -> Sampling {
         Sampling {
             period: self.period(),
             method: self.method,
             delay: self.delay,
             sensor,
+            arm_mass,
         }
     }
 }
@@ -276,8 +311,8 @@ impl ContactStart {
 impl LinearLoop {
     /// The predicted force `f_s(t)` at each of `steps` integration steps after contact,
     /// for the desired force `f_d(t)` (time since contact). The controller reads the force
-    /// through [`SensorModel`]; a filter starts from the reading at contact, a memoryless
-    /// sensor from the loop's own force.
+    /// through [`SensorModel`] and cancels what it reads; a filter starts from the reading
+    /// at contact, a memoryless sensor from the loop's own force.
     pub fn force_response(
         &self,
         start: ContactStart,
@@ -288,37 +323,36 @@ impl LinearLoop {
         let mut filter = DiscreteTf::from_continuous(&c.compensator, c.period(), c.method)
             .to_sos()
             .filter();
-        let Environment {
-            mass,
-            damping,
-            stiffness,
-        } = self.env;
-        let (mut x, mut v) = (start.x, start.v);
-        let mut a = 0.0;
-        let mut queued: Option<f64> = None;
-        let force = |x: f64, v: f64, a: f64| mass * a + damping * v + stiffness * (x - start.x0);
+        let held = HeldStep::new(&self.env, self.arm_mass, c.dt);
+        // depth below the undeformed surface and its rate; the inputs held
+        let mut state = Vector2::new(start.x - start.x0, start.v);
+        let mut inputs = Vector2::zeros();
+        let mut queued: Option<Vector2<f64>> = None;
+        let force =
+            |s: &Vector2<f64>, u: &Vector2<f64>| (held.force_state * s + held.force_input * u)[0];
         let sensor = self.sensor;
         let read = |f: f64| f + sensor.bias;
         let mut reading = match sensor.alpha {
             Some(_) => start.sensed,
-            None => read(force(x, v, a)),
+            None => read(force(&state, &inputs)),
         };
         let mut out = Vec::with_capacity(steps);
         for n in 0..steps {
             if n % c.period_steps == 0 {
                 let t = n as f64 * c.dt;
-                let h = filter.step(sensor.gain * reading - sensor.tare - f_d(t));
-                let fresh = c.target.kv * (0.0 - v) + c.target.kp * (start.x_d - x) - h;
-                a = if c.delay {
-                    queued.replace(fresh).unwrap_or(a)
+                let sensed = sensor.gain * reading - sensor.tare;
+                let h = filter.step(sensed - f_d(t));
+                let x = state[0] + start.x0;
+                let a = c.target.kv * (0.0 - state[1]) + c.target.kp * (start.x_d - x) - h;
+                let fresh = Vector2::new(a, sensed);
+                inputs = if c.delay {
+                    queued.replace(fresh).unwrap_or(inputs)
                 } else {
                     fresh
                 };
             }
-            // the acceleration is held over the step: exact integration
-            x += v * c.dt + 0.5 * a * c.dt * c.dt;
-            v += a * c.dt;
-            let f = force(x, v, a);
+            state = held.phi * state + held.gamma * inputs;
+            let f = force(&state, &inputs);
             reading = match sensor.alpha {
                 Some(alpha) => reading + alpha * (read(f) - reading),
                 None => read(f),
@@ -350,6 +384,7 @@ mod tests {
                 delay,
             },
             sensor: SensorModel::IDEAL,
+            arm_mass: f64::INFINITY,
         }
     }
 
@@ -394,6 +429,7 @@ mod tests {
                     method: Method::Tustin { prewarp: None },
                     delay: false,
                     sensor: SensorLag::IDEAL,
+                    arm_mass: f64::INFINITY,
                 },
             )
         };
@@ -417,6 +453,7 @@ mod tests {
                     delay: false,
                 },
                 sensor: SensorModel::IDEAL,
+                arm_mass: f64::INFINITY,
             };
             lp.force_response(ContactStart::AT_REST, |_| 10.0, 20_000)
         };
@@ -460,6 +497,7 @@ mod tests {
                     gain,
                     filter: filter.map(|a| (a, 10)),
                 },
+                arm_mass: f64::INFINITY,
             };
             let map = sampled_stability(&env, &g(), &h, &sampling);
             assert_eq!(
@@ -491,6 +529,180 @@ mod tests {
         check(1.0, Some(alpha), true);
         check(1.5, Some(alpha), false);
         check(1.5, None, true);
+    }
+
+    /// With an infinite arm mass one held step is the double integrator's, `x += v h +
+    /// a h^2 / 2`, `v += a h`, and the sensor reads `M_E a + C_E v + K_E x`.
+    #[test]
+    fn an_infinite_arm_follows_the_commanded_acceleration() {
+        let env = Environment {
+            mass: 0.3,
+            damping: 7.0,
+            stiffness: 2e5,
+        };
+        let h = 1e-4;
+        let step = HeldStep::new(&env, f64::INFINITY, h);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * (1.0 + b.abs());
+        assert!(close(step.phi[(0, 0)], 1.0) && close(step.phi[(0, 1)], h));
+        assert!(close(step.phi[(1, 0)], 0.0) && close(step.phi[(1, 1)], 1.0));
+        assert!(close(step.gamma[(0, 0)], h * h / 2.0) && close(step.gamma[(1, 0)], h));
+        assert!(close(step.gamma[(0, 1)], 0.0) && close(step.gamma[(1, 1)], 0.0));
+        assert_eq!(step.force_state, RowVector2::new(2e5, 7.0));
+        assert_eq!(step.force_input, RowVector2::new(0.3, 0.0));
+    }
+
+    /// The held step on a finite arm against an independent integration of
+    /// `(Λ + M) xdd + C xd + K x = Λ u_a + u_f` (classical Runge-Kutta, 2000 sub-steps).
+    #[test]
+    fn a_held_step_matches_runge_kutta() {
+        let env = Environment {
+            mass: 0.45,
+            damping: 20.0,
+            stiffness: 1.4e6,
+        };
+        let (arm, h) = (2.6, 1e-3);
+        let step = HeldStep::new(&env, arm, h);
+        for (s0, u) in [
+            (Vector2::new(1e-3, 0.0), Vector2::zeros()),
+            (Vector2::new(0.0, 0.05), Vector2::zeros()),
+            (Vector2::zeros(), Vector2::new(3.0, 0.0)),
+            (Vector2::zeros(), Vector2::new(0.0, 10.0)),
+        ] {
+            let exact = rk4_contact(&env, arm, s0, u, h, 2000);
+            let held = step.phi * s0 + step.gamma * u;
+            let scale = exact.abs().max();
+            assert!(
+                (held - exact).abs().max() <= 1e-10 * scale,
+                "{held} vs {exact}"
+            );
+            // the force: M_E xdd + C_E v + K_E x, xdd from the equation of motion
+            let xdd = (arm * u[0] + u[1] - env.damping * held[1] - env.stiffness * held[0])
+                / (arm + env.mass);
+            let f = env.mass * xdd + env.damping * held[1] + env.stiffness * held[0];
+            let model = (step.force_state * held + step.force_input * u)[0];
+            assert!(
+                (model - f).abs() <= 1e-12 * f.abs().max(1.0),
+                "{model} vs {f}"
+            );
+        }
+    }
+
+    /// The sampled loop on a finite arm, against the loop re-built here from the
+    /// continuous equation of motion (integrated by Runge-Kutta between control instants)
+    /// and the controller's own law: the prediction's forces agree step by step, and the
+    /// one-period map's verdict is the time response's on either side of its stiffness
+    /// limit. With the arm's inertia the paper's design holds a 0.45 kg body at
+    /// 1.4e6 N/m, which the ideal model (`Λ = ∞`) calls unstable.
+    #[test]
+    fn the_arm_in_series_with_the_body_moves_the_sampled_limit() {
+        let (arm, period) = (2.6, 1e-3);
+        let sampling = |arm_mass| Sampling {
+            period,
+            method: Method::Tustin { prewarp: None },
+            delay: false,
+            sensor: SensorLag::IDEAL,
+            arm_mass,
+        };
+        let body = |k| Environment {
+            mass: 0.45,
+            damping: 0.0,
+            stiffness: k,
+        };
+        let stable =
+            |k, arm_mass| sampled_stability(&body(k), &g(), &paper_h(), &sampling(arm_mass)).stable;
+        assert!(stable(1.4e6, arm) && !stable(1.4e6, f64::INFINITY));
+        for (k, expected) in [(4.5e6, true), (5.5e6, false)] {
+            assert_eq!(stable(k, arm), expected, "K {k}");
+            let lp = LinearLoop {
+                env: body(k),
+                arm_mass: arm,
+                ..stiffness_loop(paper_h(), false)
+            };
+            let start = ContactStart {
+                x: 1e-4,
+                ..ContactStart::AT_REST
+            };
+            let predicted = lp.force_response(start, |_| 10.0, 40_000);
+            let rebuilt = rk4_loop(&lp, start, 10.0, 4_000);
+            for (n, f) in rebuilt.iter().enumerate().take(100) {
+                let p = predicted[(n + 1) * 10 - 1];
+                assert!(
+                    (p - f).abs() <= 1e-7 * f.abs().max(1.0),
+                    "K {k}, period {n}: {p} vs {f}"
+                );
+            }
+            let swing = |w: &[f64]| {
+                w.iter().fold(f64::MIN, |a, b| a.max(*b))
+                    - w.iter().fold(f64::MAX, |a, b| a.min(*b))
+            };
+            let (early, late) = (swing(&rebuilt[1000..1500]), swing(&rebuilt[3500..]));
+            assert_eq!(late < early, expected, "K {k}: swing {early} then {late}");
+        }
+    }
+
+    /// `(x, xd)` after `h` of `(Λ + M) xdd + C xd + K x = Λ u_a + u_f` from `s`, by
+    /// `n` classical Runge-Kutta steps.
+    fn rk4_contact(
+        env: &Environment,
+        arm: f64,
+        s: Vector2<f64>,
+        u: Vector2<f64>,
+        h: f64,
+        n: usize,
+    ) -> Vector2<f64> {
+        let rate = |s: Vector2<f64>| {
+            let xdd =
+                (arm * u[0] + u[1] - env.damping * s[1] - env.stiffness * s[0]) / (arm + env.mass);
+            Vector2::new(s[1], xdd)
+        };
+        let dt = h / n as f64;
+        (0..n).fold(s, |s, _| {
+            let k1 = rate(s);
+            let k2 = rate(s + k1 * (dt / 2.0));
+            let k3 = rate(s + k2 * (dt / 2.0));
+            let k4 = rate(s + k3 * dt);
+            s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+        })
+    }
+
+    /// The controller's loop from `start` for a constant desired force, re-built from
+    /// the continuous contact: each control period reads the force, steps `H`, commands
+    /// `a = -K_v xd + K_p (x_d - x) - h` and cancels the reading; returns the force at the
+    /// end of each period.
+    fn rk4_loop(lp: &LinearLoop, start: ContactStart, f_d: f64, periods: usize) -> Vec<f64> {
+        let c = &lp.control;
+        let env = &lp.env;
+        let arm = lp.arm_mass;
+        let mut h = DiscreteTf::from_continuous(&c.compensator, c.period(), c.method)
+            .to_sos()
+            .filter();
+        let mut s = Vector2::new(start.x, start.v);
+        let mut u = Vector2::zeros();
+        let force = |s: Vector2<f64>, u: Vector2<f64>| {
+            let xdd =
+                (arm * u[0] + u[1] - env.damping * s[1] - env.stiffness * s[0]) / (arm + env.mass);
+            env.mass * xdd + env.damping * s[1] + env.stiffness * s[0]
+        };
+        let mut out = Vec::with_capacity(periods);
+        for _ in 0..periods {
+            let f = force(s, u);
+            let y = h.step(f - f_d);
+            u = Vector2::new(
+                -c.target.kv * s[1] + c.target.kp * (start.x_d - s[0]) - y,
+                f,
+            );
+            s = rk4_contact(env, arm, s, u, c.period(), 400);
+            out.push(force(s, u));
+        }
+        out
+    }
+
+    fn paper_h() -> Tf {
+        Tf::from_real(
+            2.79141,
+            &[-40.0, -40.0, -10.0, -1.38506],
+            &[-1527.2, -475.35, -2.28354, 0.01212],
+        )
     }
 
     fn g() -> TargetDynamics {

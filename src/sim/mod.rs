@@ -20,4 +20,5 @@ pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};
 pub use servo::{CommandInterface, PositionServo, ServoError, VelocityServo, MAX_GAIN_PER_STEP};
 pub use spec::{
     check_surface, Actuators, ContactBodySpec, Integrator, MeshContact, PhysicsSpec, RigSpec, Sign,
+    CONTACT_FREQUENCY,
 };

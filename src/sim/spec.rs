@@ -103,8 +103,7 @@ pub struct PhysicsSpec {
     /// spring-damper, applied once per step, exactly symplectic Euler; more substeps
     /// integrate that held force differently and lose damping (docs/plant.md).
     pub solver_iterations: usize,
-    /// Natural frequency of Rapier's contact constraint softness, Hz (Rapier's default,
-    /// 30 Hz, is softer than stiff environments).
+    /// Natural frequency of Rapier's contact constraint softness, Hz ([`CONTACT_FREQUENCY`]).
     pub contact_frequency: f64,
     /// The contact body's integration.
     pub integrator: Integrator,
@@ -141,6 +140,15 @@ impl Default for Actuators {
     }
 }
 
+/// Rapier's contact softness, Hz. Its soft contact is a spring `m_p (2 pi f)^2` with
+/// damping ratio 1 on the constraint's projected mass `m_p` (the body's mass in series
+/// with the arm's, less than either), in series with the body's own spring: at Rapier's
+/// 30 Hz, or at 1 kHz, a light body pressed like a far softer one (0.01 kg of 1e6 N/m
+/// like 2.8e5 N/m at 1 kHz). At 100 kHz the contact is `3.9e11 m_p` N/m, above 1e8 N/m
+/// for a gram, and the simulation agrees with the linear prediction, which takes the
+/// contact as rigid (docs/theory.md).
+pub const CONTACT_FREQUENCY: f64 = 1e5;
+
 impl Default for PhysicsSpec {
     fn default() -> Self {
         Self {
@@ -148,7 +156,7 @@ impl Default for PhysicsSpec {
             actuators: Actuators::default(),
             dt: 1e-3,
             solver_iterations: 1,
-            contact_frequency: 1000.0,
+            contact_frequency: CONTACT_FREQUENCY,
             sensor_every: 1,
             mesh_contact: MeshContact::default(),
         }

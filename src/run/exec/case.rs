@@ -219,6 +219,7 @@ impl<'a> Case<'a> {
             env: self.params.environment(),
             control: self.plan.control()?.clone(),
             sensor: self.sensor_model(0.0),
+            arm_mass: self.plan.theory()?.sampling.arm_mass,
         })
     }
 
@@ -428,7 +429,9 @@ impl<'a> Case<'a> {
             x: c.depth,
             v: c.speed,
             x_d: c.x_d,
-            x0: s.environment.surface.gap.0 - self.params.surface_offset,
+            // the undeformed surface where the tool touched it: the depth then, less the
+            // body's deflection (the nominal gap would miss a rim that touches first)
+            x0: c.depth - c.deflection,
             sensed: c.sensed,
         };
         // force control starts at t0 = step dt; output k is the force after k + 1 steps

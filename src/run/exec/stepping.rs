@@ -66,6 +66,9 @@ pub(super) struct ContactState {
     pub(super) x_d: f64,
     /// The sensor's reading the controller switched on.
     pub(super) sensed: f64,
+    /// The contact body's deflection then, m: with `depth`, where the tool really touched
+    /// the undeformed surface (a rim, a finger, an offset surface alike).
+    pub(super) deflection: f64,
     /// The controller's tare then.
     pub(super) tare: f64,
 }
@@ -99,6 +102,8 @@ pub(super) struct Stepping<'a> {
     last_depth: (f64, f64),
     /// The sensor's reading at the last step.
     last_sensed: f64,
+    /// The contact body's deflection at the last step.
+    last_deflection: f64,
     start_position: Vector3<f64>,
     inward: Vector3<f64>,
     dt: f64,
@@ -125,6 +130,7 @@ impl<'a> Stepping<'a> {
             contact: None,
             last_depth: (0.0, 0.0),
             last_sensed: 0.0,
+            last_deflection: 0.0,
             start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
             inward: -plan.outward,
             dt: s.dt(),
@@ -144,10 +150,12 @@ impl<'a> Stepping<'a> {
                 speed: (x - x_prev) / self.dt,
                 x_d: r.depth,
                 sensed: self.last_sensed,
+                deflection: self.last_deflection,
                 tare: closed_loop.tare(),
             });
         }
         self.last_sensed = m.sensed_force;
+        self.last_deflection = m.body_displacement;
         let depth = (m.world_from_tool.translation.vector - self.start_position).dot(&self.inward);
         self.last_depth = (depth, self.last_depth.0);
         self.series.push(Sample {

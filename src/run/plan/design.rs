@@ -252,11 +252,13 @@ pub struct PaperLoop {
     pub cover: Option<Cover>,
 }
 
-/// The paper's controller resolved: its force loop, and the theory and design of it.
+/// The paper's controller resolved: its force loop, and the theory and design of it, for
+/// the design's `nominal` environment on an arm of apparent mass `arm_mass` along the
+/// normal.
 pub(super) fn paper_loop(
     loaded: &Loaded,
     td: &TargetDynamicsSpec,
-    nominal: Environment,
+    (nominal, arm_mass): (Environment, f64),
     rates: Rates,
     centre: &CaseParams,
 ) -> Result<(ControlLoop, PaperLoop), ScenarioError> {
@@ -284,7 +286,10 @@ pub(super) fn paper_loop(
         g: target,
         h: control.compensator.clone(),
         w2: weights.as_ref().map(|(_, w2)| w2.clone()),
-        sampling: control.sampling(centre.sensor_model(rates.dt, 0.0).lag(rates.period_steps)),
+        sampling: control.sampling(
+            centre.sensor_model(rates.dt, 0.0).lag(rates.period_steps),
+            arm_mass,
+        ),
     };
     Ok((
         control,

@@ -43,7 +43,12 @@ pub(super) fn controller(
     let s = &loaded.scenario;
     Ok(match &s.controller {
         ControllerSpec::TargetDynamics(td) => {
-            let (control, paper) = paper_loop(loaded, td, nominal, rates, centre)?;
+            // the arm's apparent mass along the normal at the start pose, at the point that
+            // touches first
+            let inward = -outward;
+            let touch = super::environment::tool_support(loaded, inward);
+            let arm_mass = loaded.arm.apparent_mass(&s.arm.q0, &touch, &inward);
+            let (control, paper) = paper_loop(loaded, td, (nominal, arm_mass), rates, centre)?;
             let config = TargetDynamicsConfig {
                 control,
                 posture: td.posture,

@@ -1,9 +1,10 @@
-//! Whether the physics step resolves an impact's transient (the contact body's ringing
-//! and the contact's softness), and the warning when a judged metric depends on it.
+//! Whether the physics step resolves an impact's transient (the contact body's ringing),
+//! and the warning when a judged metric depends on it. The contact itself is stiff
+//! ([`crate::sim::CONTACT_FREQUENCY`]): a constraint, not a spring to resolve.
 
 use super::environment::environment_box;
 use crate::scenario::Loaded;
-use crate::sim::{Integrator, PhysicsSpec};
+use crate::sim::Integrator;
 
 /// The contact body's resonance `omega_n = sqrt(K_E / M_E)` at the physics step, for the
 /// stiffest and lightest body the scenario's ranges allow.
@@ -16,8 +17,6 @@ pub struct Resolution {
     pub frequency_error: Option<f64>,
     /// The integrator.
     pub integrator: Integrator,
-    /// `2 pi f dt` for the natural frequency `f` of Rapier's soft contact constraint.
-    pub contact_omega_dt: f64,
 }
 
 /// The largest error of the body's frequency that counts as resolved.
@@ -33,9 +32,6 @@ impl Resolution {
             omega_dt,
             frequency_error: integrator.frequency_error(omega_dt),
             integrator,
-            contact_omega_dt: std::f64::consts::TAU
-                * PhysicsSpec::default().contact_frequency
-                * loaded.scenario.dt(),
         }
     }
 
@@ -44,15 +40,9 @@ impl Resolution {
         self.frequency_error.is_some_and(|e| e.abs() <= RESOLVED)
     }
 
-    /// Whether the step also resolves Rapier's soft contact constraint: `2 pi f dt <= 1`
-    /// with `f` its natural frequency, six steps or more to its period.
-    pub fn resolves_contact(&self) -> bool {
-        self.contact_omega_dt <= 1.0
-    }
-
     /// A warning when the scenario judges a metric that an impact's transient makes
-    /// (`force_peak`, `overshoot`, `contact_losses`) and the step does not resolve both the
-    /// body's ringing (within 1%) and the contact's softness. The force error's RMS, steady state and
+    /// (`force_peak`, `overshoot`, `contact_losses`) and the step does not resolve the
+    /// body's ringing (within 1%). The force error's RMS, steady state and
     /// settling time depend on the loop's far slower dynamics: at the control period they
     /// stay within 1% of the force step of a ten times finer explicit step
     /// (docs/performance.md).
@@ -64,13 +54,13 @@ impl Resolution {
             ("contact_losses", th.contact_losses.is_some()),
         ];
         let transient: Vec<&str> = judged.iter().filter(|j| j.1).map(|j| j.0).collect();
-        if transient.is_empty() || (self.resolved() && self.resolves_contact()) {
+        if transient.is_empty() || self.resolved() {
             return None;
         }
         Some(format!(
             "warning: {}: {} {} from the impact's transient, which task.dt = {} s does not resolve: \
-             the stiffest, lightest contact body has omega_n dt = {:.3} ({:?} integration: its resonance {}) \
-             and the soft contact 2 pi f dt = {:.3}; omega_n dt <= {:.2} and 2 pi f dt <= 1 resolve both",
+             the stiffest, lightest contact body has omega_n dt = {:.3} ({:?} integration: its resonance {}); \
+             omega_n dt <= {:.2} resolves it",
             loaded.path.display(),
             transient.join(", "),
             if transient.len() == 1 { "comes" } else { "come" },
@@ -78,7 +68,6 @@ impl Resolution {
             self.omega_dt,
             self.integrator,
             self.describe_error(),
-            self.contact_omega_dt,
             self.largest_resolved_omega_dt(),
         ))
     }
@@ -156,7 +145,6 @@ mod tests {
                 omega_dt: 1.0,
                 frequency_error: None,
                 integrator,
-                contact_omega_dt: 0.0,
             };
             let found = r.largest_resolved_omega_dt();
             assert!(
