@@ -293,8 +293,9 @@ def _batch_codec(layout, row, arrays):
         def encode(commands, k):
             c = np.ascontiguousarray(commands, dtype="<f8")
             if c.shape != (k, row):
-                raise SystemExit("testbench_client: commands of shape %s, expected (%d, %d)"
-                                 % (c.shape, k, row))
+                raise SystemExit(
+                    "testbench_client: commands of the wrong size: shape %s, expected (%d, %d)"
+                    " (a row per case: joints, then signals)" % (c.shape, k, row))
             return c
         return views.decode, encode
     else:
@@ -310,9 +311,13 @@ def _batch_codec(layout, row, arrays):
                 {name: [list(r[a:b]) for r in rows] for name, a, b in spans}, rows)
 
         def encode(commands, k):
+            sizes = [len(r) for r in commands]
+            if len(sizes) != k or any(n != row for n in sizes):
+                raise SystemExit(
+                    "testbench_client: commands of the wrong size: %d rows of %s values,"
+                    " expected %d rows of %d (a row per case: joints, then signals)"
+                    % (len(sizes), sizes, k, row))
             flat = [float(x) for r in commands for x in r]
-            if len(commands) != k or len(flat) != k * row:
-                raise SystemExit("testbench_client: expected %d rows of %d commands" % (k, row))
             return struct.pack("<%dd" % len(flat), *flat)
     return decode, encode
 

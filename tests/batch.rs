@@ -119,3 +119,25 @@ fn a_batched_program_that_crashes_fails_the_cases_of_its_batch_only() {
         }
     }
 }
+
+#[test]
+fn a_batched_program_with_a_short_row_is_refused_by_the_client_with_the_documented_message() {
+    let d = scratch("batch-wrong-size");
+    let short = ("python3", "tests/controllers/batch_wrong_size.py");
+    let (code, got, err) = run(&d, "short", short, true, "2");
+    assert_eq!(code, 1, "{err}");
+    let failed: Vec<_> = got.iter().filter(|r| r["pass"] == "false").collect();
+    assert!(
+        failed.iter().any(|r| r["case"] == "1"),
+        "case 1 fails: {got:?}"
+    );
+    for r in &failed {
+        assert!(
+            r["reasons"].contains("testbench_client: commands of the wrong size: ")
+                && r["reasons"].contains(" values, expected ")
+                && r["reasons"].contains("(a row per case: joints, then signals)"),
+            "{}",
+            r["reasons"]
+        );
+    }
+}

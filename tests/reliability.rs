@@ -391,12 +391,85 @@ fn inputs_beyond_the_numerics_are_bad_input_at_once() {
         (&["design", "--w1", &deep], "nested more than 100 deep"),
     ];
     for (args, expect) in cases {
-        let out = bin().args(args).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{}: {err}", args[2].len());
+        let (code, err, kib) = run_measured(args);
+        assert_eq!(code, Some(2), "{}: {err}", args[2].len());
         assert!(err.contains(expect), "{err}");
         assert!(err.len() < 400, "a one-line message: {err}");
+        assert!(kib < 100 * 1024, "{}: {kib} KiB", args[2].len());
     }
+}
+
+/// A URDF whose joint is its own link's parent and child, and one whose joints form a
+/// cycle, through `arm` and through a scenario's `check` and `run`: exit 2 naming the
+/// joints, under 100 MB (each once grew to 2 GB, or panicked).
+#[test]
+fn urdf_cycles_are_bad_input_at_once() {
+    let dir = scratch("urdf-cycles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let planar = std::fs::read_to_string("assets/planar3.urdf").unwrap();
+    let own = planar.replace(r#"<parent link="link2"/>"#, r#"<parent link="link3"/>"#);
+    let cycle = planar.replace(r#"<parent link="base_link"/>"#, r#"<parent link="link2"/>"#);
+    assert!(own != planar && cycle != planar);
+    for (name, text) in [("own", own), ("cycle", cycle)] {
+        let urdf = dir.join(format!("{name}.urdf"));
+        std::fs::write(&urdf, text).unwrap();
+        let scenario = std::fs::read_to_string("scenarios/stiffness_sweep.ron")
+            .unwrap()
+            .replace("\"../assets/planar3.urdf\"", &format!("{urdf:?}"));
+        let ron = dir.join(format!("{name}.ron"));
+        std::fs::write(&ron, scenario).unwrap();
+        let out = dir.join(format!("{name}-out"));
+        let (urdf, ron, out) = (
+            urdf.to_str().unwrap(),
+            ron.to_str().unwrap(),
+            out.to_str().unwrap(),
+        );
+        for args in [
+            &["arm", urdf][..],
+            &["check", ron],
+            &["run", ron, "--out", out],
+        ] {
+            let (code, err, kib) = run_measured(args);
+            assert_eq!(code, Some(2), "{name} {args:?}: {err}");
+            assert!(
+                err.contains("cycle") || err.contains("both its parent and its child"),
+                "{name}: {err}"
+            );
+            assert!(kib < 100 * 1024, "{name} {args:?}: {kib} KiB");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs the testbench with `args` and gives back its exit code, its stderr and its peak
+/// resident memory in KiB (`wait4`'s `ru_maxrss`, of that child alone).
+#[expect(
+    clippy::zombie_processes,
+    reason = "wait4 reaps it, with its resource usage"
+)]
+fn run_measured(args: &[&str]) -> (Option<i32>, String, i64) {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    let mut child = bin()
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid value, and the pid is our own unwaited child.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as i32, "wait4");
+    let code = std::process::ExitStatus::from_raw(status).code();
+    (code, err, usage.ru_maxrss)
 }
 
 #[test]

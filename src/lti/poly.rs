@@ -227,11 +227,17 @@ fn durand_kerner(p: &Poly) -> Vec<Complex64> {
 
 /// Parlett-Reinsch balancing by powers of two: scales rows and columns so that the
 /// eigenvalues of companion matrices with widely spread roots are computed accurately.
+/// A row or column that is not finite is left as it is (its scaling never ends), and the
+/// sweeps are bounded.
 fn balance(m: &mut DMatrix<f64>) {
     const RADIX: f64 = 2.0;
+    const SWEEPS: usize = 100;
     let n = m.nrows();
     let mut converged = false;
-    while !converged {
+    for _ in 0..SWEEPS {
+        if converged {
+            break;
+        }
         converged = true;
         for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
@@ -239,7 +245,7 @@ fn balance(m: &mut DMatrix<f64>) {
                 c += m[(j, i)].abs();
                 r += m[(i, j)].abs();
             }
-            if c == 0.0 || r == 0.0 {
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
                 continue;
             }
             let s = c + r;
@@ -456,6 +462,17 @@ mod tests {
         let p = Poly::from_descending(&[1.0, 3.0, 2.0, 0.0, 0.0]);
         let got = sorted_re(p.roots());
         assert_eq!(got, vec![-2.0, -1.0, 0.0, 0.0]);
+    }
+
+    /// A coefficient that overflowed (the square of `s + 4e302` in a sum the parser builds)
+    /// once kept the balancing's scaling loop going for ever; the roots come back, not
+    /// finite, for the caller to refuse.
+    #[test]
+    fn an_overflowed_coefficient_gives_roots_and_returns() {
+        let p = Poly::from_descending(&[1.0, f64::INFINITY, 3.0, 1.0]);
+        let roots = p.roots();
+        assert_eq!(roots.len(), 3);
+        assert!(roots.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()));
     }
 
     #[test]

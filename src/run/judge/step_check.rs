@@ -406,7 +406,13 @@ fn reasons(plan: &Plan, c: &CaseDigest) -> Vec<&'static str> {
         .map(|f| match f {
             super::CaseFailure::Threshold { metric, .. } => metric.name(),
             super::CaseFailure::NoContact => "no_contact",
-            _ => "never_settled",
+            super::CaseFailure::NeverSettled => "never_settled",
+            // the verdict on metrics gives none of these: the run's own reasons
+            super::CaseFailure::Diverged { .. } => "diverged",
+            super::CaseFailure::TimedOut { .. } => "timed_out",
+            super::CaseFailure::Controller { .. } => "controller",
+            super::CaseFailure::Panicked(_) => "panicked",
+            super::CaseFailure::Invalid(_) => "invalid",
         })
         .collect();
     if c.diverged {
