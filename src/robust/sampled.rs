@@ -2,11 +2,15 @@
 //! its stability (the eigenvalues of its one-period map) and its force response in time,
 //! the linear prediction each simulated case is compared with.
 //!
-//! With exact model cancellation the tool obeys the commanded target dynamics, `xdd = a`,
-//! with `a = K_v (0 - xd) + K_p (x_d - x) - h * (f_s - f_d)` (eq 4) computed every control
-//! period and held; the environment in contact gives `f_s = M_E xdd + C_E xd + K_E (x - x_0)`
-//! (eq 5-6). This is the sampled-data version of `G x_e = H (f_s - f_d)`; its frequency
-//! response is `T_ff` of the design core when the control period goes to zero.
+//! With exact model cancellation, and the contact force cancelled as it acts, the tool
+//! would obey the commanded target dynamics, `xdd = a`, with
+//! `a = K_v (0 - xd) + K_p (x_d - x) - h * (f_s - f_d)` (eq 4); the environment in contact
+//! gives `f_s = M_E xdd + C_E xd + K_E (x - x_0)` (eq 5-6). The controller computes its
+//! torques every control period and holds them, so between instants the arm's apparent
+//! mass along the normal is driven in series with the body, with the force read at the
+//! last instant cancelled (`HeldStep`). This is the sampled-data version of
+//! `G x_e = H (f_s - f_d)`; its frequency response is `T_ff` of the design core when the
+//! control period goes to zero.
 
 use super::envelope::{least_damping, LoopStability};
 use super::plant::{Environment, TargetDynamics};
@@ -24,7 +28,7 @@ pub struct Sampling {
     pub delay: bool,
     /// What the controller's force reading adds to the loop.
     pub sensor: SensorLag,
-    /// The arm's apparent mass along the contact normal, kg ([`HeldStep`]); infinite for
+    /// The arm's apparent mass along the contact normal, kg (`HeldStep`); infinite for
     /// a tool that follows the commanded acceleration exactly.
     pub arm_mass: f64,
 }
@@ -98,7 +102,7 @@ impl HeldStep {
 }
 
 /// The sampled-data loop the controller runs: the tool and the body under held inputs
-/// ([`HeldStep`]), the force reading, the discretised `H`, the position feedback `K_p`,
+/// (`HeldStep`), the force reading, the discretised `H`, the position feedback `K_p`,
 /// `K_v`, the cancelled force, and the optional delay. Stable when every eigenvalue of
 /// its one-period map is inside the unit circle.
 pub fn sampled_stability(
@@ -202,7 +206,7 @@ pub struct LinearLoop {
     pub control: ControlLoop,
     /// What the controller reads of the contact force.
     pub sensor: SensorModel,
-    /// The arm's apparent mass along the contact normal, kg ([`HeldStep`]); infinite for
+    /// The arm's apparent mass along the contact normal, kg (`HeldStep`); infinite for
     /// a tool that follows the commanded acceleration exactly.
     pub arm_mass: f64,
 }
