@@ -461,3 +461,31 @@ fn locked_joints_take_the_positions_given() {
         assert!(e.to_string().contains(says), "{e}");
     }
 }
+
+/// The apparent mass of a point against the hand-derived value: one revolute joint about
+/// y at the origin, a 2 kg link whose centre is 0.5 m out with `iyy = 0.01`, the tool
+/// 1 m out. The joint's inertia is `2 * 0.5^2 + 0.01 = 0.51` kg m^2; a point `r` from the
+/// axis moving along `n` at `w x r . n` per unit joint speed has the apparent mass
+/// `0.51 / (w x r . n)^2`: 0.51 kg along z at the tool, 12.75 kg along x at a point 0.2 m
+/// above it (lever 0.2 m), and none along y (infinite).
+#[test]
+fn apparent_mass_matches_the_joint_inertia_over_the_lever_squared() {
+    let urdf = r#"<robot name="one">
+        <link name="base"/>
+        <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
+            <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+        <link name="l1"><inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+            <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+        <joint name="t" type="fixed"><parent link="l1"/><child link="tool"/><origin xyz="1 0 0"/></joint>
+        <link name="tool"/></robot>"#;
+    let arm = Arm::from_urdf_str(urdf, Some("tool"), "one.urdf").unwrap();
+    let tool = nalgebra::Point3::new(1.0, 0.0, 0.0);
+    let above = nalgebra::Point3::new(1.0, 0.0, 0.2);
+    let along_z = arm.apparent_mass(&[0.0], &tool, &Vector3::z());
+    let along_x = arm.apparent_mass(&[0.0], &above, &Vector3::x());
+    assert!((along_z - 0.51).abs() < 1e-12, "{along_z}");
+    assert!((along_x - 12.75).abs() < 1e-10, "{along_x}");
+    assert!(arm
+        .apparent_mass(&[0.0], &tool, &Vector3::y())
+        .is_infinite());
+}
