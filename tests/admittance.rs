@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{edited_scenario, rest_of_case, scratch};
+use common::{edited_scenario, rest_of_case, scratch, Rows};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -58,9 +58,6 @@ fn with_stiffness_on_the_normal_the_rest_force_gives_way_by_the_offset() {
         assert!((f - (f_d - pull)).abs() < 1e-5, "case {case}: {row:?}");
     }
 }
-
-/// Rows of a CSV file, by column name.
-type Rows = Vec<HashMap<String, String>>;
 
 /// Runs `scenarios/admittance_sweep.ron` with `edits` applied and `extra` options, and
 /// gives back its cases' rows, the run's summary and, with `--traces`, each case's trace

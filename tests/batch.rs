@@ -42,6 +42,23 @@ fn run(
     run_scenario(&s, name, &dir.join("out"), &extra)
 }
 
+/// Runs the batched `program` that misbehaves once case 1 is in contact, on two threads:
+/// the run exits 1 and case 1 fails. Every case's row, and the failed ones.
+fn failing_case_1(dir: &Path, name: &str, program: (&str, &str)) -> (Rows, Rows) {
+    let (code, got, err) = run(dir, name, program, true, "2");
+    assert_eq!(code, 1, "{err}");
+    let failed: Rows = got
+        .iter()
+        .filter(|r| r["pass"] == "false")
+        .cloned()
+        .collect();
+    assert!(
+        failed.iter().any(|r| r["case"] == "1"),
+        "case 1 fails: {got:?}"
+    );
+    (got, failed)
+}
+
 /// Equal to 1e-9 of the value, or of the metric's unit where the value is smaller (a
 /// steady-state error of 1e-13 N is rounding either way).
 fn same(a: &str, b: &str) -> bool {
@@ -89,13 +106,7 @@ fn a_batched_program_that_crashes_fails_the_cases_of_its_batch_only() {
     let d = scratch("batch-crash");
     let (_, sound, _) = run(&d, "sound", LISTS, true, "2");
     let crash = ("python3", "tests/controllers/batch_crash.py");
-    let (code, got, err) = run(&d, "crash", crash, true, "2");
-    assert_eq!(code, 1, "{err}");
-    let failed: Vec<_> = got.iter().filter(|r| r["pass"] == "false").collect();
-    assert!(
-        failed.iter().any(|r| r["case"] == "1"),
-        "case 1 fails: {got:?}"
-    );
+    let (got, failed) = failing_case_1(&d, "crash", crash);
     assert!(
         failed.len() < got.len(),
         "the other world's cases pass: {} of {}",
@@ -124,13 +135,7 @@ fn a_batched_program_that_crashes_fails_the_cases_of_its_batch_only() {
 fn a_batched_program_with_a_short_row_is_refused_by_the_client_with_the_documented_message() {
     let d = scratch("batch-wrong-size");
     let short = ("python3", "tests/controllers/batch_wrong_size.py");
-    let (code, got, err) = run(&d, "short", short, true, "2");
-    assert_eq!(code, 1, "{err}");
-    let failed: Vec<_> = got.iter().filter(|r| r["pass"] == "false").collect();
-    assert!(
-        failed.iter().any(|r| r["case"] == "1"),
-        "case 1 fails: {got:?}"
-    );
+    let (_, failed) = failing_case_1(&d, "short", short);
     for r in &failed {
         assert!(
             r["reasons"].contains("testbench_client: commands of the wrong size: ")

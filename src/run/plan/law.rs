@@ -14,7 +14,7 @@ use crate::control::{
 };
 use crate::robust::Environment;
 use crate::scenario::{ControllerSpec, FmuControllerSpec, Loaded, ScenarioError};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use std::sync::Arc;
 
 /// The loop the linear theory models, which predicts each case and judges its
@@ -33,21 +33,18 @@ pub enum Loop {
 
 /// The controller of the scenario's spec, and its loop. `nominal` is the design's
 /// environment, `centre` the parameters at the centre of their ranges, `outward` the
-/// surface's outward normal.
+/// surface's outward normal and `touch` the tool's point that touches first at `q0`.
 pub(super) fn controller(
     loaded: &Loaded,
     (rates, nominal): (Rates, Environment),
     centre: &CaseParams,
-    outward: &Vector3<f64>,
+    (outward, touch): (&Vector3<f64>, &Point3<f64>),
 ) -> Result<(ControllerKind, Loop), ScenarioError> {
     let s = &loaded.scenario;
     Ok(match &s.controller {
         ControllerSpec::TargetDynamics(td) => {
-            // the arm's apparent mass along the normal at the start pose, at the point that
-            // touches first
-            let inward = -outward;
-            let touch = super::environment::tool_support(loaded, inward);
-            let arm_mass = loaded.arm.apparent_mass(&s.arm.q0, &touch, &inward);
+            // the arm's apparent mass along the normal at the start pose
+            let arm_mass = loaded.arm.apparent_mass(&s.arm.q0, touch, &-outward);
             let (control, paper) = paper_loop(loaded, td, (nominal, arm_mass), rates, centre)?;
             let config = TargetDynamicsConfig {
                 control,

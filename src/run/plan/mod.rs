@@ -104,7 +104,13 @@ impl Plan {
         let cases = (s.monte_carlo.cases).unwrap_or(cells);
         let centre = CaseParams::from_fn(|p| params[p].centre());
         let outward = Vector3::from(s.environment.surface.normal.0).normalize();
-        let (controller, law) = law::controller(&loaded, (rates, nominal), &centre, &outward)?;
+        let tool_support = environment::tool_support(&loaded, -outward);
+        let (controller, law) = law::controller(
+            &loaded,
+            (rates, nominal),
+            &centre,
+            (&outward, &tool_support),
+        )?;
         let weights = match &law {
             Loop::Paper(p) => p.weights.as_ref(),
             _ => None,
@@ -124,7 +130,6 @@ impl Plan {
             duration: s.task.approach.duration,
             speed: s.task.approach.speed,
         };
-        let tool_support = environment::tool_support(&loaded, -outward);
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
