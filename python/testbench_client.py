@@ -24,7 +24,9 @@ import math
 import struct
 import sys
 
-PROTOCOL = 1
+# the versions this client speaks: 1, and 2 for tasks with a path along the surface (the
+# observation's ``path`` field); it answers the testbench's hello with the hello's own
+PROTOCOLS = (1, 2)
 
 
 class Observation:
@@ -36,7 +38,10 @@ class Observation:
     pose); ``f_d`` (desired force, N); ``contact_time`` (None before the testbench
     declares contact); ``tool_position``; ``tool_rotation`` (3 rows, world from tool);
     ``tool_twist`` (linear then angular, world); ``jacobian`` (6 rows of ``dof``, world);
-    ``bias`` (the model's Coriolis, centrifugal and gravity torques).
+    ``bias`` (the model's Coriolis, centrifugal and gravity torques); on a task with a
+    path along the surface (protocol 2), ``path_offset``, ``path_velocity`` and
+    ``path_acceleration``, the path's point from where the tool touched (world; zero
+    before contact and before the motion starts), else None.
     """
 
     def __init__(self, layout, values):
@@ -60,6 +65,10 @@ class Observation:
         dof = len(self.q)
         self.jacobian = [jac[i * dof:(i + 1) * dof] for i in range(6)]
         self.bias = fields["bias"]
+        path = fields.get("path")
+        self.path_offset = None if path is None else path[0:3]
+        self.path_velocity = None if path is None else path[3:6]
+        self.path_acceleration = None if path is None else path[6:9]
 
     def force_world(self):
         """The force the tool applies to the environment, world axes."""
@@ -168,7 +177,7 @@ def _serve(controller, stdin, stdout, batch, answerer):
     if kind != "H":
         raise SystemExit("testbench_client: expected the testbench's hello")
     info = json.loads(bytes(body))
-    if info["protocol"] != PROTOCOL:
+    if info["protocol"] not in PROTOCOLS:
         raise SystemExit("testbench_client: the testbench speaks protocol %s" % info["protocol"])
     if bool(info.get("batch")) != batch:
         raise SystemExit("testbench_client: External(batch: true, ...) is served by "
@@ -176,7 +185,7 @@ def _serve(controller, stdin, stdout, batch, answerer):
     signals = list(controller.signals)
     answer = answerer(info, signals)
     controller.hello(info)
-    frames.write("h", json.dumps({"protocol": PROTOCOL, "signals": signals}).encode())
+    frames.write("h", json.dumps({"protocol": info["protocol"], "signals": signals}).encode())
     while True:
         kind, body = frames.read()
         if kind is None:

@@ -528,7 +528,7 @@ fn the_testbench_steps_the_fmu_as_fmpy_does() {
     .collect();
     // KI fixed at 7.5, DN as if drawn per case, this case's 35
     let parameters = ["KI".to_string(), "DN".to_string()];
-    let layout = observation_layout(3);
+    let layout = observation_layout(3, false);
     let wiring = (&inputs, &["tau".to_string()][..], &parameters[..]);
     let binding = Binding::new(&unpacked.description, wiring, &layout, 3).unwrap();
     let name = |vr: &u32| {

@@ -134,6 +134,7 @@ fn task(duration: f64) -> TaskSpec {
         contact_threshold: NonNegative(0.1),
         evaluate_from: NonNegative(0.0),
         settle_band: Positive(0.02),
+        motion: None,
     }
 }
 
@@ -169,9 +170,11 @@ fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
             force_control_since: Some(0.0),
             saturated: false,
             too_fast: false,
+            path_error: 0.0,
+            friction: 0.0,
         });
     }
-    s.metrics(&task(duration))
+    s.metrics(&task(duration), None)
 }
 
 /// An integral compensator `ki/s` on a pure stiffness gives `S_ff ~ s/(s + ki K/K_p)`

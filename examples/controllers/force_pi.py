@@ -1,7 +1,8 @@
 """An integral force controller on the torque interface, in Python: the tool's pose held
 by a Cartesian spring and damper (Jacobian transpose), the approach followed until the
 testbench declares contact, then the force along the surface normal driven to f_d by
-feed-forward plus integral action. scenarios/python_force_pi.ron runs it."""
+feed-forward plus integral action; on a task with a path along the surface (protocol
+version 2) the spring's target follows the path. scenarios/python_force_pi.ron runs it."""
 
 import os
 import sys
@@ -23,7 +24,11 @@ class ForcePI(tb.Controller):
         p, v, n = obs.tool_position, obs.tool_twist[:3], self.n
         self.start = self.start or (list(p), obs.tool_rotation)
         target = [s + obs.depth * ni for s, ni in zip(self.start[0], n)]
-        f = [K * (x_d - x) - D * vi for x_d, x, vi in zip(target, p, v)]
+        v_d = [0.0, 0.0, 0.0]
+        if obs.path_offset is not None:  # protocol 2: a path along the surface
+            target = [x + o for x, o in zip(target, obs.path_offset)]
+            v_d = obs.path_velocity
+        f = [K * (x_d - x) - D * (vi - vdi) for x_d, x, vi, vdi in zip(target, p, v, v_d)]
         if obs.contact_time is not None:
             f_s = sum(fi * ni for fi, ni in zip(obs.force_world(), n))
             self.integral += KI * (obs.f_d - f_s) * self.dt

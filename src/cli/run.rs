@@ -249,6 +249,7 @@ pub(super) fn execute(
             let traces = args.traces.then(|| TraceWriter {
                 dir: staging.join("traces"),
                 arm: &p.loaded.arm,
+                motion: p.path.is_some(),
             });
             let stream = recorder.as_ref().map(|r| r.observer(&p));
             let mut observers: Vec<&dyn CaseObserver> = vec![&progress];

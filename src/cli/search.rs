@@ -6,7 +6,7 @@ use super::{Failure, Planner};
 use crate::control::ControllerKind;
 use crate::io::write_atomic;
 use crate::run::output::CasesCsv;
-use crate::run::{short, Metric, Plan, RunOptions};
+use crate::run::{short, Plan, RunOptions};
 use crate::search::{counterexample, figure, search, SearchReport, Searched, Settings, Space};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -100,7 +100,7 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
         if let ControllerKind::External(spec) = &mut plan.controller {
             spec.log_dir = Some(staging.join("controller_logs"));
         }
-        let mut csv = CasesCsv::create(&staging.join("candidates.csv"), &plan.controller_params)?;
+        let mut csv = CasesCsv::create(&staging.join("candidates.csv"), &plan)?;
         let searched = search(&plan, &space, &settings, &mut |c| csv.add(c.settled()))
             .map_err(|e| at_scenario(&plan, e))??;
         csv.commit()?;
@@ -178,7 +178,7 @@ fn reproduce(
     let Some(r) = ran.tally.worst().first() else {
         return Ok(format!("{} was not run (interrupted)", shown.display()));
     };
-    let same = Metric::ALL.iter().all(|&m| {
+    let same = plan.metrics().into_iter().all(|m| {
         let (a, b) = (r.metrics.get(m), found.metrics.get(m));
         a == b || (a.is_nan() && b.is_nan())
     });

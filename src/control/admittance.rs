@@ -17,7 +17,8 @@
 //! force the environment pushes back with less the reaction of the desired force
 //! `f_d n`, so the offset moves the tool in when it presses too little. The reference
 //! joint positions `q_ref` follow the task's reference pose (the start pose moved along the
-//! inward normal by the reference depth, held at contact) by one damped least-squares
+//! inward normal by the reference depth, held at contact, and along the surface by the
+//! task's path) by one damped least-squares
 //! step per control period from `q0` (the role of the joint trajectory ros2_control's
 //! controller is chained to).
 //!
@@ -134,7 +135,7 @@ impl Controller for AdmittanceController {
 
         // the reference joint positions: one damped least-squares step to the reference pose
         let goal = Isometry3::from_parts(
-            (run.start.translation.vector + run.inward * r.depth).into(),
+            (run.start.translation.vector + run.inward * r.depth + r.path.offset).into(),
             run.start.rotation,
         );
         let at_ref = run.model.frames(run.q_ref.as_slice());
@@ -224,6 +225,7 @@ mod tests {
                 duration: 0.0,
                 speed: 1.0,
             },
+            path: None,
             contact_threshold: 0.1,
             interface: CommandInterface::Position(crate::sim::PositionServo {
                 bandwidth: 20.0,

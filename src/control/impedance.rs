@@ -8,7 +8,7 @@
 //!
 //! with `K` and `D` diagonal (one translational and one rotational value, world axes),
 //! `x_d` the task's reference pose (the start pose moved along the inward normal by the
-//! reference depth, held at contact), the orientation error the rotation vector of
+//! reference depth, held at contact, and moved along the surface by the task's path), the orientation error the rotation vector of
 //! `R_d R^T`, `J^T+` the pseudo-inverse of `J^T` over the task rows the arm can move, and
 //! `v_hat` the Coriolis, centrifugal and gravity torques of the controller's model (Franka
 //! compensates gravity in the robot; the simulated arm does not).
@@ -115,9 +115,10 @@ impl Controller for ImpedanceController {
             (Some(_), true) => (0.0, r.force),
             (Some(_), false) => (r.force / c.translational_stiffness, 0.0),
         };
-        let p_d = run.start.translation.vector + inward * (r.depth + push);
+        let p_d = run.start.translation.vector + inward * (r.depth + push) + r.path.offset;
+        let v_d = inward * r.speed + r.path.velocity;
         let spring = (p_d - pose.translation.vector) * c.translational_stiffness
-            - (v - inward * r.speed) * c.translational_damping;
+            - (v - v_d) * c.translational_damping;
         let f = spring + inward * feedforward;
         let m = orientation_error(&run.start.rotation, &pose.rotation) * c.rotational_stiffness
             - w * c.rotational_damping;

@@ -23,6 +23,7 @@ pub mod external;
 pub mod fmu;
 mod hold;
 mod impedance;
+mod path;
 mod reference;
 mod target_dynamics;
 mod task_space;
@@ -32,6 +33,7 @@ pub use approach::Approach;
 pub use contact::ContactDetector;
 pub use hold::CommandHold;
 pub use impedance::{ImpedanceConfig, ImpedanceController};
+pub use path::{Path, PathPoint};
 pub use reference::{Reference, TaskReference};
 pub use target_dynamics::{TargetDynamicsConfig, TargetDynamicsController};
 pub use task_space::{damped_inverse, pose_error, task_rows};
@@ -100,6 +102,8 @@ pub struct Setup {
     pub nominal: NominalEnvironment,
     /// The guarded approach the references follow until contact.
     pub approach: Approach,
+    /// The path along the surface the references follow once in contact, if any.
+    pub path: Option<Path>,
     /// The sensed force above which the testbench declares contact, N.
     pub contact_threshold: f64,
     /// What a command means: joint torques, or targets for the robot's servo.

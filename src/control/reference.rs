@@ -1,10 +1,11 @@
 //! The task's references and contact clock, kept by the testbench for every controller
 //! alike: the guarded approach's path until the force sensor's stream shows contact
 //! ([`ContactDetector`] on the reading the controller gets), then the approach's depth at
-//! that moment held and the desired force `f_d(t - t_contact)`. The metrics are timed
-//! from the same moment, so no controller can move its own clock.
+//! that moment held and the desired force `f_d(t - t_contact)`, and the path along the
+//! surface, when the task has one. The metrics are timed from the same moment, so no
+//! controller can move its own clock.
 
-use super::{Approach, ContactDetector};
+use super::{Approach, ContactDetector, Path, PathPoint};
 
 /// The references of one control instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -17,6 +18,9 @@ pub struct Reference {
     pub acceleration: f64,
     /// Desired force, N (zero before contact).
     pub force: f64,
+    /// Where the path along the surface has the tool, from where it touched: zero before
+    /// contact and in a task without motion.
+    pub path: PathPoint,
     /// Simulated time of first contact as the testbench declares it; `None` before.
     pub contact: Option<f64>,
 }
@@ -29,6 +33,7 @@ pub struct TaskReference {
     detector: ContactDetector,
     contact: Option<f64>,
     held_depth: f64,
+    path: Option<Path>,
 }
 
 impl TaskReference {
@@ -43,7 +48,13 @@ impl TaskReference {
             detector: ContactDetector::default(),
             contact: None,
             held_depth: 0.0,
+            path: None,
         }
+    }
+
+    /// The same references, with `path` travelled along the surface once in contact.
+    pub fn with_path(self, path: Option<Path>) -> Self {
+        Self { path, ..self }
     }
 
     /// The references at `time`, given the force sensor's reading then (N, untared):
@@ -62,6 +73,7 @@ impl TaskReference {
                     acceleration,
                     force: 0.0,
                     contact: None,
+                    path: PathPoint::default(),
                 }
             }
             Some(since) => Reference {
@@ -70,6 +82,9 @@ impl TaskReference {
                 acceleration: 0.0,
                 force: (self.force)(time - since),
                 contact: Some(since),
+                path: self
+                    .path
+                    .map_or_else(PathPoint::default, |p| p.at(time - since)),
             },
         }
     }

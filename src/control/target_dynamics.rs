@@ -7,7 +7,8 @@
 //! ```
 //!
 //! with `G = s^2 + K_v s + K_p` on every task axis, the force compensator `H` on the
-//! contact normal `n` only, and the sensed wrench cancelled. `H` runs as a discrete
+//! contact normal `n` only, and the sensed wrench cancelled; `x_d` is the task's reference
+//! (the approach, the depth held at contact, and the path along the surface). `H` runs as a discrete
 //! second-order-section filter at the control rate, from the testbench's contact on; the
 //! position target is the task's reference. It commands joint torques (`Effort`).
 
@@ -114,10 +115,12 @@ impl Controller for TargetDynamicsController {
         };
         let (kp, kv) = (self.cfg.control.target.kp, self.cfg.control.target.kv);
         let inward = run.inward;
-        // position target: the start pose moved along the inward normal by the reference
-        let p_d = run.start.translation.vector + inward * r.depth;
-        let a_lin =
-            inward * r.acceleration + (inward * r.speed - v) * kv + (p_d - p) * kp - inward * h_out;
+        // position target: the start pose moved along the inward normal by the reference,
+        // and along the surface by the path
+        let p_d = run.start.translation.vector + inward * r.depth + r.path.offset;
+        let v_d = inward * r.speed + r.path.velocity;
+        let a_d = inward * r.acceleration + r.path.acceleration;
+        let a_lin = a_d + (v_d - v) * kv + (p_d - p) * kp - inward * h_out;
         let a_ang = orientation_error(&run.start.rotation, &pose.rotation) * kp - w * kv;
         let a = Vector6::new(a_lin.x, a_lin.y, a_lin.z, a_ang.x, a_ang.y, a_ang.z) - jd_qd;
 

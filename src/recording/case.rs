@@ -3,7 +3,7 @@
 
 use super::{color, scene, CaseLabel, SIM_TIME};
 use crate::palette::{Rgb, BLUE, GREEN, GREY, JOINTS, ORANGE, RED};
-use crate::run::{short, Case, CaseResult, CaseTheory, Metric, Plan, TracePiece, TraceRow};
+use crate::run::{short, Case, CaseResult, CaseTheory, Plan, TracePiece, TraceRow};
 use crate::sim::ContactBodySpec;
 use nalgebra::Vector3;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
@@ -56,7 +56,7 @@ fn info_markdown(p: &Plan, label: &CaseLabel, r: &CaseResult) -> String {
     }
     let m = &r.metrics;
     let _ = writeln!(md, "\n## metrics\n\n| metric | value |\n|---|---|");
-    for metric in Metric::ALL {
+    for metric in p.metrics() {
         let unit = match metric.unit() {
             "" => String::new(),
             u => format!(", {u}"),

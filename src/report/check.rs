@@ -12,7 +12,7 @@ fn thresholds(th: &Thresholds) -> String {
         RequirementSpec::FromDesign => "requirement FromDesign (the design's W1)".to_string(),
         RequirementSpec::W1(text) => format!("requirement W1(\"{text}\")"),
     });
-    let limits = Metric::ALL.iter().filter_map(|m| {
+    let limits = Metric::of_task(true).into_iter().filter_map(|m| {
         let l = m.limit(th)?;
         Some(
             format!("{} <= {} {}", m.name(), short(l), m.unit())

@@ -30,7 +30,7 @@
 
 use super::envelope::{least_damping, LoopStability};
 use super::plant::Environment;
-use super::sampled::{ContactStart, SensorModel};
+use super::sampled::{ContactStart, SensorModel, SurfaceMotion, STILL};
 use crate::lti::Poly;
 use nalgebra::DMatrix;
 
@@ -117,6 +117,9 @@ impl State {
 struct Inputs {
     f_d: f64,
     x0: f64,
+    /// The surface's rate and acceleration along the inward normal.
+    x0_rate: f64,
+    x0_acceleration: f64,
     x_ref: f64,
     bias: f64,
     tare: f64,
@@ -125,9 +128,11 @@ struct Inputs {
 impl AdmittanceLoop {
     /// The contact force with the tool at `(x, v)` accelerating at `xdd` over a physics
     /// step.
-    fn force(&self, x: f64, v: f64, xdd: f64, x0: f64) -> f64 {
+    fn force(&self, x: f64, v: f64, xdd: f64, u: &Inputs) -> f64 {
         let e = &self.env;
-        self.body_mass * xdd + e.damping * v + e.stiffness * (x - x0)
+        self.body_mass * (xdd - u.x0_acceleration)
+            + e.damping * (v - u.x0_rate)
+            + e.stiffness * (x - u.x0)
     }
 
     /// The control instant's update: the law, and the target it sends.
@@ -154,13 +159,14 @@ impl AdmittanceLoop {
         let (omega, zeta) = self.servo;
         let e = &self.env;
         let c = self.compliance;
-        let xdd = (omega * omega * (s.target - s.x)
-            - 2.0 * zeta * omega * s.v
-            - c * (e.damping * s.v + e.stiffness * (s.x - u.x0)))
+        let xdd = (omega * omega * (s.target - s.x) - 2.0 * zeta * omega * s.v
+            + c * (self.body_mass * u.x0_acceleration
+                - e.damping * (s.v - u.x0_rate)
+                - e.stiffness * (s.x - u.x0)))
             / (1.0 + c * self.body_mass);
         s.v += xdd * self.dt;
         s.x += s.v * self.dt;
-        let f = self.force(s.x, s.v, xdd, u.x0);
+        let f = self.force(s.x, s.v, xdd, u);
         let raw = f + u.bias;
         s.reading = match self.sensor.alpha {
             Some(alpha) => s.reading + alpha * (raw - s.reading),
@@ -178,12 +184,28 @@ impl AdmittanceLoop {
         f_d: impl Fn(f64) -> f64,
         steps: usize,
     ) -> Vec<f64> {
+        self.force_response_on(start, f_d, STILL, steps)
+    }
+
+    /// [`Self::force_response`] with the undeformed surface moving under the tool as
+    /// `surface` says (evaluated at each physics step's end).
+    pub fn force_response_on(
+        &self,
+        start: ContactStart,
+        f_d: impl Fn(f64) -> f64,
+        surface: SurfaceMotion<'_>,
+        steps: usize,
+    ) -> Vec<f64> {
+        let at_contact = Inputs {
+            x0: start.x0,
+            ..Inputs::default()
+        };
         let mut s = State {
             x: start.x,
             v: start.v,
             reading: match self.sensor.alpha {
                 Some(_) => start.sensed,
-                None => self.force(start.x, start.v, 0.0, start.x0) + self.sensor.bias,
+                None => self.force(start.x, start.v, 0.0, &at_contact) + self.sensor.bias,
             },
             target: start.x_d,
             queued: start.x_d,
@@ -195,6 +217,7 @@ impl AdmittanceLoop {
             bias: self.sensor.bias,
             tare: self.sensor.tare,
             f_d: 0.0,
+            ..Inputs::default()
         };
         (0..steps)
             .map(|n| {
@@ -202,6 +225,8 @@ impl AdmittanceLoop {
                     u.f_d = f_d(n as f64 * self.dt);
                     self.control(&mut s, &u);
                 }
+                let [depth, rate, acceleration] = surface((n + 1) as f64 * self.dt);
+                (u.x0, u.x0_rate, u.x0_acceleration) = (start.x0 + depth, rate, acceleration);
                 self.physics(&mut s, &u)
             })
             .collect()

@@ -312,6 +312,15 @@ impl ContactStart {
     };
 }
 
+/// The undeformed surface under the tool as the tool moves along it: its depth along the
+/// inward normal from where it was at contact, that depth's rate and its acceleration,
+/// at a time since contact. A tilt `theta` under a tool at speed `v` is a ramp of slope
+/// `v tan(theta)`.
+pub type SurfaceMotion<'a> = &'a dyn Fn(f64) -> [f64; 3];
+
+/// A surface that stays where it is.
+pub const STILL: SurfaceMotion<'static> = &|_| [0.0; 3];
+
 impl LinearLoop {
     /// The predicted force `f_s(t)` at each of `steps` integration steps after contact,
     /// for the desired force `f_d(t)` (time since contact). The controller reads the force
@@ -323,13 +332,29 @@ impl LinearLoop {
         f_d: impl Fn(f64) -> f64,
         steps: usize,
     ) -> Vec<f64> {
+        self.force_response_on(start, f_d, STILL, steps)
+    }
+
+    /// [`Self::force_response`] with the undeformed surface moving under the tool as
+    /// `surface` says. The loop's state is the body's own, the depth below the moving
+    /// surface: the tool's depth is that plus the surface's, and the surface's
+    /// acceleration is taken off the held acceleration (`ẍ = ÿ + ẍ_0`), evaluated at each
+    /// integration step's middle.
+    pub fn force_response_on(
+        &self,
+        start: ContactStart,
+        f_d: impl Fn(f64) -> f64,
+        surface: SurfaceMotion<'_>,
+        steps: usize,
+    ) -> Vec<f64> {
         let c = &self.control;
         let mut filter = DiscreteTf::from_continuous(&c.compensator, c.period(), c.method)
             .to_sos()
             .filter();
         let held = HeldStep::new(&self.env, self.arm_mass, c.dt);
         // depth below the undeformed surface and its rate; the inputs held
-        let mut state = Vector2::new(start.x - start.x0, start.v);
+        let [_, rate0, _] = surface(0.0);
+        let mut state = Vector2::new(start.x - start.x0, start.v - rate0);
         let mut inputs = Vector2::zeros();
         let mut queued: Option<Vector2<f64>> = None;
         let force =
@@ -346,8 +371,9 @@ impl LinearLoop {
                 let t = n as f64 * c.dt;
                 let sensed = sensor.gain * reading - sensor.tare;
                 let h = filter.step(sensed - f_d(t));
-                let x = state[0] + start.x0;
-                let a = c.target.kv * (0.0 - state[1]) + c.target.kp * (start.x_d - x) - h;
+                let [depth, rate, _] = surface(t);
+                let (x, v) = (state[0] + start.x0 + depth, state[1] + rate);
+                let a = c.target.kv * (0.0 - v) + c.target.kp * (start.x_d - x) - h;
                 let fresh = Vector2::new(a, sensed);
                 inputs = if c.delay {
                     queued.replace(fresh).unwrap_or(inputs)
@@ -355,8 +381,10 @@ impl LinearLoop {
                     fresh
                 };
             }
-            state = held.phi * state + held.gamma * inputs;
-            let f = force(&state, &inputs);
+            let [_, _, acceleration] = surface((n as f64 + 0.5) * c.dt);
+            let relative = inputs - Vector2::new(acceleration, 0.0);
+            state = held.phi * state + held.gamma * relative;
+            let f = force(&state, &relative);
             reading = match sensor.alpha {
                 Some(alpha) => reading + alpha * (read(f) - reading),
                 None => read(f),
@@ -399,6 +427,31 @@ mod tests {
         let lp = stiffness_loop(Tf::from_real(0.05, &[], &[0.0]), false);
         let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, 200_000);
         assert!((f[f.len() - 1] - 10.0).abs() < 1e-6, "{}", f[f.len() - 1]);
+    }
+
+    /// A surface moving away at `r` under an integral force loop `H = k_i / s`: in the
+    /// steady state the tool follows at `r`, so `K_p x` falls at `K_p r` and `h` must
+    /// fall with it, `k_i (f_s - f_d) = -K_p r`: the force lags by `K_p r / k_i`, whatever
+    /// the stiffness.
+    #[test]
+    fn a_surface_ramp_leaves_the_force_error_kp_r_over_ki() {
+        let ki = 0.05;
+        let lp = stiffness_loop(Tf::from_real(ki, &[], &[0.0]), false);
+        let r = 1e-4;
+        let ramp = |t: f64| [r * t, r, 0.0];
+        let f = lp.force_response_on(ContactStart::AT_REST, |_| 10.0, &ramp, 200_000);
+        let lag = 10.0 - f[f.len() - 1];
+        let expected = 1600.0 * r / ki;
+        assert!(
+            (lag - expected).abs() < 1e-6 * expected,
+            "{lag} vs {expected}"
+        );
+        // a surface at rest leaves none
+        let still = lp.force_response_on(ContactStart::AT_REST, |_| 10.0, STILL, 200_000);
+        assert_eq!(
+            still,
+            lp.force_response(ContactStart::AT_REST, |_| 10.0, 200_000)
+        );
     }
 
     #[test]

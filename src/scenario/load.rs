@@ -462,6 +462,10 @@ fn check_numbers(
         ("penetration", th.penetration),
         ("saturated", th.saturated),
         ("velocity_exceeded", th.velocity_exceeded),
+        ("path_rms", th.path_rms),
+        ("path_peak", th.path_peak),
+        ("moving_force_error", th.moving_force_error),
+        ("moving_force_rms", th.moving_force_rms),
     ];
     let a = &s.task.approach;
     let mut checks: Vec<(String, Result<(), InvalidValue>)> = [
@@ -486,6 +490,86 @@ fn check_numbers(
         Some((field, Err(e))) => Err(at(&field, e.0)),
         _ => Ok(()),
     }
+}
+
+/// The path along the surface: blends that fit in it, a direction across the surface's
+/// normal, and an end over the contact body's face (the box is centred where the tool
+/// first touches).
+fn check_motion(
+    s: &Scenario,
+    at: &dyn Fn(&str, String) -> ScenarioError,
+) -> Result<(), ScenarioError> {
+    use nalgebra::Vector3;
+    let th = &s.thresholds;
+    let Some(motion) = &s.task.motion else {
+        let motion_limits = [
+            ("path_rms", th.path_rms),
+            ("path_peak", th.path_peak),
+            ("moving_force_error", th.moving_force_error),
+            ("moving_force_rms", th.moving_force_rms),
+        ];
+        return match motion_limits.iter().find(|(_, l)| l.is_some()) {
+            Some((name, _)) => Err(at(
+                &format!("thresholds.{name}"),
+                "a limit on the motion, but the task has no task.motion".into(),
+            )),
+            None => Ok(()),
+        };
+    };
+    if let super::ControllerSpec::Fmu(_) = &s.controller {
+        return Err(at(
+            "task.motion",
+            "an FMU's inputs carry no path along the surface: a path is for the built-in \
+             controllers and External programs (protocol version 2)"
+                .into(),
+        ));
+    }
+    motion.check().map_err(|e| at("task.motion", e.0))?;
+    let ends = motion.start.0 + motion.duration();
+    if ends >= s.task.duration.0 {
+        return Err(at(
+            "task.motion",
+            format!(
+                "the motion ends {ends} s after contact, and the task lasts {} s from the \
+                 start of the approach: lengthen task.duration",
+                s.task.duration.0
+            ),
+        ));
+    }
+    let surface = &s.environment.surface;
+    let super::PathSpec::Line {
+        direction,
+        distance,
+    } = &motion.path;
+    let normal = Vector3::from(surface.normal.0).normalize();
+    let d = Vector3::from(direction.0);
+    let along = d - normal * d.dot(&normal);
+    if along.norm() <= 1e-6 * d.norm() {
+        return Err(at(
+            "task.motion.path",
+            format!(
+                "the direction {:?} has no part across the surface's normal {:?}",
+                direction.0, surface.normal.0
+            ),
+        ));
+    }
+    let end = along.normalize() * distance.0;
+    let (t1, t2) = crate::sim::surface_tangents(&normal);
+    let [hx, hy, _] = surface.half_extents.0;
+    if end.dot(&t1).abs() >= hx || end.dot(&t2).abs() >= hy {
+        return Err(at(
+            "task.motion.path",
+            format!(
+                "the path ends at {:?} m from where the tool touches, off the contact body's \
+                 face ({hx} m and {hy} m either side along its tangents {:?} and {:?}): \
+                 lengthen environment.surface.half_extents or shorten the path",
+                end.as_slice(),
+                t1.as_slice(),
+                t2.as_slice()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The arm the scenario names, its URDF resolved from the scenario's folder `dir`, with
@@ -537,6 +621,7 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     let at = |field: &str, message: String| error_at(path, locate(&text, field), field, message);
     check(&scenario, &at)?;
     check_numbers(&scenario, &at)?;
+    check_motion(&scenario, &at)?;
     let dir = folder(&scenario, path);
     let arm = load_arm(&scenario, &dir, &at)?;
     let inputs = inputs::of(&scenario, &text, path, &dir, &arm).map_err(|(f, m)| at(f, m))?;

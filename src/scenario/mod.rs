@@ -21,7 +21,7 @@ pub use controller::{
 pub use dist::{case_rng, Param};
 pub use inputs::{content_hash, Input, Role};
 pub use load::{from_text, load, locate, locate_offset, Loaded, ScenarioError};
-pub use task::{ApproachSpec, ForceProfile, TaskSpec};
+pub use task::{ApproachSpec, ForceProfile, MotionSpec, PathSpec, TaskSpec};
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -448,4 +448,12 @@ pub struct Thresholds {
     pub saturated: Option<f64>,
     /// Fraction of the time a joint is faster than its `<limit velocity>`.
     pub velocity_exceeded: Option<f64>,
+    /// RMS of the tool's distance from the path over the motion, m (`task.motion`).
+    pub path_rms: Option<f64>,
+    /// Largest distance of the tool from the path over the motion, m.
+    pub path_peak: Option<f64>,
+    /// `|mean(f_d - f_s)|` over the second half of the cruise, N.
+    pub moving_force_error: Option<f64>,
+    /// RMS of `f_d - f_s` over the motion, N.
+    pub moving_force_rms: Option<f64>,
 }

@@ -1,7 +1,7 @@
-//! What the robot does: the simulated time and step, the force profile, and the guarded
-//! approach.
+//! What the robot does: the simulated time and step, the force profile, the guarded
+//! approach, and the path along the surface once in contact.
 
-use super::{Integrator, InvalidValue, NonNegative, Positive};
+use super::{Integrator, InvalidValue, NonNegative, Positive, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// What the robot does.
@@ -30,6 +30,10 @@ pub struct TaskSpec {
     /// Settling band, as a fraction of the last desired-force change.
     #[serde(default = "default_band")]
     pub settle_band: Positive,
+    /// A path the tool follows along the surface once in contact, while the force
+    /// profile runs (none: the tool holds its position).
+    #[serde(default)]
+    pub motion: Option<MotionSpec>,
 }
 
 #[cfg(test)]
@@ -46,6 +50,7 @@ impl TaskSpec {
             contact_threshold: NonNegative(0.1),
             evaluate_from: NonNegative(evaluate_from),
             settle_band: Positive(0.02),
+            motion: None,
         }
     }
 }
@@ -213,6 +218,66 @@ impl ForceProfile {
                 [] => 0.0,
             },
         }
+    }
+}
+
+/// A path along the surface's nominal tangent plane, travelled once in contact: from
+/// rest, up to `speed` and back to rest, each change of speed a quintic blend of `blend`
+/// seconds (continuous acceleration, bounded jerk), starting `start` seconds after
+/// contact.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSpec {
+    /// The path's shape.
+    pub path: PathSpec,
+    /// Speed along the path between the blends, m/s.
+    pub speed: Positive,
+    /// Start of the motion, s after first contact.
+    #[serde(default)]
+    pub start: NonNegative,
+    /// Duration of the blend up to `speed`, and of the blend back to rest, s.
+    #[serde(default = "default_blend")]
+    pub blend: Positive,
+}
+
+fn default_blend() -> Positive {
+    Positive(0.2)
+}
+
+/// The shape of a path, in the surface's nominal tangent plane.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum PathSpec {
+    /// A straight line from the point of contact.
+    Line {
+        /// Its direction, world (projected into the tangent plane).
+        direction: Vec3,
+        /// Its length, m.
+        distance: Positive,
+    },
+}
+
+impl MotionSpec {
+    /// `Err` with what is wrong when the blends need more path than there is.
+    pub fn check(&self) -> Result<(), InvalidValue> {
+        let PathSpec::Line { distance, .. } = &self.path;
+        let needed = self.speed.0 * self.blend.0;
+        if needed > distance.0 * (1.0 + 1e-12) {
+            return Err(InvalidValue(format!(
+                "the two blends (blend: {} s) at {} m/s cover {} m, more than the path's {} m",
+                self.blend.0,
+                self.speed.0,
+                (needed * 1e12).round() / 1e12,
+                distance.0
+            )));
+        }
+        Ok(())
+    }
+
+    /// Duration of the motion from its start to rest, s.
+    pub fn duration(&self) -> f64 {
+        let PathSpec::Line { distance, .. } = &self.path;
+        distance.0 / self.speed.0 + self.blend.0
     }
 }
 

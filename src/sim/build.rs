@@ -71,6 +71,13 @@ pub fn mesh_collider(
     }
 }
 
+/// The contact body's two tangent axes for the outward unit `normal`: the box's own x and
+/// y axes, along which its half extents are measured.
+pub fn surface_tangents(normal: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let r = rotation_between(&Vector3::z(), normal);
+    (r * Vector3::x(), r * Vector3::y())
+}
+
 /// A rotation taking `from` onto `to` (both unit).
 fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(from, to).unwrap_or_else(|| {

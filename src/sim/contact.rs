@@ -17,15 +17,15 @@ fn solved_points(m: &ContactManifold) -> impl Iterator<Item = &TrackedContact<Co
 }
 
 /// The contact wrench the tool applies to the contact body, summed point by point over
-/// the contacts the solver solved in the last step: the normal force, its moment about the
-/// tool origin (each point's force about its own lever arm, so that contact through
-/// several points off the tool frame, two fingertips say, gives the moment a six-axis
-/// sensor would read), and the friction force.
+/// the contacts the solver solved in the last step: the normal force, the friction force,
+/// and their moment about the tool origin (each point's force about its own lever arm, so
+/// that contact through several points off the tool frame, two fingertips say, gives the
+/// moment a six-axis sensor would read).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ContactWrench {
     /// Normal force on the contact body, world, N.
     pub force: Vector3<f64>,
-    /// Its moment about the tool origin, world, N m.
+    /// The moment of the normal and the friction force about the tool origin, world, N m.
     pub moment: Vector3<f64>,
     /// Friction force on the contact body, world, N.
     pub friction: Vector3<f64>,
@@ -49,7 +49,7 @@ impl ContactWrench {
         tool_origin: &Vector3<f64>,
     ) {
         use rapier3d_f64::utils::OrthonormalBasis;
-        let (mut normal, mut friction) = (Vector3::zeros(), Vector3::zeros());
+        let mut normal = Vector3::zeros();
         for m in pair.solver_manifolds() {
             let n = vec_from_rapier(m.data.normal);
             let d = -m.data.normal;
@@ -60,18 +60,18 @@ impl ContactWrench {
                 let impulse = n * p.data.impulse;
                 on_manifold += impulse;
                 let f = impulse * sign / dt;
+                let t = p.data.tangent_impulse;
+                let friction = -vec_from_rapier(t1 * t[0] + t2 * t[1]) * sign / dt;
                 let point = world_from_c1 * Point3::from(vec_from_rapier(p.local_p1));
-                self.moment += (point.coords - tool_origin).cross(&f);
+                self.moment += (point.coords - tool_origin).cross(&(f + friction));
                 let w = f.norm();
                 self.weighted_points += point.coords * w;
                 self.weight += w;
-                let t = p.data.tangent_impulse;
-                friction += vec_from_rapier(t1 * t[0] + t2 * t[1]);
+                self.friction += friction;
             }
             normal += on_manifold;
         }
         self.force += normal * sign / dt;
-        self.friction -= friction * sign / dt;
     }
 
     /// Where the normal force acts on average (its points weighted by their force), if

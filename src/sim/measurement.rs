@@ -16,20 +16,21 @@ pub struct Measurement {
     /// Twist of the tool frame: linear velocity of its origin, then angular velocity, world.
     pub tool_twist: Vector6<f64>,
     /// The contact wrench the robot applies to the environment, world axes, moment about
-    /// the tool origin: force then moment (true values), from the contacts' normal
-    /// impulses (the wrench the controller cancels; see [`Self::friction_force`]).
+    /// the tool origin: force then moment (true values), from the contacts' normal and
+    /// friction impulses, as a six-axis sensor at the tool reads it.
     pub wrench_in_world: Vector6<f64>,
-    /// The friction force the robot applies to the environment, world axes, N: tangential
-    /// to the surface, and not part of [`Self::wrench_in_world`].
+    /// The friction part of [`Self::wrench_in_world`]'s force, world axes, N: tangential
+    /// to the surface.
     pub friction_force: Vector3<f64>,
     /// The same wrench in tool axes.
     pub wrench_in_tool: Vector6<f64>,
     /// The force sensor's reading of the force along the inward normal (what the
     /// controller uses as `f_s`), N.
     pub sensed_force: f64,
-    /// The true force along the inward normal, N (positive pushing into the environment).
+    /// The true contact force along the nominal inward normal, N (positive pushing into
+    /// the environment): the normal and the friction force's parts along it.
     pub normal_force: f64,
-    /// Whether the tool touches the contact body (a positive normal force).
+    /// Whether the tool touches the contact body (its normal impulses push).
     pub in_contact: bool,
     /// The contact point, world, when in contact.
     pub contact_point: Option<Point3<f64>>,

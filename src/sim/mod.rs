@@ -12,7 +12,7 @@ mod sensor;
 mod servo;
 mod spec;
 
-pub use build::MAX_PLANTS_PER_WORLD;
+pub use build::{surface_tangents, MAX_PLANTS_PER_WORLD};
 pub use error::SimError;
 pub use measurement::Measurement;
 pub use plant::{Plant, Plants};

@@ -352,7 +352,8 @@ impl Rig {
                 wrench.add_pair(pair, &c1, (sign, dt), &tool_origin);
             }
         }
-        let force_on_body = wrench.force;
+        // a six-axis sensor reads the whole contact force: the normal and the friction
+        let force_on_body = wrench.force + wrench.friction;
         let friction_on_body = wrench.friction;
         let moment = wrench.moment;
         let contact_point = wrench.centre_of_pressure();
@@ -368,7 +369,7 @@ impl Rig {
         let (f_t, m_t) = (r_inv * force_on_body, r_inv * moment);
         let normal_force = force_on_body.dot(&self.inward);
         // Rapier keeps speculative contacts active with no impulse: touching means pushing
-        let in_contact = in_contact_candidate && normal_force > 0.0;
+        let in_contact = in_contact_candidate && wrench.force.dot(&self.inward) > 0.0;
         let (d, v) = self.body_state(world);
         if self.steps.is_multiple_of(self.sensor_every) {
             self.sensed = self.sensor.read(normal_force);

@@ -168,7 +168,12 @@ impl Controller for Batched {
     fn post(&mut self, obs: &Observation<'_>) -> Result<(), ControllerFault> {
         let model = self.model.as_ref().ok_or_else(ControllerFault::not_reset)?;
         self.values.clear();
-        observation(model, obs, &self.inward, &mut self.values);
+        observation(
+            model,
+            obs,
+            (&self.inward, self.spec.path()),
+            &mut self.values,
+        );
         let mut s = lock(self.shared()?);
         s.posted.push(self.case);
         s.observations.extend_from_slice(&self.values);

@@ -37,6 +37,9 @@ pub struct ExternalSpec {
     pub start_timeout: f64,
     /// The hello message's body (the arm, the rates, the interface).
     pub hello: Arc<Vec<u8>>,
+    /// The protocol version of the hello, which the program's reply must give: 2 when the
+    /// task has a path along the surface and the observation its `path` field.
+    pub protocol: u64,
     /// Where each case's stderr goes (`case_NNNN.log`), when it is kept.
     pub log_dir: Option<PathBuf>,
     /// The unpacked FMU an FMU host program reads, kept while the spec lives.
@@ -46,6 +49,11 @@ pub struct ExternalSpec {
 }
 
 impl ExternalSpec {
+    /// Whether the observation carries the path (protocol version 2).
+    pub fn path(&self) -> bool {
+        self.protocol == protocol::VERSION_PATH
+    }
+
     /// The time allowed for each command.
     fn step(&self) -> Allowed {
         Allowed {
@@ -63,7 +71,9 @@ impl ExternalSpec {
     }
 
     /// A spec for `command` in `dir` controlling `arm` (described by `urdf`, its tool at
-    /// `end_effector`) every `period` seconds in `interface`.
+    /// `end_effector`) every `period` seconds in `interface`, on a task with a path along
+    /// the surface when `path`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         command: Vec<String>,
         dir: PathBuf,
@@ -72,6 +82,7 @@ impl ExternalSpec {
         urdf: &std::path::Path,
         period: f64,
         interface: CommandInterface,
+        path: bool,
     ) -> Self {
         let joints: Vec<_> = arm
             .joints
@@ -91,8 +102,13 @@ impl ExternalSpec {
             })
             .collect();
         let n = arm.dof();
+        let version = if path {
+            protocol::VERSION_PATH
+        } else {
+            protocol::VERSION
+        };
         let hello = json!({
-            "protocol": protocol::VERSION,
+            "protocol": version,
             "dof": n,
             "joints": joints,
             "period": period,
@@ -107,9 +123,10 @@ impl ExternalSpec {
             },
             "urdf": urdf,
             "end_effector": arm.tool.link,
-            "observation": observation_layout(n),
+            "observation": observation_layout(n, path),
         });
         Self {
+            protocol: version,
             command,
             dir,
             step_timeout,
@@ -157,9 +174,11 @@ pub fn log_name(index: usize) -> String {
     }
 }
 
-/// The observation's fields, in order, with their lengths for `n` joints.
-pub fn observation_layout(n: usize) -> Vec<(&'static str, usize)> {
-    vec![
+/// The observation's fields, in order, with their lengths for `n` joints; with `path`
+/// (protocol version 2), the path's point last: its offset from where the tool touched,
+/// its velocity and its acceleration, world axes.
+pub fn observation_layout(n: usize, path: bool) -> Vec<(&'static str, usize)> {
+    let mut layout = vec![
         ("t", 1),
         ("q", n),
         ("qd", n),
@@ -170,7 +189,11 @@ pub fn observation_layout(n: usize) -> Vec<(&'static str, usize)> {
         ("tool_twist", 6),
         ("jacobian", 6 * n),
         ("bias", n),
-    ]
+    ];
+    if path {
+        layout.push(("path", 9));
+    }
+    layout
 }
 
 /// A program between cases, with the spec it was started and greeted by.
@@ -217,11 +240,18 @@ impl Greeted {
         let reply: serde_json::Value = serde_json::from_slice(&reply)
             .map_err(|e| ControllerFault::Protocol(format!("the hello reply is not JSON: {e}")))?;
         let version = reply.get("protocol").and_then(serde_json::Value::as_u64);
-        if version != Some(protocol::VERSION) {
+        if version != Some(spec.protocol) {
+            let why = match spec.protocol {
+                protocol::VERSION_PATH => {
+                    " on this task: it has a path along the surface (task.motion), which \
+                     the observation carries from version 2 on"
+                }
+                _ => "",
+            };
             return Err(ControllerFault::Protocol(format!(
-                "the hello reply's protocol is {}, the testbench speaks {}",
+                "the hello reply's protocol is {}, the testbench speaks {}{why}",
                 reply.get("protocol").unwrap_or(&serde_json::Value::Null),
-                protocol::VERSION
+                spec.protocol
             )));
         }
         let signal_names = match reply.get("signals") {
@@ -335,7 +365,7 @@ impl Controller for External {
         let model = self.model.as_ref().ok_or_else(ControllerFault::not_reset)?;
         let v = &mut self.values;
         v.clear();
-        observation(model, obs, &self.inward, v);
+        observation(model, obs, (&self.inward, self.spec.path()), v);
         let limit = self.spec.step();
         let values = std::mem::take(&mut self.values);
         let r = self.with_process(|p, out, _| {
@@ -478,11 +508,12 @@ impl Drop for External {
 
 /// The observation's values ([`observation_layout`]) for `obs`, computed with the
 /// controller's `model`: the wrench in tool axes, the tool's pose and twist, the
-/// Jacobian and the bias torques `v(q, qd)` a robot's model interface gives.
+/// Jacobian and the bias torques `v(q, qd)` a robot's model interface gives; the path's
+/// point last when `path`. The sensor's normal force is read along `inward`.
 pub(super) fn observation(
     model: &Arm,
     obs: &Observation<'_>,
-    inward: &Vector3<f64>,
+    (inward, path): (&Vector3<f64>, bool),
     v: &mut Vec<f64>,
 ) {
     let ToolMotion {
@@ -517,6 +548,10 @@ pub(super) fn observation(
         v.extend((0..j.ncols()).map(|c| j[(row, c)]));
     }
     v.extend(bias.iter());
+    if path {
+        let p = &reference.path;
+        v.extend(p.offset.iter().chain(&p.velocity).chain(&p.acceleration));
+    }
 }
 
 #[cfg(test)]

@@ -5,8 +5,12 @@
 
 use crate::control::ControllerFault;
 
-/// The protocol version the testbench speaks.
+/// The protocol version the testbench speaks on a task without a path along the surface.
 pub const VERSION: u64 = 1;
+
+/// The version it speaks on a task with a path (`task.motion`): version 1 and the
+/// observation's `path` field, last.
+pub const VERSION_PATH: u64 = 2;
 
 /// Bytes before a frame's body: its length and kind.
 pub const HEADER: usize = 5;

@@ -300,7 +300,7 @@ impl Controller for InProcess {
     ) -> Result<(), ControllerFault> {
         let model = self.model.as_ref().ok_or_else(ControllerFault::not_reset)?;
         self.observation.clear();
-        super::external::observation(model, obs, &self.inward, &mut self.observation);
+        super::external::observation(model, obs, (&self.inward, false), &mut self.observation);
         let t = self.stepper.time();
         let out = self
             .stepper

@@ -11,7 +11,7 @@ use crate::control::{
 };
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::run::judge::{failures, CaseFailure};
-use crate::run::plan::{CaseParams, Metric, Metrics, Plan};
+use crate::run::plan::{CaseParams, Metrics, Plan};
 use crate::sim::{ContactBodySpec, Measurement, Plant, Plants, RigSpec, SimError};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -172,6 +172,7 @@ impl<'a> Case<'a> {
                 mass: nominal.mass,
             },
             approach: plan.approach,
+            path: plan.path,
             contact_threshold: s.task.contact_threshold.0,
             interface: s.arm.interface,
             parameters: self.controller_parameters(),
@@ -200,7 +201,8 @@ impl<'a> Case<'a> {
             plan.approach,
             s.task.contact_threshold.0,
             Box::new(move |t| profile.at(t)),
-        );
+        )
+        .with_path(plan.path);
         let r = &plan.rates;
         ClosedLoop::new(
             plan.controller.instance(),
@@ -388,7 +390,7 @@ impl<'a> Case<'a> {
             .contact
             .and_then(|c| Some((c.step, self.predict(c, steps)?)));
         CaseOutcome {
-            metrics: run.series.metrics(&s.task),
+            metrics: run.series.metrics(&s.task, self.plan.path.as_ref()),
             settling: (run.series).settling_margin(&s.task, self.plan.limits.settle_limit()),
             predicted: prediction.as_ref().map(|(_, (m, _))| *m),
             ended,
@@ -411,9 +413,8 @@ impl<'a> Case<'a> {
             .collect();
         CaseReport {
             case: self.index,
-            metrics: Metric::ALL
-                .iter()
-                .map(|&m| (m.name(), outcome.metrics.get(m)))
+            metrics: (self.plan.metrics().into_iter())
+                .map(|m| (m.name(), outcome.metrics.get(m)))
                 .collect(),
             failures,
         }
@@ -438,8 +439,18 @@ impl<'a> Case<'a> {
         let f_d = |t| s.task.force.at(t);
         let n = steps - c.step + 1;
         let sensor = self.sensor_model(c.tare);
+        let slope = self.plan.surface_slope(self.params.surface_tilt);
+        let surface = |t: f64| match &self.plan.path {
+            Some(p) => {
+                let (s, v, a) = p.profile(t);
+                [slope * s, slope * v, slope * a]
+            }
+            None => [0.0; 3],
+        };
         let forces = match (self.linear_loop(), self.plan.admittance()) {
-            (Some(paper), _) => LinearLoop { sensor, ..paper }.force_response(start, f_d, n),
+            (Some(paper), _) => {
+                LinearLoop { sensor, ..paper }.force_response_on(start, f_d, &surface, n)
+            }
             (None, Some(a)) => a
                 .at(
                     self.params.environment(),
@@ -447,7 +458,7 @@ impl<'a> Case<'a> {
                     &self.plan.rates,
                     self.plan.physics.integrator,
                 )
-                .force_response(start, f_d, n),
+                .force_response_on(start, f_d, &surface, n),
             (None, None) => return None,
         };
         let t0 = c.step as f64 * dt;
@@ -463,9 +474,11 @@ impl<'a> Case<'a> {
                 force_control_since: Some(t0),
                 saturated: false,
                 too_fast: false,
+                path_error: 0.0,
+                friction: 0.0,
             });
         }
-        Some((pred.metrics(&s.task), forces))
+        Some((pred.metrics(&s.task, self.plan.path.as_ref()), forces))
     }
 }
 

@@ -1,7 +1,8 @@
 //! The time series of a case as it simulates, and the metrics computed from it over the
 //! evaluation window.
 
-use crate::run::plan::Metrics;
+use crate::control::Path;
+use crate::run::plan::{Metrics, MotionMetrics};
 use crate::scenario::TaskSpec;
 
 /// The time series a case's metrics are computed from.
@@ -10,6 +11,8 @@ pub struct Series {
     f: Vec<f64>,
     f_d: Vec<f64>,
     contact: Vec<bool>,
+    path_error: Vec<f64>,
+    friction: Vec<f64>,
     deflection: f64,
     since: Option<f64>,
     saturated_steps: usize,
@@ -35,6 +38,11 @@ pub struct Sample {
     pub saturated: bool,
     /// Whether a joint ended the step over its velocity limit.
     pub too_fast: bool,
+    /// The tool's distance from the path's point in the tangent plane, m (0 without a
+    /// path).
+    pub path_error: f64,
+    /// The friction force on the tool, N.
+    pub friction: f64,
 }
 
 impl Series {
@@ -45,6 +53,8 @@ impl Series {
             f: Vec::with_capacity(n),
             f_d: Vec::with_capacity(n),
             contact: Vec::with_capacity(n),
+            path_error: Vec::with_capacity(n),
+            friction: Vec::with_capacity(n),
             deflection: 0.0,
             since: None,
             saturated_steps: 0,
@@ -58,6 +68,8 @@ impl Series {
         self.f.push(s.force);
         self.f_d.push(s.desired);
         self.contact.push(s.in_contact);
+        self.path_error.push(s.path_error);
+        self.friction.push(s.friction);
         self.deflection = self.deflection.max(s.deflection);
         if self.since.is_none() {
             self.since = s.force_control_since;
@@ -66,8 +78,9 @@ impl Series {
         self.fast_steps += usize::from(s.too_fast);
     }
 
-    /// The metrics for `task`'s evaluation window and force profile.
-    pub fn metrics(&self, task: &TaskSpec) -> Metrics {
+    /// The metrics for `task`'s evaluation window and force profile, and over the motion
+    /// along `path` when the task has one.
+    pub fn metrics(&self, task: &TaskSpec, path: Option<&Path>) -> Metrics {
         let nan = f64::NAN;
         let steps = self.t.len().max(1) as f64;
         let (saturated, velocity_exceeded) = (
@@ -87,6 +100,7 @@ impl Series {
                 final_force: self.f.last().copied().unwrap_or(0.0),
                 saturated,
                 velocity_exceeded,
+                motion: None,
             };
         };
         let window: Vec<usize> = (0..self.t.len())
@@ -132,7 +146,37 @@ impl Series {
             final_force: self.f.last().copied().unwrap_or(0.0),
             saturated,
             velocity_exceeded,
+            motion: self.motion_metrics(tc, path),
         }
+    }
+
+    /// The metrics of the motion along `path` from first contact at `tc`: the path
+    /// error and the force error over the motion, the force error and the friction over
+    /// the cruise's second half; none without a path, NaN where the run ended first.
+    fn motion_metrics(&self, tc: f64, path: Option<&Path>) -> Option<MotionMetrics> {
+        let path = path?;
+        let within = |from: f64, to: f64| -> Vec<usize> {
+            (0..self.t.len())
+                .filter(|&i| self.t[i] >= tc + from && self.t[i] <= tc + to)
+                .collect()
+        };
+        let mean = |v: &[usize], x: &dyn Fn(usize) -> f64| {
+            v.iter().map(|&i| x(i)).sum::<f64>() / v.len() as f64
+        };
+        let err = |i: usize| self.f_d[i] - self.f[i];
+        let moving = within(
+            path.start,
+            path.start + path.distance / path.speed + path.blend,
+        );
+        let (cruise_from, cruise_to) = path.cruise();
+        let cruise = within((cruise_from + cruise_to) / 2.0, cruise_to);
+        Some(MotionMetrics {
+            path_rms: mean(&moving, &|i| self.path_error[i].powi(2)).sqrt(),
+            path_peak: (moving.iter().map(|&i| self.path_error[i])).fold(f64::NAN, f64::max),
+            moving_force_error: mean(&cruise, &err).abs(),
+            moving_force_rms: mean(&moving, &|i| err(i).powi(2)).sqrt(),
+            friction: mean(&cruise, &|i| self.friction[i]),
+        })
     }
 }
 
@@ -188,6 +232,8 @@ mod tests {
                 force_control_since: since,
                 saturated: false,
                 too_fast: false,
+                path_error: 0.0,
+                friction: 0.0,
             });
         }
         s
@@ -196,14 +242,17 @@ mod tests {
     #[test]
     fn first_order_step_metrics_match_closed_forms() {
         let tau = 0.5;
-        let m = first_order(tau).metrics(&TaskSpec::for_tests(
-            ForceProfile::Step {
-                value: 10.0,
-                at: 0.0,
-                from: 0.0,
-            },
-            0.0,
-        ));
+        let m = first_order(tau).metrics(
+            &TaskSpec::for_tests(
+                ForceProfile::Step {
+                    value: 10.0,
+                    at: 0.0,
+                    from: 0.0,
+                },
+                0.0,
+            ),
+            None,
+        );
         assert_eq!(m.first_contact, 1.0);
         // RMS of 10 exp(-t/tau) over 9 s: 10 sqrt(tau/2 (1 - exp(-18/tau)) / 9)
         let rms = 10.0 * (tau / 2.0 / 9.0).sqrt();
@@ -231,14 +280,17 @@ mod tests {
         // drop contact twice
         s.contact[500] = false;
         s.contact[700] = false;
-        let m = s.metrics(&TaskSpec::for_tests(
-            ForceProfile::Step {
-                value: 10.0,
-                at: 0.0,
-                from: 0.0,
-            },
-            5.0,
-        ));
+        let m = s.metrics(
+            &TaskSpec::for_tests(
+                ForceProfile::Step {
+                    value: 10.0,
+                    at: 0.0,
+                    from: 0.0,
+                },
+                5.0,
+            ),
+            None,
+        );
         assert_eq!(m.contact_losses, 2);
         assert!(m.force_rms < 1e-3, "the window starts 5 s after contact");
         let mut none = Series::with_capacity(3);
@@ -251,15 +303,20 @@ mod tests {
             force_control_since: None,
             saturated: false,
             too_fast: false,
+            path_error: 0.0,
+            friction: 0.0,
         });
-        let m = none.metrics(&TaskSpec::for_tests(
-            ForceProfile::Step {
-                value: 10.0,
-                at: 0.0,
-                from: 0.0,
-            },
-            0.0,
-        ));
+        let m = none.metrics(
+            &TaskSpec::for_tests(
+                ForceProfile::Step {
+                    value: 10.0,
+                    at: 0.0,
+                    from: 0.0,
+                },
+                0.0,
+            ),
+            None,
+        );
         assert!(m.first_contact.is_nan());
     }
 

@@ -4,6 +4,7 @@
 use super::closed_loop::ClosedLoop;
 use super::series::{Sample, Series};
 use super::trace::{CaseTrace, TracePiece, TraceRow};
+use crate::control::Path;
 use crate::run::judge::Divergence;
 use crate::run::plan::Plan;
 use crate::sim::Measurement;
@@ -106,6 +107,8 @@ pub(super) struct Stepping<'a> {
     last_deflection: f64,
     start_position: Vector3<f64>,
     inward: Vector3<f64>,
+    /// The path along the surface, if the task has one.
+    path: Option<Path>,
     dt: f64,
 }
 
@@ -133,6 +136,7 @@ impl<'a> Stepping<'a> {
             last_deflection: 0.0,
             start_position: arm.frames(&s.arm.q0).world_from_tool.translation.vector,
             inward: -plan.outward,
+            path: plan.path,
             dt: s.dt(),
         }
     }
@@ -156,7 +160,17 @@ impl<'a> Stepping<'a> {
         }
         self.last_sensed = m.sensed_force;
         self.last_deflection = m.body_displacement;
-        let depth = (m.world_from_tool.translation.vector - self.start_position).dot(&self.inward);
+        let moved = m.world_from_tool.translation.vector - self.start_position;
+        let depth = moved.dot(&self.inward);
+        // the path's point at the measurement's time (the reference is the last control
+        // instant's, a physics step or more before)
+        let on_path = match (self.path, since) {
+            (Some(p), Some(tc)) => p.at(m.time - tc).offset,
+            _ => Vector3::zeros(),
+        };
+        let along = self.path.map_or_else(Vector3::zeros, |p| p.direction);
+        let off_path = moved - self.inward * depth - on_path;
+        let friction = m.friction_force.norm();
         self.last_depth = (depth, self.last_depth.0);
         self.series.push(Sample {
             t: m.time,
@@ -167,6 +181,8 @@ impl<'a> Stepping<'a> {
             force_control_since: since,
             saturated: m.saturated,
             too_fast: m.too_fast,
+            path_error: off_path.norm(),
+            friction,
         });
         if let Some(trace) = self.trace.as_mut() {
             trace.rows.push(TraceRow {
@@ -182,7 +198,11 @@ impl<'a> Stepping<'a> {
                     .then_some(m.contact_point)
                     .flatten()
                     .map(|p| p.coords.into()),
-                contact_force: (m.wrench_in_world.fixed_rows::<3>(0) + m.friction_force).into(),
+                contact_force: m.wrench_in_world.fixed_rows::<3>(0).into(),
+                s: moved.dot(&along),
+                s_d: on_path.dot(&along),
+                path_error: off_path.norm(),
+                friction,
             });
             trace.joints.extend_from_slice(&m.q);
             if trace.signal_names != closed_loop.signal_names() {

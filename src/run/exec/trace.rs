@@ -23,6 +23,15 @@ pub struct TraceRow {
     /// The whole contact force the tool applies to the environment, world axes, N: the
     /// normal part `f_s` and the tangential part friction makes.
     pub contact_force: [f64; 3],
+    /// How far the tool has moved along the task's path from its start, m (0 without a
+    /// path).
+    pub s: f64,
+    /// How far along the path its point is at this instant, m.
+    pub s_d: f64,
+    /// The tool's distance from the path's point in the tangent plane, m.
+    pub path_error: f64,
+    /// The friction force on the tool, N.
+    pub friction: f64,
 }
 
 /// A case's trace, kept for the trace CSV or the recording.

@@ -71,6 +71,7 @@ mod tests {
             final_force: 10.0,
             saturated,
             velocity_exceeded: 0.0,
+            motion: None,
         }
     }
 

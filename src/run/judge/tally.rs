@@ -71,6 +71,9 @@ pub struct CaseDigest {
     pub predicted_pass: Option<bool>,
     /// The linear prediction's force error RMS (NaN without a prediction).
     pub predicted_force_rms: f64,
+    /// The linear prediction's force error while moving (NaN without a prediction or a
+    /// path).
+    pub predicted_moving_force_error: f64,
     /// How far the case is from failing ([`super::margin`]).
     pub margin: f64,
 }
@@ -91,6 +94,9 @@ impl CaseDigest {
             predicted_force_rms: t
                 .and_then(|t| t.predicted)
                 .map_or(f64::NAN, |m| m.force_rms),
+            predicted_moving_force_error: (t.and_then(|t| t.predicted)).map_or(f64::NAN, |m| {
+                m.get(crate::run::plan::Metric::MovingForceError)
+            }),
             margin: r.margin,
         }
     }
@@ -273,6 +279,7 @@ mod tests {
             (3, -0.5),
             "the first of the least"
         );
-        assert_eq!(std::mem::size_of::<CaseDigest>(), 120);
+        // the press's eleven metrics, the motion's five, the theory's flags and numbers
+        assert_eq!(std::mem::size_of::<CaseDigest>(), 176);
     }
 }

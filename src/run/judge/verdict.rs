@@ -82,6 +82,7 @@ mod tests {
             final_force: 10.0,
             saturated: 0.0,
             velocity_exceeded: 0.0,
+            motion: None,
         };
         let th = Thresholds {
             force_rms: Some(0.5),

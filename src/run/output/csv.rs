@@ -4,7 +4,7 @@
 use crate::io::{AtomicFile, WriteError};
 use crate::run::judge::CaseResult;
 use crate::run::plan::Metric;
-use crate::run::plan::{ControllerParam, Parameter};
+use crate::run::plan::{ControllerParam, Parameter, Plan};
 use std::path::{Path, PathBuf};
 
 /// The theory's columns.
@@ -22,13 +22,16 @@ const THEORY: [&str; 8] = [
 /// A theory column of a controller the linear theory cannot model.
 const NOT_APPLICABLE: &str = "n/a";
 
-fn row(r: &CaseResult, controller: usize) -> Vec<String> {
+/// The theory's columns of a task with a path along the surface, after [`THEORY`].
+const THEORY_MOTION: [&str; 1] = ["predicted_moving_force_error"];
+
+fn row(r: &CaseResult, controller: usize, metrics: &[Metric]) -> Vec<String> {
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
     let flag = |v: Option<bool>| v.map_or(String::new(), |b| b.to_string());
     let mut row: Vec<String> = vec![r.index.to_string()];
     row.extend(r.params.iter().map(|(_, v)| v.to_string()));
     row.extend(r.params.controller[..controller].iter().map(f64::to_string));
-    row.extend(Metric::ALL.iter().map(|&m| r.metrics.get(m).to_string()));
+    row.extend(metrics.iter().map(|&m| r.metrics.get(m).to_string()));
     match &r.theory {
         Some(t) => row.extend([
             flag(t.inside_set),
@@ -42,6 +45,14 @@ fn row(r: &CaseResult, controller: usize) -> Vec<String> {
         ]),
         None => row.extend(THEORY.map(|_| NOT_APPLICABLE.to_string())),
     }
+    if metrics.contains(&Metric::MovingForceError) {
+        let predicted =
+            (r.theory.as_ref()).map(|t| t.predicted.map(|m| m.get(Metric::MovingForceError)));
+        row.push(match predicted {
+            Some(p) => opt(p),
+            None => NOT_APPLICABLE.to_string(),
+        });
+    }
     row.extend([r.margin.to_string(), r.passed().to_string(), r.reasons()]);
     row
 }
@@ -52,6 +63,8 @@ pub struct CasesCsv {
     w: ::csv::Writer<AtomicFile>,
     /// The number of the controller's uncertain parameters.
     controller: usize,
+    /// The metrics' columns.
+    metrics: Vec<Metric>,
 }
 
 fn io_error(e: ::csv::Error) -> std::io::Error {
@@ -62,16 +75,22 @@ fn io_error(e: ::csv::Error) -> std::io::Error {
 }
 
 impl CasesCsv {
-    /// Starts the table at `path`, with its header: after the parameters' columns, one
-    /// for each of `controller`'s uncertain parameters.
-    pub fn create(path: &Path, controller: &[ControllerParam]) -> Result<Self, WriteError> {
+    /// Starts the table of `plan`'s cases at `path`, with its header: after the
+    /// parameters' columns, one for each of the controller's uncertain parameters; the
+    /// motion's metrics and prediction when the task has a path.
+    pub fn create(path: &Path, plan: &Plan) -> Result<Self, WriteError> {
         let mut w = ::csv::Writer::from_writer(AtomicFile::create(path)?);
+        let controller = &plan.controller_params;
+        let metrics = plan.metrics();
         let columns: Vec<String> = controller.iter().map(ControllerParam::column).collect();
         let mut header: Vec<&str> = vec!["case"];
         header.extend(Parameter::ALL.map(Parameter::name));
         header.extend(columns.iter().map(String::as_str));
-        header.extend(Metric::ALL.map(Metric::name));
+        header.extend(metrics.iter().map(|m| m.name()));
         header.extend(THEORY);
+        if plan.path.is_some() {
+            header.extend(THEORY_MOTION);
+        }
         header.extend(["margin", "pass", "reasons"]);
         w.write_record(&header)
             .map_err(|e| WriteError::at(path, io_error(e)))?;
@@ -79,13 +98,14 @@ impl CasesCsv {
             path: path.to_path_buf(),
             w,
             controller: controller.len(),
+            metrics,
         })
     }
 
     /// The row of case `r`, the next in index order.
     pub fn add(&mut self, r: &CaseResult) -> Result<(), WriteError> {
         self.w
-            .write_record(row(r, self.controller))
+            .write_record(row(r, self.controller, &self.metrics))
             .map_err(|e| WriteError::at(&self.path, io_error(e)))
     }
 

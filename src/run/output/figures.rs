@@ -11,7 +11,7 @@ use crate::robust::envelope::{continuous_stability, set_ratio, Theory};
 use crate::robust::envelope::{Envelope, Interval};
 use crate::robust::sampled::sampled_stability;
 use crate::robust::Environment;
-use crate::run::judge::{Robustness, Tally};
+use crate::run::judge::{CaseDigest, Robustness, Tally};
 use crate::run::plan::{Metric, Parameter, Plan};
 
 /// Points `(K, C)` where `inside(K, C)` changes along C, on a grid over the plane.
@@ -215,6 +215,39 @@ fn simulated_vs_predicted(p: &Plan, tally: &Tally) -> Option<Figure> {
     })
 }
 
+/// The force error while moving against the depth ramp the surface makes under the
+/// tool, `v` times the surface's slope along the path (`v tan(theta)` for a tilt across
+/// it), simulated and predicted by the linear loop; none without a path.
+fn moving_force_vs_ramp(p: &Plan, tally: &Tally) -> Option<Figure> {
+    let path = p.path?;
+    let tilts = tally.param(p, Parameter::SurfaceTilt);
+    let ramps: Vec<f64> = (tilts.iter())
+        .map(|&t| 1e3 * path.speed * p.surface_slope(t))
+        .collect();
+    let series = |of: fn(&CaseDigest) -> f64| {
+        let cases = tally.cases().iter().zip(&ramps);
+        cases
+            .map(move |(c, &r)| (r, of(c)))
+            .filter(|(_, y)| y.is_finite())
+    };
+    let simulated = series(|c| c.metrics.get(Metric::MovingForceError));
+    simulated.clone().next()?;
+    let predicted = series(|c| c.predicted_moving_force_error);
+    Some(Figure {
+        name: "moving_force_error_vs_ramp".into(),
+        title: format!("{}: force error while moving", p.loaded.scenario.name),
+        x_label: "depth ramp under the tool, v x slope, mm/s".into(),
+        y_label: "|mean(f_d - f_s)| over the cruise, N".into(),
+        log_x: false,
+        log_y: false,
+        x_range: None,
+        curves: vec![
+            case_points("simulated", simulated, BLUE),
+            case_points("predicted (linear loop)", predicted, ORANGE),
+        ],
+    })
+}
+
 /// An interval of the parameter over a figure: a bar at height `top` across the part of
 /// the sweep `xs` it covers, dropping to `bottom` at each end that lies inside the sweep.
 /// An interval covering the whole sweep is the bar alone, and its label says so; one
@@ -396,6 +429,7 @@ pub fn run_figures(p: &Plan, tally: &Tally, r: Option<&Robustness>) -> Vec<Figur
         figs.extend(stiffness_damping(p, tally));
     }
     figs.extend(simulated_vs_predicted(p, tally));
+    figs.extend(moving_force_vs_ramp(p, tally));
     figs
 }
 

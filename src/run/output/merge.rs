@@ -432,6 +432,7 @@ mod tests {
             final_force: 9.999_999_999_999_998,
             saturated: 0.125,
             velocity_exceeded: 0.0,
+            motion: None,
         };
         let stab = LoopStability {
             stable: true,

@@ -53,7 +53,7 @@ impl ResultFiles {
         let folder = Folder::create(dir)?;
         Ok(Self {
             dir: folder,
-            cases: csv::CasesCsv::create(&dir.join("cases.csv"), &plan.controller_params)?,
+            cases: csv::CasesCsv::create(&dir.join("cases.csv"), plan)?,
             junit: junit::Junit::create(&dir.join("junit.xml"), &plan.loaded.scenario.name)?,
             partial: partial.map(|p| PartialWriter::create(dir, p)).transpose()?,
             tally: Tally::with_capacity(cases),

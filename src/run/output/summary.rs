@@ -151,9 +151,10 @@ impl<'a> Document<'a> {
             file: plan.loaded.path.display().to_string(),
             interrupted: info.interrupted,
             least_margin: tally.least_margin(),
-            metrics: Metric::ALL
-                .iter()
-                .map(|&m| {
+            metrics: plan
+                .metrics()
+                .into_iter()
+                .map(|m| {
                     let [min, median, p95, max] = distribution(tally, m);
                     (
                         m.name(),

@@ -10,13 +10,13 @@ use crate::run::plan::Plan;
 use crate::run::plan::{short, Metric};
 use std::fmt::Write;
 
-fn metrics_table(out: &mut String, tally: &Tally) {
+fn metrics_table(out: &mut String, tally: &Tally, metrics: Vec<Metric>) {
     let _ = writeln!(
         out,
         "\n  {:<17} {:>11} {:>11} {:>11} {:>11}",
         "metric", "min", "median", "p95", "max"
     );
-    for m in Metric::ALL {
+    for m in metrics {
         let [a, b, c, d] = distribution(tally, m).map(short);
         let _ = writeln!(out, "  {:<17} {a:>11} {b:>11} {c:>11} {d:>11}", m.name());
     }
@@ -87,7 +87,7 @@ pub fn summary_table(plan: &Plan, tally: &Tally, robustness: Option<&Robustness>
             }
         );
     }
-    metrics_table(&mut out, tally);
+    metrics_table(&mut out, tally, plan.metrics());
     worst_table(&mut out, tally.worst());
     out.push_str(&Robustness::text_of(robustness, plan, tally));
     if failed > 0 {

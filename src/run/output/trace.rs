@@ -9,12 +9,16 @@ use std::path::PathBuf;
 
 /// Writes each case's trace as `case_NNNN.csv` in its folder: time, depth, forces and
 /// deflection, one column per joint angle (`q_<joint name>`, rad or m), then one per
-/// extra signal of the controller (`c_<name>`).
+/// extra signal of the controller (`c_<name>`); with a path along the surface, then the
+/// tool's and the reference's distance along it, the path error and the friction force
+/// (`s`, `s_d`, `path_error`, `friction`).
 pub struct TraceWriter<'a> {
     /// The folder.
     pub dir: PathBuf,
     /// The arm (its joint names head the joint columns).
     pub arm: &'a Arm,
+    /// Whether the task has a path (and the trace its columns).
+    pub motion: bool,
 }
 
 impl TraceWriter<'_> {
@@ -29,6 +33,9 @@ impl TraceWriter<'_> {
                 .to_vec();
             header.extend(self.arm.joints.iter().map(|j| format!("q_{}", j.name)));
             header.extend(trace.signal_names.iter().map(|n| format!("c_{n}")));
+            if self.motion {
+                header.extend(["s", "s_d", "path_error", "friction"].map(String::from));
+            }
             w.write_record(&header)?;
             let dof = self.arm.dof().max(1);
             let m = trace.signal_names.len();
@@ -40,7 +47,10 @@ impl TraceWriter<'_> {
             {
                 let values = [r.t, r.x, r.x_d, r.f_s, r.f_sensed, r.f_d, r.deflection];
                 let signals = trace.signals.get(i * m..(i + 1) * m).unwrap_or(&[]);
-                w.write_record(values.iter().chain(q).chain(signals).map(f64::to_string))?;
+                let path = [r.s, r.s_d, r.path_error, r.friction];
+                let path = if self.motion { &path[..] } else { &[] };
+                let all = values.iter().chain(q).chain(signals).chain(path);
+                w.write_record(all.map(f64::to_string))?;
             }
             w.flush()
         })

@@ -127,14 +127,19 @@ fn fmu(
     // their values come with each case (Setup::parameters), the fixed ones among them
     let parameters: Vec<String> = f.parameters.keys().cloned().collect();
     let wiring = (&f.inputs, f.outputs.as_slice(), parameters.as_slice());
-    let binding = Binding::new(&unpacked.description, wiring, &observation_layout(dof), dof)
-        .map_err(|e| {
-            let (field, message) = (format!("controller.{}", e.field), named(&e.message));
-            match &e.key {
-                Some(key) => at_entry(loaded, &field, key, message),
-                None => at(loaded, &field, message),
-            }
-        })?;
+    let binding = Binding::new(
+        &unpacked.description,
+        wiring,
+        &observation_layout(dof, false),
+        dof,
+    )
+    .map_err(|e| {
+        let (field, message) = (format!("controller.{}", e.field), named(&e.message));
+        match &e.key {
+            Some(key) => at_entry(loaded, &field, key, message),
+            None => at(loaded, &field, message),
+        }
+    })?;
     let unpacked = Arc::new(unpacked);
     let config = FmuConfig::new(Arc::clone(&unpacked), binding);
     if !f.isolated {
@@ -216,5 +221,6 @@ fn program(
         &urdf,
         rates.period(),
         s.arm.interface,
+        s.task.motion.is_some(),
     )
 }

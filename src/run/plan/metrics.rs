@@ -30,6 +30,16 @@ pub enum Metric {
     Saturated,
     /// [`Metrics::velocity_exceeded`].
     VelocityExceeded,
+    /// [`Metrics::path_rms`].
+    PathRms,
+    /// [`Metrics::path_peak`].
+    PathPeak,
+    /// [`Metrics::moving_force_error`].
+    MovingForceError,
+    /// [`Metrics::moving_force_rms`].
+    MovingForceRms,
+    /// [`Metrics::friction`].
+    Friction,
 }
 
 impl Metric {
@@ -48,8 +58,25 @@ impl Metric {
         Metric::VelocityExceeded,
     ];
 
+    /// The metrics of a task with a path along the surface, in column order after
+    /// [`Metric::ALL`].
+    pub const MOTION: [Metric; 5] = [
+        Metric::PathRms,
+        Metric::PathPeak,
+        Metric::MovingForceError,
+        Metric::MovingForceRms,
+        Metric::Friction,
+    ];
+
+    /// The metrics of a task, in column order: [`Metric::ALL`], then [`Metric::MOTION`]
+    /// when it has a path (a task without one has the columns it always had).
+    pub fn of_task(motion: bool) -> Vec<Metric> {
+        let extra = if motion { &Self::MOTION[..] } else { &[] };
+        Self::ALL.iter().chain(extra).copied().collect()
+    }
+
     /// The metrics a scenario can set a limit on, in the order a verdict checks them.
-    pub const JUDGED: [Metric; 9] = [
+    pub const JUDGED: [Metric; 13] = [
         Metric::ForceRms,
         Metric::ForcePeak,
         Metric::Overshoot,
@@ -59,6 +86,10 @@ impl Metric {
         Metric::ContactLosses,
         Metric::Saturated,
         Metric::VelocityExceeded,
+        Metric::PathRms,
+        Metric::PathPeak,
+        Metric::MovingForceError,
+        Metric::MovingForceRms,
     ];
 
     /// The column name.
@@ -75,6 +106,11 @@ impl Metric {
             Metric::FinalForce => "final_force",
             Metric::Saturated => "saturated",
             Metric::VelocityExceeded => "velocity_exceeded",
+            Metric::PathRms => "path_rms",
+            Metric::PathPeak => "path_peak",
+            Metric::MovingForceError => "moving_force_error",
+            Metric::MovingForceRms => "moving_force_rms",
+            Metric::Friction => "friction_force",
         }
     }
 
@@ -92,6 +128,11 @@ impl Metric {
             Metric::FinalForce => "final force",
             Metric::Saturated => "steps with a torque at its limit",
             Metric::VelocityExceeded => "steps with a joint over its speed limit",
+            Metric::PathRms => "path error RMS",
+            Metric::PathPeak => "path error peak",
+            Metric::MovingForceError => "force error while moving",
+            Metric::MovingForceRms => "force error RMS while moving",
+            Metric::Friction => "friction while moving",
         }
     }
 
@@ -99,8 +140,14 @@ impl Metric {
     pub fn unit(self) -> &'static str {
         match self {
             Metric::FirstContact | Metric::SettleTime => "s",
-            Metric::ForceRms | Metric::ForcePeak | Metric::SteadyState | Metric::FinalForce => "N",
-            Metric::Penetration => "m",
+            Metric::ForceRms
+            | Metric::ForcePeak
+            | Metric::SteadyState
+            | Metric::FinalForce
+            | Metric::MovingForceError
+            | Metric::MovingForceRms
+            | Metric::Friction => "N",
+            Metric::Penetration | Metric::PathRms | Metric::PathPeak => "m",
             Metric::Overshoot
             | Metric::ContactLosses
             | Metric::Saturated
@@ -120,7 +167,11 @@ impl Metric {
             Metric::ContactLosses => th.contact_losses.map(|l| l as f64),
             Metric::Saturated => th.saturated,
             Metric::VelocityExceeded => th.velocity_exceeded,
-            Metric::FirstContact | Metric::FinalForce => None,
+            Metric::PathRms => th.path_rms,
+            Metric::PathPeak => th.path_peak,
+            Metric::MovingForceError => th.moving_force_error,
+            Metric::MovingForceRms => th.moving_force_rms,
+            Metric::FirstContact | Metric::FinalForce | Metric::Friction => None,
         }
     }
 }
@@ -154,6 +205,25 @@ pub struct Metrics {
     /// Fraction of the physics steps that ended with a joint faster than its
     /// `<limit velocity>`.
     pub velocity_exceeded: f64,
+    /// The motion's, when the task has a path along the surface and the case touched.
+    pub motion: Option<MotionMetrics>,
+}
+
+/// The metrics of a case's motion along the task's path.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotionMetrics {
+    /// RMS of the tool's distance from the path's point, in the tangent plane, over the
+    /// motion (from its start until it is back at rest), m.
+    pub path_rms: f64,
+    /// Largest such distance over the motion, m.
+    pub path_peak: f64,
+    /// `|mean(f_d - f_s)|` over the second half of the cruise at constant speed: the
+    /// steady-state error while moving, N.
+    pub moving_force_error: f64,
+    /// RMS of `f_d - f_s` over the motion, N.
+    pub moving_force_rms: f64,
+    /// Mean friction force on the tool over the cruise, N.
+    pub friction: f64,
 }
 
 impl Metrics {
@@ -172,6 +242,7 @@ impl Metrics {
             final_force: f64::NAN,
             saturated: f64::NAN,
             velocity_exceeded: f64::NAN,
+            motion: None,
         }
     }
 
@@ -189,6 +260,11 @@ impl Metrics {
             Metric::FinalForce => self.final_force,
             Metric::Saturated => self.saturated,
             Metric::VelocityExceeded => self.velocity_exceeded,
+            Metric::PathRms => self.motion.map_or(f64::NAN, |m| m.path_rms),
+            Metric::PathPeak => self.motion.map_or(f64::NAN, |m| m.path_peak),
+            Metric::MovingForceError => self.motion.map_or(f64::NAN, |m| m.moving_force_error),
+            Metric::MovingForceRms => self.motion.map_or(f64::NAN, |m| m.moving_force_rms),
+            Metric::Friction => self.motion.map_or(f64::NAN, |m| m.friction),
         }
     }
 }

@@ -22,13 +22,13 @@ pub use draws::Draws;
 pub use environment::uncertainty;
 pub use law::Loop;
 pub use limits::Limits;
-pub use metrics::{short, Metric, Metrics};
+pub use metrics::{short, Metric, Metrics, MotionMetrics};
 pub use params::{CaseParams, ControllerParam, Parameter, PerParameter, MAX_CONTROLLER_PARAMS};
 pub use rates::Rates;
 pub use resolution::Resolution;
 pub use selection::{case_count, case_indices, Shard, ShardParseError, MAX_CASES};
 
-use crate::control::{Approach, ControllerKind};
+use crate::control::{Approach, ControllerKind, Path};
 use crate::lti::Tf;
 use crate::robust::cover::Cover;
 use crate::robust::envelope::{SearchRanges, Theory};
@@ -37,6 +37,23 @@ use crate::robust::{Design, Environment};
 use crate::scenario::{case_rng, Loaded, Param, ScenarioError};
 use crate::sim::PhysicsSpec;
 use nalgebra::{Point3, Vector3};
+
+/// The path of `motion` on a surface of outward unit normal `outward`: its direction
+/// projected into the tangent plane (the scenario's check has made sure it can be).
+fn path_of(motion: &crate::scenario::MotionSpec, outward: &Vector3<f64>) -> Path {
+    let crate::scenario::PathSpec::Line {
+        direction,
+        distance,
+    } = &motion.path;
+    let d = Vector3::from(direction.0);
+    Path {
+        direction: (d - outward * d.dot(outward)).normalize(),
+        distance: distance.0,
+        speed: motion.speed.0,
+        blend: motion.blend.0,
+        start: motion.start.0,
+    }
+}
 
 /// A scenario ready to run.
 #[derive(Clone)]
@@ -58,6 +75,8 @@ pub struct Plan {
     pub physics: PhysicsSpec,
     /// The guarded approach every case's controller runs before contact.
     pub approach: Approach,
+    /// The path along the surface every case's references follow once in contact.
+    pub path: Option<Path>,
     /// The outward unit normal of the untilted surface.
     pub outward: Vector3<f64>,
     /// The tool's farthest point along the inward normal at `q0`, where each case's
@@ -130,6 +149,7 @@ impl Plan {
             duration: s.task.approach.duration,
             speed: s.task.approach.speed,
         };
+        let path = s.task.motion.as_ref().map(|m| path_of(m, &outward));
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
@@ -146,6 +166,7 @@ impl Plan {
             law,
             physics,
             approach,
+            path,
             outward,
             tool_support,
             nominal,
@@ -155,6 +176,28 @@ impl Plan {
             limits,
             loaded,
         })
+    }
+
+    /// The metrics its cases are measured by, in column order: the motion's too when the
+    /// task has a path.
+    pub fn metrics(&self) -> Vec<Metric> {
+        Metric::of_task(self.path.is_some())
+    }
+
+    /// How much deeper the undeformed surface tilted by `tilt` lies along the inward
+    /// normal, per metre of the path: `(n' . d) / (n' . n)` for the tilted outward normal
+    /// `n'`, the untilted `n` and the path's direction `d` (0 without a path). At speed `v`
+    /// the tool meets a depth ramp of slope `v` times this, `v tan(theta)` for a tilt about
+    /// an axis across the path.
+    pub fn surface_slope(&self, tilt: f64) -> f64 {
+        let Some(path) = &self.path else {
+            return 0.0;
+        };
+        let axis = Vector3::from(self.loaded.scenario.environment.surface.tilt_axis.0);
+        let turn =
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), tilt);
+        let tilted = turn * self.outward;
+        tilted.dot(&path.direction) / tilted.dot(&self.outward)
     }
 
     /// The paper's loop, when the plan runs the paper's controller.

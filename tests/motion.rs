@@ -1,0 +1,204 @@
+//! Force control in motion: the tool travels a line along the surface while it holds the
+//! force. Checked against what is known without the simulator: the linear prediction of
+//! the depth ramp a tilt makes, Coulomb's law for the friction the six-axis sensor reads,
+//! and the lag a spring must stretch to drag the tool against that friction.
+
+mod common;
+
+use common::{csv_rows, edited_scenario, run_scenario, scratch};
+
+fn number(row: &std::collections::HashMap<String, String>, column: &str) -> f64 {
+    row[column]
+        .parse()
+        .unwrap_or_else(|_| panic!("{column}: {}", row[column]))
+}
+
+/// The bundled polishing scenario: a line at 50 mm/s over 0.1 m, tilts within +-2
+/// degrees, friction 0.2 to 0.5. The steady-state force error while moving is the depth
+/// ramp's, `v tan(theta)` through the force loop: simulated and predicted agree within
+/// 10% on every case the theory calls stable.
+#[test]
+fn a_line_over_a_tilted_surface_moves_the_force_as_the_ramp_predicts() {
+    let out = scratch("motion-polishing");
+    let scenario = std::path::Path::new("scenarios/polishing_line.ron");
+    let (code, rows, err) = run_scenario(scenario, "polishing_line", &out, &[]);
+    assert_eq!(code, 0, "the polishing requirement is met: {err}");
+    assert_eq!(rows.len(), 16);
+    let steep = rows
+        .iter()
+        .filter(|r| number(r, "surface_tilt").abs() > 0.02)
+        .count();
+    assert!(steep >= 4, "{steep} cases steeper than 0.02 rad");
+    for r in rows.iter().filter(|r| r["sampled_stable"] == "true") {
+        let simulated = number(r, "moving_force_error");
+        let predicted = number(r, "predicted_moving_force_error");
+        assert!(
+            (simulated - predicted).abs() <= 0.1 * predicted,
+            "case {}: tilt {}: simulated {simulated} N, predicted {predicted} N",
+            r["case"],
+            r["surface_tilt"]
+        );
+        // sliding friction is Coulomb's, mu times the normal force the tool holds
+        let coulomb = number(r, "friction") * 10.0;
+        let friction = number(r, "friction_force");
+        assert!(
+            (friction - coulomb).abs() < 0.1 * coulomb,
+            "case {}: friction {friction} N against mu f = {coulomb} N",
+            r["case"]
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// The paper's controller in `scenarios/polishing_line.ron`.
+const PAPER_CONTROLLER: &str = r#"    controller: (
+        kp: 1600.0,
+        kv: 80.0,
+        compensator: Synthesize(
+            w1: "(0.5s+25)/(s+0.5)",
+            w2: "(0.5s+1)/(s+20)",
+            tau: 0.001,
+            paper_route: true,
+        ),
+        control_rate: 1000.0,
+    ),"#;
+
+/// Franka's Cartesian impedance with the force fed forward, in its place.
+const IMPEDANCE: &str = r#"    controller: CartesianImpedance(
+        translational_stiffness: 1000.0,
+        rotational_stiffness: 50.0,
+        force_feedforward: true,
+        control_rate: 1000.0,
+    ),"#;
+
+/// A Cartesian impedance on a flat surface drags the tool through its spring: in the
+/// cruise at constant speed the spring stretches until it pulls the sliding friction,
+/// `K lag = mu f_n`. The trace's path error and friction read that balance.
+#[test]
+fn an_impedance_drags_the_tool_behind_its_path_by_the_friction_over_its_stiffness() {
+    let out = scratch("motion-impedance");
+    let scenario = edited_scenario(
+        "polishing_line",
+        &[
+            (PAPER_CONTROLLER, IMPEDANCE),
+            ("tilt: Uniform(-0.0349, 0.0349)", "tilt: Fixed(0.0)"),
+            ("friction: Uniform(0.2, 0.5)", "friction: Fixed(0.3)"),
+            ("cases: 16", "cases: 2"),
+            ("path_rms: 0.0005", "path_rms: 0.01"),
+            ("path_peak: 0.001", "path_peak: 0.01"),
+        ],
+        &out,
+    );
+    let (code, rows, err) = run_scenario(&scenario, "polishing_line", &out, &["--traces"]);
+    assert!(code == 0 || code == 1, "{err}");
+    let trace = csv_rows(&out.join("polishing_line/traces/case_0000.csv"));
+    let first_contact = number(&rows[0], "first_contact");
+    // the cruise is 0.7 to 2.5 s after contact; its middle third is at constant speed
+    let cruise: Vec<_> = trace
+        .iter()
+        .filter(|r| {
+            let t = number(r, "t") - first_contact;
+            (1.3..1.9).contains(&t)
+        })
+        .collect();
+    assert!(cruise.len() > 100);
+    for r in cruise {
+        let pull = 1000.0 * number(r, "path_error");
+        let friction = number(r, "friction");
+        assert!(
+            (pull - friction).abs() < 0.02 * friction,
+            "t {}: K lag {pull} N against friction {friction} N",
+            r["t"]
+        );
+        let coulomb = 0.3 * number(r, "f_s");
+        assert!(
+            (friction - coulomb).abs() < 0.02 * coulomb,
+            "{friction} vs {coulomb}"
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// `scenarios/python_force_pi.ron` with `command` for its program (a path from the
+/// repository's root), `cases` cases and `edits`, written into `out`.
+fn python_force_pi(
+    command: &str,
+    cases: usize,
+    edits: &[(&str, &str)],
+    out: &std::path::Path,
+) -> std::path::PathBuf {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let program = format!("{:?}", root.join(command));
+    let cases = format!("cases: {cases}");
+    let mut all = vec![
+        ("\"../examples/controllers/force_pi.py\"", program.as_str()),
+        ("cases: 16", cases.as_str()),
+    ];
+    all.extend_from_slice(edits);
+    edited_scenario("python_force_pi", &all, out)
+}
+
+/// A line of 20 mm at 20 mm/s, half a second after contact.
+const LINE: (&str, &str) = (
+    "evaluate_from: 1.0,",
+    "evaluate_from: 1.0,\n        motion: (path: Line(direction: [-1.0, 0.0, 0.0], distance: 0.02), speed: 0.02, start: 0.5),",
+);
+
+/// A program of protocol version 1 runs a press as before, bit for bit, and on a task
+/// with a path every case fails with the reason: the path is in version 2.
+#[test]
+fn a_version_1_program_presses_as_before_and_is_refused_a_path_with_the_reason() {
+    let out = scratch("motion-v1");
+    let (v1, v2) = (out.join("v1"), out.join("v2"));
+    std::fs::create_dir_all(&v1).unwrap();
+    std::fs::create_dir_all(&v2).unwrap();
+    let old = python_force_pi("tests/controllers/force_pi_v1.py", 2, &[], &v1);
+    let new = python_force_pi("examples/controllers/force_pi.py", 2, &[], &v2);
+    let (code_old, rows_old, err) = run_scenario(&old, "python_force_pi", &v1, &[]);
+    assert_eq!(code_old, 0, "{err}");
+    let (code_new, rows_new, err) = run_scenario(&new, "python_force_pi", &v2, &[]);
+    assert_eq!(code_new, 0, "{err}");
+    for (a, b) in rows_old.iter().zip(&rows_new) {
+        assert_eq!(a["force_rms"], b["force_rms"]);
+        assert_eq!(a["final_force"], b["final_force"]);
+    }
+    let moving = python_force_pi("tests/controllers/force_pi_v1.py", 2, &[LINE], &v1);
+    let (code, rows, err) = run_scenario(&moving, "python_force_pi", &v1, &[]);
+    assert_eq!(code, 1, "{err}");
+    for r in &rows {
+        assert!(
+            r["reasons"].contains(
+                "the hello reply's protocol is 1, the testbench speaks 2 on this task: it has \
+                 a path along the surface (task.motion)"
+            ),
+            "{}",
+            r["reasons"]
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// The Python example speaks version 2 and follows the path with its Cartesian spring,
+/// damped relative to the path's velocity. It has no acceleration feed-forward, so in the
+/// blends (at most 1.875 v / T_b = 0.19 m/s^2) the spring must accelerate the arm's few
+/// kilograms of apparent mass: a few tenths of a millimetre behind, against the 20 mm a
+/// program that ignored the path would lag. At rest again, without friction, it is on the
+/// path's end.
+#[test]
+fn a_version_2_python_program_follows_a_path() {
+    let out = scratch("motion-v2");
+    let moving = python_force_pi("examples/controllers/force_pi.py", 2, &[LINE], &out);
+    let (code, rows, err) = run_scenario(&moving, "python_force_pi", &out, &["--traces"]);
+    assert!(code == 0 || code == 1, "{err}");
+    for r in &rows {
+        let peak = number(r, "path_peak");
+        assert!(peak < 1e-3, "case {}: path_peak {peak} m", r["case"]);
+        let case = r["case"].parse::<usize>().unwrap();
+        let trace = csv_rows(&out.join(format!("python_force_pi/traces/case_{case:04}.csv")));
+        let last = trace.last().unwrap();
+        let (s, s_d) = (number(last, "s"), number(last, "s_d"));
+        assert!((s_d - 0.02).abs() < 1e-12, "{s_d}");
+        assert!((s - s_d).abs() < 1e-5, "case {case}: at {s} m of {s_d} m");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
