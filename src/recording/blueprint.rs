@@ -31,6 +31,8 @@ pub struct CaseView {
     pub eye: Eye,
     /// The arm's movable joints, one series each in the joints plot.
     pub joints: usize,
+    /// Whether the task has a path along the surface (and the tab its plot).
+    pub motion: bool,
 }
 
 impl CaseView {
@@ -49,21 +51,32 @@ fn case_tab(label: &CaseLabel, view: &CaseView, framed: &mut Framed) -> Containe
     if let ContainerLike::View(view) = &scene {
         framed.push(view.blueprint_path().to_string());
     }
+    let mut plots: Vec<ContainerLike> = vec![
+        TimeSeriesView::new("force (N)")
+            .with_origin(format!("{base}/force"))
+            .into(),
+        TimeSeriesView::new("position along the normal (m)")
+            .with_origin(format!("{base}/position"))
+            .into(),
+    ];
+    let mut shares = vec![1.0, 1.0];
+    if view.motion {
+        plots.push(
+            TimeSeriesView::new("along the path (m)")
+                .with_origin(format!("{base}/path"))
+                .into(),
+        );
+        shares.push(1.0);
+    }
+    plots.push(
+        TimeSeriesView::new("joints")
+            .with_origin(format!("{base}/joints"))
+            .into(),
+    );
+    shares.push(view.joints_share());
     Horizontal::new([
         scene,
-        Vertical::new([
-            TimeSeriesView::new("force (N)")
-                .with_origin(format!("{base}/force"))
-                .into(),
-            TimeSeriesView::new("position along the normal (m)")
-                .with_origin(format!("{base}/position"))
-                .into(),
-            TimeSeriesView::new("joints")
-                .with_origin(format!("{base}/joints"))
-                .into(),
-        ])
-        .with_row_shares([1.0, 1.0, view.joints_share()])
-        .into(),
+        Vertical::new(plots).with_row_shares(shares).into(),
         TextDocumentView::new("verdict")
             .with_origin(format!("{base}/info"))
             .into(),
@@ -265,6 +278,7 @@ mod tests {
                 look_target: Vector3::zeros(),
             },
             joints,
+            motion: false,
         };
         assert_eq!(view(3).joints_share(), 1.0);
         assert_eq!(view(5).joints_share(), 1.0);

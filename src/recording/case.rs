@@ -160,9 +160,23 @@ const SERIES_STYLE: [(&str, &str, Rgb); 9] = [
     ("position/deflection", "m", GREY),
 ];
 
-/// The static style of the force, position and joint series.
+/// The series along the path, with a task's path: the tool's and the path point's
+/// distance along it, and the tool's distance from the point.
+const PATH_STYLE: [(&str, &str, Rgb); 3] = [
+    ("path/s", "m", BLUE),
+    ("path/s_d", "m", ORANGE),
+    ("path/error", "m", RED),
+];
+
+/// The static style of the force, position and joint series (and those along the path,
+/// when the task has one).
 fn log_series_style(rec: &RecordingStream, base: &str, p: &Plan) -> RecordingStreamResult<()> {
-    for (name, unit, color) in SERIES_STYLE {
+    let path = if p.path.is_some() {
+        &PATH_STYLE[..]
+    } else {
+        &[]
+    };
+    for &(name, unit, color) in SERIES_STYLE.iter().chain(path) {
         let short_name = name.rsplit('/').next().unwrap_or(name);
         series_style(
             rec,
@@ -209,6 +223,16 @@ fn log_series(
         s.column(|r| r.deflection),
     ]) {
         send_series(rec, &format!("{base}/{name}"), &s.times, values)?;
+    }
+    if p.path.is_some() {
+        let columns = [
+            s.column(|r| r.s),
+            s.column(|r| r.s_d),
+            s.column(|r| r.path_error),
+        ];
+        for ((name, _, _), values) in PATH_STYLE.iter().zip(columns) {
+            send_series(rec, &format!("{base}/{name}"), &s.times, values)?;
+        }
     }
     for (j, joint) in p.loaded.arm.joints.iter().enumerate() {
         let path = format!("{base}/joints/{}", joint.name);

@@ -239,6 +239,7 @@ impl Recorder {
                         .contact_body(),
                 ),
                 joints: p.loaded.arm.dof(),
+                motion: p.path.is_some(),
             },
         }));
         for rec in recorder.all_streams() {

@@ -193,6 +193,24 @@ fn case_lines(out: &mut String, p: &Plan) {
         let _ = writeln!(out, "  {:<17} {:?}", c.column(), c.param);
     }
     let _ = writeln!(out, "force profile: {:?}", s.task.force);
+    if let Some(path) = &p.path {
+        let (from, to) = path.cruise();
+        let d = path.direction;
+        let _ = writeln!(
+            out,
+            "motion: a line of {} m along [{}, {}, {}] (in the tangent plane) at {} m/s, \
+             from {} s after contact, cruising from {} to {} s, at rest again at {} s",
+            path.distance,
+            short(d.x),
+            short(d.y),
+            short(d.z),
+            path.speed,
+            path.start,
+            short(from),
+            short(to),
+            short(to + path.blend)
+        );
+    }
     let _ = writeln!(out, "thresholds: {}", thresholds(&s.thresholds));
     if let Some(r) = &p.limits.requirement {
         let _ = writeln!(

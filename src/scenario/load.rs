@@ -525,14 +525,21 @@ fn check_motion(
         ));
     }
     motion.check().map_err(|e| at("task.motion", e.0))?;
+    // contact comes at the approach's end on the nominal surface: the quintic covers
+    // all but the margin, the rest goes at the approach's speed
+    let a = &s.task.approach;
+    let gap = s.environment.surface.gap.0;
+    let contact = a.duration + a.margin.min(gap) / a.speed;
     let ends = motion.start.0 + motion.duration();
-    if ends >= s.task.duration.0 {
+    if contact + ends >= s.task.duration.0 {
         return Err(at(
             "task.motion",
             format!(
-                "the motion ends {ends} s after contact, and the task lasts {} s from the \
-                 start of the approach: lengthen task.duration",
-                s.task.duration.0
+                "the motion ends {} s after contact, and contact comes about {} s into the \
+                 task (the approach, to the nominal surface): task.duration must exceed {} s",
+                round(ends),
+                round(contact),
+                round(contact + ends)
             ),
         ));
     }
@@ -570,6 +577,15 @@ fn check_motion(
         ));
     }
     Ok(())
+}
+
+/// `v` to twelve significant digits, for messages.
+fn round(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(11 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
 }
 
 /// The arm the scenario names, its URDF resolved from the scenario's folder `dir`, with

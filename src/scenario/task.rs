@@ -262,9 +262,10 @@ impl MotionSpec {
     pub fn check(&self) -> Result<(), InvalidValue> {
         let PathSpec::Line { distance, .. } = &self.path;
         let needed = self.speed.0 * self.blend.0;
-        if needed > distance.0 * (1.0 + 1e-12) {
+        if needed >= distance.0 * (1.0 - 1e-12) {
             return Err(InvalidValue(format!(
-                "the two blends (blend: {} s) at {} m/s cover {} m, more than the path's {} m",
+                "the two blends (blend: {} s) at {} m/s cover {} m, which leaves none of the \
+                 path's {} m to cruise at constant speed",
                 self.blend.0,
                 self.speed.0,
                 (needed * 1e12).round() / 1e12,

@@ -95,6 +95,19 @@ impl fmt::Display for CaseFailure {
                 metric,
                 value,
                 limit,
+            } if value.is_nan() && Metric::MOTION.contains(metric) => {
+                let unit = metric.unit();
+                write!(
+                    f,
+                    "{} not measured (the run ended before the motion did), limit {} {unit}",
+                    metric.name(),
+                    round4(*limit)
+                )
+            }
+            Self::Threshold {
+                metric,
+                value,
+                limit,
             } => {
                 let unit = metric.unit();
                 let limit = round4(*limit);

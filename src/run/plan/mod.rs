@@ -55,6 +55,32 @@ fn path_of(motion: &crate::scenario::MotionSpec, outward: &Vector3<f64>) -> Path
     }
 }
 
+/// `Err` when the arm at `q0` cannot move its tool along `direction`: the direction
+/// leaves the span of its Jacobian's linear rows (a planar arm across its plane).
+fn movable(loaded: &Loaded, direction: &Vector3<f64>) -> Result<(), ScenarioError> {
+    let j = loaded.arm.jacobian(&loaded.scenario.arm.q0);
+    let linear = j.fixed_rows::<3>(0).into_owned();
+    let reach = linear
+        .clone()
+        .pseudo_inverse(1e-9)
+        .map(|pinv| &linear * (pinv * direction))
+        .unwrap_or_else(|_| Vector3::zeros());
+    let off = (direction - reach).norm();
+    if off > 1e-6 {
+        return Err(field::at(
+            loaded,
+            "task.motion.path",
+            format!(
+                "the arm cannot move its tool along {:?} at q0: {:.3} of the unit direction \
+                 lies outside the motions its joints give",
+                direction.as_slice(),
+                off
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// A scenario ready to run.
 #[derive(Clone)]
 pub struct Plan {
@@ -150,6 +176,9 @@ impl Plan {
             speed: s.task.approach.speed,
         };
         let path = s.task.motion.as_ref().map(|m| path_of(m, &outward));
+        if let Some(p) = &path {
+            movable(&loaded, &p.direction)?;
+        }
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
