@@ -525,6 +525,22 @@ fn check_motion(
         ));
     }
     motion.check().map_err(|e| at("task.motion", e.0))?;
+    let period = s
+        .controller
+        .timing()
+        .control_rate
+        .map_or(s.dt(), |r| 1.0 / r.0);
+    if motion.blend.0 < period {
+        return Err(at(
+            "task.motion.blend",
+            format!(
+                "a blend of {} s is shorter than the control period {} s: the speed would \
+                 step from one command to the next",
+                motion.blend.0,
+                round(period)
+            ),
+        ));
+    }
     // contact comes at the approach's end on the nominal surface: the quintic covers
     // all but the margin, the rest goes at the approach's speed
     let a = &s.task.approach;
