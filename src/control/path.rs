@@ -76,6 +76,11 @@ impl Path {
         let from = self.start + self.blend;
         (from, self.start + self.distance / self.speed)
     }
+
+    /// When the tool is at rest again at the path's end, s after first contact.
+    pub fn end(&self) -> f64 {
+        self.cruise().1 + self.blend
+    }
 }
 
 #[cfg(test)]
@@ -97,6 +102,7 @@ mod tests {
         assert!((s - 0.1).abs() < 1e-15 && sd.abs() < 1e-15 && sdd.abs() < 1e-12);
         assert_eq!(p.profile(end + 1.0), p.profile(end));
         assert_eq!(p.cruise(), (0.7, 2.5));
+        assert_eq!(p.end(), end);
         let (s, sd, sdd) = p.profile(1.6);
         assert!((s - (0.05 * 0.1 + 0.05 * 0.9)).abs() < 1e-15 && (sd, sdd) == (0.05, 0.0));
         // the derivatives are those of the position, across every joint of the pieces

@@ -208,7 +208,7 @@ fn case_lines(out: &mut String, p: &Plan) {
             path.start,
             short(from),
             short(to),
-            short(to + path.blend)
+            short(path.end())
         );
     }
     let _ = writeln!(out, "thresholds: {}", thresholds(&s.thresholds));

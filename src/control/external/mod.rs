@@ -71,9 +71,7 @@ impl ExternalSpec {
     }
 
     /// A spec for `command` in `dir` controlling `arm` (described by `urdf`, its tool at
-    /// `end_effector`) every `period` seconds in `interface`, on a task with a path along
-    /// the surface when `path`.
-    #[allow(clippy::too_many_arguments)]
+    /// `end_effector`) every `period` seconds in `interface`, speaking protocol version 1.
     pub fn new(
         command: Vec<String>,
         dir: PathBuf,
@@ -82,7 +80,6 @@ impl ExternalSpec {
         urdf: &std::path::Path,
         period: f64,
         interface: CommandInterface,
-        path: bool,
     ) -> Self {
         let joints: Vec<_> = arm
             .joints
@@ -102,13 +99,8 @@ impl ExternalSpec {
             })
             .collect();
         let n = arm.dof();
-        let version = if path {
-            protocol::VERSION_PATH
-        } else {
-            protocol::VERSION
-        };
         let hello = json!({
-            "protocol": version,
+            "protocol": protocol::VERSION,
             "dof": n,
             "joints": joints,
             "period": period,
@@ -123,10 +115,10 @@ impl ExternalSpec {
             },
             "urdf": urdf,
             "end_effector": arm.tool.link,
-            "observation": observation_layout(n, path),
+            "observation": observation_layout(n, false),
         });
         Self {
-            protocol: version,
+            protocol: protocol::VERSION,
             command,
             dir,
             step_timeout,
@@ -140,11 +132,28 @@ impl ExternalSpec {
 
     /// The spec of a batched program: one per world, its hello saying `"batch": true`.
     pub fn batched(mut self) -> Self {
-        let mut hello: serde_json::Value = serde_json::from_slice(&self.hello).expect("JSON");
-        hello["batch"] = json!(true);
-        self.hello = Arc::new(serde_json::to_vec(&hello).expect("JSON"));
+        self.edit_hello(|hello| hello["batch"] = json!(true));
         self.batch = true;
         self
+    }
+
+    /// The spec on a task with a path along the surface: its hello speaks protocol
+    /// version 2, whose observation ends with the `path` field.
+    pub fn with_path(mut self) -> Self {
+        self.edit_hello(|hello| {
+            let n = hello["dof"].as_u64().expect("the hello's dof") as usize;
+            hello["protocol"] = json!(protocol::VERSION_PATH);
+            hello["observation"] = json!(observation_layout(n, true));
+        });
+        self.protocol = protocol::VERSION_PATH;
+        self
+    }
+
+    /// Changes the hello's JSON by `edit`.
+    fn edit_hello(&mut self, edit: impl FnOnce(&mut serde_json::Value)) {
+        let mut hello: serde_json::Value = serde_json::from_slice(&self.hello).expect("JSON");
+        edit(&mut hello);
+        self.hello = Arc::new(serde_json::to_vec(&hello).expect("JSON"));
     }
 
     /// Whether a program started for `self` serves `other`: the same command, folder

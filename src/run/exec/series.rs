@@ -164,18 +164,10 @@ impl Series {
             v.iter().map(|&i| x(i)).sum::<f64>() / v.len() as f64
         };
         let err = |i: usize| self.f_d[i] - self.f[i];
-        let end = path.start + path.distance / path.speed + path.blend;
-        if self.t.last().is_none_or(|&t| t < tc + end) {
-            // the run ended before the motion did: nothing of it is measured
-            return Some(MotionMetrics {
-                path_rms: f64::NAN,
-                path_peak: f64::NAN,
-                moving_force_error: f64::NAN,
-                moving_force_rms: f64::NAN,
-                friction: f64::NAN,
-            });
+        if self.t.last().is_none_or(|&t| t < tc + path.end()) {
+            return Some(MotionMetrics::NOT_MEASURED);
         }
-        let moving = within(path.start, end);
+        let moving = within(path.start, path.end());
         let (cruise_from, cruise_to) = path.cruise();
         let cruise = within((cruise_from + cruise_to) / 2.0, cruise_to);
         Some(MotionMetrics {

@@ -213,7 +213,7 @@ fn program(
     let s = &loaded.scenario;
     let dir = loaded.folder();
     let urdf = dir.join(&s.arm.urdf);
-    ExternalSpec::new(
+    let spec = ExternalSpec::new(
         command,
         dir,
         timeouts,
@@ -221,6 +221,9 @@ fn program(
         &urdf,
         rates.period(),
         s.arm.interface,
-        s.task.motion.is_some(),
-    )
+    );
+    match &s.task.motion {
+        Some(_) => spec.with_path(),
+        None => spec,
+    }
 }

@@ -209,6 +209,18 @@ pub struct Metrics {
     pub motion: Option<MotionMetrics>,
 }
 
+impl MotionMetrics {
+    /// The motion of a case whose run ended before the motion did: nothing of it is
+    /// measured.
+    pub const NOT_MEASURED: Self = Self {
+        path_rms: f64::NAN,
+        path_peak: f64::NAN,
+        moving_force_error: f64::NAN,
+        moving_force_rms: f64::NAN,
+        friction: f64::NAN,
+    };
+}
+
 /// The metrics of a case's motion along the task's path.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MotionMetrics {
