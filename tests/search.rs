@@ -457,3 +457,38 @@ fn a_search_whose_only_failures_are_artefacts_passes_and_says_so() {
     assert_eq!(code, 1, "{stdout}{err}");
     assert!(stdout.contains("not step-checked"), "{stdout}");
 }
+
+/// A box whose only failure is interior: `tests/scenarios/resonance_band.ron`'s band of
+/// stiffness (44.7 to 46.9 kN/m, 1.5% of its log range) where a 20 Hz force ripple
+/// resonates with the contact. The corners and the first design miss it at every seed;
+/// the surrogate's batches find it within 40 simulations (random sampling's median over
+/// ten seeds is 61.5, docs/search.md), and the failure is in the band.
+#[test]
+fn the_surrogate_finds_an_interior_resonance_band() {
+    use testbench::run::RunOptions;
+    use testbench::search::{search, Phase, Settings, Space};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let loaded = testbench::scenario::load(&root.join("tests/scenarios/resonance_band.ron"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let plan = Plan::new(loaded).unwrap_or_else(|e| panic!("{e}"));
+    let space = Space::of(&plan, 3.0).unwrap();
+    for seed in 0..5 {
+        let settings = Settings {
+            budget: 200,
+            seed,
+            go_on: false,
+            inside_set: false,
+            guide: true,
+            options: RunOptions::default(),
+        };
+        let s = search(&plan, &space, &settings, &mut |_| Ok(()))
+            .unwrap()
+            .unwrap();
+        let i = s.counterexample.expect("a failure found");
+        let k = s.candidates[i].result.params.stiffness;
+        assert!((44.0e3..47.5e3).contains(&k), "seed {seed}: {k}");
+        let first = (s.candidates.iter().position(|c| !c.result.passed())).unwrap();
+        assert_eq!(s.candidates[first].phase, Phase::Surrogate, "seed {seed}");
+        assert!(first + 1 + s.fine_simulations <= 40, "seed {seed}: {first}");
+    }
+}

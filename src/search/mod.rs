@@ -1,10 +1,11 @@
 //! The search for the environment that breaks a controller: the least margin
 //! ([`crate::run::margin`]) over the scenario's uncertain parameters, within a budget of
 //! simulations. First the corners of the box and its centre, then, where the plan has a
-//! linear loop, the points its theory finds least damped, then a Sobol design, then
-//! CMA-ES from the best points so far, restarted with a larger population when it
-//! converges. Candidates are simulated in batches through shared worlds on every core,
-//! each with the first case's sensor noise, so that a margin depends on the parameters
+//! linear loop, the points its theory finds least damped, then a Sobol design of about
+//! ten points an axis, then the batches a Gaussian-process surrogate of the margin
+//! proposes (while they keep finding lower margins), then CMA-ES from the best points so
+//! far, restarted with a larger population when it converges. Candidates are simulated
+//! in batches through shared worlds on every core, each with the first case's sensor noise, so that a margin depends on the parameters
 //! alone and the search on its seed alone. Every candidate that fails at the scenario's
 //! step is simulated again at the step check's finer step before the search goes on:
 //! a failure that does not persist is a numerical artefact, listed apart and ranked by
@@ -15,6 +16,7 @@ mod cmaes;
 mod counterexample;
 mod output;
 mod space;
+mod surrogate;
 
 pub use counterexample::{counterexample, CounterexampleError};
 pub use output::{figure, SearchReport};
@@ -24,7 +26,11 @@ use crate::run::{run_cases, CaseFailure, CaseParams, CaseResult, CaseTheory, Pla
 use crate::run::{RunError, RunOptions};
 use crate::sampling::Sobol;
 use cmaes::Cma;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
+use surrogate::Surrogate;
 
 /// Why a search cannot run.
 #[derive(Debug, thiserror::Error)]
@@ -71,6 +77,8 @@ pub enum Phase {
     Theory,
     /// A point of the Sobol design.
     Design,
+    /// A point the Gaussian-process surrogate proposed.
+    Surrogate,
     /// A point of CMA-ES.
     Local,
 }
@@ -82,6 +90,7 @@ impl Phase {
             Phase::Corner => "corner",
             Phase::Theory => "theory",
             Phase::Design => "design",
+            Phase::Surrogate => "surrogate",
             Phase::Local => "local",
         }
     }
@@ -229,6 +238,15 @@ const THEORY_POINTS: u64 = 1024;
 const SIGMA0: f64 = 0.2;
 /// CMA-ES converged: its widest spread in the unit cube.
 const CONVERGED: f64 = 1e-3;
+/// The design's points an axis (Jones, Schonlau and Welch's rule for a surrogate's first
+/// design), capped at 30% of the budget.
+const DESIGN_PER_AXIS: usize = 10;
+/// The surrogate's batches in a row that find no lower margin before CMA-ES takes over.
+const SURROGATE_STALL: usize = 3;
+/// Random points of the surrogate's pool around each of its best points.
+const POOL_LOCAL: usize = 64;
+/// Sobol points of the surrogate's pool each round.
+const POOL_GLOBAL: u64 = 1024;
 
 /// Searches `space` of `plan` as `settings` say; `each` sees every candidate once its
 /// batch is simulated and its failure settled (for `candidates.csv`).
@@ -315,8 +333,11 @@ impl Search<'_, '_> {
         }
         let sobol = Sobol::new(d, Some(self.settings.seed));
         let mut next = 0u64;
-        let design_until = (self.settings.budget * 3 / 10).max(2 * BATCH);
+        let design_until = (self.settings.budget * 3 / 10)
+            .min(DESIGN_PER_AXIS * d)
+            .max(BATCH);
         self.design(&sobol, &mut next, design_until)?;
+        self.surrogate()?;
         self.local()?;
         // CMA-ES found no more new points near the best ones: the rest of the budget goes
         // on the design
@@ -350,6 +371,61 @@ impl Search<'_, '_> {
             self.evaluate(batch.to_vec(), phase)?;
         }
         Ok(())
+    }
+
+    /// The batches the surrogate fitted to every settled candidate proposes, until
+    /// [`SURROGATE_STALL`] in a row find no lower margin, a batch finds nothing new, or
+    /// the search ends.
+    fn surrogate(&mut self) -> Result<(), RunError> {
+        let d = self.space.dims();
+        let sobol = Sobol::new(d, Some(crate::sampling::mix64(self.settings.seed) ^ 2));
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::sampling::mix64(self.settings.seed ^ 3));
+        let (mut stalled, mut round) = (0, 0u64);
+        while !self.over() && stalled < SURROGATE_STALL {
+            let (x, y) = self.observed();
+            let Some(gp) = Surrogate::fit(&x, &y) else {
+                return Ok(());
+            };
+            let mut pool: Vec<Vec<f64>> = (0..POOL_GLOBAL)
+                .map(|k| sobol.point(round * POOL_GLOBAL + k))
+                .collect();
+            // `observed` ranks the least margin first
+            for best in x.iter().take(4) {
+                pool.extend((0..POOL_LOCAL).map(|_| near(best, gp.lengths(), &mut rng)));
+            }
+            if self.settings.inside_set {
+                pool.retain(|p| self.inside(p));
+            }
+            let least = y.iter().copied().fold(f64::INFINITY, f64::min);
+            let batch = gp.propose(&y, least.min(0.0), &pool, BATCH);
+            let repeated = self.done.repeated;
+            let values = self.evaluate(batch.clone(), Phase::Surrogate)?;
+            if values.is_empty() || self.done.repeated == repeated + batch.len() {
+                return Ok(());
+            }
+            if values.iter().any(|v| v.clamp(-1.0, 1.0) < least) {
+                stalled = 0;
+            } else {
+                stalled += 1;
+            }
+            round += 1;
+        }
+        Ok(())
+    }
+
+    /// The settled candidates that could run, least margin first, as the surrogate's
+    /// data: their points in the cube and their margins, clamped to [-1, 1] (a failure by more than its limit,
+    /// or a case that ended early, is as bad as the surrogate needs to know).
+    fn observed(&self) -> (Vec<Vec<f64>>, Vec<f64>) {
+        let c = &self.done.candidates;
+        self.done
+            .ranked(0..c.len())
+            .into_iter()
+            .map(|i| {
+                let x = c[i].x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
+                (x, c[i].rank().clamp(-1.0, 1.0))
+            })
+            .unzip()
     }
 
     /// CMA-ES from the best candidates, each run until it converges or stalls, the
@@ -555,4 +631,15 @@ impl Search<'_, '_> {
             .into_iter()
             .find(|&i| self.done.candidates[i].fails(checked))
     }
+}
+
+/// A random point of the cube near `x`: a normal step of half the surrogate's length
+/// scale on each axis (at most a quarter of the cube), clamped to the cube.
+fn near(x: &[f64], lengths: &[f64], rng: &mut ChaCha8Rng) -> Vec<f64> {
+    (x.iter().zip(lengths))
+        .map(|(v, l)| {
+            let z: f64 = StandardNormal.sample(rng);
+            (v + 0.5 * l.min(0.5) * z).clamp(0.0, 1.0)
+        })
+        .collect()
 }
