@@ -6,6 +6,7 @@
 mod common;
 
 use common::{csv_rows, edited_scenario, run_scenario, scratch};
+use testbench::run::{Case, Plan, Watch};
 
 fn number(row: &std::collections::HashMap<String, String>, column: &str) -> f64 {
     row[column]
@@ -201,4 +202,85 @@ fn a_version_2_python_program_follows_a_path() {
         assert!((s - s_d).abs() < 1e-5, "case {case}: at {s} m of {s_d} m");
     }
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// `polishing_line` on a flat pad (3e4 N/m, 10 N s/m, mu 0.3) with a step of `height`
+/// across the path 0.05 m from where the tool touches, at a physics step of `dt`: over
+/// the crossing (0.04 to 0.07 m along the path) the largest departure from 10 N of the
+/// simulated and of the predicted normal force, each averaged over a control period of
+/// 1 ms (the corner's kink gives the light pad an impulse, a spike of one physics step
+/// whose height grows as the step shrinks, while its effect over a period does not).
+fn crossing(height: f64, dt: f64, dir: &std::path::Path) -> (f64, f64) {
+    let shape = format!("tilt: Fixed(0.0), shape: Edge(height: {height}, at: 0.05),");
+    let step = format!("duration: 4.0, dt: {dt},");
+    let edits = [
+        ("tilt: Uniform(-0.0349, 0.0349),", shape.as_str()),
+        ("friction: Uniform(0.2, 0.5),", "friction: Fixed(0.3),"),
+        ("damping: Uniform(0.0, 20.0),", "damping: Fixed(10.0),"),
+        (
+            "stiffness: LogUniform(2e4, 4.5e4),",
+            "stiffness: Fixed(3e4),",
+        ),
+        ("duration: 4.0,", step.as_str()),
+    ];
+    let file = edited_scenario("polishing_line", &edits, dir);
+    let plan = Plan::new(testbench::scenario::load(&file).unwrap()).unwrap();
+    let outcome = Case::new(&plan, 0)
+        .simulate(true, &Watch::default(), None)
+        .unwrap();
+    assert!(outcome.ended.is_none());
+    let rows = outcome.trace.unwrap().rows;
+    let predicted = outcome.predicted_force.unwrap();
+    let per_period = (1e-3 / dt).round() as usize;
+    let paired: Vec<(f64, f64, f64)> = rows[predicted.first_row..]
+        .iter()
+        .zip(&predicted.force)
+        .map(|(r, f)| (r.s, r.f_s, *f))
+        .collect();
+    let (mut simulated, mut prediction) = (0.0f64, 0.0f64);
+    for period in paired.chunks(per_period) {
+        if !(0.04..0.07).contains(&period[0].0) {
+            continue;
+        }
+        let n = period.len() as f64;
+        let sim = period.iter().map(|r| r.1).sum::<f64>() / n - 10.0;
+        let pred = period.iter().map(|r| r.2).sum::<f64>() / n - 10.0;
+        if sim.abs() > simulated.abs() {
+            simulated = sim;
+        }
+        if pred.abs() > prediction.abs() {
+            prediction = pred;
+        }
+    }
+    (simulated, prediction)
+}
+
+/// A step in the pad across the path: the tool's sphere rolls over its corner, and the
+/// surface under it rises (or falls) along the arc the linear prediction is given. The
+/// largest departure of the force over the crossing matches the prediction's within 2%:
+/// climbing at the scenario's step of 1 ms; falling at 1/8 ms, where the simulation has
+/// converged on the landing (the sphere leaving the corner for the lower face, a kink of
+/// its path that the 1 ms step crosses a step late: 20% more departure there, 10% at
+/// 0.5 ms, 6% at 0.25 ms, 1.6% at 1/8 ms).
+#[test]
+fn a_step_across_the_path_moves_the_force_as_the_sphere_rolling_over_it_predicts() {
+    let dir = scratch("motion-edge");
+    for (height, dt) in [(2e-4, 1e-3), (-2e-4, 1.25e-4)] {
+        let (simulated, predicted) = crossing(height, dt, &dir);
+        println!("step {height} m at dt {dt} s: largest departure simulated {simulated:.4} N, predicted {predicted:.4} N");
+        assert!(
+            simulated.signum() == height.signum() && predicted.signum() == height.signum(),
+            "{height}: {simulated} {predicted}"
+        );
+        // a step of 0.2 mm on 3e4 N/m is 6 N: the loop takes most of it
+        assert!(
+            predicted.abs() > 0.5 && predicted.abs() < 3.0,
+            "{predicted}"
+        );
+        assert!(
+            (simulated - predicted).abs() <= 0.02 * predicted.abs(),
+            "{height}: simulated {simulated} N, predicted {predicted} N"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -280,23 +280,31 @@ pub fn log_static(
 ) -> RecordingStreamResult<()> {
     log_arm(rec, base, arm, meshes)?;
     let outward = Vector3::from(body.normal).normalize();
-    let rotation = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &outward)
-        .unwrap_or_else(|| {
-            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-        });
-    let [hx, hy, hz] = body.half_extents;
+    let hz = body.half_extents[2];
     log_pose(
         rec,
         &format!("{base}/world/body/box"),
-        &Isometry3::from_parts(Vector3::zeros().into(), rotation),
+        &Isometry3::from_parts(Vector3::zeros().into(), crate::sim::body_rotation(&outward)),
     )?;
+    // the box, and a step's slab, as the plant builds them
+    let boxes = crate::sim::face_boxes(body);
+    let f32x3 = |v: &Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
     rec.log_static(
         format!("{base}/world/body/box"),
-        &rerun::Boxes3D::from_half_sizes([[hx as f32, hy as f32, hz as f32]])
-            .with_colors([rerun::Color::from_unmultiplied_rgba(
-                BODY.0, BODY.1, BODY.2, 110,
-            )])
-            .with_fill_mode(rerun::components::FillMode::Solid),
+        &rerun::Boxes3D::from_centers_and_half_sizes(
+            boxes
+                .iter()
+                .map(|(_, pose)| f32x3(&pose.translation.vector)),
+            boxes.iter().map(|(half, _)| f32x3(half)),
+        )
+        .with_quaternions(boxes.iter().map(|(_, pose)| {
+            let q = pose.rotation.coords;
+            rerun::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32])
+        }))
+        .with_colors([rerun::Color::from_unmultiplied_rgba(
+            BODY.0, BODY.1, BODY.2, 110,
+        )])
+        .with_fill_mode(rerun::components::FillMode::Solid),
     )?;
     // the spring-damper axis: from the body's underside at rest to its anchor
     let surface = Vector3::from(body.surface_point);
@@ -348,6 +356,7 @@ mod tests {
                 damping: 0.0,
                 mass: 0.1,
                 friction: 0.0,
+                edge: None,
                 surface_point: (tool_at - Vector3::z() * 0.01).into(),
                 normal: [0.0, 0.0, 1.0],
                 half_extents: [0.05, 0.05, 0.02],

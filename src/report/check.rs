@@ -211,6 +211,24 @@ fn case_lines(out: &mut String, p: &Plan) {
             short(path.end())
         );
     }
+    if let Some(e) = &p.edge {
+        let tool = if e.radius > 0.0 {
+            format!(
+                "the tool's sphere of {} m rolls over its corner along {} m of the path",
+                e.radius,
+                short(e.width())
+            )
+        } else {
+            "the tool is not one sphere: the prediction meets the step sharp".to_string()
+        };
+        let _ = writeln!(
+            out,
+            "surface: a step of {} m ({}) across the path, {} m along it; {tool}",
+            e.height,
+            if e.height > 0.0 { "up" } else { "down" },
+            e.at,
+        );
+    }
     let _ = writeln!(out, "thresholds: {}", thresholds(&s.thresholds));
     if let Some(r) = &p.limits.requirement {
         let _ = writeln!(

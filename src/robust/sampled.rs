@@ -337,9 +337,10 @@ impl LinearLoop {
 
     /// [`Self::force_response`] with the undeformed surface moving under the tool as
     /// `surface` says. The loop's state is the body's own, the depth below the moving
-    /// surface: the tool's depth is that plus the surface's, and the surface's
-    /// acceleration is taken off the held acceleration (`ẍ = ÿ + ẍ_0`), evaluated at each
-    /// integration step's middle.
+    /// surface: the tool's depth is that plus the surface's, and the surface's mean
+    /// acceleration over each integration step (the change of its rate over the step) is
+    /// taken off the held acceleration (`ẍ = ÿ + ẍ_0`), so that a kink in the surface's
+    /// path changes the depth's rate as it does the body's.
     pub fn force_response_on(
         &self,
         start: ContactStart,
@@ -381,8 +382,10 @@ impl LinearLoop {
                     fresh
                 };
             }
-            let [_, _, acceleration] = surface((n as f64 + 0.5) * c.dt);
-            let relative = inputs - Vector2::new(acceleration, 0.0);
+            // the surface's mean acceleration over the step, the change of its rate: a
+            // kink in its path (a step's corner) changes the rate at once
+            let rates = [n, n + 1].map(|k| surface(k as f64 * c.dt)[1]);
+            let relative = inputs - Vector2::new((rates[1] - rates[0]) / c.dt, 0.0);
             state = held.phi * state + held.gamma * relative;
             let f = force(&state, &relative);
             reading = match sensor.alpha {

@@ -492,6 +492,48 @@ fn check_numbers(
     }
 }
 
+/// A step in the surface: crossed by the motion's path, and no deeper than the contact
+/// body's half thickness.
+fn check_edge(
+    s: &Scenario,
+    at: &dyn Fn(&str, String) -> ScenarioError,
+) -> Result<(), ScenarioError> {
+    let surface = &s.environment.surface;
+    let super::SurfaceShape::Edge { height, at: edge } = surface.shape else {
+        return Ok(());
+    };
+    let field = "environment.surface.shape";
+    let Some(motion) = &s.task.motion else {
+        return Err(at(
+            field,
+            "an edge is crossed by a path along the surface, but the task has no task.motion"
+                .into(),
+        ));
+    };
+    let super::PathSpec::Line { distance, .. } = &motion.path;
+    let hz = surface.half_extents.0[2];
+    if !(height.is_finite() && height != 0.0 && height.abs() < hz) {
+        return Err(at(
+            field,
+            format!(
+                "an edge's height must be a number other than 0 and smaller in size than \
+                 the contact body's half thickness {hz} m (half_extents' third), not {height}"
+            ),
+        ));
+    }
+    if edge.0 >= distance.0 {
+        return Err(at(
+            field,
+            format!(
+                "the edge is {} m along the path, which is {} m long: the tool would never \
+                 cross it",
+                edge.0, distance.0
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The path along the surface: blends that fit in it, a direction across the surface's
 /// normal, and an end over the contact body's face (the box is centred where the tool
 /// first touches).
@@ -654,6 +696,7 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     check(&scenario, &at)?;
     check_numbers(&scenario, &at)?;
     check_motion(&scenario, &at)?;
+    check_edge(&scenario, &at)?;
     let dir = folder(&scenario, path);
     let arm = load_arm(&scenario, &dir, &at)?;
     let inputs = inputs::of(&scenario, &text, path, &dir, &arm).map_err(|(f, m)| at(f, m))?;

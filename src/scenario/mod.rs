@@ -300,6 +300,26 @@ pub struct SurfaceSpec {
     /// Half extents of the contact body's box (tangent, tangent, normal), m.
     #[serde(default = "default_half_extents")]
     pub half_extents: Vec3,
+    /// The face's shape: flat, or with a step across the path.
+    #[serde(default)]
+    pub shape: SurfaceShape,
+}
+
+/// The shape of the contact body's face.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum SurfaceShape {
+    /// Flat.
+    #[default]
+    Plane,
+    /// A straight step across the path (`task.motion`'s line), perpendicular to it in the
+    /// face: the face rises by `height` (falls, where negative) `at` m along the path from
+    /// where the tool first touches.
+    Edge {
+        /// Height of the step, m: positive up towards the robot, negative down.
+        height: f64,
+        /// Its distance along the path from where the tool first touches, m.
+        at: Positive,
+    },
 }
 
 /// Number of cases and the seed.

@@ -74,11 +74,16 @@ pub fn mesh_collider(
 /// The contact body's two tangent axes for the outward unit `normal`: the box's own x and
 /// y axes, along which its half extents are measured.
 pub fn surface_tangents(normal: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let r = rotation_between(&Vector3::z(), normal);
+    let r = body_rotation(normal);
     (r * Vector3::x(), r * Vector3::y())
 }
 
 /// A rotation taking `from` onto `to` (both unit).
+/// The contact body's orientation: the world's z axis turned onto the outward `normal`.
+pub fn body_rotation(normal: &Vector3<f64>) -> UnitQuaternion<f64> {
+    rotation_between(&Vector3::z(), normal)
+}
+
 fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(from, to).unwrap_or_else(|| {
         // opposite vectors: half a turn about any perpendicular axis
@@ -264,18 +269,18 @@ fn coulomb_friction(joint: &mut GenericJoint, axis: JointAxis, f: f64) {
 
 /// The contact body in `world`: a box with local z along the outward normal, at rest with
 /// its surface at the contact's surface point, free to slide along the normal only.
-/// Its collider is in collision groups `(tool, environment)`, and its bodies (the ground
-/// and the box) are added to `inserted`. Returns the body, its collider and its rest
-/// position.
+/// Its colliders (the box, and a step's slab) are in collision groups `(tool,
+/// environment)`, and its bodies (the ground and the box) are added to `inserted`.
+/// Returns the body, its colliders and its rest position.
 pub fn insert_contact_body(
     world: &mut PhysicsWorld,
     contact: &ContactBodySpec,
     mass: f64,
     groups: Groups,
     inserted: &mut Vec<RigidBodyHandle>,
-) -> (RigidBodyHandle, ColliderHandle, Vector3<f64>) {
+) -> (RigidBodyHandle, Vec<ColliderHandle>, Vector3<f64>) {
     let normal = Vector3::from(contact.normal).normalize();
-    let rotation = rotation_between(&Vector3::z(), &normal);
+    let rotation = body_rotation(&normal);
     let surface = Vector3::from(contact.surface_point);
     let [hx, hy, hz] = contact.half_extents;
     let rest = surface - normal * hz;
@@ -312,8 +317,10 @@ pub fn insert_contact_body(
     }
     let body = world.insert_body(builder);
     inserted.push(body);
-    let collider = world.insert_collider(
-        ColliderBuilder::cuboid(hx, hy, hz)
+    let mut colliders = Vec::new();
+    for (half, pose) in face_boxes(contact) {
+        let collider = ColliderBuilder::cuboid(half.x, half.y, half.z)
+            .position(pose_to_rapier(&pose))
             .density(0.0)
             .friction(contact.friction)
             .collision_groups(InteractionGroups::new(
@@ -321,14 +328,50 @@ pub fn insert_contact_body(
                 groups.tool,
                 InteractionTestMode::And,
             ))
-            .build(),
-        Some(body),
-    );
+            .build();
+        colliders.push(world.insert_collider(collider, Some(body)));
+    }
     if world_axis.is_none() {
         let slide = PrismaticJointBuilder::new(Vector::Z).contacts_enabled(false);
         world.insert_impulse_joint(ground, body, slide);
     }
-    (body, collider, rest)
+    (body, colliders, rest)
+}
+
+/// The contact body's boxes, each as its half extents and its pose in the body's frame
+/// (whose z is the outward normal, [`body_rotation`], its face at `z = hz` above its
+/// centre at rest): the box; with a step, the box lowered by the step's depth where it
+/// falls, and a slab of the step's height on the side of the line that stands higher,
+/// as wide as the face's diagonal either way.
+pub fn face_boxes(contact: &ContactBodySpec) -> Vec<(Vector3<f64>, Isometry3<f64>)> {
+    let [hx, hy, hz] = contact.half_extents;
+    let Some(edge) = contact.edge else {
+        return vec![(Vector3::new(hx, hy, hz), Isometry3::identity())];
+    };
+    let normal = Vector3::from(contact.normal).normalize();
+    let rest = Vector3::from(contact.surface_point) - normal * hz;
+    let inverse = body_rotation(&normal).inverse();
+    let h = edge.height;
+    let drop = (-h).max(0.0);
+    let base = (
+        Vector3::new(hx, hy, hz - drop / 2.0),
+        Isometry3::translation(0.0, 0.0, -drop / 2.0),
+    );
+    let line = inverse * (Vector3::from(edge.point) - rest);
+    let across = inverse * Vector3::from(edge.across);
+    let across = Vector3::new(across.x, across.y, 0.0).normalize();
+    let reach = 2.0 * (hx * hx + hy * hy).sqrt();
+    // the higher side: beyond the line for a step up, before it for a step down
+    let side = if h > 0.0 { 1.0 } else { -1.0 };
+    let centre = Vector3::new(line.x, line.y, 0.0)
+        + across * (side * reach / 2.0)
+        + Vector3::z() * (hz - drop + h.abs() / 2.0);
+    let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), across.y.atan2(across.x));
+    let slab = (
+        Vector3::new(reach / 2.0, reach, h.abs() / 2.0),
+        Isometry3::from_parts(centre.into(), turn),
+    );
+    vec![base, slab]
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ pub struct Rig {
     links: Vec<RigidBodyHandle>,
     tool_colliders: Vec<ColliderHandle>,
     body: RigidBodyHandle,
-    body_collider: ColliderHandle,
+    body_colliders: Vec<ColliderHandle>,
     rest: Vector3<f64>,
     inward: Vector3<f64>,
     spec: ContactBodySpec,
@@ -75,7 +75,7 @@ impl Rig {
             }
         };
         let mass = physics.integrator.body_mass(contact, physics.dt);
-        let (body, body_collider, rest) =
+        let (body, body_colliders, rest) =
             insert_contact_body(world, contact, mass, groups, &mut bodies);
         let mut rig = Self {
             arm: arm.clone(),
@@ -83,7 +83,7 @@ impl Rig {
             links,
             tool_colliders,
             body,
-            body_collider,
+            body_colliders,
             rest,
             inward: -Vector3::from(contact.normal).normalize(),
             spec: *contact,
@@ -339,8 +339,10 @@ impl Rig {
         let tool_origin = world_from_tool.translation.vector;
         let mut wrench = ContactWrench::default();
         let mut in_contact_candidate = false;
-        for &tc in &self.tool_colliders {
-            if let Some(pair) = world.narrow_phase.contact_pair(tc, self.body_collider) {
+        let pairs = (self.tool_colliders.iter())
+            .flat_map(|&tc| self.body_colliders.iter().map(move |&bc| (tc, bc)));
+        for (tc, bc) in pairs {
+            if let Some(pair) = world.narrow_phase.contact_pair(tc, bc) {
                 if !pair.has_any_active_contact() {
                     continue;
                 }

@@ -30,6 +30,22 @@ pub struct ContactBodySpec {
     pub half_extents: [f64; 3],
     /// Coulomb friction coefficient between tool and surface.
     pub friction: f64,
+    /// A straight step in the face, if it has one.
+    #[serde(default)]
+    pub edge: Option<Edge>,
+}
+
+/// A straight step in the contact body's face.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Edge {
+    /// A point of the step's line in the undeformed face, world, m.
+    pub point: [f64; 3],
+    /// The unit direction across the line, in the face, world: beyond the line along it
+    /// the face is `height` higher.
+    pub across: [f64; 3],
+    /// Height of the step, m (negative: a step down).
+    pub height: f64,
 }
 
 /// How the contact body's spring-damper `M_E xdd + C_E xd + K_E x = f` advances over a

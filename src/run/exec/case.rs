@@ -12,7 +12,8 @@ use crate::control::{
 use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::run::judge::{failures, CaseFailure};
 use crate::run::plan::{CaseParams, Metrics, Plan};
-use crate::sim::{ContactBodySpec, Measurement, Plant, Plants, RigSpec, SimError};
+use crate::scenario::SurfaceShape;
+use crate::sim::{ContactBodySpec, Edge, Measurement, Plant, Plants, RigSpec, SimError};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -114,6 +115,16 @@ impl<'a> Case<'a> {
             &Unit::new_normalize(Vector3::from(surface.tilt_axis.0)),
             p.surface_tilt,
         );
+        // the step's line crosses the path `at` along it from the face's centre, below
+        // the tool
+        let edge = match (surface.shape, &self.plan.path) {
+            (SurfaceShape::Edge { height, at }, Some(path)) => Some(Edge {
+                point: (point + path.direction * at.0).into(),
+                across: path.direction.into(),
+                height,
+            }),
+            _ => None,
+        };
         ContactBodySpec {
             stiffness: p.stiffness,
             damping: p.damping,
@@ -122,6 +133,7 @@ impl<'a> Case<'a> {
             surface_point: point.into(),
             normal: (tilt * outward).into(),
             half_extents: surface.half_extents.0,
+            edge,
         }
     }
 
@@ -439,14 +451,7 @@ impl<'a> Case<'a> {
         let f_d = |t| s.task.force.at(t);
         let n = steps - c.step + 1;
         let sensor = self.sensor_model(c.tare);
-        let slope = self.plan.surface_slope(self.params.surface_tilt);
-        let surface = |t: f64| match &self.plan.path {
-            Some(p) => {
-                let (s, v, a) = p.profile(t);
-                [slope * s, slope * v, slope * a]
-            }
-            None => [0.0; 3],
-        };
+        let surface = |t: f64| self.plan.surface_depth(self.params.surface_tilt, t);
         let forces = match (self.linear_loop(), self.plan.admittance()) {
             (Some(paper), _) => {
                 LinearLoop { sensor, ..paper }.force_response_on(start, f_d, &surface, n)

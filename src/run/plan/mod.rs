@@ -6,6 +6,7 @@
 mod admittance;
 mod design;
 mod draws;
+mod edge;
 mod environment;
 mod field;
 mod law;
@@ -19,6 +20,7 @@ mod selection;
 pub use admittance::AdmittanceModel;
 pub use design::{CoverRequest, PaperLoop, Synthesis};
 pub use draws::Draws;
+pub use edge::EdgeProfile;
 pub use environment::uncertainty;
 pub use law::Loop;
 pub use limits::Limits;
@@ -53,6 +55,28 @@ fn path_of(motion: &crate::scenario::MotionSpec, outward: &Vector3<f64>) -> Path
         blend: motion.blend.0,
         start: motion.start.0,
     }
+}
+
+/// The scenario's step as its tool meets it: a sphere of its radius where the tool
+/// touches through one sphere, a sharp step otherwise; `None` for a flat surface.
+fn edge_of(loaded: &Loaded) -> Option<EdgeProfile> {
+    let crate::scenario::SurfaceShape::Edge { height, at } =
+        loaded.scenario.environment.surface.shape
+    else {
+        return None;
+    };
+    let radius = match loaded.arm.contact_shapes().as_slice() {
+        [one] => match one.shape {
+            crate::model::Shape::Sphere { radius } => radius,
+            _ => 0.0,
+        },
+        _ => 0.0,
+    };
+    Some(EdgeProfile {
+        height,
+        at: at.0,
+        radius,
+    })
 }
 
 /// `Err` when the arm at `q0` cannot move its tool along `direction`: the direction
@@ -103,6 +127,8 @@ pub struct Plan {
     pub approach: Approach,
     /// The path along the surface every case's references follow once in contact.
     pub path: Option<Path>,
+    /// The step in the surface across the path, as the tool meets it.
+    pub edge: Option<EdgeProfile>,
     /// The outward unit normal of the untilted surface.
     pub outward: Vector3<f64>,
     /// The tool's farthest point along the inward normal at `q0`, where each case's
@@ -179,6 +205,7 @@ impl Plan {
         if let Some(p) = &path {
             movable(&loaded, &p.direction)?;
         }
+        let edge = edge_of(&loaded);
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
@@ -196,6 +223,7 @@ impl Plan {
             physics,
             approach,
             path,
+            edge,
             outward,
             tool_support,
             nominal,
@@ -227,6 +255,25 @@ impl Plan {
             nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), tilt);
         let tilted = turn * self.outward;
         tilted.dot(&path.direction) / tilted.dot(&self.outward)
+    }
+
+    /// How much deeper the undeformed surface under the tool lies along the inward
+    /// normal than where the motion started, and its rate and acceleration, at `t` s
+    /// after first contact: the tilt's ramp ([`Plan::surface_slope`]) and the step's
+    /// profile, as the tool travels the path.
+    pub fn surface_depth(&self, tilt: f64, t: f64) -> [f64; 3] {
+        let Some(path) = &self.path else {
+            return [0.0; 3];
+        };
+        let slope = self.surface_slope(tilt);
+        let (s, v, a) = path.profile(t);
+        let (z, dz, ddz) = self.edge.map_or((0.0, 0.0, 0.0), |e| e.at(s));
+        // the step's height is towards the robot: less deep
+        [
+            slope * s - z,
+            slope * v - dz * v,
+            slope * a - (ddz * v * v + dz * a),
+        ]
     }
 
     /// The paper's loop, when the plan runs the paper's controller.
