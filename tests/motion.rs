@@ -284,3 +284,50 @@ fn a_step_across_the_path_moves_the_force_as_the_sphere_rolling_over_it_predicts
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A convex cylinder under the path, its axis across it, the tool starting on its top:
+/// the sphere's centre keeps `R + r` from the axis, so the surface falls away under it
+/// as `s^2 / 2(R + r)`, faster the farther it goes, and the force falls behind. Over
+/// 0.04 m at 50 mm/s on `polishing_line`'s pad, the simulated mean force error of the
+/// cruise matches the prediction within 2% at radii of 0.3 m and 0.1 m (the error grows
+/// as the curvature does), and the run's step check holds every verdict.
+#[test]
+fn a_cylinder_under_the_path_moves_the_force_as_its_curvature_predicts() {
+    let dir = scratch("motion-cylinder");
+    let mut errors = Vec::new();
+    for radius in [0.3, 0.1] {
+        let shape = format!("tilt: Fixed(0.0), shape: Cylinder(radius: {radius}),");
+        let edits = [
+            ("tilt: Uniform(-0.0349, 0.0349),", shape.as_str()),
+            ("friction: Uniform(0.2, 0.5),", "friction: Fixed(0.3),"),
+            ("damping: Uniform(0.0, 20.0),", "damping: Fixed(10.0),"),
+            (
+                "stiffness: LogUniform(2e4, 4.5e4),",
+                "stiffness: Fixed(3e4),",
+            ),
+            ("distance: 0.1)", "distance: 0.04)"),
+            (
+                "cases: 16, seed: 7, sampler: LatinHypercube",
+                "cases: 1, seed: 7",
+            ),
+            // the mean error of the cruise, about 1.3 N and 3.5 N, is what is compared
+            ("moving_force_error: 1.0,", "moving_force_error: 10.0,"),
+            ("moving_force_rms: 1.0,", "moving_force_rms: 10.0,"),
+        ];
+        let out = dir.join(format!("r{radius}"));
+        std::fs::create_dir_all(&out).unwrap();
+        let file = edited_scenario("polishing_line", &edits, &out);
+        let (code, rows, err) = run_scenario(&file, "polishing_line", &out, &[]);
+        assert_eq!(code, 0, "{err}");
+        let simulated = number(&rows[0], "moving_force_error");
+        let predicted = number(&rows[0], "predicted_moving_force_error");
+        println!("cylinder of {radius} m: moving_force_error simulated {simulated} N, predicted {predicted} N");
+        assert!(
+            (simulated - predicted).abs() <= 0.02 * predicted,
+            "{radius}: simulated {simulated} N, predicted {predicted} N"
+        );
+        errors.push(simulated);
+    }
+    assert!(errors[1] > 2.0 * errors[0], "{errors:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

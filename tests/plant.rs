@@ -30,7 +30,7 @@ fn body_below_tool(arm: &Arm, q0: &[f64], k: f64, c: f64, gap: f64) -> ContactBo
         normal: [0.0, 0.0, 1.0],
         half_extents: [0.05, 0.05, 0.02],
         friction: 0.0,
-        edge: None,
+        face: Default::default(),
     }
 }
 

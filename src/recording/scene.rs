@@ -4,7 +4,7 @@
 use super::color;
 use crate::model::{Arm, PlacedShape, PlacedVisual, Shape, VisualGeometry};
 use crate::palette::{Rgb, BODY, GREEN, LINK, RED};
-use crate::sim::ContactBodySpec;
+use crate::sim::{ContactBodySpec, Solid};
 use nalgebra::{Isometry3, Vector3};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 use std::collections::HashMap;
@@ -286,9 +286,24 @@ pub fn log_static(
         &format!("{base}/world/body/box"),
         &Isometry3::from_parts(Vector3::zeros().into(), crate::sim::body_rotation(&outward)),
     )?;
-    // the box, and a step's slab, as the plant builds them
-    let boxes = crate::sim::face_boxes(body);
+    // the body's solids, as the plant builds them
+    let solids = crate::sim::solids(body);
     let f32x3 = |v: &Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
+    let quaternion = |pose: &Isometry3<f64>| {
+        let q = pose.rotation.coords;
+        rerun::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32])
+    };
+    let colour = rerun::Color::from_unmultiplied_rgba(BODY.0, BODY.1, BODY.2, 110);
+    let (mut boxes, mut cylinders) = (Vec::new(), Vec::new());
+    for (solid, pose) in &solids {
+        match solid {
+            Solid::Cuboid(half) => boxes.push((*half, *pose)),
+            Solid::Cylinder {
+                half_length,
+                radius,
+            } => cylinders.push((*half_length, *radius, *pose)),
+        }
+    }
     rec.log_static(
         format!("{base}/world/body/box"),
         &rerun::Boxes3D::from_centers_and_half_sizes(
@@ -297,15 +312,27 @@ pub fn log_static(
                 .map(|(_, pose)| f32x3(&pose.translation.vector)),
             boxes.iter().map(|(half, _)| f32x3(half)),
         )
-        .with_quaternions(boxes.iter().map(|(_, pose)| {
-            let q = pose.rotation.coords;
-            rerun::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32])
-        }))
-        .with_colors([rerun::Color::from_unmultiplied_rgba(
-            BODY.0, BODY.1, BODY.2, 110,
-        )])
+        .with_quaternions(boxes.iter().map(|(_, pose)| quaternion(pose)))
+        .with_colors([colour])
         .with_fill_mode(rerun::components::FillMode::Solid),
     )?;
+    if !cylinders.is_empty() {
+        rec.log_static(
+            format!("{base}/world/body/box/cylinder"),
+            &rerun::Cylinders3D::from_lengths_and_radii(
+                cylinders.iter().map(|(h, _, _)| 2.0 * *h as f32),
+                cylinders.iter().map(|(_, r, _)| *r as f32),
+            )
+            .with_centers(
+                cylinders
+                    .iter()
+                    .map(|(_, _, pose)| f32x3(&pose.translation.vector)),
+            )
+            .with_quaternions(cylinders.iter().map(|(_, _, pose)| quaternion(pose)))
+            .with_colors([colour])
+            .with_fill_mode(rerun::components::FillMode::Solid),
+        )?;
+    }
     // the spring-damper axis: from the body's underside at rest to its anchor
     let surface = Vector3::from(body.surface_point);
     let under = surface - outward * (2.0 * hz);
@@ -356,7 +383,7 @@ mod tests {
                 damping: 0.0,
                 mass: 0.1,
                 friction: 0.0,
-                edge: None,
+                face: Default::default(),
                 surface_point: (tool_at - Vector3::z() * 0.01).into(),
                 normal: [0.0, 0.0, 1.0],
                 half_extents: [0.05, 0.05, 0.02],

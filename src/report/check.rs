@@ -211,23 +211,19 @@ fn case_lines(out: &mut String, p: &Plan) {
             short(path.end())
         );
     }
-    if let Some(e) = &p.edge {
-        let tool = if e.radius > 0.0 {
-            format!(
-                "the tool's sphere of {} m rolls over its corner along {} m of the path",
-                e.radius,
-                short(e.width())
-            )
-        } else {
-            "the tool is not one sphere: the prediction meets the step sharp".to_string()
-        };
-        let _ = writeln!(
-            out,
-            "surface: a step of {} m ({}) across the path, {} m along it; {tool}",
-            e.height,
-            if e.height > 0.0 { "up" } else { "down" },
-            e.at,
-        );
+    match (&p.shape, s.environment.surface.shape) {
+        (Some(shape), _) => {
+            let _ = writeln!(out, "surface: {}", describe_shape(shape));
+        }
+        (None, crate::scenario::SurfaceShape::Plane) => {}
+        (None, shape) => {
+            let _ = writeln!(
+                out,
+                "surface: {shape:?}; the tool does not touch through one sphere, so the linear \
+                 prediction leaves the shape out (its motion metrics are a flat surface's): a \
+                 disc's rim, say, meets a step off its centre by its footprint"
+            );
+        }
     }
     let _ = writeln!(out, "thresholds: {}", thresholds(&s.thresholds));
     if let Some(r) = &p.limits.requirement {
@@ -259,4 +255,44 @@ pub fn describe(p: &Plan) -> String {
     step_lines(&mut out, p);
     case_lines(&mut out, p);
     out
+}
+
+/// What the tool meets of a surface that is not flat, in words.
+fn describe_shape(shape: &crate::run::SurfaceProfile) -> String {
+    use crate::run::SurfaceProfile;
+    match shape {
+        SurfaceProfile::Step(e) => {
+            let mut tool = format!(
+                "the tool's sphere of {} m rolls over its corner along {} m of the path",
+                e.radius,
+                short(e.width())
+            );
+            // where a climbing sphere first meets the corner, from the normal
+            let angle = (1.0 - e.height / e.radius)
+                .clamp(-1.0, 1.0)
+                .acos()
+                .to_degrees();
+            if e.height > 0.0 && angle > 30.0 {
+                tool += &format!(
+                    "; warning: the corner meets the sphere {} degrees from the normal, and \
+                     pushes it back along the path, which the prediction (the surface's \
+                     height alone) does not model: a corner this steep can jam the tool",
+                    short(angle)
+                );
+            }
+            format!(
+                "a step of {} m ({}) across the path, {} m along it; {tool}",
+                e.height,
+                if e.height > 0.0 { "up" } else { "down" },
+                e.at,
+            )
+        }
+        SurfaceProfile::Cylinder { radius, tool } => {
+            format!(
+                "a convex cylinder of radius {radius} m, its axis across the path, its top where \
+                 the tool touches; the tool's sphere of {tool} m keeps {} m from its axis",
+                short(radius + tool)
+            )
+        }
+    }
 }

@@ -25,7 +25,7 @@ pub use pipeline::{check_step, Cases, ExitStatus, PipelineError, Ran, Settings};
 pub use plan::{
     case_count, case_indices, short, uncertainty, AdmittanceModel, CaseParams, CoverRequest, Draws,
     Limits, Loop, Metric, Metrics, PaperLoop, Parameter, PerParameter, Plan, Rates, Resolution,
-    Shard, Synthesis, MAX_CASES,
+    Shard, SurfaceProfile, Synthesis, MAX_CASES,
 };
 pub use runner::{
     in_case, on_threads, run_case, run_cases, stream_cases, CaseObserver, ObserverError, RunError,

@@ -492,44 +492,75 @@ fn check_numbers(
     }
 }
 
-/// A step in the surface: crossed by the motion's path, and no deeper than the contact
-/// body's half thickness.
-fn check_edge(
+/// A surface that is not flat: crossed by the motion's path; a step no deeper than the
+/// contact body's half thickness; a cylinder whose top the path keeps to (the face
+/// within 30 degrees of the nominal normal).
+fn check_shape(
     s: &Scenario,
     at: &dyn Fn(&str, String) -> ScenarioError,
 ) -> Result<(), ScenarioError> {
     let surface = &s.environment.surface;
-    let super::SurfaceShape::Edge { height, at: edge } = surface.shape else {
-        return Ok(());
-    };
     let field = "environment.surface.shape";
-    let Some(motion) = &s.task.motion else {
-        return Err(at(
-            field,
-            "an edge is crossed by a path along the surface, but the task has no task.motion"
-                .into(),
-        ));
+    let motion = match (surface.shape, &s.task.motion) {
+        (super::SurfaceShape::Plane, _) => return Ok(()),
+        (_, Some(motion)) => motion,
+        (shape, None) => {
+            let name = match shape {
+                super::SurfaceShape::Cylinder { .. } => "a cylinder",
+                _ => "an edge",
+            };
+            return Err(at(
+                field,
+                format!(
+                    "{name} is met along a path over the surface, but the task has no \
+                     task.motion"
+                ),
+            ));
+        }
     };
     let super::PathSpec::Line { distance, .. } = &motion.path;
     let hz = surface.half_extents.0[2];
-    if !(height.is_finite() && height != 0.0 && height.abs() < hz) {
-        return Err(at(
-            field,
-            format!(
-                "an edge's height must be a number other than 0 and smaller in size than \
-                 the contact body's half thickness {hz} m (half_extents' third), not {height}"
-            ),
-        ));
-    }
-    if edge.0 >= distance.0 {
-        return Err(at(
-            field,
-            format!(
-                "the edge is {} m along the path, which is {} m long: the tool would never \
-                 cross it",
-                edge.0, distance.0
-            ),
-        ));
+    match surface.shape {
+        super::SurfaceShape::Edge { height, at: edge } => {
+            if !(height.is_finite() && height != 0.0 && height.abs() < hz) {
+                return Err(at(
+                    field,
+                    format!(
+                        "an edge's height must be a number other than 0 and smaller in size \
+                         than the contact body's half thickness {hz} m (half_extents' third), \
+                         not {height}"
+                    ),
+                ));
+            }
+            if edge.0 >= distance.0 {
+                return Err(at(
+                    field,
+                    format!(
+                        "the edge is {} m along the path, which is {} m long: the tool would \
+                         never cross it",
+                        edge.0, distance.0
+                    ),
+                ));
+            }
+        }
+        super::SurfaceShape::Cylinder { radius } => {
+            if distance.0 > radius.0 / 2.0 {
+                return Err(at(
+                    field,
+                    format!(
+                        "a path of {} m from the top of a cylinder of radius {} m ends where \
+                         its face has turned {} degrees from the nominal normal; at most half \
+                         the radius ({} m) keeps it within 30 degrees, where a tool pressing \
+                         along the normal still holds the face",
+                        distance.0,
+                        radius.0,
+                        round((distance.0 / radius.0).min(1.0).asin().to_degrees()),
+                        radius.0 / 2.0
+                    ),
+                ));
+            }
+        }
+        super::SurfaceShape::Plane => {}
     }
     Ok(())
 }
@@ -696,7 +727,7 @@ pub fn from_text(text: String, path: &Path) -> Result<Loaded, ScenarioError> {
     check(&scenario, &at)?;
     check_numbers(&scenario, &at)?;
     check_motion(&scenario, &at)?;
-    check_edge(&scenario, &at)?;
+    check_shape(&scenario, &at)?;
     let dir = folder(&scenario, path);
     let arm = load_arm(&scenario, &dir, &at)?;
     let inputs = inputs::of(&scenario, &text, path, &dir, &arm).map_err(|(f, m)| at(f, m))?;

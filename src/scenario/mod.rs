@@ -300,13 +300,14 @@ pub struct SurfaceSpec {
     /// Half extents of the contact body's box (tangent, tangent, normal), m.
     #[serde(default = "default_half_extents")]
     pub half_extents: Vec3,
-    /// The face's shape: flat, or with a step across the path.
+    /// The face's shape: flat, with a step across the path, or a cylinder.
     #[serde(default)]
     pub shape: SurfaceShape,
 }
 
 /// The shape of the contact body's face.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SurfaceShape {
     /// Flat.
     #[default]
@@ -319,6 +320,13 @@ pub enum SurfaceShape {
         height: f64,
         /// Its distance along the path from where the tool first touches, m.
         at: Positive,
+    },
+    /// A convex cylinder whose axis lies in the face across the path (`task.motion`'s
+    /// line), its top along the line through where the tool first touches: the face
+    /// curves away from the tool as the path goes on.
+    Cylinder {
+        /// Its radius, m.
+        radius: Positive,
     },
 }
 

@@ -3,7 +3,7 @@
 
 use super::convert::{point_to_rapier, pose_to_rapier, vec_to_rapier};
 use super::error::SimError;
-use super::spec::{ContactBodySpec, MeshContact, PhysicsSpec};
+use super::spec::{ContactBodySpec, Face, MeshContact, PhysicsSpec};
 use crate::model::{Arm, JointKind, Shape, TriangleMesh};
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
@@ -269,7 +269,7 @@ fn coulomb_friction(joint: &mut GenericJoint, axis: JointAxis, f: f64) {
 
 /// The contact body in `world`: a box with local z along the outward normal, at rest with
 /// its surface at the contact's surface point, free to slide along the normal only.
-/// Its colliders (the box, and a step's slab) are in collision groups `(tool,
+/// Its colliders ([`solids`]) are in collision groups `(tool,
 /// environment)`, and its bodies (the ground and the box) are added to `inserted`.
 /// Returns the body, its colliders and its rest position.
 pub fn insert_contact_body(
@@ -318,8 +318,9 @@ pub fn insert_contact_body(
     let body = world.insert_body(builder);
     inserted.push(body);
     let mut colliders = Vec::new();
-    for (half, pose) in face_boxes(contact) {
-        let collider = ColliderBuilder::cuboid(half.x, half.y, half.z)
+    for (solid, pose) in solids(contact) {
+        let (shape, pose) = collider_shape(solid, pose);
+        let collider = ColliderBuilder::new(shape)
             .position(pose_to_rapier(&pose))
             .density(0.0)
             .friction(contact.friction)
@@ -338,40 +339,97 @@ pub fn insert_contact_body(
     (body, colliders, rest)
 }
 
-/// The contact body's boxes, each as its half extents and its pose in the body's frame
-/// (whose z is the outward normal, [`body_rotation`], its face at `z = hz` above its
-/// centre at rest): the box; with a step, the box lowered by the step's depth where it
-/// falls, and a slab of the step's height on the side of the line that stands higher,
-/// as wide as the face's diagonal either way.
-pub fn face_boxes(contact: &ContactBodySpec) -> Vec<(Vector3<f64>, Isometry3<f64>)> {
+/// One solid of the contact body, in the body's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Solid {
+    /// A box of these half extents.
+    Cuboid(Vector3<f64>),
+    /// A cylinder along the local z axis.
+    Cylinder {
+        /// Half its length, m.
+        half_length: f64,
+        /// Its radius, m.
+        radius: f64,
+    },
+}
+
+/// The contact body's solids, each with its pose in the body's frame (whose z is the
+/// outward normal, [`body_rotation`], its face at `z = hz` above its centre at rest):
+/// the box; with a step, the box lowered by the step's depth where it falls and a slab of
+/// the step's height on the side of the line that stands higher, as wide as the face's
+/// diagonal either way; a cylindrical face, the cylinder alone, its top at the face.
+pub fn solids(contact: &ContactBodySpec) -> Vec<(Solid, Isometry3<f64>)> {
     let [hx, hy, hz] = contact.half_extents;
-    let Some(edge) = contact.edge else {
-        return vec![(Vector3::new(hx, hy, hz), Isometry3::identity())];
-    };
     let normal = Vector3::from(contact.normal).normalize();
     let rest = Vector3::from(contact.surface_point) - normal * hz;
     let inverse = body_rotation(&normal).inverse();
-    let h = edge.height;
-    let drop = (-h).max(0.0);
-    let base = (
-        Vector3::new(hx, hy, hz - drop / 2.0),
-        Isometry3::translation(0.0, 0.0, -drop / 2.0),
-    );
-    let line = inverse * (Vector3::from(edge.point) - rest);
-    let across = inverse * Vector3::from(edge.across);
-    let across = Vector3::new(across.x, across.y, 0.0).normalize();
-    let reach = 2.0 * (hx * hx + hy * hy).sqrt();
-    // the higher side: beyond the line for a step up, before it for a step down
-    let side = if h > 0.0 { 1.0 } else { -1.0 };
-    let centre = Vector3::new(line.x, line.y, 0.0)
-        + across * (side * reach / 2.0)
-        + Vector3::z() * (hz - drop + h.abs() / 2.0);
-    let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), across.y.atan2(across.x));
-    let slab = (
-        Vector3::new(reach / 2.0, reach, h.abs() / 2.0),
-        Isometry3::from_parts(centre.into(), turn),
-    );
-    vec![base, slab]
+    let in_face = |v: [f64; 3]| {
+        let v = inverse * Vector3::from(v);
+        Vector3::new(v.x, v.y, 0.0).normalize()
+    };
+    match contact.face {
+        Face::Flat => vec![(
+            Solid::Cuboid(Vector3::new(hx, hy, hz)),
+            Isometry3::identity(),
+        )],
+        Face::Cylinder(c) => {
+            let axis = in_face(c.axis);
+            let pose = Isometry3::from_parts(
+                Vector3::new(0.0, 0.0, hz - c.radius).into(),
+                rotation_between(&Vector3::z(), &axis),
+            );
+            let half_length = hx.max(hy);
+            vec![(
+                Solid::Cylinder {
+                    half_length,
+                    radius: c.radius,
+                },
+                pose,
+            )]
+        }
+        Face::Step(edge) => {
+            let h = edge.height;
+            let drop = (-h).max(0.0);
+            let base = (
+                Solid::Cuboid(Vector3::new(hx, hy, hz - drop / 2.0)),
+                Isometry3::translation(0.0, 0.0, -drop / 2.0),
+            );
+            let line = inverse * (Vector3::from(edge.point) - rest);
+            let across = in_face(edge.across);
+            let reach = 2.0 * (hx * hx + hy * hy).sqrt();
+            // the higher side: beyond the line for a step up, before it for a step down
+            let side = if h > 0.0 { 1.0 } else { -1.0 };
+            let centre = Vector3::new(line.x, line.y, 0.0)
+                + across * (side * reach / 2.0)
+                + Vector3::z() * (hz - drop + h.abs() / 2.0);
+            let turn =
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), across.y.atan2(across.x));
+            let slab = (
+                Solid::Cuboid(Vector3::new(reach / 2.0, reach, h.abs() / 2.0)),
+                Isometry3::from_parts(centre.into(), turn),
+            );
+            vec![base, slab]
+        }
+    }
+}
+
+/// The collider shape of `solid` and its pose from the solid's `pose` (Parry's cylinder
+/// lies along its y axis: a quarter turn about x puts it on z).
+fn collider_shape(solid: Solid, pose: Isometry3<f64>) -> (SharedShape, Isometry3<f64>) {
+    match solid {
+        Solid::Cuboid(h) => (SharedShape::cuboid(h.x, h.y, h.z), pose),
+        Solid::Cylinder {
+            half_length,
+            radius,
+        } => {
+            let y_to_z =
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+            (
+                SharedShape::cylinder(half_length, radius),
+                pose * Isometry3::from_parts(Vector3::zeros().into(), y_to_z),
+            )
+        }
+    }
 }
 
 #[cfg(test)]

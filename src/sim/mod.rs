@@ -12,13 +12,13 @@ mod sensor;
 mod servo;
 mod spec;
 
-pub use build::{body_rotation, face_boxes, surface_tangents, MAX_PLANTS_PER_WORLD};
+pub use build::{body_rotation, solids, surface_tangents, Solid, MAX_PLANTS_PER_WORLD};
 pub use error::SimError;
 pub use measurement::Measurement;
 pub use plant::{Plant, Plants};
 pub use sensor::{low_pass_alpha, ForceSensor, SensorSpec};
 pub use servo::{CommandInterface, PositionServo, ServoError, VelocityServo, MAX_GAIN_PER_STEP};
 pub use spec::{
-    check_surface, Actuators, ContactBodySpec, Edge, Integrator, MeshContact, PhysicsSpec, RigSpec,
-    Sign, CONTACT_FREQUENCY,
+    check_surface, Actuators, ContactBodySpec, CylinderFace, Edge, Face, Integrator, MeshContact,
+    PhysicsSpec, RigSpec, Sign, CONTACT_FREQUENCY,
 };

@@ -30,9 +30,31 @@ pub struct ContactBodySpec {
     pub half_extents: [f64; 3],
     /// Coulomb friction coefficient between tool and surface.
     pub friction: f64,
-    /// A straight step in the face, if it has one.
+    /// The shape of its face.
     #[serde(default)]
-    pub edge: Option<Edge>,
+    pub face: Face,
+}
+
+/// The shape of the contact body's face.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Face {
+    /// Flat: the box's face.
+    #[default]
+    Flat,
+    /// With a straight step.
+    Step(Edge),
+    /// Curved down from a line through `surface_point`: a convex cylinder.
+    Cylinder(CylinderFace),
+}
+
+/// A convex cylindrical face: its top along a line through the body's surface point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderFace {
+    /// The unit direction of its axis, in the face, world.
+    pub axis: [f64; 3],
+    /// Its radius, m.
+    pub radius: f64,
 }
 
 /// A straight step in the contact body's face.

@@ -165,7 +165,7 @@ pub fn far_body() -> testbench::sim::ContactBodySpec {
         normal: [0.0, 0.0, 1.0],
         half_extents: [0.05, 0.05, 0.02],
         friction: 0.0,
-        edge: None,
+        face: Default::default(),
     }
 }
 

@@ -13,7 +13,9 @@ use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
 use crate::run::judge::{failures, CaseFailure};
 use crate::run::plan::{CaseParams, Metrics, Plan};
 use crate::scenario::SurfaceShape;
-use crate::sim::{ContactBodySpec, Edge, Measurement, Plant, Plants, RigSpec, SimError};
+use crate::sim::{
+    ContactBodySpec, CylinderFace, Edge, Face, Measurement, Plant, Plants, RigSpec, SimError,
+};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -115,15 +117,19 @@ impl<'a> Case<'a> {
             &Unit::new_normalize(Vector3::from(surface.tilt_axis.0)),
             p.surface_tilt,
         );
-        // the step's line crosses the path `at` along it from the face's centre, below
-        // the tool
-        let edge = match (surface.shape, &self.plan.path) {
-            (SurfaceShape::Edge { height, at }, Some(path)) => Some(Edge {
+        // a step's line crosses the path `at` along it from the face's centre, below the
+        // tool; a cylinder's axis lies across the path, its top through the centre
+        let face = match (surface.shape, &self.plan.path) {
+            (SurfaceShape::Edge { height, at }, Some(path)) => Face::Step(Edge {
                 point: (point + path.direction * at.0).into(),
                 across: path.direction.into(),
                 height,
             }),
-            _ => None,
+            (SurfaceShape::Cylinder { radius }, Some(path)) => Face::Cylinder(CylinderFace {
+                axis: outward.cross(&path.direction).into(),
+                radius: radius.0,
+            }),
+            _ => Face::Flat,
         };
         ContactBodySpec {
             stiffness: p.stiffness,
@@ -133,7 +139,7 @@ impl<'a> Case<'a> {
             surface_point: point.into(),
             normal: (tilt * outward).into(),
             half_extents: surface.half_extents.0,
-            edge,
+            face,
         }
     }
 

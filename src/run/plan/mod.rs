@@ -6,7 +6,6 @@
 mod admittance;
 mod design;
 mod draws;
-mod edge;
 mod environment;
 mod field;
 mod law;
@@ -16,11 +15,11 @@ mod params;
 mod rates;
 mod resolution;
 mod selection;
+mod shape;
 
 pub use admittance::AdmittanceModel;
 pub use design::{CoverRequest, PaperLoop, Synthesis};
 pub use draws::Draws;
-pub use edge::EdgeProfile;
 pub use environment::uncertainty;
 pub use law::Loop;
 pub use limits::Limits;
@@ -29,6 +28,7 @@ pub use params::{CaseParams, ControllerParam, Parameter, PerParameter, MAX_CONTR
 pub use rates::Rates;
 pub use resolution::Resolution;
 pub use selection::{case_count, case_indices, Shard, ShardParseError, MAX_CASES};
+pub use shape::{EdgeProfile, SurfaceProfile};
 
 use crate::control::{Approach, ControllerKind, Path};
 use crate::lti::Tf;
@@ -57,26 +57,65 @@ fn path_of(motion: &crate::scenario::MotionSpec, outward: &Vector3<f64>) -> Path
     }
 }
 
-/// The scenario's step as its tool meets it: a sphere of its radius where the tool
-/// touches through one sphere, a sharp step otherwise; `None` for a flat surface.
-fn edge_of(loaded: &Loaded) -> Option<EdgeProfile> {
-    let crate::scenario::SurfaceShape::Edge { height, at } =
-        loaded.scenario.environment.surface.shape
-    else {
-        return None;
-    };
-    let radius = match loaded.arm.contact_shapes().as_slice() {
+/// The scenario's surface as its tool meets it, where it is not flat and the tool
+/// touches through one sphere: a step whose corner the sphere rolls over, a cylinder it
+/// rolls on. `Ok(None)` for a flat surface, and for a tool of another shape (a disc's
+/// rim meets a step off its centre by its footprint: the prediction leaves the shape
+/// out, and `check` says so). `Err` for a step whose corner the sphere would touch at
+/// first contact, or still touch where the path ends.
+fn surface_of(loaded: &Loaded) -> Result<Option<SurfaceProfile>, ScenarioError> {
+    use crate::scenario::SurfaceShape;
+    let s = &loaded.scenario;
+    let sphere = match loaded.arm.contact_shapes().as_slice() {
         [one] => match one.shape {
-            crate::model::Shape::Sphere { radius } => radius,
-            _ => 0.0,
+            crate::model::Shape::Sphere { radius } => Some(radius),
+            _ => None,
         },
-        _ => 0.0,
+        _ => None,
     };
-    Some(EdgeProfile {
-        height,
-        at: at.0,
-        radius,
-    })
+    let (Some(radius), Some(motion)) = (sphere, &s.task.motion) else {
+        return Ok(None);
+    };
+    let crate::scenario::PathSpec::Line { distance, .. } = &motion.path;
+    match s.environment.surface.shape {
+        SurfaceShape::Plane => Ok(None),
+        SurfaceShape::Edge { height, at } => {
+            let e = EdgeProfile {
+                height,
+                at: at.0,
+                radius,
+            };
+            let w = e.width();
+            let (touched, ends) = (
+                height > 0.0 && at.0 < w,
+                height < 0.0 && at.0 + w > distance.0,
+            );
+            if touched || ends {
+                return Err(field::at(
+                    loaded,
+                    "environment.surface.shape",
+                    format!(
+                        "the tool's sphere of {radius} m touches a step of {height} m along {} m \
+                         of path {} the line: with the line {} m along a path of {} m, it {}",
+                        short(w),
+                        if height > 0.0 { "before" } else { "after" },
+                        at.0,
+                        distance.0,
+                        if touched {
+                            "would rest on the corner at first contact"
+                        } else {
+                            "would still be on the corner where the path ends"
+                        }
+                    ),
+                ));
+            }
+            Ok(Some(SurfaceProfile::Step(e)))
+        }
+        SurfaceShape::Cylinder { radius: r } => Ok(Some(SurfaceProfile::Cylinder {
+            radius: r.0,
+            tool: radius,
+        })),
+    }
 }
 
 /// `Err` when the arm at `q0` cannot move its tool along `direction`: the direction
@@ -127,8 +166,8 @@ pub struct Plan {
     pub approach: Approach,
     /// The path along the surface every case's references follow once in contact.
     pub path: Option<Path>,
-    /// The step in the surface across the path, as the tool meets it.
-    pub edge: Option<EdgeProfile>,
+    /// The surface's shape along the path as the tool meets it, where it is not flat.
+    pub shape: Option<SurfaceProfile>,
     /// The outward unit normal of the untilted surface.
     pub outward: Vector3<f64>,
     /// The tool's farthest point along the inward normal at `q0`, where each case's
@@ -205,7 +244,7 @@ impl Plan {
         if let Some(p) = &path {
             movable(&loaded, &p.direction)?;
         }
-        let edge = edge_of(&loaded);
+        let shape = surface_of(&loaded)?;
         let mc = &s.monte_carlo;
         let draws = Draws::of(
             mc.sampler,
@@ -223,7 +262,7 @@ impl Plan {
             physics,
             approach,
             path,
-            edge,
+            shape,
             outward,
             tool_support,
             nominal,
@@ -259,16 +298,16 @@ impl Plan {
 
     /// How much deeper the undeformed surface under the tool lies along the inward
     /// normal than where the motion started, and its rate and acceleration, at `t` s
-    /// after first contact: the tilt's ramp ([`Plan::surface_slope`]) and the step's
-    /// profile, as the tool travels the path.
+    /// after first contact: the tilt's ramp ([`Plan::surface_slope`]) and the shape's
+    /// profile (a step, a cylinder), as the tool travels the path.
     pub fn surface_depth(&self, tilt: f64, t: f64) -> [f64; 3] {
         let Some(path) = &self.path else {
             return [0.0; 3];
         };
         let slope = self.surface_slope(tilt);
         let (s, v, a) = path.profile(t);
-        let (z, dz, ddz) = self.edge.map_or((0.0, 0.0, 0.0), |e| e.at(s));
-        // the step's height is towards the robot: less deep
+        let (z, dz, ddz) = self.shape.map_or((0.0, 0.0, 0.0), |e| e.at(s));
+        // the shape's height is towards the robot: less deep
         [
             slope * s - z,
             slope * v - dz * v,

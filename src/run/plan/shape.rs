@@ -1,18 +1,55 @@
-//! A step in the surface as the tool meets it: the height of the undeformed surface under
-//! the tool's centre, along the path. A sphere of radius `r` crossing a step of height
-//! `h` rolls over its corner: climbing, its centre rises on a circle of radius `r` about
-//! the corner, from `sqrt(2 r h - h^2)` before the line to the line; falling, it rolls
-//! down the same arc after the line. A tool of any other shape meets the step sharp.
+//! The surface's shape as the tool meets it: the height of the undeformed surface under
+//! the tool's centre, along the path.
+//!
+//! - A sphere of radius `r` crossing a step of height `h` rolls over its corner:
+//!   climbing, its centre rises on a circle of radius `r` about the corner, from
+//!   `sqrt(2 r h - h^2)` before the line to the line; falling, it rolls down the same arc
+//!   after the line.
+//! - On a convex cylinder of radius `R` whose top the path starts on, the sphere's centre
+//!   moves on a circle of radius `R + r` about the cylinder's axis: `s` along the path
+//!   from the top, it lies `R + r - sqrt((R + r)^2 - s^2)` lower.
+//!
+//! A tool of any other shape gets no profile (the plan leaves the shape out of the
+//! prediction).
+
+/// The surface under the tool along the path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SurfaceProfile {
+    /// A step.
+    Step(EdgeProfile),
+    /// A convex cylinder whose top the path starts on.
+    Cylinder {
+        /// Its radius, m.
+        radius: f64,
+        /// The tool's radius, m.
+        tool: f64,
+    },
+}
+
+impl SurfaceProfile {
+    /// The height of the surface under the tool at path position `s`, and its first and
+    /// second derivatives along the path (`z`, `dz/ds`, `d2z/ds2`).
+    pub fn at(&self, s: f64) -> (f64, f64, f64) {
+        match self {
+            Self::Step(e) => e.at(s),
+            Self::Cylinder { radius, tool } => {
+                let a = radius + tool;
+                let q = (a * a - s * s).max(f64::MIN_POSITIVE);
+                (q.sqrt() - a, -s / q.sqrt(), -a * a / (q * q.sqrt()))
+            }
+        }
+    }
+}
 
 /// A step of `height` (m, negative: down) `at` m along the path, met by a sphere of
-/// `radius` (0: a sharp step).
+/// `radius`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EdgeProfile {
     /// m; negative: a step down.
     pub height: f64,
     /// The line's distance along the path, m.
     pub at: f64,
-    /// The tool's radius, m (0: a tool that meets the step sharp).
+    /// The tool's radius, m.
     pub radius: f64,
 }
 
@@ -105,6 +142,26 @@ mod tests {
                 s += 1.3e-5;
             }
         }
+    }
+
+    /// On a cylinder, the sphere's centre keeps its distance `R + r` from the axis, and
+    /// the derivatives are the differences of the height.
+    #[test]
+    fn a_sphere_on_a_cylinder_keeps_its_distance_from_the_axis() {
+        let c = SurfaceProfile::Cylinder {
+            radius: 0.3,
+            tool: 0.02,
+        };
+        for s in [0.0, 0.01, 0.05, 0.1] {
+            let (z, dz, ddz) = c.at(s);
+            let centre = (s, 0.32 + z);
+            assert!(((centre.0 * centre.0 + centre.1 * centre.1).sqrt() - 0.32).abs() < 1e-12);
+            let ds = 1e-6;
+            assert!((dz - (c.at(s + ds).0 - c.at(s - ds).0) / (2.0 * ds)).abs() < 1e-8);
+            assert!((ddz - (c.at(s + ds).1 - c.at(s - ds).1) / (2.0 * ds)).abs() < 1e-6);
+        }
+        // the curvature at the top: 1 / (R + r)
+        assert!((c.at(0.0).2 + 1.0 / 0.32).abs() < 1e-12);
     }
 
     /// A sharp tool meets the whole step at the line.
