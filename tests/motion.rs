@@ -204,6 +204,20 @@ fn a_version_2_python_program_follows_a_path() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// The edits that put `polishing_line` on one pad (3e4 N/m, 10 N s/m, mu 0.3), its tilt
+/// replaced by `shape` (the `tilt` and `shape` fields of the surface).
+fn pad(shape: &str) -> Vec<(&'static str, &str)> {
+    vec![
+        ("tilt: Uniform(-0.0349, 0.0349),", shape),
+        ("friction: Uniform(0.2, 0.5),", "friction: Fixed(0.3),"),
+        ("damping: Uniform(0.0, 20.0),", "damping: Fixed(10.0),"),
+        (
+            "stiffness: LogUniform(2e4, 4.5e4),",
+            "stiffness: Fixed(3e4),",
+        ),
+    ]
+}
+
 /// `polishing_line` on a flat pad (3e4 N/m, 10 N s/m, mu 0.3) with a step of `height`
 /// across the path 0.05 m from where the tool touches, at a physics step of `dt`: over
 /// the crossing (0.04 to 0.07 m along the path) the largest departure from 10 N of the
@@ -213,16 +227,8 @@ fn a_version_2_python_program_follows_a_path() {
 fn crossing(height: f64, dt: f64, dir: &std::path::Path) -> (f64, f64) {
     let shape = format!("tilt: Fixed(0.0), shape: Edge(height: {height}, at: 0.05),");
     let step = format!("duration: 4.0, dt: {dt},");
-    let edits = [
-        ("tilt: Uniform(-0.0349, 0.0349),", shape.as_str()),
-        ("friction: Uniform(0.2, 0.5),", "friction: Fixed(0.3),"),
-        ("damping: Uniform(0.0, 20.0),", "damping: Fixed(10.0),"),
-        (
-            "stiffness: LogUniform(2e4, 4.5e4),",
-            "stiffness: Fixed(3e4),",
-        ),
-        ("duration: 4.0,", step.as_str()),
-    ];
+    let mut edits = pad(&shape);
+    edits.push(("duration: 4.0,", step.as_str()));
     let file = edited_scenario("polishing_line", &edits, dir);
     let plan = Plan::new(testbench::scenario::load(&file).unwrap()).unwrap();
     let outcome = Case::new(&plan, 0)
@@ -297,14 +303,8 @@ fn a_cylinder_under_the_path_moves_the_force_as_its_curvature_predicts() {
     let mut errors = Vec::new();
     for radius in [0.3, 0.1] {
         let shape = format!("tilt: Fixed(0.0), shape: Cylinder(radius: {radius}),");
-        let edits = [
-            ("tilt: Uniform(-0.0349, 0.0349),", shape.as_str()),
-            ("friction: Uniform(0.2, 0.5),", "friction: Fixed(0.3),"),
-            ("damping: Uniform(0.0, 20.0),", "damping: Fixed(10.0),"),
-            (
-                "stiffness: LogUniform(2e4, 4.5e4),",
-                "stiffness: Fixed(3e4),",
-            ),
+        let mut edits = pad(&shape);
+        edits.extend([
             ("distance: 0.1)", "distance: 0.04)"),
             (
                 "cases: 16, seed: 7, sampler: LatinHypercube",
@@ -313,7 +313,7 @@ fn a_cylinder_under_the_path_moves_the_force_as_its_curvature_predicts() {
             // the mean error of the cruise, about 1.3 N and 3.5 N, is what is compared
             ("moving_force_error: 1.0,", "moving_force_error: 10.0,"),
             ("moving_force_rms: 1.0,", "moving_force_rms: 10.0,"),
-        ];
+        ]);
         let out = dir.join(format!("r{radius}"));
         std::fs::create_dir_all(&out).unwrap();
         let file = edited_scenario("polishing_line", &edits, &out);
