@@ -41,9 +41,10 @@ pub fn expect_number(v: f64, sign: Sign) -> Result<f64, InvalidValue> {
     if sign.admits(v) {
         return Ok(v);
     }
+    let finite = if v.is_infinite() { " finite" } else { "" };
     Err(InvalidValue(match sign {
-        Sign::Positive => format!("expected a positive number, found {v}"),
-        Sign::NonNegative => format!("expected a number >= 0, found {v}"),
+        Sign::Positive => format!("expected a{finite} positive number, found {v}"),
+        Sign::NonNegative => format!("expected a{finite} number >= 0, found {v}"),
         Sign::Any => format!("expected a finite number, found {v}"),
     }))
 }
