@@ -78,12 +78,12 @@ pub fn surface_tangents(normal: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     (r * Vector3::x(), r * Vector3::y())
 }
 
-/// A rotation taking `from` onto `to` (both unit).
 /// The contact body's orientation: the world's z axis turned onto the outward `normal`.
 pub fn body_rotation(normal: &Vector3<f64>) -> UnitQuaternion<f64> {
     rotation_between(&Vector3::z(), normal)
 }
 
+/// A rotation taking `from` onto `to` (both unit).
 fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(from, to).unwrap_or_else(|| {
         // opposite vectors: half a turn about any perpendicular axis
