@@ -367,6 +367,8 @@ impl LinearLoop {
             None => read(force(&state, &inputs)),
         };
         let mut out = Vec::with_capacity(steps);
+        // the surface's rate at the step's start (its end's, once the step is taken)
+        let mut rate_before = rate0;
         for n in 0..steps {
             if n % c.period_steps == 0 {
                 let t = n as f64 * c.dt;
@@ -384,8 +386,9 @@ impl LinearLoop {
             }
             // the surface's mean acceleration over the step, the change of its rate: a
             // kink in its path (a step's corner) changes the rate at once
-            let rates = [n, n + 1].map(|k| surface(k as f64 * c.dt)[1]);
-            let relative = inputs - Vector2::new((rates[1] - rates[0]) / c.dt, 0.0);
+            let rate_after = surface((n + 1) as f64 * c.dt)[1];
+            let relative = inputs - Vector2::new((rate_after - rate_before) / c.dt, 0.0);
+            rate_before = rate_after;
             state = held.phi * state + held.gamma * relative;
             let f = force(&state, &relative);
             reading = match sensor.alpha {

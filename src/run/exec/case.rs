@@ -457,7 +457,7 @@ impl<'a> Case<'a> {
         let f_d = |t| s.task.force.at(t);
         let n = steps - c.step + 1;
         let sensor = self.sensor_model(c.tare);
-        let surface = |t: f64| self.plan.surface_depth(self.params.surface_tilt, t);
+        let surface = self.plan.surface_depth(self.params.surface_tilt);
         let forces = match (self.linear_loop(), self.plan.admittance()) {
             (Some(paper), _) => {
                 LinearLoop { sensor, ..paper }.force_response_on(start, f_d, &surface, n)

@@ -296,23 +296,26 @@ impl Plan {
         tilted.dot(&path.direction) / tilted.dot(&self.outward)
     }
 
-    /// How much deeper the undeformed surface under the tool lies along the inward
-    /// normal than where the motion started, and its rate and acceleration, at `t` s
-    /// after first contact: the tilt's ramp ([`Plan::surface_slope`]) and the shape's
-    /// profile (a step, a cylinder), as the tool travels the path.
-    pub fn surface_depth(&self, tilt: f64, t: f64) -> [f64; 3] {
-        let Some(path) = &self.path else {
-            return [0.0; 3];
-        };
+    /// How much deeper the undeformed surface tilted by `tilt` lies under the tool along
+    /// the inward normal than where the motion started, and its rate and acceleration, as
+    /// functions of the time `t` s after first contact: the tilt's ramp
+    /// ([`Plan::surface_slope`]) and the shape's profile (a step, a cylinder), as the tool
+    /// travels the path.
+    pub fn surface_depth(&self, tilt: f64) -> impl Fn(f64) -> [f64; 3] + '_ {
         let slope = self.surface_slope(tilt);
-        let (s, v, a) = path.profile(t);
-        let (z, dz, ddz) = self.shape.map_or((0.0, 0.0, 0.0), |e| e.at(s));
-        // the shape's height is towards the robot: less deep
-        [
-            slope * s - z,
-            slope * v - dz * v,
-            slope * a - (ddz * v * v + dz * a),
-        ]
+        move |t| {
+            let Some(path) = &self.path else {
+                return [0.0; 3];
+            };
+            let (s, v, a) = path.profile(t);
+            let (z, dz, ddz) = self.shape.map_or((0.0, 0.0, 0.0), |e| e.at(s));
+            // the shape's height is towards the robot: less deep
+            [
+                slope * s - z,
+                slope * v - dz * v,
+                slope * a - (ddz * v * v + dz * a),
+            ]
+        }
     }
 
     /// The paper's loop, when the plan runs the paper's controller.
