@@ -9,9 +9,10 @@
 //! Random sampling is `testbench run`'s Monte Carlo with seeds 0 to 9, its cases in
 //! index order: its count is the simulations to its first failure confirmed at the step
 //! check's finer step, those at the finer step included. The search
-//! is `testbench search --seed S`, guided by the theory and not: its count is the
-//! failing candidate's number plus one (the batch it came in may have run a few more),
-//! plus its simulations at the finer step.
+//! is `testbench search --seed S`, guided by the theory and not: its count is, in the
+//! same order, the first failing candidate's number plus one (the batch it came in may
+//! have run a few more) and the simulations at the finer step up to it, its own
+//! included; a candidate simulated at the finer step from the start counts once.
 
 use std::path::Path;
 use testbench::run::{run_cases, Plan, RunOptions};
@@ -68,13 +69,24 @@ fn searched(path: &Path, seed: u64, budget: usize, guide: bool) -> Option<usize>
         go_on: false,
         inside_set: false,
         guide,
+        finer_where_unresolved: true,
         options: RunOptions::default(),
     };
     let s = search(&p, &space, &settings, &mut |_| Ok(()))
         .expect("the search runs")
         .expect("nothing written");
-    // its finer-step simulations count too (it stops at the first confirmed failure)
-    s.counterexample.map(|i| i + 1 + s.fine_simulations)
+    // in candidate order, as random sampling's cases: the first confirmed failure, and
+    // the finer-step simulations up to it
+    let confirmed = |c: &testbench::search::Candidate| match &c.fine {
+        Some(fine) => !fine.passed(),
+        None => (c.finer_from_start || !s.step_checked) && !c.result.passed() && !c.invalid(),
+    };
+    let first = s.candidates.iter().position(confirmed)?;
+    let fine = s.candidates[..=first]
+        .iter()
+        .filter(|c| c.fine.is_some())
+        .count();
+    Some(first + 1 + fine)
 }
 
 /// `found/n, median` with runs that found nothing counted above the budget.

@@ -410,17 +410,37 @@ fn the_search_finds_the_real_failure_behind_a_step_artefact() {
 }
 
 /// The same box without its soft face: its only failures at the scenario's step are
-/// artefacts. The search refutes each at the finer step, ends with exit 0 and says so;
-/// with the step check off the same failures are taken as they are, and it fails.
+/// artefacts, at its stiff, light corner. By default the search simulates the candidates
+/// there, whose body and contact the step resolves neither, at the finer step from the
+/// start: none fails and none is an artefact. With `--scenario-step` it meets the
+/// artefacts, refutes each at the finer step, ends with exit 0 and says so; with the step
+/// check off the same failures are taken as they are, and it fails.
 #[test]
 fn a_search_whose_only_failures_are_artefacts_passes_and_says_so() {
     let dir = scratch("search-artefacts");
     let stiff = [("LogUniform(2.3e4, 1.3e6)", "LogUniform(6e4, 1.3e6)")];
     let scenario = trap(&dir, &stiff);
+    let finer = dir.join("finer");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        scenario.to_str().unwrap(),
+        "--out",
+        finer.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(stdout.contains("no failing environment found"), "{stdout}");
+    let r = report(&finer.join("search_trap/search"));
+    let checked = &r["step_check"];
+    assert!(checked["finer_from_start"].as_u64().unwrap() > 0, "{r}");
+    assert_eq!(checked["artefacts"].as_u64(), Some(0), "{r}");
+    let candidates = csv_rows(&finer.join("search_trap/search/candidates.csv"));
+    assert!(candidates.iter().all(|c| c["pass"] == "true"));
+
     let out = dir.join("out");
     let (code, stdout, err) = testbench(&[
         "search",
         scenario.to_str().unwrap(),
+        "--scenario-step",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -458,6 +478,55 @@ fn a_search_whose_only_failures_are_artefacts_passes_and_says_so() {
     assert!(stdout.contains("not step-checked"), "{stdout}");
 }
 
+/// A box whose every environment fails, at a step that resolves neither the contact
+/// body nor the contact (`search_trap.ron`'s stiff, light corner, with a noisy, filtered
+/// sensor and a limit far below the force error): the candidates are simulated at the
+/// finer step from the start, and the counterexample sets that step, with the control
+/// and sensor rates kept (without the sensor's, this one's force error is 9.7 N, not
+/// 0.14), so that `run` reproduces the failure with the same metrics.
+#[test]
+fn a_counterexample_found_at_the_finer_step_reproduces_there() {
+    let dir = scratch("search-finer-start");
+    let scenario = trap(
+        &dir,
+        &[
+            ("LogUniform(2.3e4, 1.3e6)", "LogUniform(6e5, 1.3e6)"),
+            ("Uniform(0.05, 0.45)", "Uniform(0.05, 0.1)"),
+            (
+                "thresholds: (requirement: FromDesign)",
+                "sensor: (noise_std: 0.05, cutoff_hz: 100.0),\n    thresholds: (force_rms: 0.001)",
+            ),
+        ],
+    );
+    let out = dir.join("out");
+    let (code, stdout, err) = testbench(&[
+        "search",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(
+        stdout.contains("reproduces the failure with the same metrics"),
+        "{stdout}"
+    );
+    let search = out.join("search_trap/search");
+    let r = report(&search);
+    assert_eq!(r["counterexample"]["finer_from_start"], true, "{r}");
+    assert_eq!(r["step_check"]["fine_simulations"].as_u64(), Some(0), "{r}");
+    let file = search.join("counterexample.ron");
+    let (code, check, err) = testbench(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        check.contains("physics dt = 0.00025 s, control every 4 step(s) (1000 Hz)"),
+        "{check}"
+    );
+    assert!(
+        check.contains("a sample every 4 step(s) (1000 Hz)"),
+        "{check}"
+    );
+}
+
 /// A box whose only failure is interior: `tests/scenarios/resonance_band.ron`'s band of
 /// stiffness (44.7 to 46.9 kN/m, 1.5% of its log range) where a 20 Hz force ripple
 /// resonates with the contact. The corners and the first design miss it at every seed;
@@ -479,6 +548,7 @@ fn the_surrogate_finds_an_interior_resonance_band() {
             go_on: false,
             inside_set: false,
             guide: true,
+            finer_where_unresolved: true,
             options: RunOptions::default(),
         };
         let s = search(&plan, &space, &settings, &mut |_| Ok(()))

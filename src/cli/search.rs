@@ -33,6 +33,11 @@ pub struct SearchArgs {
     /// Do not let the linear theory's least damping choose the first points.
     #[arg(long)]
     no_guide: bool,
+    /// Simulate every candidate at the scenario's step first, also those whose contact
+    /// body and contact it resolves neither (by default these are simulated at the step
+    /// check's finer step from the start); a failure is settled at the finer step alike.
+    #[arg(long)]
+    scenario_step: bool,
     /// Standard deviations either side of the mean a normal parameter is searched over
     /// (a truncated normal is searched within its bounds).
     #[arg(long, default_value_t = 3.0)]
@@ -66,6 +71,7 @@ pub fn search_command(args: &SearchArgs, planner: Planner) -> Result<u8, Failure
         go_on: args.go_on,
         inside_set: args.inside_set,
         guide: !args.no_guide,
+        finer_where_unresolved: !args.scenario_step,
         options: RunOptions {
             threads: args.threads.map(|t| t as usize),
             stop: Some(stop.clone()),
@@ -167,8 +173,10 @@ fn reproduce(
 ) -> Result<String, Failure> {
     let file = "counterexample.ron";
     let (path, shown) = (folders.staging.join(file), folders.dir.join(file));
-    let found = &searched.candidates[i].result;
-    let text = counterexample(plan, &found.params, &shown).map_err(Failure::input)?;
+    let candidate = &searched.candidates[i];
+    let found = &candidate.result;
+    let finer = candidate.finer_from_start.then_some(searched.refine);
+    let text = counterexample(plan, &found.params, finer, &shown).map_err(Failure::input)?;
     write_atomic(&path, text.as_bytes())?;
     let run_args = RunArgs::reproduce(path.clone(), folders.staging.into(), args.threads);
     let mut again = planner.plan(&path, None)?;
@@ -243,7 +251,7 @@ fn summary(
     let (_, fine_dt) = finer_step(plan, s);
     if let Some(i) = s.least() {
         let c = &s.candidates[i];
-        let at = match c.artefact() {
+        let at = match c.artefact() || c.finer_from_start {
             true => format!(" (at the finer step {fine_dt:e} s)"),
             false => String::new(),
         };
@@ -273,6 +281,13 @@ fn summary(
 fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
     use std::fmt::Write;
     let (refine, fine_dt) = finer_step(plan, s);
+    let finer = s.finer_from_start().len();
+    if finer > 0 {
+        let _ = writeln!(
+            out,
+            "{finer} candidate(s) whose contact body and contact the scenario's step resolves neither were simulated at {fine_dt:e} s ({refine} times finer) from the start (--scenario-step: at the scenario's step first)",
+        );
+    }
     if s.step_checked && s.fine_simulations > 0 {
         let _ = writeln!(
             out,
@@ -305,16 +320,18 @@ fn verdict_lines(out: &mut String, settings: &Settings, s: &Searched) {
     let refine = s.refine;
     match s.counterexample {
         Some(i) => {
-            let c = &s.candidates[i].result;
+            let c = &s.candidates[i];
             let _ = writeln!(
                 out,
                 "FAILING ENVIRONMENT at candidate {i} (simulation {}): {}{}",
                 i + 1,
-                c.reasons(),
-                if s.step_checked {
-                    format!("; it fails at a {refine} times finer step too")
-                } else {
-                    "; not step-checked (step_check.enabled is false)".into()
+                c.result.reasons(),
+                match (s.step_checked, c.finer_from_start) {
+                    (true, true) => format!(
+                        "; at a {refine} times finer step, where it was simulated from the start"
+                    ),
+                    (true, false) => format!("; it fails at a {refine} times finer step too"),
+                    (false, _) => "; not step-checked (step_check.enabled is false)".into(),
                 }
             );
             if settings.inside_set {

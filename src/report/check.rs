@@ -112,6 +112,14 @@ fn loop_lines(out: &mut String, p: &Plan) {
         1.0 / (dt * r.period_steps as f64),
         if r.delay { "one period" } else { "none" },
     );
+    if p.physics.sensor_every > 1 {
+        let _ = writeln!(
+            out,
+            "force sensor: a sample every {} step(s) ({} Hz), held in between",
+            p.physics.sensor_every,
+            1.0 / p.loaded.scenario.sensor_period()
+        );
+    }
 }
 
 /// Whether the physics step resolves the contact, and the step check.
@@ -219,9 +227,10 @@ fn case_lines(out: &mut String, p: &Plan) {
         (None, shape) => {
             let _ = writeln!(
                 out,
-                "surface: {shape:?}; the tool does not touch through one sphere, so the linear \
+                "surface: {}; the tool does not touch through one sphere, so the linear \
                  prediction leaves the shape out (its motion metrics are a flat surface's): a \
-                 disc's rim, say, meets a step off its centre by its footprint"
+                 disc's rim, say, meets a step off its centre by its footprint",
+                shape.describe()
             );
         }
     }
@@ -238,6 +247,13 @@ fn case_lines(out: &mut String, p: &Plan) {
             short(r.step),
             short(r.crossover)
         );
+        if p.path.is_some() {
+            let _ = writeln!(
+                out,
+                "  and while moving: moving_force_error <= {} N (the same steady state)",
+                short(r.steady_state)
+            );
+        }
     }
 }
 

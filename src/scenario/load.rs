@@ -353,11 +353,19 @@ fn check(s: &Scenario, at: &dyn Fn(&str, String) -> ScenarioError) -> Result<(),
             format!("{duration} s is shorter than one time step dt = {dt} s"),
         ));
     }
-    if let Some(rate) = s.controller.timing().control_rate {
+    let rates = [
+        (
+            "controller.control_rate",
+            s.controller.timing().control_rate,
+        ),
+        ("sensor.rate", s.sensor.rate),
+    ];
+    for (field, rate) in rates {
+        let Some(rate) = rate else { continue };
         let ratio = 1.0 / (rate.0 * dt);
         if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
             return Err(at(
-                "controller.control_rate",
+                field,
                 format!(
                     "{} Hz does not divide the physics rate {} Hz (1/dt)",
                     rate.0,
@@ -436,19 +444,19 @@ fn check_interface(
 }
 
 /// The numbers that serde reads as plain floats (the pass/fail limits, the approach and
-/// the force profile), and the sensor filter's cut-off below the physics rate's Nyquist
-/// frequency.
+/// the force profile), and the sensor filter's cut-off below the Nyquist frequency of
+/// the sensor's sampling.
 fn check_numbers(
     s: &Scenario,
     at: &dyn Fn(&str, String) -> ScenarioError,
 ) -> Result<(), ScenarioError> {
-    let nyquist = 0.5 / s.dt();
+    let nyquist = 0.5 / s.sensor_period();
     let cutoff = |c: f64| {
         if c < nyquist {
             Ok(())
         } else {
             Err(InvalidValue(format!(
-                "{c} Hz is at or above the Nyquist frequency {nyquist} Hz of the physics step"
+                "{c} Hz is at or above the Nyquist frequency {nyquist} Hz of the sensor's sampling"
             )))
         }
     };

@@ -186,6 +186,9 @@ pub struct SensorSection {
     pub noise_std: NonNegativeParam,
     /// Cut-off of a first-order low-pass filter, Hz (none when absent).
     pub cutoff_hz: Option<PositiveParam>,
+    /// How often the sensor samples, Hz: a divisor of the physics rate (default: every
+    /// physics step). Between samples the reading holds.
+    pub rate: Option<Positive>,
 }
 
 impl Default for SensorSection {
@@ -194,7 +197,15 @@ impl Default for SensorSection {
             bias: zero(),
             noise_std: zero_nn(),
             cutoff_hz: None,
+            rate: None,
         }
+    }
+}
+
+impl Scenario {
+    /// The force sensor's sampling period, s: `sensor.rate`'s, or the physics step.
+    pub fn sensor_period(&self) -> f64 {
+        self.sensor.rate.map_or_else(|| self.dt(), |r| 1.0 / r.0)
     }
 }
 
@@ -331,6 +342,24 @@ pub enum SurfaceShape {
     },
 }
 
+impl SurfaceShape {
+    /// The shape in words: `a step of 0.002 m (up) across the path, 0.05 m along it`.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Plane => "flat".into(),
+            Self::Edge { height, at } => format!(
+                "a step of {height} m ({}) across the path, {} m along it",
+                if *height > 0.0 { "up" } else { "down" },
+                at.0
+            ),
+            Self::Cylinder { radius } => format!(
+                "a convex cylinder of radius {} m, its axis across the path",
+                radius.0
+            ),
+        }
+    }
+}
+
 /// Number of cases and the seed.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -457,7 +486,8 @@ pub enum RequirementSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct Thresholds {
     /// The requirement a performance weight states: it sets `steady_state`,
-    /// `settle_time` and `force_rms`, which are then not given here.
+    /// `settle_time` and `force_rms`, and with a `task.motion` `moving_force_error` (the
+    /// same steady state), which are then not given here.
     pub requirement: Option<RequirementSpec>,
     /// RMS of `f_d - f_s` over the evaluation window, N.
     pub force_rms: Option<f64>,

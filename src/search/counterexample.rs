@@ -1,10 +1,12 @@
 //! `counterexample.ron`: the scenario as written, with every uncertain parameter fixed
 //! at the failing point, one case of the same seed, and the scenario's own folder for its
 //! relative paths, so that `testbench run` reproduces the failure from the results
-//! folder. The text is edited in place (comments stay), then read back and checked.
+//! folder; for a candidate simulated at the step check's finer step, that step, with the
+//! controller and the sensor at their own rates. The text is edited in place (comments
+//! stay), then read back and checked.
 
 use crate::run::{CaseParams, Parameter, Plan};
-use crate::scenario::{from_text, locate_offset, ControllerSpec, Loaded, Param};
+use crate::scenario::{from_text, locate_offset, ControllerSpec, Param};
 use std::path::Path;
 
 /// Why the counterexample could not be written.
@@ -16,11 +18,13 @@ pub struct CounterexampleError {
 }
 
 /// The text of `loaded` with each uncertain parameter fixed at `params`, named
-/// `<name>_counterexample`, to be written at `path`: checked by reading it back as
-/// from `path`.
+/// `<name>_counterexample`, to be written at `path`; with `finer`, at the physics step
+/// that many times finer, the control and sensor rates kept ([`Plan::refined`]'s). Checked
+/// by reading it back as from `path`.
 pub fn counterexample(
     plan: &Plan,
     params: &CaseParams,
+    finer: Option<usize>,
     path: &Path,
 ) -> Result<String, CounterexampleError> {
     let loaded = &plan.loaded;
@@ -32,7 +36,7 @@ pub fn counterexample(
     let s = &loaded.scenario;
     let folder = std::fs::canonicalize(loaded.folder())
         .map_err(|e| fail(format!("its folder {}: {e}", loaded.folder().display())))?;
-    let mut edits: Vec<(usize, usize, String)> = Vec::new();
+    let mut edits: Vec<Edit> = Vec::new();
     for (p, param) in plan.params.iter() {
         if matches!(param, Param::Fixed(_)) {
             continue;
@@ -65,17 +69,13 @@ pub fn counterexample(
     let folder_text = format!("{:?}", folder.display().to_string());
     match value_span(text, "folder").filter(|_| s.folder.is_some()) {
         Some(f) => edits.push((f.0, f.1, folder_text)),
-        None => {
-            let key = locate_offset(text, "name").ok_or_else(|| fail("name not found".into()))?;
-            let line_start = text[..key].rfind('\n').map_or(0, |n| n + 1);
-            let indent = &text[line_start..key];
-            let indent = if indent.trim().is_empty() {
-                indent
-            } else {
-                " "
-            };
-            edits.push((key, key, format!("folder: {folder_text},\n{indent}")));
-        }
+        None => edits.push(
+            insert_before(text, "name", &format!("folder: {folder_text}"))
+                .ok_or_else(|| fail("name not found".into()))?,
+        ),
+    }
+    if let Some(factor) = finer {
+        edits.extend(finer_step(plan, factor, &fail)?);
     }
     edits.sort_by_key(|e| std::cmp::Reverse(e.0));
     let mut out = text.clone();
@@ -86,19 +86,85 @@ pub fn counterexample(
         .zip(params.controller)
         .map(|(c, v)| (c.name.clone(), v))
         .collect();
-    check(&out, path, loaded, (params, &controller), &fail)?;
+    let expected = finer.map_or_else(|| plan.clone(), |f| plan.refined(f));
+    check(&out, path, &expected, (params, &controller), &fail)?;
     Ok(out)
 }
 
+/// The edits that set the physics step `factor` times finer than `plan`'s, and the
+/// control and sensor rates (where the scenario does not give them) to the ones they
+/// had: the controller every period, the sensor every scenario step.
+fn finer_step(
+    plan: &Plan,
+    factor: usize,
+    fail: &dyn Fn(String) -> CounterexampleError,
+) -> Result<Vec<Edit>, CounterexampleError> {
+    let (text, s) = (&plan.loaded.text, &plan.loaded.scenario);
+    let dt = s.dt();
+    let into = |section: &str, field: String| {
+        insert_field(text, section, &field).ok_or_else(|| fail(format!("{section} not found")))
+    };
+    let mut edits = vec![
+        match value_span(text, "task.dt").filter(|_| s.task.dt.is_some()) {
+            Some((a, b)) => (a, b, format!("{:e}", dt / factor as f64)),
+            None => into("task", format!("dt: {:e}", dt / factor as f64))?,
+        },
+    ];
+    if s.controller.timing().control_rate.is_none() {
+        let rate = 1.0 / (dt * plan.rates.period_steps as f64);
+        edits.push(into("controller", format!("control_rate: {rate:?}"))?);
+    }
+    if s.sensor.rate.is_none() {
+        let rate = format!("rate: {:?}", 1.0 / s.sensor_period());
+        edits.push(match value_span(text, "sensor") {
+            Some(_) => into("sensor", rate)?,
+            None => insert_before(text, "name", &format!("sensor: ({rate})"))
+                .ok_or_else(|| fail("name not found".into()))?,
+        });
+    }
+    Ok(edits)
+}
+
+/// An edit of the text: the byte range it replaces and what with.
+type Edit = (usize, usize, String);
+
+/// The edit that puts `field` (`key: value`) first in the section at `section`: on a line
+/// of its own, indented as the section's first entry, where that is on a line of its own.
+fn insert_field(text: &str, section: &str, field: &str) -> Option<Edit> {
+    let (start, end) = value_span(text, section)?;
+    let open = start + text[start..end].find('(')?;
+    let first = open + 1 + (text[open + 1..].len() - text[open + 1..].trim_start().len());
+    Some(before_at(text, first, field))
+}
+
+/// The edit that puts `field` on the line before the top-level key `key`.
+fn insert_before(text: &str, key: &str, field: &str) -> Option<Edit> {
+    Some(before_at(text, locate_offset(text, key)?, field))
+}
+
+/// The edit that puts `field` before offset `at`: on a line of its own with the same
+/// indent where only spaces precede `at` on its line, else on the same line.
+fn before_at(text: &str, at: usize, field: &str) -> Edit {
+    let line_start = text[..at].rfind('\n').map_or(0, |n| n + 1);
+    let indent = &text[line_start..at];
+    if indent.trim().is_empty() {
+        (at, at, format!("{field},\n{indent}"))
+    } else {
+        (at, at, format!("{field}, "))
+    }
+}
+
 /// Reads `text` back as the file at `path` and checks that it fixes every parameter at
-/// `params` in one case, the controller's uncertain parameters at `controller`.
+/// `params` in one case, the controller's uncertain parameters at `controller`, and runs
+/// at `expected`'s physics step and rates.
 fn check(
     text: &str,
     path: &Path,
-    loaded: &Loaded,
+    expected: &Plan,
     (params, controller): (&CaseParams, &[(String, f64)]),
     fail: &dyn Fn(String) -> CounterexampleError,
 ) -> Result<(), CounterexampleError> {
+    let loaded = &expected.loaded;
     let read = from_text(text.to_string(), path)
         .map_err(|e| fail(format!("it does not read back: {e}")))?;
     let plan = Plan::new(read).map_err(|e| fail(format!("it does not plan: {e}")))?;
@@ -124,6 +190,13 @@ fn check(
                 "controller.parameters.{name} reads back as {got:?}, not {value}"
             )));
         }
+    }
+    let rates = |p: &Plan| (p.physics.dt, p.rates.period_steps, p.physics.sensor_every);
+    let (got, wanted) = (rates(&plan), rates(expected));
+    if (got.0 / wanted.0 - 1.0).abs() > 1e-12 || (got.1, got.2) != (wanted.1, wanted.2) {
+        return Err(fail(format!(
+            "it reads back with the physics step, steps per control period and per sensor sample {got:?}, not {wanted:?}"
+        )));
     }
     if plan.loaded.arm.dof() != loaded.arm.dof() {
         return Err(fail(

@@ -10,7 +10,9 @@
 //! step is simulated again at the step check's finer step before the search goes on:
 //! a failure that does not persist is a numerical artefact, listed apart and ranked by
 //! its finer step's margin, so that neither CMA-ES nor the reported least margin follows
-//! it. The method and what a result means are in `docs/search.md`.
+//! it; a candidate whose contact body and contact the scenario's step resolves neither is
+//! simulated at the finer step from the start. The method and what a result means are in
+//! `docs/search.md`.
 
 mod cmaes;
 mod counterexample;
@@ -22,6 +24,7 @@ pub use counterexample::{counterexample, CounterexampleError};
 pub use output::{figure, SearchReport};
 pub use space::{Axis, Scale, Space};
 
+use crate::control::ControllerKind;
 use crate::run::{run_cases, CaseFailure, CaseParams, CaseResult, CaseTheory, Plan};
 use crate::run::{RunError, RunOptions};
 use crate::sampling::Sobol;
@@ -63,6 +66,10 @@ pub struct Settings {
     /// Let the linear theory's least damping choose the first points, where the plan has
     /// a linear loop.
     pub guide: bool,
+    /// Simulate a candidate whose contact body and contact the scenario's step resolves
+    /// neither ([`Plan::step_resolves`]) at the step check's finer step from the start,
+    /// where the scenario's step check is on.
+    pub finer_where_unresolved: bool,
     /// Threads and interrupt.
     pub options: RunOptions,
 }
@@ -104,10 +111,15 @@ pub struct Candidate {
     pub x: Vec<f64>,
     /// How it was chosen.
     pub phase: Phase,
-    /// Its result at the scenario's step (`index`: the candidate's number).
+    /// Its result at the scenario's step, or at the step check's finer step where it was
+    /// simulated there from the start (`index`: the candidate's number).
     pub result: CaseResult,
+    /// Whether it was simulated at the step check's finer step from the start: the
+    /// scenario's step resolves neither its contact body nor its contact.
+    pub finer_from_start: bool,
     /// Its result at the step check's finer step, for a candidate that failed at the
-    /// scenario's step (`None`: it passed, the check is off, or an interrupt came first).
+    /// scenario's step (`None`: it passed, the check is off, it was simulated at the
+    /// finer step from the start, or an interrupt came first).
     pub fine: Option<CaseResult>,
 }
 
@@ -144,13 +156,17 @@ impl Candidate {
             && !self.result.passed()
             && match &self.fine {
                 Some(fine) => !fine.passed(),
-                None => !step_checked,
+                None => self.finer_from_start || !step_checked,
             }
     }
 
     /// Whether it failed at the scenario's step with its finer step still to run.
     fn unsettled(&self, step_checked: bool) -> bool {
-        step_checked && !self.invalid() && !self.result.passed() && self.fine.is_none()
+        step_checked
+            && !self.finer_from_start
+            && !self.invalid()
+            && !self.result.passed()
+            && self.fine.is_none()
     }
 
     /// The margin it ranks by, its settled result's: an invalid candidate last.
@@ -176,7 +192,8 @@ pub struct Searched {
     pub step_checked: bool,
     /// The step check's refinement: how many times finer its step is.
     pub refine: usize,
-    /// Simulations at the finer step (each costs about `refine` at the scenario's).
+    /// Simulations at the finer step that settled a failure at the scenario's (each costs
+    /// about `refine` at the scenario's).
     pub fine_simulations: usize,
     /// Whether the theory chose the first points.
     pub guided: bool,
@@ -208,6 +225,13 @@ impl Searched {
     /// and `refine` for its finer step.
     pub fn artefact_cost(&self) -> usize {
         self.artefacts().len() * (1 + self.refine)
+    }
+
+    /// Candidates simulated at the finer step from the start, in order.
+    pub fn finer_from_start(&self) -> Vec<usize> {
+        (0..self.candidates.len())
+            .filter(|&i| self.candidates[i].finer_from_start)
+            .collect()
     }
 
     /// Failures at the scenario's step whose finer step an interrupt stopped: neither
@@ -350,12 +374,14 @@ impl Search<'_, '_> {
         // with --inside-set, points outside the set are drawn and passed over: a box the
         // set hardly meets ends the design after this many
         while !self.over() && self.done.candidates.len() < until && *next < 1 << 20 {
-            let batch: Vec<Vec<f64>> = (0..BATCH as u64).map(|k| sobol.point(*next + k)).collect();
-            *next += BATCH as u64;
+            // the design's last batch only fills it
+            let n = BATCH as u64;
+            let batch: Vec<Vec<f64>> = (0..n).map(|k| sobol.point(*next + k)).collect();
+            *next += n;
             let repeated = self.done.repeated;
             self.evaluate(batch, Phase::Design)?;
             // a box of a few values (grids, choices) is covered: the design has no more
-            if self.done.repeated == repeated + BATCH {
+            if self.done.repeated == repeated + n as usize {
                 break;
             }
         }
@@ -562,18 +588,42 @@ impl Search<'_, '_> {
         phase: Phase,
         values: &mut [f64],
     ) -> Result<bool, RunError> {
+        // those the scenario's step resolves first, then those simulated at the finer
+        // step from the start, each kind in one call
+        let finer_start = self.done.step_checked && self.settings.finer_where_unresolved;
+        let mut run: Vec<(usize, bool)> = (run.iter())
+            .map(|&k| (k, finer_start && !self.plan.step_resolves(&params[k])))
+            .collect();
+        run.sort_by_key(|&(_, finer)| finer);
         let first = self.points.len();
-        self.points.extend(run.iter().map(|&k| params[k]));
+        self.points.extend(run.iter().map(|&(k, _)| params[k]));
         let plan = self.plan.clone().with_points(self.points.clone());
-        let indices: Vec<usize> = (first..self.points.len()).collect();
-        let results = run_cases(&plan, &indices, &self.settings.options, &[])?;
-        let stopped = results.len() < indices.len();
+        let (coarse, finer): (Vec<usize>, Vec<usize>) =
+            (first..self.points.len()).partition(|&i| !run[i - first].1);
+        let mut results = Vec::new();
+        let mut stopped = false;
+        let mut fine = plan.refined(self.done.refine);
+        // the candidates simulated only there keep their programs' logs
+        if let (ControllerKind::External(f), ControllerKind::External(c)) =
+            (&mut fine.controller, &plan.controller)
+        {
+            f.log_dir.clone_from(&c.log_dir);
+        }
+        for (indices, plan) in [(coarse, plan), (finer, fine)] {
+            if stopped || indices.is_empty() {
+                continue;
+            }
+            let done = run_cases(&plan, &indices, &self.settings.options, &[])?;
+            stopped = done.len() < indices.len();
+            results.extend(done);
+        }
         self.points.truncate(first + results.len());
-        for (&k, result) in run.iter().zip(results) {
+        for (&(k, finer_from_start), result) in run.iter().zip(results) {
             self.done.candidates.push(Candidate {
                 x: xs[k].clone(),
                 phase,
                 result,
+                finer_from_start,
                 fine: None,
             });
         }
@@ -586,7 +636,7 @@ impl Search<'_, '_> {
         if stopped {
             return Ok(true);
         }
-        for (j, &k) in run.iter().enumerate() {
+        for (j, &(k, _)) in run.iter().enumerate() {
             values[k] = self.done.candidates[first + j].rank();
         }
         if self.done.counterexample.is_none() {

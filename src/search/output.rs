@@ -46,6 +46,9 @@ struct StepChecked {
     /// What the artefacts cost, in simulations at the scenario's step: each one's own,
     /// and `refine` for its finer step.
     artefact_cost: usize,
+    /// Candidates simulated at the finer step from the start: the scenario's step
+    /// resolves neither their contact body nor their contact.
+    finer_from_start: usize,
 }
 
 /// A candidate, as `search.json` names it.
@@ -57,6 +60,9 @@ struct Point {
     margin: f64,
     /// Its margin at the scenario's step, where it was simulated at the finer step too.
     margin_at_scenario_step: Option<f64>,
+    /// Whether it was simulated at the finer step from the start (its margin is that
+    /// step's).
+    finer_from_start: bool,
     params: BTreeMap<&'static str, f64>,
     phase: Phase,
     /// Why it fails, at the step `margin` is from.
@@ -73,6 +79,7 @@ impl Point {
             candidate: i,
             margin: settled.margin,
             margin_at_scenario_step: c.fine.as_ref().map(|_| c.result.margin),
+            finer_from_start: c.finer_from_start,
             params: c.result.params.iter().map(|(p, v)| (p.name(), v)).collect(),
             phase: c.phase,
             reasons: settled.failures.iter().map(ToString::to_string).collect(),
@@ -112,6 +119,7 @@ impl<'a> SearchReport<'a> {
                 fine_simulations: s.fine_simulations,
                 artefacts: artefacts.len(),
                 artefact_cost: s.artefact_cost(),
+                finer_from_start: s.finer_from_start().len(),
             }),
             step_checked: s.step_checked,
             unsettled: s.unsettled(),

@@ -158,9 +158,10 @@ pub struct Plan {
     /// The loop the linear theory models of the controller, which each case is predicted
     /// and its environment judged by.
     pub law: Loop,
-    /// The physics settings of every case's world. `physics.sensor_every` is 1, or the
-    /// factor a run's step check ([`Plan::refined`]) divides the scenario's step by: the
-    /// force sensor samples at the scenario's step whatever the physics step.
+    /// The physics settings of every case's world. `physics.sensor_every` is the physics
+    /// steps per `sensor.rate`'s period (1 without it), times the factor a run's step
+    /// check ([`Plan::refined`]) divides the scenario's step by: the force sensor samples
+    /// at the scenario's rate whatever the physics step.
     pub physics: PhysicsSpec,
     /// The guarded approach every case's controller runs before contact.
     pub approach: Approach,
@@ -232,7 +233,7 @@ impl Plan {
             integrator: s.task.integrator,
             actuators: s.arm.actuators,
             mesh_contact: s.arm.mesh_contact,
-            sensor_every: 1,
+            sensor_every: (s.sensor_period() / dt).round() as usize,
             ..PhysicsSpec::default()
         };
         let approach = Approach {

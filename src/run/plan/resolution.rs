@@ -130,9 +130,75 @@ impl Resolution {
     }
 }
 
+/// Whether the physics step `dt` of `integrator` resolves, within 1%, the contact body's
+/// own ringing `sqrt(K_E / M_E)` or the contact's mode `sqrt(K_E / (Λ + M_E))` (the arm's
+/// apparent mass `Λ` along the normal on the body's spring, the mode the force loop
+/// sees). Where it resolves neither, a verdict at that step is the least to be trusted:
+/// a search simulates such a case at the step check's finer step from the start.
+pub fn resolves_either(
+    integrator: Integrator,
+    dt: f64,
+    (stiffness, mass): (f64, f64),
+    arm_mass: f64,
+) -> bool {
+    let resolves = |omega: f64| {
+        let omega_dt = omega * dt;
+        omega_dt == 0.0
+            || integrator
+                .frequency_error(omega_dt)
+                .is_some_and(|e| e.abs() <= RESOLVED)
+    };
+    resolves((stiffness / mass).sqrt()) || resolves((stiffness / (arm_mass + mass)).sqrt())
+}
+
+impl super::Plan {
+    /// Whether the scenario's step resolves case `p`'s contact body or its contact with
+    /// the arm at `q0` ([`resolves_either`]).
+    pub fn step_resolves(&self, p: &super::CaseParams) -> bool {
+        let q0 = &self.loaded.scenario.arm.q0;
+        let arm_mass = (self.loaded.arm).apparent_mass(q0, &self.tool_support, &-self.outward);
+        resolves_either(
+            self.physics.integrator,
+            self.loaded.scenario.dt(),
+            (p.stiffness, p.mass),
+            arm_mass,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_case_is_unresolved_where_neither_its_body_nor_its_contact_is() {
+        let r = Resolution {
+            omega_dt: 1.0,
+            frequency_error: None,
+            integrator: Integrator::Trapezoidal,
+        };
+        let edge = r.largest_resolved_omega_dt();
+        let (dt, arm) = (1e-3, 2.9);
+        // the contact's mode at the edge of 1%, the body's own far above it
+        let k = (edge / dt).powi(2) * (arm + 0.05);
+        let at = |k: f64, m: f64| resolves_either(Integrator::Trapezoidal, dt, (k, m), arm);
+        assert!(at(0.999 * k, 0.05));
+        assert!(!at(1.001 * k, 0.05));
+        // a heavy body resolves where a light one does not: its own ringing is slow
+        let heavy = (edge / dt).powi(2) * 10.0;
+        assert!(at(0.999 * heavy, 10.0));
+        assert!(!at(1.001 * heavy, 0.05));
+        // a massless body rings infinitely fast, and the contact's mode is the arm's alone;
+        // an arm that cannot move along the normal has no contact mode to resolve
+        assert!(at(1e3, 0.0));
+        assert!(!at(1e8, 0.0));
+        assert!(resolves_either(
+            Integrator::Explicit,
+            dt,
+            (1e8, 1.0),
+            f64::INFINITY
+        ));
+    }
 
     #[test]
     fn a_one_percent_frequency_error_is_at_the_series_estimate() {
