@@ -51,6 +51,62 @@ fn a_line_over_a_tilted_surface_moves_the_force_as_the_ramp_predicts() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// With `thresholds.requirement`, the steady state `W1` states bounds the force error
+/// while moving as it does at rest: polishing_line's design weight `(0.5s+25)/(s+0.5)`
+/// asks 10 N / |W1(0)| = 0.2 N, and a case fails by `moving_force_error` exactly when its
+/// own is above that. An explicit `moving_force_error` beside the requirement is refused.
+#[test]
+fn the_requirement_from_w1_bounds_the_force_error_while_moving() {
+    let out = scratch("motion-requirement");
+    let edit = (
+        "moving_force_error: 1.0,        // N",
+        "requirement: FromDesign,",
+    );
+    let scenario = edited_scenario("polishing_line", &[edit], &out);
+    let (code, check, err) = common::testbench(&["check", scenario.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        check.contains("and while moving: moving_force_error <= 0.2000 N"),
+        "{check}"
+    );
+    let (_, rows, err) = run_scenario(&scenario, "polishing_line", &out, &[]);
+    assert_eq!(rows.len(), 16, "{err}");
+    let (mut over, mut under) = (0, 0);
+    for r in &rows {
+        let error = number(r, "moving_force_error");
+        let judged = r["reasons"].contains("moving_force_error");
+        assert_eq!(
+            judged,
+            error > 0.2,
+            "case {}: {error} N: {}",
+            r["case"],
+            r["reasons"]
+        );
+        if judged {
+            over += 1;
+        } else {
+            under += 1;
+        }
+    }
+    assert!(
+        over > 0 && under > 0,
+        "{over} cases over 0.2 N, {under} under"
+    );
+
+    let both = [(
+        "moving_force_error: 1.0,        // N",
+        "requirement: FromDesign,\n        moving_force_error: 1.0,",
+    )];
+    let scenario = edited_scenario("polishing_line", &both, &out);
+    let (code, _, err) = common::testbench(&["check", scenario.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("thresholds.moving_force_error: set by thresholds.requirement"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
 /// The paper's controller in `scenarios/polishing_line.ron`.
 const PAPER_CONTROLLER: &str = r#"    controller: (
         kp: 1600.0,

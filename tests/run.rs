@@ -109,7 +109,7 @@ fn a_failing_threshold_exits_1_and_names_the_cases() {
     let (c, out, _) = testbench(&["run", path.to_str().unwrap(), "--out", d.to_str().unwrap()]);
     std::fs::remove_file(&path).unwrap();
     assert_eq!(c, 1, "{out}");
-    assert!(out.contains("failed cases: "), "{out}");
+    assert!(out.contains("failed: case"), "{out}");
     assert!(out.contains("FAIL: force_rms"), "{out}");
     let junit = std::fs::read_to_string(d.join("quick/junit.xml")).unwrap();
     assert!(junit.contains("<failure message=\"force_rms"), "{junit}");
@@ -351,7 +351,7 @@ fn the_table_names_a_hundred_failed_cases_and_counts_the_rest() {
     assert_eq!(c, 1, "{out}");
     let listed: Vec<String> = (0..100).map(|i| i.to_string()).collect();
     let line = format!(
-        "failed cases: {} and 3 more (summary.json and cases.csv list them all)",
+        "failed: cases {} and 3 more (summary.json and cases.csv list them all)",
         listed.join(", ")
     );
     assert!(out.contains(&line), "{out}");

@@ -96,7 +96,8 @@ pub fn summary_table(plan: &Plan, tally: &Tally, robustness: Option<&Robustness>
             0 => String::new(),
             n => format!(" and {n} more (summary.json and cases.csv list them all)"),
         };
-        let _ = writeln!(out, "\nfailed cases: {}{more}", listed.join(", "));
+        let cases = if failed == 1 { "case" } else { "cases" };
+        let _ = writeln!(out, "\nfailed: {cases} {}{more}", listed.join(", "));
     }
     out
 }

@@ -20,6 +20,9 @@ pub struct Limits {
     window_start: f64,
     /// End of the run after the last force change, less the time of first contact, s.
     run_end: f64,
+    /// Whether the task moves along a path, where the requirement's steady state bounds
+    /// the force error while moving too.
+    moving: bool,
 }
 
 impl Limits {
@@ -31,6 +34,7 @@ impl Limits {
             requirement,
             window_start: task.evaluate_from.0 - change,
             run_end: task.duration.0 - change,
+            moving: task.motion.is_some(),
         }
     }
 
@@ -39,6 +43,7 @@ impl Limits {
     pub fn limit(&self, metric: Metric, first_contact: f64) -> Option<f64> {
         match (&self.requirement, metric) {
             (Some(r), Metric::SteadyState) => Some(r.steady_state),
+            (Some(r), Metric::MovingForceError) if self.moving => Some(r.steady_state),
             (Some(r), Metric::SettleTime) => Some(r.settle_time),
             (Some(r), Metric::ForceRms) => {
                 Some(r.force_rms(self.window_start, self.run_end - first_contact))
@@ -79,10 +84,12 @@ pub(super) fn requirement(
         })?,
     };
     let th = &s.thresholds;
+    let moving = th.moving_force_error.filter(|_| s.task.motion.is_some());
     for (name, given) in [
         ("steady_state", th.steady_state),
         ("settle_time", th.settle_time),
         ("force_rms", th.force_rms),
+        ("moving_force_error", moving),
     ] {
         if given.is_some() {
             return Err(at(
