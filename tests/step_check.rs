@@ -67,7 +67,36 @@ fn a_step_too_coarse_for_its_verdicts_is_flagged_with_the_step_that_converges() 
     assert_eq!(check["finer"]["converged"], true);
     assert_eq!(check["finer"]["dt"], 0.000125);
     assert!(table.contains("NOT CONVERGED"), "{table}");
-    assert!(table.contains("set task.dt = 5e-4"), "{table}");
+    assert!(
+        table.contains(
+            "set task.dt = 5e-4, with controller.control_rate: 500.0 and sensor.rate: 500.0"
+        ),
+        "{table}"
+    );
+    // that advice, followed, gives each checked case the verdict the check's step gave
+    let text = std::fs::read_to_string("tests/scenarios/coarse_step.ron").unwrap();
+    let advised = text.replace("dt: 0.002,", "dt: 5e-4,").replace(
+        "    monte_carlo:",
+        "    sensor: (rate: 500.0),\n    monte_carlo:",
+    );
+    let path = format!(
+        "tests/scenarios/coarse_step_advised_{}.ron",
+        std::process::id()
+    );
+    std::fs::write(&path, advised).unwrap();
+    let (_, again, rerun, _) = run(&path, &["--no-verify-step"], "advised");
+    std::fs::remove_file(&path).unwrap();
+    let failed: Vec<u64> = (rerun["failed_cases"].as_array().unwrap().iter())
+        .map(|c| c.as_u64().unwrap())
+        .collect();
+    for k in check["cases"].as_array().unwrap() {
+        let case = k["case"].as_u64().unwrap();
+        assert_eq!(
+            !failed.contains(&case),
+            k["fine_passed"].as_bool().unwrap(),
+            "case {case}: {again}"
+        );
+    }
     assert!(junit.contains("name=\"step_check\""), "{junit}");
     // five cases fail at both steps, the sixth flips; and the check itself
     assert!(junit.contains("tests=\"7\" failures=\"6\""), "{junit}");

@@ -133,6 +133,10 @@ pub struct Checked {
     pub dt: f64,
     /// The check's, s.
     pub fine_dt: f64,
+    /// The force sensor's rate at both, Hz.
+    pub sensor_rate: f64,
+    /// The controller's rate at both, Hz.
+    pub control_rate: f64,
     /// How many times finer.
     pub refine: usize,
     /// The tolerance on a judged metric's move, as a fraction of its limit.
@@ -259,10 +263,12 @@ impl StepCheck {
         if let Some(f) = &c.finer {
             if f.converged {
                 out += &format!(
-                    "  at {} these cases agree with {}: set task.dt = {:e} (or run with --no-verify-step to accept these verdicts)\n",
+                    "  at {} these cases agree with {}: set task.dt = {:e}, with controller.control_rate: {:?} and sensor.rate: {:?} (the rates at both) (or run with --no-verify-step to accept these verdicts)\n",
                     step(f.dt),
                     step(c.fine_dt),
-                    c.fine_dt
+                    c.fine_dt,
+                    c.control_rate,
+                    c.sensor_rate
                 );
             } else {
                 out += &format!(

@@ -67,6 +67,8 @@ pub fn check_step(
     Ok(Some(StepCheck::Ran(Box::new(Checked {
         dt: plan.loaded.scenario.dt(),
         fine_dt: fine_plan.loaded.scenario.dt(),
+        sensor_rate: 1.0 / plan.loaded.scenario.sensor_period(),
+        control_rate: 1.0 / (plan.rates.dt * plan.rates.period_steps as f64),
         refine,
         tolerance,
         converged,
