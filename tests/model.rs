@@ -467,9 +467,10 @@ fn locked_joints_take_the_positions_given() {
 /// 1 m out. The joint's inertia is `2 * 0.5^2 + 0.01 = 0.51` kg m^2; a point `r` from the
 /// axis moving along `n` at `w x r . n` per unit joint speed has the apparent mass
 /// `0.51 / (w x r . n)^2`: 0.51 kg along z at the tool, 12.75 kg along x at a point 0.2 m
-/// above it (lever 0.2 m), and none along y (infinite).
+/// above it (lever 0.2 m), and none along y (infinite); a torque accelerates those points
+/// by the lever over the joint's inertia.
 #[test]
-fn apparent_mass_matches_the_joint_inertia_over_the_lever_squared() {
+fn apparent_mass_and_acceleration_match_the_joint_inertia_and_its_lever() {
     let urdf = r#"<robot name="one">
         <link name="base"/>
         <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
@@ -488,4 +489,11 @@ fn apparent_mass_matches_the_joint_inertia_over_the_lever_squared() {
     assert!(arm
         .apparent_mass(&[0.0], &tool, &Vector3::y())
         .is_infinite());
+    // 1 N m about y turns the joint at 1/0.51 rad/s^2: the tool, 1 m out along x, goes
+    // down (w x r = -z) at that rate, and the point 0.2 m above it along x at 0.2 of it
+    let tau = DVector::from_element(1, 1.0);
+    let down = arm.acceleration_along(&[0.0], &tool, &Vector3::z(), &tau);
+    let forward = arm.acceleration_along(&[0.0], &above, &Vector3::x(), &tau);
+    assert!((down + 1.0 / 0.51).abs() < 1e-12, "{down}");
+    assert!((forward - 0.2 / 0.51).abs() < 1e-12, "{forward}");
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 use testbench::lti::{Method, Tf};
 use testbench::robust::requirement::Requirement;
-use testbench::robust::sampled::{ContactStart, ControlLoop, LinearLoop, SensorModel};
+use testbench::robust::sampled::{ContactStart, ControlLoop, LinearLoop, ModelError, SensorModel};
 use testbench::robust::{Environment, TargetDynamics};
 use testbench::run::{
     case_indices, run_cases, CaseResult, CaseTheory, Metric, Metrics, Plan, RunOptions, Sample,
@@ -156,6 +156,7 @@ fn linear_metrics(compensator: Tf, duration: f64) -> Metrics {
         },
         sensor: SensorModel::IDEAL,
         arm_mass: f64::INFINITY,
+        model: ModelError::EXACT,
     };
     let steps = (duration / 1e-4) as usize;
     let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, steps);

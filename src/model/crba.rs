@@ -33,17 +33,40 @@ impl Arm {
     /// Infinite where no joint moves `p` along `n`.
     pub fn apparent_mass(&self, q: &[f64], p: &Point3<f64>, n: &Vector3<f64>) -> f64 {
         let frames = self.frames(q);
-        let j = self.jacobian_at(&frames);
-        // the velocity of p is v + w x r, so n . (w x r) = w . (r x n)
-        let r = p.coords - frames.world_from_tool.translation.vector;
-        let rxn = r.cross(n);
-        let w = DVector::from_fn(self.dof(), |i, _| {
-            j.fixed_view::<3, 1>(0, i).dot(n) + j.fixed_view::<3, 1>(3, i).dot(&rxn)
-        });
+        let w = self.point_row(&frames, p, n);
         let inverse = self
             .mass_matrix_at(&frames)
             .cholesky()
             .map_or(0.0, |c| w.dot(&c.solve(&w)));
         1.0 / inverse
+    }
+
+    /// The acceleration along the unit direction `n` of the world point `p` carried with
+    /// the tool that the joint torques `tau` give the arm at rest at `q`, `w^T M^-1 tau`
+    /// with `w = J_p^T n` (0 where the mass matrix is singular).
+    pub fn acceleration_along(
+        &self,
+        q: &[f64],
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+        tau: &DVector<f64>,
+    ) -> f64 {
+        let frames = self.frames(q);
+        let w = self.point_row(&frames, p, n);
+        self.mass_matrix_at(&frames)
+            .cholesky()
+            .map_or(0.0, |c| w.dot(&c.solve(tau)))
+    }
+
+    /// `J_p^T n`: how each joint's rate moves the point `p` carried with the tool along
+    /// `n`.
+    fn point_row(&self, frames: &Frames, p: &Point3<f64>, n: &Vector3<f64>) -> DVector<f64> {
+        let j = self.jacobian_at(frames);
+        // the velocity of p is v + w x r, so n . (w x r) = w . (r x n)
+        let r = p.coords - frames.world_from_tool.translation.vector;
+        let rxn = r.cross(n);
+        DVector::from_fn(self.dof(), |i, _| {
+            j.fixed_view::<3, 1>(0, i).dot(n) + j.fixed_view::<3, 1>(3, i).dot(&rxn)
+        })
     }
 }

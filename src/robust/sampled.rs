@@ -209,6 +209,30 @@ pub struct LinearLoop {
     /// The arm's apparent mass along the contact normal, kg (`HeldStep`); infinite for
     /// a tool that follows the commanded acceleration exactly.
     pub arm_mass: f64,
+    /// What the controller's inexact model of the arm does to the acceleration it
+    /// commands.
+    pub model: ModelError,
+}
+
+/// What a model of the arm's masses and inertias off by a factor `1 + e`
+/// (`M_hat = (1 + e) M`, `v_hat = (1 + e) v`, eq 3) does along the normal: the torques
+/// `M_hat qdd_c + v_hat` give the arm at rest `qdd = (1 + e) qdd_c + e M^-1 g`, so the tool
+/// gets `(1 + e) a + d` for the commanded `a`, with `d = e w^T M^-1 g` (`w = J^T n`) the
+/// gravity model's error. The contact force's cancellation `J^T f` is exact either way.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelError {
+    /// `1 + e`.
+    pub gain: f64,
+    /// `d`, m/s^2 along the inward normal.
+    pub bias: f64,
+}
+
+impl ModelError {
+    /// An exact model.
+    pub const EXACT: Self = Self {
+        gain: 1.0,
+        bias: 0.0,
+    };
 }
 
 /// The force loop as the controller runs it: the target dynamics `G` (eq 2), the
@@ -377,7 +401,7 @@ impl LinearLoop {
                 let [depth, rate, _] = surface(t);
                 let (x, v) = (state[0] + start.x0 + depth, state[1] + rate);
                 let a = c.target.kv * (0.0 - v) + c.target.kp * (start.x_d - x) - h;
-                let fresh = Vector2::new(a, sensed);
+                let fresh = Vector2::new(self.model.gain * a + self.model.bias, sensed);
                 inputs = if c.delay {
                     queued.replace(fresh).unwrap_or(inputs)
                 } else {
@@ -423,6 +447,7 @@ mod tests {
             },
             sensor: SensorModel::IDEAL,
             arm_mass: f64::INFINITY,
+            model: ModelError::EXACT,
         }
     }
 
@@ -474,6 +499,33 @@ mod tests {
         );
     }
 
+    /// An inexact model: the tool gets `(1 + e) a + d`. With `H = k` on a stiffness `K`
+    /// from rest on the surface, the force settles where the commanded acceleration holds
+    /// `d` off, `(1 + e) (-K_p f / K - k (f - f_d)) + d = 0`: `f = (k f_d + d / (1 + e)) /
+    /// (k + K_p / K)`; an integral `H` leaves no error whatever the model.
+    #[test]
+    fn an_inexact_model_shifts_the_static_force_as_its_bias_says() {
+        let model = ModelError {
+            gain: 1.05,
+            bias: 0.3,
+        };
+        let k = 0.002;
+        let lp = LinearLoop {
+            model,
+            ..stiffness_loop(Tf::constant(k), true)
+        };
+        let f = lp.force_response(ContactStart::AT_REST, |_| 10.0, 50_000);
+        let expected = (k * 10.0 + 0.3 / 1.05) / (k + 1600.0 / 1e5);
+        let last = f[f.len() - 1];
+        assert!((last - expected).abs() < 1e-9, "{last} vs {expected}");
+        let integral = LinearLoop {
+            model,
+            ..stiffness_loop(Tf::from_real(0.5, &[], &[0.0]), false)
+        };
+        let f = integral.force_response(ContactStart::AT_REST, |_| 10.0, 200_000);
+        assert!((f[f.len() - 1] - 10.0).abs() < 1e-6, "{}", f[f.len() - 1]);
+    }
+
     #[test]
     fn sampled_loop_of_the_paper_design_loses_stability_when_the_rate_drops() {
         let h = Tf::from_real(
@@ -517,6 +569,7 @@ mod tests {
                 },
                 sensor: SensorModel::IDEAL,
                 arm_mass: f64::INFINITY,
+                model: ModelError::EXACT,
             };
             lp.force_response(ContactStart::AT_REST, |_| 10.0, 20_000)
         };

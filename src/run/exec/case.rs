@@ -9,7 +9,7 @@ use super::trace::CaseTrace;
 use crate::control::{
     CaseReport, CommandHold, ControllerFault, NominalEnvironment, Setup, TaskReference,
 };
-use crate::robust::sampled::{ContactStart, LinearLoop, SensorModel};
+use crate::robust::sampled::{ContactStart, LinearLoop, ModelError, SensorModel};
 use crate::run::judge::{failures, CaseFailure};
 use crate::run::plan::{CaseParams, Metrics, Plan};
 use crate::scenario::SurfaceShape;
@@ -240,7 +240,24 @@ impl<'a> Case<'a> {
             control: self.plan.control()?.clone(),
             sensor: self.sensor_model(0.0),
             arm_mass: self.plan.theory()?.sampling.arm_mass,
+            model: self.model_error(),
         })
+    }
+
+    /// What the case's error of the model's masses does to the commanded acceleration
+    /// along the normal at `q0` ([`ModelError`]).
+    fn model_error(&self) -> ModelError {
+        let e = self.params.mass_error;
+        if e == 0.0 {
+            return ModelError::EXACT;
+        }
+        let (arm, q0) = (&self.plan.loaded.arm, &self.plan.loaded.scenario.arm.q0);
+        let inward = -self.plan.outward;
+        let g = arm.gravity_torques(q0);
+        ModelError {
+            gain: 1.0 + e,
+            bias: e * arm.acceleration_along(q0, &self.plan.tool_support, &inward, &g),
+        }
     }
 
     /// What the controller reads of the force: the case's sensor and force-gain error,
