@@ -107,6 +107,73 @@ fn the_requirement_from_w1_bounds_the_force_error_while_moving() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// The 6-DoF arm polishing with its model's masses 5% off (`scenarios/ur5e_polishing.ron`):
+/// the inexact computed torque gives the tool `(1 + e) a + d` along the normal, with `d`
+/// the gravity model's error, and the prediction that models it agrees with the
+/// simulation on every case to 3% and 2 mN (without `d`, the offset it leaves moved the
+/// predictions by up to 0.035 N, 5% to 100% of the error); the polishing requirement is
+/// met.
+#[test]
+fn an_inexact_model_of_the_arm_moves_the_force_as_the_prediction_says() {
+    let out = scratch("motion-ur5e");
+    let scenario = std::path::Path::new("scenarios/ur5e_polishing.ron");
+    let (code, rows, err) = run_scenario(scenario, "ur5e_polishing", &out, &[]);
+    assert_eq!(code, 0, "the polishing requirement is met: {err}");
+    assert_eq!(rows.len(), 16);
+    for r in &rows {
+        assert_eq!(r["mass_error"], "0.05");
+        let simulated = number(r, "moving_force_error");
+        let predicted = number(r, "predicted_moving_force_error");
+        assert!(
+            (simulated - predicted).abs() <= 0.03 * predicted + 0.002,
+            "case {}: tilt {}: simulated {simulated} N, predicted {predicted} N",
+            r["case"],
+            r["surface_tilt"]
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// The admittance controller polishing on its 20 Hz servo
+/// (`scenarios/polishing_admittance.ron`) meets the polishing requirement, and its force
+/// error while moving follows the linear prediction of its loop (the admittance on the
+/// servo on the pad, under the depth ramp): over the cases tilted by more than 0.01 rad,
+/// the error signed by the tilt against the prediction signed alike has a slope within the
+/// 10% the ramp's prediction is held to (measured 1.085, with an offset of -0.019 N the
+/// model does not have; docs/motion.md).
+#[test]
+fn an_admittance_polishes_with_the_force_error_its_loop_predicts() {
+    let out = scratch("motion-admittance");
+    let scenario = std::path::Path::new("scenarios/polishing_admittance.ron");
+    let (code, rows, err) = run_scenario(scenario, "polishing_admittance", &out, &[]);
+    assert_eq!(code, 0, "the polishing requirement is met: {err}");
+    assert_eq!(rows.len(), 16);
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for r in rows
+        .iter()
+        .filter(|r| number(r, "surface_tilt").abs() > 0.01)
+    {
+        let sign = number(r, "surface_tilt").signum();
+        xs.push(sign * number(r, "predicted_moving_force_error"));
+        ys.push(sign * number(r, "moving_force_error"));
+    }
+    assert!(
+        xs.len() >= 8,
+        "{} cases tilted by more than 0.01 rad",
+        xs.len()
+    );
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mx, my) = (mean(&xs), mean(&ys));
+    let slope = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
+        / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+    assert!((slope - 1.0).abs() <= 0.1, "slope {slope}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
 /// The paper's controller in `scenarios/polishing_line.ron`.
 const PAPER_CONTROLLER: &str = r#"    controller: (
         kp: 1600.0,

@@ -1,0 +1,21 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<testsuites tests="16" failures="0">
+  <testsuite name="polishing_admittance" tests="16" failures="0">
+    <testcase classname="polishing_admittance" name="case_0000 (stiffness=20745, damping=12.06, mass=0.01000, friction=0.3171, surface_offset=0, surface_tilt=0.02733, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0001 (stiffness=39124, damping=5.897, mass=0.01000, friction=0.3046, surface_offset=0, surface_tilt=-0.02664, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0002 (stiffness=33668, damping=1.925, mass=0.01000, friction=0.2575, surface_offset=0, surface_tilt=-0.003562, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0003 (stiffness=22610, damping=17.35, mass=0.01000, friction=0.4886, surface_offset=0, surface_tilt=-0.03128, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0004 (stiffness=43999, damping=6.648, mass=0.01000, friction=0.2751, surface_offset=0, surface_tilt=-0.02023, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0005 (stiffness=27852, damping=1.010, mass=0.01000, friction=0.3952, surface_offset=0, surface_tilt=0.01609, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0006 (stiffness=42713, damping=18.39, mass=0.01000, friction=0.4304, surface_offset=0, surface_tilt=-0.02383, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0007 (stiffness=28848, damping=7.754, mass=0.01000, friction=0.4605, surface_offset=0, surface_tilt=0.01269, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0008 (stiffness=26069, damping=4.795, mass=0.01000, friction=0.3815, surface_offset=0, surface_tilt=-0.004382, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0009 (stiffness=35854, damping=13.23, mass=0.01000, friction=0.4221, surface_offset=0, surface_tilt=0.01798, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0010 (stiffness=32276, damping=16.23, mass=0.01000, friction=0.3487, surface_offset=0, surface_tilt=0.004488, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0011 (stiffness=24295, damping=19.43, mass=0.01000, friction=0.4805, surface_offset=0, surface_tilt=0.02229, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0012 (stiffness=30163, damping=14.87, mass=0.01000, friction=0.2374, surface_offset=0, surface_tilt=0.03279, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0013 (stiffness=38570, damping=10.81, mass=0.01000, friction=0.2057, surface_offset=0, surface_tilt=2.979e-4, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0014 (stiffness=25605, damping=9.058, mass=0.01000, friction=0.3542, surface_offset=0, surface_tilt=-0.01456, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+    <testcase classname="polishing_admittance" name="case_0015 (stiffness=21207, damping=2.576, mass=0.01000, friction=0.2384, surface_offset=0, surface_tilt=-0.01103, mass_error=0, force_gain_error=0, sensor_bias=0, sensor_noise_std=0, sensor_cutoff_hz=inf)"/>
+  </testsuite>
+</testsuites>
