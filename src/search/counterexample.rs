@@ -104,10 +104,21 @@ fn finer_step(
     let into = |section: &str, field: String| {
         insert_field(text, section, &field).ok_or_else(|| fail(format!("{section} not found")))
     };
+    let fine = dt / factor as f64;
     let mut edits = vec![
         match value_span(text, "task.dt").filter(|_| s.task.dt.is_some()) {
-            Some((a, b)) => (a, b, format!("{:e}", dt / factor as f64)),
-            None => into("task", format!("dt: {:e}", dt / factor as f64))?,
+            Some((a, b)) => (a, b, format!("{fine:e}")),
+            None => {
+                let (a, b, mut with) = into("task", format!("dt: {fine:e}"))?;
+                // on a line of its own, it says why
+                if let Some(end) = with.find(",\n") {
+                    let why = format!(
+                    ", // {factor} times finer than the scenario's {dt:e} s: the search simulated this candidate there"
+                );
+                    with.replace_range(end..end + 1, &why);
+                }
+                (a, b, with)
+            }
         },
     ];
     if s.controller.timing().control_rate.is_none() {
