@@ -374,14 +374,12 @@ impl Search<'_, '_> {
         // with --inside-set, points outside the set are drawn and passed over: a box the
         // set hardly meets ends the design after this many
         while !self.over() && self.done.candidates.len() < until && *next < 1 << 20 {
-            // the design's last batch only fills it
-            let n = BATCH as u64;
-            let batch: Vec<Vec<f64>> = (0..n).map(|k| sobol.point(*next + k)).collect();
-            *next += n;
+            let batch: Vec<Vec<f64>> = (0..BATCH as u64).map(|k| sobol.point(*next + k)).collect();
+            *next += BATCH as u64;
             let repeated = self.done.repeated;
             self.evaluate(batch, Phase::Design)?;
             // a box of a few values (grids, choices) is covered: the design has no more
-            if self.done.repeated == repeated + n as usize {
+            if self.done.repeated == repeated + BATCH {
                 break;
             }
         }
