@@ -514,6 +514,26 @@ fn a_counterexample_found_at_the_finer_step_reproduces_there() {
     let r = report(&search);
     assert_eq!(r["counterexample"]["finer_from_start"], true, "{r}");
     assert_eq!(r["step_check"]["fine_simulations"].as_u64(), Some(0), "{r}");
+    // those whose body's own ringing even the finer step does not resolve within 1%
+    // (the trapezoidal rule's frequency error atan(h)/h - 1, h = omega_n dt / 2) are
+    // named, and only those
+    let unresolved: Vec<u64> = (r["step_check"]["finer_unresolved"].as_array().unwrap())
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .collect();
+    assert!(!unresolved.is_empty(), "{r}");
+    assert!(stdout.contains("does not resolve the contact body's own ringing"));
+    for row in csv_rows(&search.join("candidates.csv")) {
+        let h = (number(&row, "stiffness") / number(&row, "mass")).sqrt() * 2.5e-4 / 2.0;
+        let listed = unresolved.contains(&row["case"].parse().unwrap());
+        let error = h.atan() / h - 1.0;
+        assert_eq!(
+            listed,
+            error.abs() > 0.01,
+            "candidate {}: {error}",
+            row["case"]
+        );
+    }
     let file = search.join("counterexample.ron");
     let (code, check, err) = testbench(&["check", file.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");

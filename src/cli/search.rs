@@ -281,12 +281,23 @@ fn summary(
 fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
     use std::fmt::Write;
     let (refine, fine_dt) = finer_step(plan, s);
-    let finer = s.finer_from_start().len();
-    if finer > 0 {
+    let finer = s.finer_from_start();
+    if !finer.is_empty() {
         let _ = writeln!(
             out,
-            "{finer} candidate(s) whose contact body and contact the scenario's step resolves neither were simulated at {fine_dt:e} s ({refine} times finer) from the start (--scenario-step: at the scenario's step first)",
+            "{} candidate(s) whose contact body and contact the scenario's step resolves neither were simulated at {fine_dt:e} s ({refine} times finer) from the start (--scenario-step: at the scenario's step first)",
+            finer.len()
         );
+        let still: Vec<usize> = (finer.into_iter())
+            .filter(|&i| !plan.body_resolved(&s.candidates[i].result.params, fine_dt))
+            .collect();
+        if !still.is_empty() {
+            let _ = writeln!(
+                out,
+                "warning: {fine_dt:e} s does not resolve the contact body's own ringing (omega_n dt within 1%) for {} of them: their verdicts may still depend on the step, and the counterexample's own step check can move its metrics (a larger step_check.refine resolves more): {still:?}",
+                still.len()
+            );
+        }
     }
     if s.step_checked && s.fine_simulations > 0 {
         let _ = writeln!(

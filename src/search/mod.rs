@@ -589,8 +589,9 @@ impl Search<'_, '_> {
         // those the scenario's step resolves first, then those simulated at the finer
         // step from the start, each kind in one call
         let finer_start = self.done.step_checked && self.settings.finer_where_unresolved;
+        let dt = self.plan.loaded.scenario.dt();
         let mut run: Vec<(usize, bool)> = (run.iter())
-            .map(|&k| (k, finer_start && !self.plan.step_resolves(&params[k])))
+            .map(|&k| (k, finer_start && !self.plan.step_resolves(&params[k], dt)))
             .collect();
         run.sort_by_key(|&(_, finer)| finer);
         let first = self.points.len();

@@ -49,6 +49,9 @@ struct StepChecked {
     /// Candidates simulated at the finer step from the start: the scenario's step
     /// resolves neither their contact body nor their contact.
     finer_from_start: usize,
+    /// Of those, the ones whose contact body's own ringing the finer step does not
+    /// resolve either: their verdicts may still depend on the step.
+    finer_unresolved: Vec<usize>,
 }
 
 /// A candidate, as `search.json` names it.
@@ -120,6 +123,12 @@ impl<'a> SearchReport<'a> {
                 artefacts: artefacts.len(),
                 artefact_cost: s.artefact_cost(),
                 finer_from_start: s.finer_from_start().len(),
+                finer_unresolved: (s.finer_from_start().into_iter())
+                    .filter(|&i| {
+                        let fine_dt = plan.loaded.scenario.dt() / s.refine as f64;
+                        !plan.body_resolved(&s.candidates[i].result.params, fine_dt)
+                    })
+                    .collect(),
             }),
             step_checked: s.step_checked,
             unsettled: s.unsettled(),

@@ -141,28 +141,33 @@ pub fn resolves_either(
     (stiffness, mass): (f64, f64),
     arm_mass: f64,
 ) -> bool {
-    let resolves = |omega: f64| {
-        let omega_dt = omega * dt;
-        omega_dt == 0.0
-            || integrator
-                .frequency_error(omega_dt)
-                .is_some_and(|e| e.abs() <= RESOLVED)
-    };
-    resolves((stiffness / mass).sqrt()) || resolves((stiffness / (arm_mass + mass)).sqrt())
+    resolves(integrator, dt, (stiffness / mass).sqrt())
+        || resolves(integrator, dt, (stiffness / (arm_mass + mass)).sqrt())
+}
+
+/// Whether the physics step `dt` of `integrator` resolves the frequency `omega` within 1%.
+fn resolves(integrator: Integrator, dt: f64, omega: f64) -> bool {
+    let omega_dt = omega * dt;
+    omega_dt == 0.0
+        || integrator
+            .frequency_error(omega_dt)
+            .is_some_and(|e| e.abs() <= RESOLVED)
 }
 
 impl super::Plan {
-    /// Whether the scenario's step resolves case `p`'s contact body or its contact with
+    /// Whether the physics step `dt` resolves case `p`'s contact body or its contact with
     /// the arm at `q0` ([`resolves_either`]).
-    pub fn step_resolves(&self, p: &super::CaseParams) -> bool {
+    pub fn step_resolves(&self, p: &super::CaseParams, dt: f64) -> bool {
         let q0 = &self.loaded.scenario.arm.q0;
         let arm_mass = (self.loaded.arm).apparent_mass(q0, &self.tool_support, &-self.outward);
-        resolves_either(
-            self.physics.integrator,
-            self.loaded.scenario.dt(),
-            (p.stiffness, p.mass),
-            arm_mass,
-        )
+        resolves_either(self.physics.integrator, dt, (p.stiffness, p.mass), arm_mass)
+    }
+
+    /// Whether the physics step `dt` resolves case `p`'s contact body's own ringing
+    /// `sqrt(K_E / M_E)` within 1% (`testbench check`'s rule): where it does not, an
+    /// impact's transient and a loop near its stability limit still depend on the step.
+    pub fn body_resolved(&self, p: &super::CaseParams, dt: f64) -> bool {
+        resolves(self.physics.integrator, dt, (p.stiffness / p.mass).sqrt())
     }
 }
 
