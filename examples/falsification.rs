@@ -77,11 +77,7 @@ fn searched(path: &Path, seed: u64, budget: usize, guide: bool) -> Option<usize>
         .expect("nothing written");
     // in candidate order, as random sampling's cases: the first confirmed failure, and
     // the finer-step simulations up to it
-    let confirmed = |c: &testbench::search::Candidate| match &c.fine {
-        Some(fine) => !fine.passed(),
-        None => (c.finer_from_start || !s.step_checked) && !c.result.passed() && !c.invalid(),
-    };
-    let first = s.candidates.iter().position(confirmed)?;
+    let first = s.candidates.iter().position(|c| c.fails(s.step_checked))?;
     let fine = s.candidates[..=first]
         .iter()
         .filter(|c| c.fine.is_some())

@@ -288,9 +288,7 @@ fn step_check_lines(out: &mut String, plan: &Plan, s: &Searched) {
             "{} candidate(s) whose contact body and contact the scenario's step resolves neither were simulated at {fine_dt:e} s ({refine} times finer) from the start (--scenario-step: at the scenario's step first)",
             finer.len()
         );
-        let still: Vec<usize> = (finer.into_iter())
-            .filter(|&i| !plan.body_resolved(&s.candidates[i].result.params, fine_dt))
-            .collect();
+        let still = s.finer_unresolved(plan);
         if !still.is_empty() {
             let _ = writeln!(
                 out,

@@ -105,22 +105,21 @@ fn finer_step(
         insert_field(text, section, &field).ok_or_else(|| fail(format!("{section} not found")))
     };
     let fine = dt / factor as f64;
-    let mut edits = vec![
-        match value_span(text, "task.dt").filter(|_| s.task.dt.is_some()) {
-            Some((a, b)) => (a, b, format!("{fine:e}")),
-            None => {
-                let (a, b, mut with) = into("task", format!("dt: {fine:e}"))?;
-                // on a line of its own, it says why
-                if let Some(end) = with.find(",\n") {
-                    let why = format!(
-                    ", // {factor} times finer than the scenario's {dt:e} s: the search simulated this candidate there"
-                );
-                    with.replace_range(end..end + 1, &why);
-                }
-                (a, b, with)
+    let why = format!(
+        ", // {factor} times finer than the scenario's {dt:e} s: the search simulated this candidate there"
+    );
+    let dt_edit = match value_span(text, "task.dt").filter(|_| s.task.dt.is_some()) {
+        Some((a, b)) => (a, b, format!("{fine:e}")),
+        None => {
+            let (a, b, mut with) = into("task", format!("dt: {fine:e}"))?;
+            // on a line of its own, it says why
+            if let Some(end) = with.find(",\n") {
+                with.replace_range(end..end + 1, &why);
             }
-        },
-    ];
+            (a, b, with)
+        }
+    };
+    let mut edits = vec![dt_edit];
     if s.controller.timing().control_rate.is_none() {
         let rate = 1.0 / (dt * plan.rates.period_steps as f64);
         edits.push(into("controller", format!("control_rate: {rate:?}"))?);

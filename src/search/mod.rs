@@ -151,7 +151,7 @@ impl Candidate {
 
     /// Whether it fails at every step it was simulated at (with `step_checked`, at the
     /// finer one too): a failure of the controller.
-    fn fails(&self, step_checked: bool) -> bool {
+    pub fn fails(&self, step_checked: bool) -> bool {
         !self.invalid()
             && !self.result.passed()
             && match &self.fine {
@@ -231,6 +231,16 @@ impl Searched {
     pub fn finer_from_start(&self) -> Vec<usize> {
         (0..self.candidates.len())
             .filter(|&i| self.candidates[i].finer_from_start)
+            .collect()
+    }
+
+    /// Of those, the ones whose contact body's own ringing the finer step of `plan` does
+    /// not resolve either ([`Plan::body_resolved`]): their verdicts may still depend on
+    /// the step.
+    pub fn finer_unresolved(&self, plan: &Plan) -> Vec<usize> {
+        let fine_dt = plan.loaded.scenario.dt() / self.refine as f64;
+        (self.finer_from_start().into_iter())
+            .filter(|&i| !plan.body_resolved(&self.candidates[i].result.params, fine_dt))
             .collect()
     }
 
@@ -589,9 +599,9 @@ impl Search<'_, '_> {
         // those the scenario's step resolves first, then those simulated at the finer
         // step from the start, each kind in one call
         let finer_start = self.done.step_checked && self.settings.finer_where_unresolved;
-        let dt = self.plan.loaded.scenario.dt();
+        let resolves = self.plan.step_resolves(self.plan.loaded.scenario.dt());
         let mut run: Vec<(usize, bool)> = (run.iter())
-            .map(|&k| (k, finer_start && !self.plan.step_resolves(&params[k], dt)))
+            .map(|&k| (k, finer_start && !resolves(&params[k])))
             .collect();
         run.sort_by_key(|&(_, finer)| finer);
         let first = self.points.len();

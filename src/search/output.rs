@@ -123,12 +123,7 @@ impl<'a> SearchReport<'a> {
                 artefacts: artefacts.len(),
                 artefact_cost: s.artefact_cost(),
                 finer_from_start: s.finer_from_start().len(),
-                finer_unresolved: (s.finer_from_start().into_iter())
-                    .filter(|&i| {
-                        let fine_dt = plan.loaded.scenario.dt() / s.refine as f64;
-                        !plan.body_resolved(&s.candidates[i].result.params, fine_dt)
-                    })
-                    .collect(),
+                finer_unresolved: s.finer_unresolved(plan),
             }),
             step_checked: s.step_checked,
             unsettled: s.unsettled(),

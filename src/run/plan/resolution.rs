@@ -155,12 +155,12 @@ fn resolves(integrator: Integrator, dt: f64, omega: f64) -> bool {
 }
 
 impl super::Plan {
-    /// Whether the physics step `dt` resolves case `p`'s contact body or its contact with
-    /// the arm at `q0` ([`resolves_either`]).
-    pub fn step_resolves(&self, p: &super::CaseParams, dt: f64) -> bool {
+    /// Whether the physics step `dt` resolves a case's contact body or its contact with
+    /// the arm at `q0` ([`resolves_either`]), the arm's apparent mass found once.
+    pub fn step_resolves(&self, dt: f64) -> impl Fn(&super::CaseParams) -> bool + '_ {
         let q0 = &self.loaded.scenario.arm.q0;
         let arm_mass = (self.loaded.arm).apparent_mass(q0, &self.tool_support, &-self.outward);
-        resolves_either(self.physics.integrator, dt, (p.stiffness, p.mass), arm_mass)
+        move |p| resolves_either(self.physics.integrator, dt, (p.stiffness, p.mass), arm_mass)
     }
 
     /// Whether the physics step `dt` resolves case `p`'s contact body's own ringing
